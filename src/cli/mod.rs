@@ -1,0 +1,91 @@
+//! The `soft_skin` command line: thin shells over the library.
+//!
+//! Exit status: 0 on success, 2 for bad input (arguments, URDF, names, values), 1 when a run
+//! fails on its own (e.g. the state diverged).
+
+mod bench;
+mod compare;
+pub mod csv;
+mod names;
+mod simulate;
+
+pub use compare::{compare_csv, Comparison};
+
+use clap::{Parser, Subcommand};
+
+/// A failure with the exit status it maps to.
+#[derive(Debug)]
+pub struct CliError {
+    pub status: i32,
+    pub error: anyhow::Error,
+}
+
+impl<E: Into<anyhow::Error>> From<E> for CliError {
+    fn from(e: E) -> Self {
+        CliError {
+            status: 2,
+            error: e.into(),
+        }
+    }
+}
+
+/// A run that failed by itself, not because of its input.
+pub fn runtime_error(e: anyhow::Error) -> CliError {
+    CliError {
+        status: 1,
+        error: e,
+    }
+}
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "soft_skin",
+    version,
+    about = "Robots with a rigid skeleton coated in deformable flesh, simulated for ROS 2",
+    long_about = None
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Simulate a URDF's rigid-body dynamics offline and write a CSV trajectory.
+    Simulate(simulate::SimulateArgs),
+    /// Benchmarks that print their figures.
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
+    /// Compare a trajectory CSV with a reference CSV (max error per column group).
+    Compare(compare::CompareArgs),
+}
+
+/// Parses arguments, runs, prints errors; returns the process exit status.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { 2 } else { 0 };
+        }
+    };
+    let result = match cli.command {
+        Command::Simulate(a) => simulate::run(a),
+        Command::Bench(b) => bench::run(b),
+        Command::Compare(a) => compare::run(a),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {:#}", e.error);
+            e.status
+        }
+    }
+}
+
+/// Print warnings the way every subcommand does.
+pub(crate) fn warn_all(warnings: &[String]) {
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+}

@@ -1,0 +1,235 @@
+//! `soft_skin simulate`: offline rigid-body simulation of a URDF, written as CSV.
+
+use super::csv::fmt_f64;
+use super::names::{parse_assignments, parse_vec3};
+use super::{runtime_error, warn_all, CliError};
+use crate::dynamics::kinematics::{energy, forward_kinematics};
+use crate::dynamics::rnea::gravity_torques;
+use crate::dynamics::spatial::Vec3;
+use crate::dynamics::{Inputs, Integrator, Scratch, State, Stepper};
+use crate::model::{load_urdf, BaseMode, LoadOptions, Model, PackagePaths};
+use anyhow::{bail, Context};
+use clap::Args;
+use std::io::Write;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    /// The robot's URDF.
+    #[arg(long, value_name = "FILE")]
+    pub urdf: PathBuf,
+    /// Fix the URDF's root link to the world (the default, unless the URDF has a floating joint).
+    #[arg(long, conflicts_with = "floating_base")]
+    pub fixed_base: bool,
+    /// Give the root link 6 DOF (position + unit quaternion; twist in the base frame).
+    #[arg(long)]
+    pub floating_base: bool,
+    /// rk4 (4th-order Runge-Kutta, Munthe-Kaas on the base orientation) or euler (semi-implicit).
+    #[arg(long, default_value = "rk4", value_name = "rk4|euler")]
+    pub integrator: Integrator,
+    /// Step size, s.
+    #[arg(long, default_value_t = 1e-3, value_name = "S")]
+    pub dt: f64,
+    /// Simulated time, s.
+    #[arg(long, default_value_t = 1.0, value_name = "S")]
+    pub duration: f64,
+    /// One CSV row every this many seconds (a multiple of --dt).
+    #[arg(long, default_value_t = 1e-3, value_name = "S")]
+    pub output_every: f64,
+    /// Initial configuration, NAME=VAL,... (names as the CSV's q_ columns without the prefix).
+    #[arg(long, value_name = "NAME=VAL,...")]
+    pub q0: Vec<String>,
+    /// Initial velocity, NAME=VAL,... (names as the CSV's v_ columns without the prefix).
+    #[arg(long, value_name = "NAME=VAL,...")]
+    pub v0: Vec<String>,
+    /// Constant joint torques/forces, NAME=VAL,... (N·m or N; base: force then torque, base frame).
+    #[arg(long, value_name = "NAME=VAL,...")]
+    pub torque: Vec<String>,
+    /// Gravity in the world frame, m/s².
+    #[arg(
+        long,
+        default_value = "0,0,-9.81",
+        value_name = "X,Y,Z",
+        allow_hyphen_values = true
+    )]
+    pub gravity: String,
+    /// Add the gravity torques g(q) to the commanded torques at every step.
+    #[arg(long)]
+    pub gravity_compensation: bool,
+    /// Ignore the URDF's <dynamics damping friction>.
+    #[arg(long)]
+    pub no_joint_damping: bool,
+    /// Directory searched for package:// URIs (repeatable; ROS_PACKAGE_PATH is searched after).
+    #[arg(long, value_name = "DIR")]
+    pub package_path: Vec<PathBuf>,
+    /// Where to write the trajectory.
+    #[arg(long, value_name = "OUT.csv")]
+    pub csv: PathBuf,
+}
+
+/// A model and its initial state and inputs, from the command line.
+pub struct Setup {
+    pub model: Model,
+    pub state: State,
+    pub inputs: Inputs,
+}
+
+pub fn load_model(
+    urdf: &std::path::Path,
+    fixed: bool,
+    floating: bool,
+    package_path: &[PathBuf],
+) -> Result<Model, CliError> {
+    let opts = LoadOptions {
+        base: if floating {
+            BaseMode::Floating
+        } else if fixed {
+            BaseMode::Fixed
+        } else {
+            BaseMode::Auto
+        },
+        package_paths: PackagePaths::new(package_path),
+    };
+    let loaded = load_urdf(urdf, &opts)?;
+    warn_all(&loaded.warnings);
+    Ok(loaded.model)
+}
+
+fn setup(a: &SimulateArgs) -> Result<Setup, CliError> {
+    let mut model = load_model(&a.urdf, a.fixed_base, a.floating_base, &a.package_path)?;
+    model.gravity = Vec3::from(parse_vec3("--gravity", &a.gravity)?);
+    model.joint_damping = !a.no_joint_damping;
+    let mut state = State::new(&model);
+    for (i, x) in parse_assignments("--q0", &a.q0, &model.q_names())? {
+        state.q[i] = x;
+    }
+    if model.floating_base() {
+        let n = state.q.rows(3, 4).norm();
+        if !(n > 1e-9) {
+            return Err(anyhow::anyhow!(
+                "--q0: the base quaternion (base_qx, base_qy, base_qz, base_qw) is zero"
+            )
+            .into());
+        }
+        let unit = state.q.rows(3, 4) / n;
+        state.q.rows_mut(3, 4).copy_from(&unit);
+    }
+    for (i, x) in parse_assignments("--v0", &a.v0, &model.v_names())? {
+        state.v[i] = x;
+    }
+    let mut inputs = Inputs::new(&model);
+    for (i, x) in parse_assignments("--torque", &a.torque, &model.v_names())? {
+        inputs.tau[i] = x;
+    }
+    Ok(Setup {
+        model,
+        state,
+        inputs,
+    })
+}
+
+fn check_times(a: &SimulateArgs) -> anyhow::Result<(u64, u64)> {
+    if !(a.dt > 0.0) || !a.dt.is_finite() {
+        bail!("--dt must be a positive number of seconds, got {}", a.dt);
+    }
+    if !(a.duration >= 0.0) || !a.duration.is_finite() {
+        bail!("--duration must be ≥ 0 s, got {}", a.duration);
+    }
+    if !(a.output_every > 0.0) || !a.output_every.is_finite() {
+        bail!(
+            "--output-every must be a positive number of seconds, got {}",
+            a.output_every
+        );
+    }
+    let every = (a.output_every / a.dt).round();
+    if every < 1.0 || (every * a.dt - a.output_every).abs() > 1e-9 * a.output_every {
+        bail!(
+            "--output-every {} s is not a whole multiple of --dt {} s",
+            a.output_every,
+            a.dt
+        );
+    }
+    let steps = (a.duration / a.dt - 1e-9).ceil().max(0.0);
+    if steps > 1e12 {
+        bail!("--duration / --dt = {steps:e} steps: too many");
+    }
+    Ok((steps as u64, every as u64))
+}
+
+pub fn run(a: SimulateArgs) -> Result<(), CliError> {
+    let (steps, every) = check_times(&a)?;
+    let Setup {
+        model,
+        mut state,
+        mut inputs,
+    } = setup(&a)?;
+    let commanded = inputs.tau.clone();
+    let mut stepper = Stepper::new(&model, a.integrator);
+    let mut aux = Scratch::new(&model);
+
+    let file = std::fs::File::create(&a.csv)
+        .with_context(|| format!("cannot create {}", a.csv.display()))?;
+    let mut out = std::io::BufWriter::new(file);
+    let mut header = vec!["t".to_string()];
+    header.extend(model.q_names().iter().map(|n| format!("q_{n}")));
+    header.extend(model.v_names().iter().map(|n| format!("v_{n}")));
+    header.extend(["kinetic_energy", "potential_energy", "mechanical_energy"].map(String::from));
+    writeln!(out, "{}", header.join(","))?;
+
+    let mut buf = ryu::Buffer::new();
+    let mut write_row = |out: &mut std::io::BufWriter<std::fs::File>,
+                         state: &State,
+                         aux: &mut Scratch|
+     -> std::io::Result<()> {
+        forward_kinematics(&model, &state.q, &state.v, aux);
+        let e = energy(&model, aux);
+        write!(out, "{}", fmt_f64(state.t, &mut buf))?;
+        for x in state.q.iter().chain(state.v.iter()) {
+            write!(out, ",{}", fmt_f64(*x, &mut buf))?;
+        }
+        for x in [e.kinetic, e.potential, e.mechanical()] {
+            write!(out, ",{}", fmt_f64(x, &mut buf))?;
+        }
+        writeln!(out)
+    };
+
+    let started = std::time::Instant::now();
+    write_row(&mut out, &state, &mut aux)?;
+    let mut rows = 1u64;
+    for k in 1..=steps {
+        if a.gravity_compensation {
+            gravity_torques(&model, &state.q, &mut aux);
+            inputs.tau.copy_from(&commanded);
+            inputs.tau += &aux.tau;
+        }
+        stepper.step(&model, &mut state, &inputs, a.dt);
+        // Time from the step count, not by accumulation, so rows land on exact multiples.
+        state.t = k as f64 * a.dt;
+        if k % every == 0 || k == steps {
+            if !state.q.iter().chain(state.v.iter()).all(|x| x.is_finite()) {
+                out.flush()?;
+                return Err(runtime_error(anyhow::anyhow!(
+                    "the state diverged (NaN or infinity) at t = {} s; {rows} rows before it are \
+                     in {} (try a smaller --dt or --integrator rk4)",
+                    state.t,
+                    a.csv.display()
+                )));
+            }
+            write_row(&mut out, &state, &mut aux)?;
+            rows += 1;
+        }
+    }
+    out.flush()?;
+    let wall = started.elapsed().as_secs_f64();
+    let sim = steps as f64 * a.dt;
+    println!(
+        "wrote {rows} rows to {} ({} s simulated, dt = {} s, {:?}; {:.3} s wall, real-time factor {:.1})",
+        a.csv.display(),
+        sim,
+        a.dt,
+        a.integrator,
+        wall,
+        if wall > 0.0 { sim / wall } else { f64::INFINITY }
+    );
+    Ok(())
+}

@@ -1,0 +1,198 @@
+//! Time integration of the skeleton on its configuration manifold.
+//!
+//! Joint coordinates live in a vector space; a floating base's orientation lives on SO(3)
+//! (stored as a unit quaternion) and its position in R³ with `p' = R v_lin`. RK4 is the
+//! Runge–Kutta–Munthe-Kaas scheme: stage orientations are `R0 exp(u)`, and each stage's body
+//! angular velocity is pulled back to `R0`'s Lie algebra with the truncated inverse of `dexp`,
+//! which keeps the method fourth order and the quaternion unit.
+
+use super::aba::aba_parts;
+use super::{base_quaternion, passive_forces, Inputs, Scratch, State};
+use crate::model::{JointMotion, Model};
+use nalgebra::{DVector, UnitQuaternion, Vector3};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// Fourth-order Runge–Kutta (Munthe-Kaas on the base orientation).
+    #[default]
+    Rk4,
+    /// Semi-implicit (symplectic) Euler: v += dt a(q, v), then q ⊕= dt v.
+    SemiImplicitEuler,
+}
+
+impl std::str::FromStr for Integrator {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "rk4" => Ok(Self::Rk4),
+            "euler" | "semi-implicit-euler" => Ok(Self::SemiImplicitEuler),
+            _ => Err(format!("unknown integrator '{s}' (expected rk4 or euler)")),
+        }
+    }
+}
+
+/// Advances a [`State`] over a [`Model`]; holds every buffer a step needs, so that stepping
+/// allocates nothing.
+#[derive(Clone, Debug)]
+pub struct Stepper {
+    pub integrator: Integrator,
+    pub scratch: Scratch,
+    q_stage: DVector<f64>,
+    v_stage: DVector<f64>,
+    tau_total: DVector<f64>,
+    passive: DVector<f64>,
+    /// Stage derivatives: `dq` is a tangent vector laid out like `v` (base: world-frame
+    /// position rate, then the Lie-algebra increment of the orientation), `dv` the accelerations.
+    dq: [DVector<f64>; 4],
+    dv: [DVector<f64>; 4],
+}
+
+impl Stepper {
+    pub fn new(model: &Model, integrator: Integrator) -> Self {
+        let z = || DVector::zeros(model.nv);
+        Self {
+            integrator,
+            scratch: Scratch::new(model),
+            q_stage: DVector::zeros(model.nq),
+            v_stage: z(),
+            tau_total: z(),
+            passive: z(),
+            dq: [z(), z(), z(), z()],
+            dv: [z(), z(), z(), z()],
+        }
+    }
+
+    /// One step of `dt` seconds with inputs held constant.
+    pub fn step(&mut self, model: &Model, state: &mut State, inputs: &Inputs, dt: f64) {
+        match self.integrator {
+            Integrator::Rk4 => self.step_rk4(model, state, inputs, dt),
+            Integrator::SemiImplicitEuler => self.step_euler(model, state, inputs, dt),
+        }
+        state.t += dt;
+    }
+
+    /// Accelerations at (q, v) into `dv[k]`, configuration rates into `dq[k]`.
+    fn derivative(
+        &mut self,
+        model: &Model,
+        k: usize,
+        use_stage: bool,
+        state: &State,
+        inputs: &Inputs,
+    ) {
+        let (q, v) = if use_stage {
+            (&self.q_stage, &self.v_stage)
+        } else {
+            (&state.q, &state.v)
+        };
+        passive_forces(model, v, &mut self.passive);
+        self.tau_total.copy_from(&inputs.tau);
+        self.tau_total += &self.passive;
+        aba_parts(
+            model,
+            q.as_slice(),
+            v.as_slice(),
+            self.tau_total.as_slice(),
+            &inputs.f_ext,
+            &mut self.scratch,
+        );
+        self.dv[k].copy_from(&self.scratch.qdd);
+        self.dq[k].copy_from(v);
+        for b in &model.bodies {
+            if b.motion == JointMotion::Free {
+                // p' = R v_lin (world); the angular part stays the body rate.
+                let rot = base_quaternion(&q.as_slice()[b.idx_q..b.idx_q + 7]);
+                let i = b.idx_v;
+                let pd = rot * Vector3::new(v[i], v[i + 1], v[i + 2]);
+                self.dq[k][i] = pd.x;
+                self.dq[k][i + 1] = pd.y;
+                self.dq[k][i + 2] = pd.z;
+            }
+        }
+    }
+
+    fn step_rk4(&mut self, model: &Model, state: &mut State, inputs: &Inputs, dt: f64) {
+        let h = dt;
+        self.derivative(model, 0, false, state, inputs);
+        for (k, c) in [(1usize, 0.5), (2, 0.5), (3, 1.0)] {
+            retract(model, &state.q, &self.dq[k - 1], c * h, &mut self.q_stage);
+            self.v_stage.copy_from(&state.v);
+            self.v_stage.axpy(c * h, &self.dv[k - 1], 1.0);
+            self.derivative(model, k, true, state, inputs);
+            // Pull the stage's body rate back to R0's algebra: u' = w + u×w/2 + u×(u×w)/12.
+            for b in &model.bodies {
+                if b.motion == JointMotion::Free {
+                    let i = b.idx_v + 3;
+                    let u = Vector3::new(
+                        self.dq[k - 1][i],
+                        self.dq[k - 1][i + 1],
+                        self.dq[k - 1][i + 2],
+                    ) * (c * h);
+                    let w = Vector3::new(self.dq[k][i], self.dq[k][i + 1], self.dq[k][i + 2]);
+                    let uw = u.cross(&w);
+                    let corrected = w + uw * 0.5 + u.cross(&uw) / 12.0;
+                    self.dq[k][i] = corrected.x;
+                    self.dq[k][i + 1] = corrected.y;
+                    self.dq[k][i + 2] = corrected.z;
+                }
+            }
+        }
+        // Weighted sums into slot 0.
+        let [d0, d1, d2, d3] = &mut self.dq;
+        d0.axpy(2.0, d1, 1.0);
+        d0.axpy(2.0, d2, 1.0);
+        d0.axpy(1.0, d3, 1.0);
+        let [a0, a1, a2, a3] = &mut self.dv;
+        a0.axpy(2.0, a1, 1.0);
+        a0.axpy(2.0, a2, 1.0);
+        a0.axpy(1.0, a3, 1.0);
+        retract(model, &state.q, &self.dq[0], h / 6.0, &mut self.q_stage);
+        state.q.copy_from(&self.q_stage);
+        state.v.axpy(h / 6.0, &self.dv[0], 1.0);
+    }
+
+    fn step_euler(&mut self, model: &Model, state: &mut State, inputs: &Inputs, dt: f64) {
+        self.derivative(model, 0, false, state, inputs);
+        state.v.axpy(dt, &self.dv[0], 1.0);
+        // Positions move with the new velocity (the symplectic variant).
+        self.v_stage.copy_from(&state.v);
+        self.dq[1].copy_from(&state.v);
+        for b in &model.bodies {
+            if b.motion == JointMotion::Free {
+                let rot = base_quaternion(&state.q.as_slice()[b.idx_q..b.idx_q + 7]);
+                let i = b.idx_v;
+                let pd = rot * Vector3::new(state.v[i], state.v[i + 1], state.v[i + 2]);
+                self.dq[1][i] = pd.x;
+                self.dq[1][i + 1] = pd.y;
+                self.dq[1][i + 2] = pd.z;
+            }
+        }
+        retract(model, &state.q, &self.dq[1], dt, &mut self.q_stage);
+        state.q.copy_from(&self.q_stage);
+    }
+}
+
+/// `out = q ⊕ (h dq)`: joints add; a base adds its position rate and rotates by `exp(h w)`.
+pub fn retract(model: &Model, q: &DVector<f64>, dq: &DVector<f64>, h: f64, out: &mut DVector<f64>) {
+    for b in &model.bodies {
+        match b.motion {
+            JointMotion::Free => {
+                let (iq, iv) = (b.idx_q, b.idx_v);
+                for k in 0..3 {
+                    out[iq + k] = q[iq + k] + h * dq[iv + k];
+                }
+                let r0 = base_quaternion(&q.as_slice()[iq..iq + 7]);
+                let w = Vector3::new(dq[iv + 3], dq[iv + 4], dq[iv + 5]) * h;
+                let r1 = r0 * UnitQuaternion::from_scaled_axis(w);
+                // Canonical sign (w >= 0) so equal rotations print equal.
+                let c = r1.into_inner();
+                let s = if c.w < 0.0 { -1.0 } else { 1.0 };
+                out[iq + 3] = s * c.i;
+                out[iq + 4] = s * c.j;
+                out[iq + 5] = s * c.k;
+                out[iq + 6] = s * c.w;
+            }
+            _ => out[b.idx_q] = q[b.idx_q] + h * dq[b.idx_v],
+        }
+    }
+}

@@ -1,0 +1,75 @@
+//! Forward kinematics of bodies and frames, energies, momentum.
+
+use super::spatial::{Force, Motion, Pose};
+use super::{joint_pose, joint_velocity, Scratch};
+use crate::model::Model;
+use nalgebra::DVector;
+
+/// Kinetic, potential (zero at the world origin's height) and mechanical energy, J.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Energy {
+    pub kinetic: f64,
+    pub potential: f64,
+}
+
+impl Energy {
+    pub fn mechanical(&self) -> f64 {
+        self.kinetic + self.potential
+    }
+}
+
+/// Body poses in the world and body velocities (body frame), into `scratch`.
+pub fn forward_kinematics(model: &Model, q: &DVector<f64>, v: &DVector<f64>, s: &mut Scratch) {
+    let (q, v) = (q.as_slice(), v.as_slice());
+    for (i, b) in model.bodies.iter().enumerate() {
+        let up = b
+            .tree
+            .compose(&joint_pose(&b.motion, &q[b.idx_q..b.idx_q + b.nq()]));
+        s.pose_up[i] = up;
+        let vj = joint_velocity(&b.motion, &v[b.idx_v..b.idx_v + b.nv()]);
+        match b.parent {
+            Some(p) => {
+                s.pose_world[i] = s.pose_world[p].compose(&up);
+                s.vel[i] = up.inv_act_motion(&s.vel[p]) + vj;
+            }
+            None => {
+                s.pose_world[i] = up;
+                s.vel[i] = vj;
+            }
+        }
+    }
+}
+
+/// The world placement of every URDF link frame (merged fixed links included), after
+/// [`forward_kinematics`].
+pub fn frame_poses(model: &Model, s: &Scratch, out: &mut [Pose]) {
+    for (f, o) in model.frames.iter().zip(out.iter_mut()) {
+        *o = match f.body {
+            Some(b) => s.pose_world[b].compose(&f.placement),
+            None => f.placement,
+        };
+    }
+}
+
+/// Energies after [`forward_kinematics`].
+pub fn energy(model: &Model, s: &Scratch) -> Energy {
+    let mut kinetic = 0.0;
+    let mut potential = 0.0;
+    for (i, b) in model.bodies.iter().enumerate() {
+        let vel: Motion = s.vel[i];
+        kinetic += 0.5 * vel.dot(&b.inertia.mul_motion(&vel));
+        let com = s.pose_world[i].transform_point(&b.inertia.com);
+        potential -= b.inertia.mass * model.gravity.dot(&com);
+    }
+    Energy { kinetic, potential }
+}
+
+/// Total spatial momentum in world coordinates, about the world origin (angular, linear),
+/// after [`forward_kinematics`].
+pub fn momentum(model: &Model, s: &Scratch) -> Force {
+    let mut h = Force::ZERO;
+    for (i, b) in model.bodies.iter().enumerate() {
+        h += s.pose_world[i].act_force(&b.inertia.mul_motion(&s.vel[i]));
+    }
+    h
+}

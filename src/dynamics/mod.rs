@@ -1,0 +1,176 @@
+//! Rigid-body dynamics of the skeleton: spatial algebra, forward kinematics, Featherstone's
+//! articulated-body algorithm (ABA), RNEA, CRBA, energies and integrators.
+//!
+//! `q` layout: a floating base first (`x y z` world position of the base frame, then the unit
+//! quaternion `qx qy qz qw` from base to world), then one coordinate per joint in URDF file
+//! order. `v`: the base twist in the base frame (linear `vx vy vz`, then angular `wx wy wz`),
+//! then one rate per joint. Generalised forces follow `v` (base: force then torque, base frame).
+//! These are Pinocchio's conventions, so its states and ours compare entry by entry once the
+//! joints are put in the same order.
+
+pub mod aba;
+pub mod crba;
+pub mod integrate;
+pub mod kinematics;
+pub mod rnea;
+pub mod spatial;
+
+pub use integrate::{Integrator, Stepper};
+pub use kinematics::Energy;
+
+use crate::model::{JointMotion, Model};
+use nalgebra::{DMatrix, DVector, UnitQuaternion};
+use spatial::{ArticulatedInertia, Force, Motion, Pose, Vec3};
+
+/// The changing part of the skeleton: configuration, velocity, time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct State {
+    pub q: DVector<f64>,
+    pub v: DVector<f64>,
+    pub t: f64,
+}
+
+impl State {
+    /// At the neutral configuration, at rest, at t = 0.
+    pub fn new(model: &Model) -> Self {
+        Self {
+            q: model.neutral_q(),
+            v: DVector::zeros(model.nv),
+            t: 0.0,
+        }
+    }
+}
+
+/// What drives the skeleton during a step (held constant over it).
+#[derive(Clone, Debug)]
+pub struct Inputs {
+    /// Generalised forces, laid out like `v`.
+    pub tau: DVector<f64>,
+    /// External spatial force on each body, in the body frame, about the body origin (empty:
+    /// none). Contact wrenches enter here.
+    pub f_ext: Vec<Force>,
+}
+
+impl Inputs {
+    pub fn new(model: &Model) -> Self {
+        Self {
+            tau: DVector::zeros(model.nv),
+            f_ext: Vec::new(),
+        }
+    }
+}
+
+/// Buffers the algorithms write into, sized once for a model: nothing is allocated per call.
+#[derive(Clone, Debug)]
+pub struct Scratch {
+    /// Each body's frame in its parent's (after the joint moved).
+    pub pose_up: Vec<Pose>,
+    /// Each body's frame in the world.
+    pub pose_world: Vec<Pose>,
+    /// Body velocity and acceleration, body frame.
+    pub vel: Vec<Motion>,
+    pub acc: Vec<Motion>,
+    pub(crate) bias: Vec<Motion>,
+    pub(crate) ia: Vec<ArticulatedInertia>,
+    pub(crate) pa: Vec<Force>,
+    pub(crate) u_col: Vec<Force>,
+    pub(crate) d_inv: Vec<f64>,
+    pub(crate) u_scalar: Vec<f64>,
+    pub(crate) force: Vec<Force>,
+    /// Joint accelerations from ABA, laid out like `v`.
+    pub qdd: DVector<f64>,
+    /// Generalised forces from RNEA.
+    pub tau: DVector<f64>,
+    /// Joint-space inertia from CRBA (full, symmetric).
+    pub mass_matrix: DMatrix<f64>,
+}
+
+impl Scratch {
+    pub fn new(model: &Model) -> Self {
+        let n = model.bodies.len();
+        Self {
+            pose_up: vec![Pose::IDENTITY; n],
+            pose_world: vec![Pose::IDENTITY; n],
+            vel: vec![Motion::ZERO; n],
+            acc: vec![Motion::ZERO; n],
+            bias: vec![Motion::ZERO; n],
+            ia: vec![ArticulatedInertia::ZERO; n],
+            pa: vec![Force::ZERO; n],
+            u_col: vec![Force::ZERO; n],
+            d_inv: vec![0.0; n],
+            u_scalar: vec![0.0; n],
+            force: vec![Force::ZERO; n],
+            qdd: DVector::zeros(model.nv),
+            tau: DVector::zeros(model.nv),
+            mass_matrix: DMatrix::zeros(model.nv, model.nv),
+        }
+    }
+}
+
+/// The joint's own motion: its frame after moving, in its frame before moving.
+#[inline]
+pub(crate) fn joint_pose(motion: &JointMotion, q: &[f64]) -> Pose {
+    match *motion {
+        JointMotion::Revolute { axis } => {
+            let (s, c) = q[0].sin_cos();
+            // Rodrigues: R = c I + s [a]x + (1 - c) a a^T.
+            let k = spatial::skew(&axis);
+            let rot = spatial::Mat3::identity() * c + k * s + axis * axis.transpose() * (1.0 - c);
+            Pose::new(rot, Vec3::zeros())
+        }
+        JointMotion::Prismatic { axis } => Pose::new(spatial::Mat3::identity(), axis * q[0]),
+        JointMotion::Free => {
+            let quat = base_quaternion(q);
+            Pose::from_quaternion(&quat, Vec3::new(q[0], q[1], q[2]))
+        }
+    }
+}
+
+/// The base quaternion from `q[3..7]` (x, y, z, w), normalised.
+#[inline]
+pub(crate) fn base_quaternion(q: &[f64]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[6], q[3], q[4], q[5]))
+}
+
+/// Column `k` of a joint's motion subspace (in the body frame), in `v`'s order.
+#[inline]
+pub(crate) fn dof_motion(motion: &JointMotion, k: usize) -> Motion {
+    match *motion {
+        JointMotion::Revolute { axis } => Motion::new(axis, Vec3::zeros()),
+        JointMotion::Prismatic { axis } => Motion::new(Vec3::zeros(), axis),
+        JointMotion::Free => {
+            let mut e = Vec3::zeros();
+            e[k % 3] = 1.0;
+            if k < 3 {
+                Motion::new(Vec3::zeros(), e)
+            } else {
+                Motion::new(e, Vec3::zeros())
+            }
+        }
+    }
+}
+
+/// The joint velocity `S qd` of body `b` from `v`.
+#[inline]
+pub(crate) fn joint_velocity(motion: &JointMotion, v: &[f64]) -> Motion {
+    match *motion {
+        JointMotion::Revolute { axis } => Motion::new(axis * v[0], Vec3::zeros()),
+        JointMotion::Prismatic { axis } => Motion::new(Vec3::zeros(), axis * v[0]),
+        JointMotion::Free => Motion::new(Vec3::new(v[3], v[4], v[5]), Vec3::new(v[0], v[1], v[2])),
+    }
+}
+
+/// Joint friction and damping as generalised forces (added to the commanded `tau`).
+pub fn passive_forces(model: &Model, v: &DVector<f64>, out: &mut DVector<f64>) {
+    out.fill(0.0);
+    if !model.joint_damping {
+        return;
+    }
+    for b in &model.bodies {
+        if b.motion == JointMotion::Free {
+            continue;
+        }
+        let qd = v[b.idx_v];
+        out[b.idx_v] = -b.damping * qd - b.friction * (qd / model.friction_velocity).tanh();
+    }
+}

@@ -1,0 +1,225 @@
+//! The fixed part of a simulation: the kinematic tree built once from a URDF.
+//!
+//! A [`Model`] holds what never changes during a run (tree, joint axes, inertias, frames,
+//! collision geometry). What changes lives in [`crate::dynamics::State`].
+
+mod paths;
+mod urdf;
+
+pub use paths::PackagePaths;
+pub use urdf::{load_urdf, load_urdf_str, BaseMode, LoadOptions, Loaded};
+
+use crate::dynamics::spatial::{Pose, RigidInertia, Vec3};
+use std::path::PathBuf;
+
+/// How a body moves relative to its parent (motion subspace in the body frame).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum JointMotion {
+    /// 6-DOF floating base: position (world) + unit quaternion, twist in the base frame.
+    Free,
+    /// Rotation about a unit axis (URDF revolute and continuous).
+    Revolute { axis: Vec3 },
+    /// Translation along a unit axis.
+    Prismatic { axis: Vec3 },
+}
+
+/// The URDF joint type a body hangs on, kept for output and for what limits mean.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointType {
+    Floating,
+    Revolute,
+    Continuous,
+    Prismatic,
+}
+
+/// URDF `<limit>`; infinite where the URDF gives none (continuous joints, floating base).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimits {
+    pub lower: f64,
+    pub upper: f64,
+    pub effort: f64,
+    pub velocity: f64,
+}
+
+impl JointLimits {
+    pub const NONE: JointLimits = JointLimits {
+        lower: f64::NEG_INFINITY,
+        upper: f64::INFINITY,
+        effort: f64::INFINITY,
+        velocity: f64::INFINITY,
+    };
+}
+
+/// One rigid body of the tree: a movable URDF link with every link fixed to it merged in.
+#[derive(Clone, Debug)]
+pub struct Body {
+    /// The URDF link this body starts from.
+    pub link: String,
+    /// The joint that moves it (`root_joint` for a floating base made by `--floating-base`).
+    pub joint: String,
+    pub joint_type: JointType,
+    pub motion: JointMotion,
+    /// Parent body index; `None` is the world. Parents always come before children.
+    pub parent: Option<usize>,
+    /// The joint frame at zero motion, in the parent body's frame.
+    pub tree: Pose,
+    /// Inertia in the body frame, including the links merged through fixed joints.
+    pub inertia: RigidInertia,
+    /// Offset of this joint's coordinates in `q` and in `v`.
+    pub idx_q: usize,
+    pub idx_v: usize,
+    pub limits: JointLimits,
+    /// URDF `<dynamics damping friction>` (N·m·s/rad or N·s/m; N·m or N).
+    pub damping: f64,
+    pub friction: f64,
+    /// Bodies whose parent is this one.
+    pub children: Vec<usize>,
+}
+
+impl Body {
+    pub fn nq(&self) -> usize {
+        match self.motion {
+            JointMotion::Free => 7,
+            _ => 1,
+        }
+    }
+
+    pub fn nv(&self) -> usize {
+        match self.motion {
+            JointMotion::Free => 6,
+            _ => 1,
+        }
+    }
+}
+
+/// A URDF link's frame: attached to a body (or the world) at a fixed placement.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    pub name: String,
+    /// `None`: fixed to the world.
+    pub body: Option<usize>,
+    pub placement: Pose,
+}
+
+/// A collision shape of a link, in the link's frame.
+#[derive(Clone, Debug)]
+pub enum Shape {
+    Box {
+        size: Vec3,
+    },
+    Cylinder {
+        radius: f64,
+        length: f64,
+    },
+    Capsule {
+        radius: f64,
+        length: f64,
+    },
+    Sphere {
+        radius: f64,
+    },
+    /// `path` is `None` when the URI could not be resolved (a warning was given).
+    Mesh {
+        uri: String,
+        path: Option<PathBuf>,
+        scale: Vec3,
+    },
+}
+
+#[derive(Clone, Debug)]
+pub struct Collision {
+    /// Index into [`Model::frames`] of the link that owns it.
+    pub frame: usize,
+    pub origin: Pose,
+    pub shape: Shape,
+}
+
+/// The whole fixed model.
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub name: String,
+    /// The URDF it was read from (for messages).
+    pub source: PathBuf,
+    pub bodies: Vec<Body>,
+    pub frames: Vec<Frame>,
+    pub collisions: Vec<Collision>,
+    pub nq: usize,
+    pub nv: usize,
+    /// World-frame gravity, m/s².
+    pub gravity: Vec3,
+    /// Apply URDF joint damping and friction (off: the ideal, conservative model).
+    pub joint_damping: bool,
+    /// Coulomb friction is smoothed as `friction * tanh(qd / friction_velocity)` so that the
+    /// right-hand side stays smooth for RK4; rad/s or m/s.
+    pub friction_velocity: f64,
+    /// Bodies of the movable joints in URDF file order (floating base, if any, first): the
+    /// order of `q`, `v` and of the CSV columns.
+    pub joint_order: Vec<usize>,
+    /// Bodies in Pinocchio's joint order (depth-first from the root, child joints, fixed ones
+    /// included, visited in byte-wise order of their names, as urdfdom's `std::map` does). Used
+    /// to read states written by Pinocchio.
+    pub pinocchio_order: Vec<usize>,
+}
+
+impl Model {
+    pub fn floating_base(&self) -> bool {
+        self.bodies
+            .first()
+            .is_some_and(|b| b.motion == JointMotion::Free)
+    }
+
+    /// Names of the scalar coordinates of `q`, in order, as used in CSV columns without the
+    /// `q_` prefix (`base_x … base_qw`, then joint names).
+    pub fn q_names(&self) -> Vec<String> {
+        let mut names = Vec::with_capacity(self.nq);
+        for &b in &self.joint_order {
+            match self.bodies[b].motion {
+                JointMotion::Free => {
+                    for s in ["x", "y", "z", "qx", "qy", "qz", "qw"] {
+                        names.push(format!("base_{s}"));
+                    }
+                }
+                _ => names.push(self.bodies[b].joint.clone()),
+            }
+        }
+        names
+    }
+
+    /// Names of the scalar coordinates of `v` (and of torques), in order.
+    pub fn v_names(&self) -> Vec<String> {
+        let mut names = Vec::with_capacity(self.nv);
+        for &b in &self.joint_order {
+            match self.bodies[b].motion {
+                JointMotion::Free => {
+                    for s in ["vx", "vy", "vz", "wx", "wy", "wz"] {
+                        names.push(format!("base_{s}"));
+                    }
+                }
+                _ => names.push(self.bodies[b].joint.clone()),
+            }
+        }
+        names
+    }
+
+    /// The neutral configuration: zero joint angles, base at the origin with identity rotation.
+    pub fn neutral_q(&self) -> nalgebra::DVector<f64> {
+        let mut q = nalgebra::DVector::zeros(self.nq);
+        if self.floating_base() {
+            q[6] = 1.0;
+        }
+        q
+    }
+
+    pub fn body_index(&self, link: &str) -> Option<usize> {
+        self.bodies.iter().position(|b| b.link == link)
+    }
+
+    pub fn frame_index(&self, name: &str) -> Option<usize> {
+        self.frames.iter().position(|f| f.name == name)
+    }
+
+    /// Total mass of all bodies.
+    pub fn total_mass(&self) -> f64 {
+        self.bodies.iter().map(|b| b.inertia.mass).sum()
+    }
+}
