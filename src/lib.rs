@@ -7,3 +7,4 @@
 pub mod cli;
 pub mod dynamics;
 pub mod model;
+pub mod sim;

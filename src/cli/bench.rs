@@ -20,6 +20,8 @@ use std::path::{Path, PathBuf};
 pub enum BenchCommand {
     /// ABA, RNEA, CRBA and RK4-step cost on one robot.
     Dynamics(DynamicsArgs),
+    /// Error against reference trajectories (Pinocchio) per integrator and step size.
+    Accuracy(super::accuracy::AccuracyArgs),
 }
 
 #[derive(Args, Debug)]
@@ -47,6 +49,7 @@ pub struct DynamicsArgs {
 pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
     match cmd {
         BenchCommand::Dynamics(a) => dynamics(a),
+        BenchCommand::Accuracy(a) => super::accuracy::run(a),
     }
 }
 

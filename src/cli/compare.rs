@@ -33,6 +33,12 @@ pub struct Comparison {
 pub fn compare_csv(run: &Path, reference: &Path, until: Option<f64>) -> Result<Comparison> {
     let a = Table::read(run)?;
     let b = Table::read(reference)?;
+    compare_tables(&a, &b, until).map_err(|e| anyhow::anyhow!("{}: {e}", run.display()))
+}
+
+/// As [`compare_csv`], on tables in memory: every `q_`, `v_` and `mechanical_energy` column of
+/// the reference `b` must be in `a`.
+pub fn compare_tables(a: &Table, b: &Table, until: Option<f64>) -> Result<Comparison> {
     let (Some(ta), Some(tb)) = (a.column("t"), b.column("t")) else {
         bail!("both files need a 't' column");
     };
@@ -41,10 +47,7 @@ pub fn compare_csv(run: &Path, reference: &Path, until: Option<f64>) -> Result<C
         if col.starts_with("q_") || col.starts_with("v_") || col == "mechanical_energy" {
             match a.column(col) {
                 Some(ia) => pairs.push((col.clone(), ia, b.column(col).unwrap())),
-                None => bail!(
-                    "{}: no column '{col}' (the reference has it)",
-                    run.display()
-                ),
+                None => bail!("no column '{col}' (the reference has it)"),
             }
         }
     }

@@ -3,13 +3,14 @@
 //! Exit status: 0 on success, 2 for bad input (arguments, URDF, names, values), 1 when a run
 //! fails on its own (e.g. the state diverged).
 
+mod accuracy;
 mod bench;
 mod compare;
 pub mod csv;
 mod names;
 mod simulate;
 
-pub use compare::{compare_csv, Comparison};
+pub use compare::{compare_csv, compare_tables, Comparison};
 
 use clap::{Parser, Subcommand};
 

@@ -3,11 +3,10 @@
 use super::csv::fmt_f64;
 use super::names::{parse_assignments, parse_vec3};
 use super::{runtime_error, warn_all, CliError};
-use crate::dynamics::kinematics::{energy, forward_kinematics};
-use crate::dynamics::rnea::gravity_torques;
 use crate::dynamics::spatial::Vec3;
-use crate::dynamics::{Inputs, Integrator, Scratch, State, Stepper};
+use crate::dynamics::{Inputs, Integrator, State};
 use crate::model::{load_urdf, BaseMode, LoadOptions, Model, PackagePaths};
+use crate::sim::{self, RunConfig, RunError};
 use anyhow::{bail, Context};
 use clap::Args;
 use std::io::Write;
@@ -161,28 +160,22 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     let Setup {
         model,
         mut state,
-        mut inputs,
+        inputs,
     } = setup(&a)?;
-    let commanded = inputs.tau.clone();
-    let mut stepper = Stepper::new(&model, a.integrator);
-    let mut aux = Scratch::new(&model);
-
     let file = std::fs::File::create(&a.csv)
         .with_context(|| format!("cannot create {}", a.csv.display()))?;
     let mut out = std::io::BufWriter::new(file);
-    let mut header = vec!["t".to_string()];
-    header.extend(model.q_names().iter().map(|n| format!("q_{n}")));
-    header.extend(model.v_names().iter().map(|n| format!("v_{n}")));
-    header.extend(["kinetic_energy", "potential_energy", "mechanical_energy"].map(String::from));
-    writeln!(out, "{}", header.join(","))?;
-
+    writeln!(out, "{}", csv_header(&model).join(","))?;
     let mut buf = ryu::Buffer::new();
-    let mut write_row = |out: &mut std::io::BufWriter<std::fs::File>,
-                         state: &State,
-                         aux: &mut Scratch|
-     -> std::io::Result<()> {
-        forward_kinematics(&model, &state.q, &state.v, aux);
-        let e = energy(&model, aux);
+    let cfg = RunConfig {
+        integrator: a.integrator,
+        dt: a.dt,
+        steps,
+        output_every: every,
+        gravity_compensation: a.gravity_compensation,
+    };
+    let started = std::time::Instant::now();
+    let result = sim::run(&model, &mut state, &inputs, &cfg, |state, e| {
         write!(out, "{}", fmt_f64(state.t, &mut buf))?;
         for x in state.q.iter().chain(state.v.iter()) {
             write!(out, ",{}", fmt_f64(*x, &mut buf))?;
@@ -190,46 +183,39 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         for x in [e.kinetic, e.potential, e.mechanical()] {
             write!(out, ",{}", fmt_f64(x, &mut buf))?;
         }
-        writeln!(out)
-    };
-
-    let started = std::time::Instant::now();
-    write_row(&mut out, &state, &mut aux)?;
-    let mut rows = 1u64;
-    for k in 1..=steps {
-        if a.gravity_compensation {
-            gravity_torques(&model, &state.q, &mut aux);
-            inputs.tau.copy_from(&commanded);
-            inputs.tau += &aux.tau;
-        }
-        stepper.step(&model, &mut state, &inputs, a.dt);
-        // Time from the step count, not by accumulation, so rows land on exact multiples.
-        state.t = k as f64 * a.dt;
-        if k % every == 0 || k == steps {
-            if !state.q.iter().chain(state.v.iter()).all(|x| x.is_finite()) {
-                out.flush()?;
-                return Err(runtime_error(anyhow::anyhow!(
-                    "the state diverged (NaN or infinity) at t = {} s; {rows} rows before it are \
-                     in {} (try a smaller --dt or --integrator rk4)",
-                    state.t,
-                    a.csv.display()
-                )));
-            }
-            write_row(&mut out, &state, &mut aux)?;
-            rows += 1;
-        }
-    }
+        writeln!(out)?;
+        Ok(())
+    });
     out.flush()?;
+    let rows = match result {
+        Ok(rows) => rows,
+        Err(RunError::Diverged { t, rows }) => {
+            return Err(runtime_error(anyhow::anyhow!(
+                "the state diverged (NaN or infinity) at t = {t} s; the {rows} rows before it \
+                 are in {} (try a smaller --dt or --integrator rk4)",
+                a.csv.display()
+            )))
+        }
+        Err(RunError::Output(e)) => return Err(e.into()),
+    };
     let wall = started.elapsed().as_secs_f64();
-    let sim = steps as f64 * a.dt;
+    let simulated = steps as f64 * a.dt;
     println!(
-        "wrote {rows} rows to {} ({} s simulated, dt = {} s, {:?}; {:.3} s wall, real-time factor {:.1})",
+        "wrote {rows} rows to {} ({simulated} s simulated, dt = {} s, {:?}; {wall:.3} s wall, \
+         real-time factor {:.1})",
         a.csv.display(),
-        sim,
         a.dt,
         a.integrator,
-        wall,
-        if wall > 0.0 { sim / wall } else { f64::INFINITY }
+        simulated / wall.max(1e-9)
     );
     Ok(())
+}
+
+/// `t, q_…, v_…, kinetic_energy, potential_energy, mechanical_energy`.
+pub fn csv_header(model: &Model) -> Vec<String> {
+    let mut header = vec!["t".to_string()];
+    header.extend(model.q_names().iter().map(|n| format!("q_{n}")));
+    header.extend(model.v_names().iter().map(|n| format!("v_{n}")));
+    header.extend(["kinetic_energy", "potential_energy", "mechanical_energy"].map(String::from));
+    header
 }

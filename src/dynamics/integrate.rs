@@ -20,6 +20,16 @@ pub enum Integrator {
     SemiImplicitEuler,
 }
 
+impl Integrator {
+    /// The name used on the command line.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Rk4 => "rk4",
+            Self::SemiImplicitEuler => "euler",
+        }
+    }
+}
+
 impl std::str::FromStr for Integrator {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {

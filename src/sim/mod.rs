@@ -1,0 +1,71 @@
+//! The simulation loop shared by the CLI, the benchmarks and (later) the ROS node and replay.
+//!
+//! For now this is the skeleton alone: a fixed step, inputs held constant, a callback at every
+//! output row. Flesh and collisions plug in here as the paper's five-step iteration.
+
+use crate::dynamics::kinematics::{energy, forward_kinematics};
+use crate::dynamics::rnea::gravity_torques;
+use crate::dynamics::{Energy, Inputs, Integrator, Scratch, State, Stepper};
+use crate::model::Model;
+use nalgebra::DVector;
+
+/// How a run is stepped.
+#[derive(Clone, Copy, Debug)]
+pub struct RunConfig {
+    pub integrator: Integrator,
+    pub dt: f64,
+    /// Number of steps.
+    pub steps: u64,
+    /// One output row every this many steps (and always after the last one).
+    pub output_every: u64,
+    /// Add the gravity torques g(q) to the commanded torques at every step.
+    pub gravity_compensation: bool,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("the state diverged (NaN or infinity) at t = {t} s, after {rows} output rows")]
+    Diverged { t: f64, rows: u64 },
+    #[error(transparent)]
+    Output(#[from] anyhow::Error),
+}
+
+/// Steps `state` as configured, calling `on_row(state, energy)` at t = 0 and every output
+/// interval. Returns the number of rows written.
+pub fn run(
+    model: &Model,
+    state: &mut State,
+    inputs: &Inputs,
+    cfg: &RunConfig,
+    mut on_row: impl FnMut(&State, &Energy) -> anyhow::Result<()>,
+) -> Result<u64, RunError> {
+    let mut stepper = Stepper::new(model, cfg.integrator);
+    let mut aux = Scratch::new(model);
+    let mut step_inputs = inputs.clone();
+    let t0 = state.t;
+    let mut row = |state: &State, aux: &mut Scratch| -> anyhow::Result<()> {
+        forward_kinematics(model, &state.q, &state.v, aux);
+        on_row(state, &energy(model, aux))
+    };
+    row(state, &mut aux)?;
+    let mut rows = 1u64;
+    let commanded: DVector<f64> = inputs.tau.clone();
+    for k in 1..=cfg.steps {
+        if cfg.gravity_compensation {
+            gravity_torques(model, &state.q, &mut aux);
+            step_inputs.tau.copy_from(&commanded);
+            step_inputs.tau += &aux.tau;
+        }
+        stepper.step(model, state, &step_inputs, cfg.dt);
+        // Time from the step count, not accumulated, so rows land on exact multiples.
+        state.t = t0 + k as f64 * cfg.dt;
+        if k % cfg.output_every == 0 || k == cfg.steps {
+            if !state.q.iter().chain(state.v.iter()).all(|x| x.is_finite()) {
+                return Err(RunError::Diverged { t: state.t, rows });
+            }
+            row(state, &mut aux)?;
+            rows += 1;
+        }
+    }
+    Ok(rows)
+}
