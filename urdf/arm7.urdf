@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- A 7-DOF arm written for soft_skin: seven uniform cylinders stacked along z, joint axes
-     alternating z, y, z, y, z, y, z; a fixed tool frame at the tip. Masses 4.0 ... 0.6 kg. -->
+<!-- A 7-DOF arm written for soft_skin: seven tubes stacked along z (thin-walled inertia: izz = m r^2, ixx = m (6 r^2 + L^2) / 12), joint axes
+     alternating z, y, z, y, z, y, z; a fixed tool frame at the tip. Masses 4.0 ... 1.0 kg. -->
 <robot name="arm7">
   <link name="base_link">
     <inertial>
@@ -29,7 +29,7 @@
     <inertial>
       <origin xyz="0 0 0.15" rpy="0 0 0"/>
       <mass value="4.0"/>
-      <inertia ixx="0.0336" ixy="0" ixz="0" iyy="0.0336" iyz="0" izz="0.0072"/>
+      <inertia ixx="0.0372" ixy="0" ixz="0" iyy="0.0372" iyz="0" izz="0.0144"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.15" rpy="0 0 0"/>
@@ -52,15 +52,15 @@
     <inertial>
       <origin xyz="0 0 0.15" rpy="0 0 0"/>
       <mass value="3.5"/>
-      <inertia ixx="0.0288969" ixy="0" ixz="0" iyy="0.0288969" iyz="0" izz="0.00529375"/>
+      <inertia ixx="0.03255" ixy="0" ixz="0" iyy="0.03255" iyz="0" izz="0.0126"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.15" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.055" length="0.3"/></geometry>
+      <geometry><cylinder radius="0.06" length="0.3"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 0 0.15" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.055" length="0.3"/></geometry>
+      <geometry><cylinder radius="0.06" length="0.3"/></geometry>
     </collision>
   </link>
   <joint name="joint3" type="revolute">
@@ -75,15 +75,15 @@
     <inertial>
       <origin xyz="0 0 0.14" rpy="0 0 0"/>
       <mass value="3.0"/>
-      <inertia ixx="0.021475" ixy="0" ixz="0" iyy="0.021475" iyz="0" izz="0.00375"/>
+      <inertia ixx="0.0241375" ixy="0" ixz="0" iyy="0.0241375" iyz="0" izz="0.009075"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.14" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.05" length="0.28"/></geometry>
+      <geometry><cylinder radius="0.055" length="0.28"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 0 0.14" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.05" length="0.28"/></geometry>
+      <geometry><cylinder radius="0.055" length="0.28"/></geometry>
     </collision>
   </link>
   <joint name="joint4" type="revolute">
@@ -98,15 +98,15 @@
     <inertial>
       <origin xyz="0 0 0.14" rpy="0 0 0"/>
       <mass value="2.5"/>
-      <inertia ixx="0.017599" ixy="0" ixz="0" iyy="0.017599" iyz="0" izz="0.00253125"/>
+      <inertia ixx="0.0201146" ixy="0" ixz="0" iyy="0.0201146" iyz="0" izz="0.0075625"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.14" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.045" length="0.28"/></geometry>
+      <geometry><cylinder radius="0.055" length="0.28"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 0 0.14" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.045" length="0.28"/></geometry>
+      <geometry><cylinder radius="0.055" length="0.28"/></geometry>
     </collision>
   </link>
   <joint name="joint5" type="revolute">
@@ -120,16 +120,16 @@
   <link name="link5">
     <inertial>
       <origin xyz="0 0 0.11" rpy="0 0 0"/>
-      <mass value="1.8"/>
-      <inertia ixx="0.00798" ixy="0" ixz="0" iyy="0.00798" iyz="0" izz="0.00144"/>
+      <mass value="2.0"/>
+      <inertia ixx="0.0105667" ixy="0" ixz="0" iyy="0.0105667" iyz="0" izz="0.005"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.11" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.04" length="0.22"/></geometry>
+      <geometry><cylinder radius="0.05" length="0.22"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 0 0.11" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.04" length="0.22"/></geometry>
+      <geometry><cylinder radius="0.05" length="0.22"/></geometry>
     </collision>
   </link>
   <joint name="joint6" type="revolute">
@@ -143,16 +143,16 @@
   <link name="link6">
     <inertial>
       <origin xyz="0 0 0.08" rpy="0 0 0"/>
-      <mass value="1.2"/>
-      <inertia ixx="0.0029275" ixy="0" ixz="0" iyy="0.0029275" iyz="0" izz="0.000735"/>
+      <mass value="1.5"/>
+      <inertia ixx="0.005075" ixy="0" ixz="0" iyy="0.005075" iyz="0" izz="0.00375"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.08" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.035" length="0.16"/></geometry>
+      <geometry><cylinder radius="0.05" length="0.16"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 0 0.08" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.035" length="0.16"/></geometry>
+      <geometry><cylinder radius="0.05" length="0.16"/></geometry>
     </collision>
   </link>
   <joint name="joint7" type="revolute">
@@ -166,16 +166,16 @@
   <link name="link7">
     <inertial>
       <origin xyz="0 0 0.05" rpy="0 0 0"/>
-      <mass value="0.6"/>
-      <inertia ixx="0.000635" ixy="0" ixz="0" iyy="0.000635" iyz="0" izz="0.00027"/>
+      <mass value="1.0"/>
+      <inertia ixx="0.00184583" ixy="0" ixz="0" iyy="0.00184583" iyz="0" izz="0.002025"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.05" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.03" length="0.1"/></geometry>
+      <geometry><cylinder radius="0.045" length="0.1"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 0 0.05" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.03" length="0.1"/></geometry>
+      <geometry><cylinder radius="0.045" length="0.1"/></geometry>
     </collision>
   </link>
   <joint name="tool_joint" type="fixed">

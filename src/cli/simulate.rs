@@ -27,22 +27,37 @@ pub struct SimulateArgs {
     #[arg(long, default_value = "rk4", value_name = "rk4|euler")]
     pub integrator: Integrator,
     /// Step size, s.
-    #[arg(long, default_value_t = 1e-3, value_name = "S")]
+    #[arg(
+        long,
+        default_value_t = 1e-3,
+        value_name = "S",
+        allow_hyphen_values = true
+    )]
     pub dt: f64,
     /// Simulated time, s.
-    #[arg(long, default_value_t = 1.0, value_name = "S")]
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "S",
+        allow_hyphen_values = true
+    )]
     pub duration: f64,
     /// One CSV row every this many seconds (a multiple of --dt).
-    #[arg(long, default_value_t = 1e-3, value_name = "S")]
+    #[arg(
+        long,
+        default_value_t = 1e-3,
+        value_name = "S",
+        allow_hyphen_values = true
+    )]
     pub output_every: f64,
     /// Initial configuration, NAME=VAL,... (names as the CSV's q_ columns without the prefix).
-    #[arg(long, value_name = "NAME=VAL,...")]
+    #[arg(long, value_name = "NAME=VAL,...", allow_hyphen_values = true)]
     pub q0: Vec<String>,
     /// Initial velocity, NAME=VAL,... (names as the CSV's v_ columns without the prefix).
-    #[arg(long, value_name = "NAME=VAL,...")]
+    #[arg(long, value_name = "NAME=VAL,...", allow_hyphen_values = true)]
     pub v0: Vec<String>,
     /// Constant joint torques/forces, NAME=VAL,... (N·m or N; base: force then torque, base frame).
-    #[arg(long, value_name = "NAME=VAL,...")]
+    #[arg(long, value_name = "NAME=VAL,...", allow_hyphen_values = true)]
     pub torque: Vec<String>,
     /// Gravity in the world frame, m/s².
     #[arg(
