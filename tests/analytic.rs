@@ -57,6 +57,9 @@ fn simple_pendulum_small_oscillation_period() {
     // Finite amplitude lengthens the period by θ₀²/16 (6e-8 here).
     let expected = t0 * (1.0 + amp * amp / 16.0);
     let rel = (period - expected).abs() / expected;
+    println!(
+        "pendulum: period {period:.12} s, closed form {expected:.12} s, relative error {rel:.2e}"
+    );
     assert!(rel < 1e-6, "period {period} s vs {expected} s: rel {rel:e}");
 }
 
@@ -76,7 +79,7 @@ fn undamped_arm_conserves_energy_under_rk4() {
         integrator: Integrator::Rk4,
         dt: 1e-3,
         steps: 10_000,
-        output_every: 10,
+        output_every: 1,
         gravity_compensation: false,
     };
     let mut e0 = None;
@@ -90,6 +93,7 @@ fn undamped_arm_conserves_energy_under_rk4() {
         Ok(())
     })
     .unwrap();
+    println!("arm7: RK4 dt=1e-3, 10 s: max |E - E0| / |E0| = {worst:.2e} (max KE {max_ke:.1} J)");
     assert!(
         max_ke > 10.0,
         "the arm must really move (max KE {max_ke} J)"
@@ -134,6 +138,11 @@ fn free_floating_robot_keeps_momentum_in_zero_gravity() {
             da = da.max((h.n - h0.n).norm() / h0.n.norm());
         }
         let e1 = energy(&model, &s).mechanical();
+        println!(
+            "{name}: floating, zero gravity, RK4 dt=5e-4, 1 s: linear momentum drift {dl:.2e}, \
+             angular {da:.2e}, energy {:.2e} (relative)",
+            (e1 - e0).abs() / e0
+        );
         assert!(
             h0.f.norm() > 1.0 && h0.n.norm() > 0.1,
             "{name}: a real tumble"
@@ -142,4 +151,49 @@ fn free_floating_robot_keeps_momentum_in_zero_gravity() {
         assert!(da < 1e-9, "{name}: angular momentum drift {da:e}");
         assert!((e1 - e0).abs() / e0 < 1e-6, "{name}: energy {e0} -> {e1}");
     }
+}
+
+#[test]
+fn gravity_compensation_holds_the_arm_still() {
+    // RNEA's g(q) added to the torques makes every configuration an equilibrium.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("held.csv");
+    let o = soft_skin(&[
+        "simulate",
+        "--urdf",
+        repo("urdf/arm7.urdf").to_str().unwrap(),
+        "--q0",
+        "joint2=0.8,joint4=-1.1,joint6=0.5",
+        "--gravity-compensation",
+        "--no-joint-damping",
+        "--duration",
+        "2",
+        "--csv",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = soft_skin::cli::csv::Table::read(&out).unwrap();
+    let q2 = t.column("q_joint2").unwrap();
+    let worst = t
+        .rows
+        .iter()
+        .map(|r| (r[q2] - 0.8).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "joint2 moved by {worst:e} rad");
+    // Without it the arm falls.
+    let o = soft_skin(&[
+        "simulate",
+        "--urdf",
+        repo("urdf/arm7.urdf").to_str().unwrap(),
+        "--q0",
+        "joint2=0.8,joint4=-1.1,joint6=0.5",
+        "--duration",
+        "0.2",
+        "--csv",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let t = soft_skin::cli::csv::Table::read(&out).unwrap();
+    let last = t.rows.last().unwrap()[q2];
+    assert!((last - 0.8).abs() > 1e-2, "{last}");
 }

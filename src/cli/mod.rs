@@ -4,7 +4,7 @@
 //! fails on its own (e.g. the state diverged).
 
 mod accuracy;
-mod bench;
+pub mod bench;
 mod compare;
 pub mod csv;
 mod names;

@@ -72,6 +72,7 @@ pub struct Scratch {
     pub acc: Vec<Motion>,
     pub(crate) bias: Vec<Motion>,
     pub(crate) ia: Vec<ArticulatedInertia>,
+    pub(crate) composite: Vec<spatial::CompositeInertia>,
     pub(crate) pa: Vec<Force>,
     pub(crate) u_col: Vec<Force>,
     pub(crate) d_inv: Vec<f64>,
@@ -95,6 +96,11 @@ impl Scratch {
             acc: vec![Motion::ZERO; n],
             bias: vec![Motion::ZERO; n],
             ia: vec![ArticulatedInertia::ZERO; n],
+            composite: model
+                .bodies
+                .iter()
+                .map(|b| spatial::CompositeInertia::from_rigid(&b.inertia))
+                .collect(),
             pa: vec![Force::ZERO; n],
             u_col: vec![Force::ZERO; n],
             d_inv: vec![0.0; n],

@@ -322,6 +322,66 @@ impl RigidInertia {
     }
 }
 
+/// A rigid (or composite-rigid) inertia in additive form: mass, first moment `h = m c` and
+/// rotational inertia about the frame origin. Sums of rigid bodies stay in this form, which
+/// makes CRBA's composite inertias cheap to move to a parent frame (about 90 flops, against
+/// about 250 for a general articulated inertia).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CompositeInertia {
+    pub mass: f64,
+    pub h: Vec3,
+    pub inertia_origin: Mat3,
+}
+
+/// `skew(a) * skew(b) = b a^T - (a . b) I`, without forming the skews.
+#[inline]
+fn skew_mul(a: &Vec3, b: &Vec3) -> Mat3 {
+    b * a.transpose() - Mat3::identity() * a.dot(b)
+}
+
+impl CompositeInertia {
+    pub fn from_rigid(r: &RigidInertia) -> Self {
+        let c = skew(&r.com);
+        Self {
+            mass: r.mass,
+            h: r.com * r.mass,
+            inertia_origin: r.inertia_com - c * c * r.mass,
+        }
+    }
+
+    #[inline]
+    pub fn add_assign(&mut self, o: &CompositeInertia) {
+        self.mass += o.mass;
+        self.h += o.h;
+        self.inertia_origin += o.inertia_origin;
+    }
+
+    /// The same inertia seen from the parent frame (pose: this frame's placement there).
+    #[inline]
+    pub fn to_parent(&self, pose: &Pose) -> CompositeInertia {
+        let r = &pose.rot;
+        let p = &pose.trans;
+        let rh = r * self.h;
+        CompositeInertia {
+            mass: self.mass,
+            h: rh + p * self.mass,
+            inertia_origin: r * self.inertia_origin * r.transpose()
+                - skew_mul(&rh, p)
+                - skew_mul(p, &rh)
+                - skew_mul(p, p) * self.mass,
+        }
+    }
+
+    /// Momentum `I m`.
+    #[inline]
+    pub fn mul_motion(&self, m: &Motion) -> Force {
+        Force {
+            n: self.inertia_origin * m.w + self.h.cross(&m.v),
+            f: m.v * self.mass - self.h.cross(&m.w),
+        }
+    }
+}
+
 /// A symmetric 6x6 inertia `[[a, b], [b^T, c]]` (articulated or composite), `a`, `c` symmetric.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArticulatedInertia {
@@ -449,6 +509,23 @@ mod tests {
         // And it equals the rigid inertia transformed directly.
         let direct = ri.transformed(&x).to_articulated().to_matrix6();
         assert!((direct - got).abs().max() < 1e-13);
+    }
+
+    #[test]
+    fn composite_matches_articulated() {
+        let x = pose();
+        let ri = RigidInertia {
+            mass: 1.7,
+            com: Vec3::new(-0.2, 0.3, 0.1),
+            inertia_com: Mat3::new(0.2, 0.01, -0.02, 0.01, 0.3, 0.03, -0.02, 0.03, 0.25),
+        };
+        let c = CompositeInertia::from_rigid(&ri).to_parent(&x);
+        let a = ri.to_articulated().to_parent(&x);
+        assert!((c.inertia_origin - a.a).abs().max() < 1e-13);
+        assert!((skew(&c.h) - a.b).abs().max() < 1e-13);
+        let m = Motion::new(Vec3::new(0.3, -1.0, 2.0), Vec3::new(1.0, 0.5, -0.2));
+        let (f1, f2) = (c.mul_motion(&m), a.mul_motion(&m));
+        assert!((f1.n - f2.n).norm() < 1e-13 && (f1.f - f2.f).norm() < 1e-13);
     }
 
     #[test]
