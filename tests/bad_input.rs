@@ -211,6 +211,32 @@ fn bad_step_size_torques_and_names() {
         &["--output-every", "multiple"],
     );
     expect_error(GOOD, &["--integrator", "verlet"], &["verlet"]);
+    expect_error(
+        GOOD,
+        &["--gravity", "0,nan,-9.81"],
+        &["--gravity", "finite"],
+    );
+    expect_error(GOOD, &["--duration", "-1"], &["--duration"]);
+    let massive_base = GOOD.replace(
+        "<link name=\"base\"/>",
+        r#"<link name="base"><inertial><mass value="3"/>
+           <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>"#,
+    );
+    expect_error(
+        &massive_base,
+        &[
+            "--floating-base",
+            "--q0",
+            "base_qx=0,base_qy=0,base_qz=0,base_qw=0",
+        ],
+        &["base quaternion", "zero"],
+    );
+    // A massless root cannot float: rotating it about j1's axis moves nothing.
+    expect_error(
+        GOOD,
+        &["--floating-base"],
+        &["joint 'root_joint'", "floating base", "singular"],
+    );
     let o = soft_skin(&["simulate", "--urdf", "x.urdf"]);
     assert_eq!(o.status.code(), Some(2), "a missing --csv is a usage error");
 }

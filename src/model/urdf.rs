@@ -662,6 +662,16 @@ impl Builder<'_> {
         // Every joint must see some inertia along its motion, or ABA divides by zero.
         if let Some((b, d)) = crate::dynamics::aba::singular_joint(&model) {
             let body = &model.bodies[b];
+            if body.motion == JointMotion::Free {
+                return Err(self.joint_err(
+                    &body.joint,
+                    format!(
+                        "the floating base '{}' and what it carries have a singular inertia: some \
+                         motion of the base moves no mass (give the root link an <inertial>)",
+                        body.link
+                    ),
+                ));
+            }
             return Err(self.joint_err(
                 &body.joint,
                 format!(

@@ -1,0 +1,132 @@
+//! The step function allocates nothing and is deterministic (bit-identical reruns), and RK4 is
+//! fourth order on the floating base's manifold.
+
+mod common;
+use common::*;
+use soft_skin::dynamics::spatial::{Force, Vec3};
+use soft_skin::dynamics::{Inputs, Integrator, State, Stepper};
+use soft_skin::model::{load_urdf, BaseMode, LoadOptions, Model};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Counts allocations made by this thread's test body (tests here run one at a time on the
+/// counter, guarded by COUNTING).
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+static COUNTING: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) > 0 {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// The tests of this file run one at a time, so that the count is this test's alone.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn talos() -> Model {
+    let opts = LoadOptions {
+        base: BaseMode::Floating,
+        ..Default::default()
+    };
+    load_urdf(&shared("urdf/talos/talos_reduced.urdf"), &opts)
+        .unwrap()
+        .model
+}
+
+fn tumbling(model: &Model) -> (State, Inputs) {
+    let mut state = State::new(model);
+    state.q[2] = 1.0;
+    state.q[4] = 0.2;
+    state.q[6] = (1.0f64 - 0.04).sqrt();
+    for k in 0..model.nv {
+        state.v[k] = 0.8 * ((k as f64) * 0.9 + 0.3).sin();
+    }
+    let mut inputs = Inputs::new(model);
+    for k in 6..model.nv {
+        inputs.tau[k] = 0.5 * ((k as f64) * 1.7).cos();
+    }
+    inputs.f_ext =
+        vec![Force::new(Vec3::new(0.1, 0.0, 0.2), Vec3::new(1.0, -2.0, 3.0)); model.bodies.len()];
+    (state, inputs)
+}
+
+#[test]
+fn stepping_allocates_nothing_and_is_deterministic() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let model = talos();
+    let (state0, inputs) = tumbling(&model);
+    for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler] {
+        let mut stepper = Stepper::new(&model, integrator);
+        let mut a = state0.clone();
+        stepper.step(&model, &mut a, &inputs, 1e-3); // warm
+        COUNTING.fetch_add(1, Ordering::SeqCst);
+        let before = ALLOCS.load(Ordering::SeqCst);
+        for _ in 0..200 {
+            stepper.step(&model, &mut a, &inputs, 1e-3);
+        }
+        let allocs = ALLOCS.load(Ordering::SeqCst) - before;
+        COUNTING.fetch_sub(1, Ordering::SeqCst);
+        assert_eq!(
+            allocs, 0,
+            "{integrator:?}: {allocs} allocations in 200 steps"
+        );
+        // A second stepper from the same start lands on exactly the same bits.
+        let mut stepper2 = Stepper::new(&model, integrator);
+        let mut b = state0.clone();
+        for _ in 0..201 {
+            stepper2.step(&model, &mut b, &inputs, 1e-3);
+        }
+        assert!(a
+            .q
+            .iter()
+            .zip(b.q.iter())
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
+        assert!(a
+            .v
+            .iter()
+            .zip(b.v.iter())
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
+    }
+}
+
+#[test]
+fn rk4_is_fourth_order_on_the_floating_base() {
+    // Error at t = 0.2 s against a fine run: halving the step divides it by ~16. The bundled
+    // arm, floating and tumbling (Talos' light grippers need steps below 1 ms for RK4 to be in
+    // its asymptotic range).
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let opts = LoadOptions {
+        base: BaseMode::Floating,
+        ..Default::default()
+    };
+    let model = load_urdf(&repo("urdf/arm7.urdf"), &opts).unwrap().model;
+    let (state0, inputs) = tumbling(&model);
+    let run = |dt: f64, steps: usize| {
+        let mut s = state0.clone();
+        let mut st = Stepper::new(&model, Integrator::Rk4);
+        for _ in 0..steps {
+            st.step(&model, &mut s, &inputs, dt);
+        }
+        s
+    };
+    let fine = run(2.5e-5, 8000);
+    let err = |s: &State| (&s.q - &fine.q).amax().max((&s.v - &fine.v).amax());
+    let e1 = err(&run(4e-3, 50));
+    let e2 = err(&run(2e-3, 100));
+    let ratio = e1 / e2;
+    println!("RK4 error at 0.2 s: dt=4e-3 {e1:.2e}, dt=2e-3 {e2:.2e}, ratio {ratio:.1}");
+    assert!(ratio > 12.0 && ratio < 20.0, "ratio {ratio}");
+    // The quaternion stays unit.
+    let s = run(4e-3, 50);
+    assert!((s.q.rows(3, 4).norm() - 1.0).abs() < 1e-14);
+}
