@@ -5,7 +5,7 @@
 //! directly (6x6 Cholesky).
 
 use super::spatial::{Force, Motion};
-use super::{joint_pose, joint_velocity, Inputs, Scratch, State};
+use super::{joint_frame_and_velocity, Inputs, Scratch, State};
 use crate::model::{JointMotion, Model};
 use nalgebra::{Matrix6, Vector6};
 
@@ -36,13 +36,8 @@ pub(crate) fn aba_parts(
     // Pass 1: kinematics and bias terms, root to leaves.
     for i in 0..n {
         let b = &model.bodies[i];
-        let nq = b.nq();
-        let nv = b.nv();
-        let up = b
-            .tree
-            .compose(&joint_pose(&b.motion, &q[b.idx_q..b.idx_q + nq]));
+        let (up, vj) = joint_frame_and_velocity(b, q, v);
         s.pose_up[i] = up;
-        let vj = joint_velocity(&b.motion, &v[b.idx_v..b.idx_v + nv]);
         let vel = match b.parent {
             Some(p) => up.inv_act_motion(&s.vel[p]) + vj,
             None => vj,

@@ -1,7 +1,7 @@
 //! Forward kinematics of bodies and frames, energies, momentum.
 
 use super::spatial::{Force, Motion, Pose};
-use super::{joint_pose, joint_velocity, Scratch};
+use super::{joint_frame_and_velocity, Scratch};
 use crate::model::Model;
 use nalgebra::DVector;
 
@@ -22,11 +22,8 @@ impl Energy {
 pub fn forward_kinematics(model: &Model, q: &DVector<f64>, v: &DVector<f64>, s: &mut Scratch) {
     let (q, v) = (q.as_slice(), v.as_slice());
     for (i, b) in model.bodies.iter().enumerate() {
-        let up = b
-            .tree
-            .compose(&joint_pose(&b.motion, &q[b.idx_q..b.idx_q + b.nq()]));
+        let (up, vj) = joint_frame_and_velocity(b, q, v);
         s.pose_up[i] = up;
-        let vj = joint_velocity(&b.motion, &v[b.idx_v..b.idx_v + b.nv()]);
         match b.parent {
             Some(p) => {
                 s.pose_world[i] = s.pose_world[p].compose(&up);

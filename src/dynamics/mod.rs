@@ -113,6 +113,20 @@ impl Scratch {
     }
 }
 
+/// Body `b`'s frame in its parent's (`tree` then the joint's motion) and its joint velocity
+/// `S qd`: the first thing every recursive algorithm computes per body.
+#[inline]
+pub(crate) fn joint_frame_and_velocity(
+    b: &crate::model::Body,
+    q: &[f64],
+    v: &[f64],
+) -> (Pose, Motion) {
+    let up = b
+        .tree
+        .compose(&joint_pose(&b.motion, &q[b.idx_q..b.idx_q + b.nq()]));
+    (up, joint_velocity(&b.motion, &v[b.idx_v..b.idx_v + b.nv()]))
+}
+
 /// The joint's own motion: its frame after moving, in its frame before moving.
 #[inline]
 pub(crate) fn joint_pose(motion: &JointMotion, q: &[f64]) -> Pose {

@@ -1,7 +1,7 @@
 //! Recursive Newton-Euler: inverse dynamics `tau = M(q) qdd + h(q, v) - J^T f_ext`.
 
 use super::spatial::Motion;
-use super::{dof_motion, joint_pose, joint_velocity, Scratch};
+use super::{dof_motion, joint_frame_and_velocity, joint_velocity, Scratch};
 use crate::model::{JointMotion, Model};
 use nalgebra::DVector;
 
@@ -18,11 +18,8 @@ pub fn rnea(
     let (q, v, qdd) = (q.as_slice(), v.as_slice(), qdd.as_slice());
     let gravity_acc = Motion::new(nalgebra::Vector3::zeros(), -model.gravity);
     for (i, b) in model.bodies.iter().enumerate() {
-        let up = b
-            .tree
-            .compose(&joint_pose(&b.motion, &q[b.idx_q..b.idx_q + b.nq()]));
+        let (up, vj) = joint_frame_and_velocity(b, q, v);
         s.pose_up[i] = up;
-        let vj = joint_velocity(&b.motion, &v[b.idx_v..b.idx_v + b.nv()]);
         let aj = joint_velocity(&b.motion, &qdd[b.idx_v..b.idx_v + b.nv()]);
         let (vel, acc) = match b.parent {
             Some(p) => (

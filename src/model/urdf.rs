@@ -283,32 +283,28 @@ fn joint_pose(j: &urdf_rs::Joint) -> Pose {
 }
 
 impl Builder<'_> {
-    fn link_err(&self, link: &str, msg: impl Into<String>) -> ModelError {
+    /// An error about element `kind 'name'`, at its line when known.
+    fn element_err(
+        &self,
+        kind: &str,
+        lines: &BTreeMap<String, u32>,
+        name: &str,
+        msg: impl Into<String>,
+    ) -> ModelError {
         ModelError::Invalid {
             file: self.file.clone(),
-            at: self
-                .lines
-                .links
-                .get(link)
-                .map(|l| format!(":{l}"))
-                .unwrap_or_default(),
-            what: format!("link '{link}'"),
+            at: lines.get(name).map(|l| format!(":{l}")).unwrap_or_default(),
+            what: format!("{kind} '{name}'"),
             msg: msg.into(),
         }
     }
 
+    fn link_err(&self, link: &str, msg: impl Into<String>) -> ModelError {
+        self.element_err("link", &self.lines.links, link, msg)
+    }
+
     fn joint_err(&self, joint: &str, msg: impl Into<String>) -> ModelError {
-        ModelError::Invalid {
-            file: self.file.clone(),
-            at: self
-                .lines
-                .joints
-                .get(joint)
-                .map(|l| format!(":{l}"))
-                .unwrap_or_default(),
-            what: format!("joint '{joint}'"),
-            msg: msg.into(),
-        }
+        self.element_err("joint", &self.lines.joints, joint, msg)
     }
 
     fn build(mut self) -> Result<Loaded, ModelError> {
