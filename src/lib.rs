@@ -5,6 +5,8 @@
 //! ABA, RNEA, CRBA, integrators), and the command-line shells in [`cli`].
 
 pub mod cli;
+pub mod collision;
 pub mod dynamics;
+pub mod flesh;
 pub mod model;
 pub mod sim;

@@ -5,6 +5,7 @@
 
 mod accuracy;
 pub mod bench;
+pub mod coat;
 mod compare;
 pub mod csv;
 mod names;
@@ -54,6 +55,8 @@ struct Cli {
 enum Command {
     /// Simulate a URDF's rigid-body dynamics offline and write a CSV trajectory.
     Simulate(simulate::SimulateArgs),
+    /// Coat a URDF's links with deformable flesh and report (or write the skin mesh).
+    Coat(coat::CoatArgs),
     /// Benchmarks that print their figures.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -73,6 +76,7 @@ pub fn main() -> i32 {
     let result = match cli.command {
         Command::Simulate(a) => simulate::run(a),
         Command::Bench(b) => bench::run(b),
+        Command::Coat(a) => coat::run(a),
         Command::Compare(a) => compare::run(a),
     };
     match result {

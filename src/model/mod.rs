@@ -99,6 +99,12 @@ pub struct Frame {
     /// `None`: fixed to the world.
     pub body: Option<usize>,
     pub placement: Pose,
+    /// The link's own `<inertial>` (before merging), in the link frame.
+    pub inertia: RigidInertia,
+    /// The parent link's frame and the joint between them (its origin, at zero motion, in
+    /// the parent link's frame); `None` for the root link.
+    pub parent: Option<usize>,
+    pub joint_origin: Pose,
 }
 
 /// A collision shape of a link, in the link's frame.
@@ -159,6 +165,8 @@ pub struct Model {
     /// included, visited in byte-wise order of their names, as urdfdom's `std::map` does). Used
     /// to read states written by Pinocchio.
     pub pinocchio_order: Vec<usize>,
+    /// The deformable flesh coating the links (empty until coated).
+    pub flesh: crate::flesh::Flesh,
 }
 
 impl Model {

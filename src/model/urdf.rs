@@ -455,7 +455,8 @@ impl Builder<'_> {
         let mut link_frame: Vec<usize> = vec![usize::MAX; robot.links.len()];
         let mut body_of_joint: Vec<Option<usize>> = vec![None; robot.joints.len()];
         // (link, body it belongs to, placement of the link frame in that body)
-        let mut stack: Vec<(usize, Option<usize>, Pose)> = Vec::new();
+        // (link, body it belongs to, its placement in that body, parent frame, joint origin)
+        let mut stack: Vec<(usize, Option<usize>, Pose, Option<usize>, Pose)> = Vec::new();
         let root_floats = mode == BaseMode::Floating && floating_joint.is_none();
         if root_floats {
             bodies.push(Body {
@@ -473,18 +474,22 @@ impl Builder<'_> {
                 friction: 0.0,
                 children: Vec::new(),
             });
-            stack.push((root, Some(0), Pose::IDENTITY));
+            stack.push((root, Some(0), Pose::IDENTITY, None, Pose::IDENTITY));
         } else {
-            stack.push((root, None, Pose::IDENTITY));
+            stack.push((root, None, Pose::IDENTITY, None, Pose::IDENTITY));
         }
         let mut visited = 0usize;
-        while let Some((li, body, placement)) = stack.pop() {
+        while let Some((li, body, placement, parent_frame, joint_origin)) = stack.pop() {
             visited += 1;
-            link_frame[li] = frames.len();
+            let this_frame = frames.len();
+            link_frame[li] = this_frame;
             frames.push(Frame {
                 name: robot.links[li].name.clone(),
                 body,
                 placement,
+                inertia: rigid_inertia(&robot.links[li]),
+                parent: parent_frame,
+                joint_origin,
             });
             // Reverse so that the stack pops children in file order.
             for &ji in child_joints[li].iter().rev() {
@@ -496,7 +501,7 @@ impl Builder<'_> {
                         let add = rigid_inertia(&robot.links[c]).transformed(&origin);
                         bodies[b].inertia = bodies[b].inertia.add(&add);
                     }
-                    stack.push((c, body, origin));
+                    stack.push((c, body, origin, Some(this_frame), joint_pose(j)));
                     continue;
                 }
                 let axis = Vec3::from(j.axis.xyz.0).normalize();
@@ -562,7 +567,7 @@ impl Builder<'_> {
                     bodies[p].children.push(bi);
                 }
                 body_of_joint[ji] = Some(bi);
-                stack.push((c, Some(bi), Pose::IDENTITY));
+                stack.push((c, Some(bi), Pose::IDENTITY, Some(this_frame), joint_pose(j)));
             }
         }
         debug_assert_eq!(visited, robot.links.len());
@@ -654,6 +659,7 @@ impl Builder<'_> {
             friction_velocity: 1e-3,
             joint_order,
             pinocchio_order,
+            flesh: Default::default(),
         };
         // Every joint must see some inertia along its motion, or ABA divides by zero.
         if let Some((b, d)) = crate::dynamics::aba::singular_joint(&model) {

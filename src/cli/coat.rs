@@ -1,0 +1,128 @@
+//! `soft_skin coat`: coat a URDF with flesh and report what was made.
+
+use super::simulate::load_model;
+use super::{warn_all, CliError};
+use crate::dynamics::kinematics::{forward_kinematics, frame_poses};
+use crate::dynamics::spatial::Pose;
+use crate::dynamics::{Scratch, State};
+use crate::flesh::coating::{coat, CoatingFile};
+use crate::flesh::mesh_io::write_mesh;
+use crate::flesh::{SkinMesh, SkinResolution, Surface};
+use crate::model::Model;
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct CoatArgs {
+    #[arg(long, value_name = "FILE")]
+    pub urdf: PathBuf,
+    /// Per-link overrides (TOML: `[defaults]` and `[links.NAME]` tables).
+    #[arg(long, value_name = "FILE")]
+    pub coating: Option<PathBuf>,
+    #[arg(long, value_name = "DIR")]
+    pub package_path: Vec<PathBuf>,
+    /// Write the tessellated skin of the whole robot at rest (.stl, .obj or .ply).
+    #[arg(long, value_name = "OUT")]
+    pub mesh: Option<PathBuf>,
+    /// Skin vertices per B-spline span (around and along).
+    #[arg(long, default_value_t = 2, value_name = "N")]
+    pub skin_resolution: usize,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The skin of every element at rest, in the world frame, as one mesh.
+pub fn rest_skin(model: &Model, res: SkinResolution) -> SkinMesh {
+    let mut s = Scratch::new(model);
+    let st = State::new(model);
+    forward_kinematics(model, &st.q, &st.v, &mut s);
+    let mut world = vec![Pose::IDENTITY; model.frames.len()];
+    frame_poses(model, &s, &mut world);
+    let mut all = SkinMesh::default();
+    let mut one = SkinMesh::default();
+    for e in &model.flesh.elements {
+        one.clear();
+        Surface {
+            element: e,
+            lengths: &e.rest,
+        }
+        .tessellate(res, &mut one);
+        let p = world[e.frame];
+        let base = all.vertices.len() as u32;
+        all.vertices
+            .extend(one.vertices.iter().map(|v| p.transform_point(v)));
+        all.normals.extend(one.normals.iter().map(|n| p.rot * n));
+        all.triangles
+            .extend(one.triangles.iter().map(|t| t.map(|i| i + base)));
+    }
+    all
+}
+
+pub fn run(a: CoatArgs) -> Result<(), CliError> {
+    if a.skin_resolution == 0 {
+        return Err(anyhow::anyhow!("--skin-resolution must be at least 1").into());
+    }
+    let mut model = load_model(&a.urdf, false, false, &a.package_path)?;
+    let file = a.coating.as_deref().map(CoatingFile::read).transpose()?;
+    let started = std::time::Instant::now();
+    let coated = coat(&model, file.as_ref())?;
+    let coat_s = started.elapsed().as_secs_f64();
+    warn_all(&coated.warnings);
+    model.flesh = coated.flesh;
+    let r = &coated.report;
+    if let Some(out) = &a.mesh {
+        let res = SkinResolution {
+            around: a.skin_resolution,
+            along: a.skin_resolution,
+        };
+        let skin = rest_skin(&model, res);
+        write_mesh(out, &skin.vertices, &skin.triangles)?;
+        eprintln!(
+            "wrote the rest-pose skin ({} vertices, {} triangles) to {}",
+            skin.vertices.len(),
+            skin.triangles.len(),
+            out.display()
+        );
+    }
+    if a.json {
+        let mut v = serde_json::to_value(r)?;
+        v["coating_s"] = serde_json::json!(coat_s);
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!(
+            "{:<28} {:>6} {:>9} {:>5} {:>7} {:>9} {:>9} {:>11} {:>11}",
+            "link",
+            "coated",
+            "source",
+            "rings",
+            "samples",
+            "cylinders",
+            "triangles",
+            "volume_m3",
+            "geometry_m3"
+        );
+        for l in &r.links {
+            println!(
+                "{:<28} {:>6} {:>9} {:>5} {:>7} {:>9} {:>9} {:>11.3e} {:>11.3e}",
+                l.name,
+                l.coated,
+                l.source,
+                l.rings,
+                l.samples_per_ring,
+                l.cylinders,
+                l.triangles,
+                l.volume_m3,
+                l.geometry_volume_m3
+            );
+        }
+        println!(
+            "total: {} cylinders, {} envelope triangles, {} rest-pose intersections, coated in {:.3} s",
+            r.cylinders, r.triangles, r.rest_intersections, coat_s
+        );
+        for adj in &r.adjustments {
+            println!("adjusted: {adj}");
+        }
+    }
+    Ok(())
+}

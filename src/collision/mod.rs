@@ -1,0 +1,161 @@
+//! Geometric queries on parry3d-f64. Since parry 0.26 does its math in glam, this module is
+//! the one place where nalgebra values are converted to glam and back (nalgebra's
+//! `convert-glam033`, glamx's `nalgebra` feature); the rest of the crate sees nalgebra only.
+
+use crate::dynamics::spatial::{Pose, Vec3};
+use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion};
+use parry3d_f64::math::{Pose as PPose, Vector as PVec};
+use parry3d_f64::query::{Ray, RayCast};
+use parry3d_f64::shape::{SharedShape, TriMesh};
+
+#[inline]
+fn to_parry(v: &Vec3) -> PVec {
+    PVec::new(v.x, v.y, v.z)
+}
+
+fn pose_to_parry(p: &Pose) -> PPose {
+    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(p.rot));
+    Isometry3::from_parts(Translation3::from(p.trans), rot).into()
+}
+
+/// An axis-aligned box, for broad-phase rejection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Aabb {
+    pub fn of_points<'a>(pts: impl IntoIterator<Item = &'a Vec3>) -> Aabb {
+        let mut b = Aabb {
+            min: Vec3::repeat(f64::INFINITY),
+            max: Vec3::repeat(f64::NEG_INFINITY),
+        };
+        for p in pts {
+            b.min = b.min.inf(p);
+            b.max = b.max.sup(p);
+        }
+        b
+    }
+
+    pub fn intersects(&self, o: &Aabb) -> bool {
+        (0..3).all(|i| self.min[i] <= o.max[i] && o.min[i] <= self.max[i])
+    }
+}
+
+/// A link's collision geometry as parry shapes, for casting rays at it.
+pub struct Geometry {
+    shapes: Vec<(PPose, SharedShape)>,
+}
+
+/// A primitive or mesh in a link frame: what [`Geometry`] is built from.
+pub enum GeometryPart<'a> {
+    Box {
+        half: Vec3,
+    },
+    /// Along z (URDF), centred.
+    Cylinder {
+        radius: f64,
+        length: f64,
+    },
+    Capsule {
+        radius: f64,
+        length: f64,
+    },
+    Sphere {
+        radius: f64,
+    },
+    Mesh {
+        vertices: &'a [Vec3],
+        triangles: &'a [[u32; 3]],
+    },
+}
+
+impl Geometry {
+    pub fn new() -> Self {
+        Self { shapes: Vec::new() }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.shapes.is_empty()
+    }
+
+    /// Add a part placed at `origin` in the link frame. Errors for degenerate meshes.
+    pub fn add(&mut self, origin: &Pose, part: GeometryPart) -> Result<(), String> {
+        let mut pose = *origin;
+        let shape = match part {
+            GeometryPart::Box { half } => SharedShape::cuboid(half.x, half.y, half.z),
+            GeometryPart::Cylinder { radius, length } => {
+                // parry's cylinder is along y; URDF's along z.
+                let to_z = Pose::new(
+                    *Rotation3::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.0).matrix(),
+                    Vec3::zeros(),
+                );
+                pose = origin.compose(&to_z);
+                SharedShape::cylinder(0.5 * length, radius)
+            }
+            GeometryPart::Capsule { radius, length } => {
+                SharedShape::capsule_z(0.5 * length, radius)
+            }
+            GeometryPart::Sphere { radius } => SharedShape::ball(radius),
+            GeometryPart::Mesh {
+                vertices,
+                triangles,
+            } => {
+                let v: Vec<PVec> = vertices.iter().map(to_parry).collect();
+                let t = TriMesh::new(v, triangles.to_vec()).map_err(|e| format!("{e:?}"))?;
+                SharedShape::new(t)
+            }
+        };
+        self.shapes.push((pose_to_parry(&pose), shape));
+        Ok(())
+    }
+
+    /// Distance from `origin` along unit `dir` to the outermost surface crossing within
+    /// `reach` (a ray cast back from `origin + reach·dir`), or `None` if the ray misses.
+    pub fn outermost(&self, origin: &Vec3, dir: &Vec3, reach: f64) -> Option<f64> {
+        let start = to_parry(&(origin + dir * reach));
+        let ray = Ray::new(start, to_parry(&-dir));
+        self.shapes
+            .iter()
+            .filter_map(|(p, s)| s.cast_ray(p, &ray, reach, true))
+            .map(|toi| reach - toi)
+            .fold(None, |acc: Option<f64>, r| {
+                Some(acc.map_or(r, |a| a.max(r)))
+            })
+    }
+}
+
+impl Default for Geometry {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// A closed triangle mesh (an element's envelope, placed in the world) for segment tests.
+pub struct Envelope {
+    mesh: TriMesh,
+    pub aabb: Aabb,
+}
+
+impl Envelope {
+    pub fn new(vertices: &[Vec3], triangles: &[[u32; 3]]) -> Result<Self, String> {
+        let aabb = Aabb::of_points(vertices);
+        let v: Vec<PVec> = vertices.iter().map(to_parry).collect();
+        let mesh = TriMesh::new(v, triangles.to_vec()).map_err(|e| format!("{e:?}"))?;
+        Ok(Self { mesh, aabb })
+    }
+
+    /// Where the segment `a → b` first crosses the envelope, as a fraction of its length.
+    pub fn segment_crossing(&self, a: &Vec3, b: &Vec3) -> Option<f64> {
+        let d = b - a;
+        let len = d.norm();
+        if len <= 0.0 {
+            return None;
+        }
+        let ray = Ray::new(to_parry(a), to_parry(&(d / len)));
+        self.mesh
+            .cast_ray(&PPose::IDENTITY, &ray, len, false)
+            .map(|toi| toi / len)
+    }
+}

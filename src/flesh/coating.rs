@@ -1,0 +1,829 @@
+//! Automatic coating of a URDF skeleton (paper §3): one deformable element per link with mass.
+//!
+//! For each link a tube of `rings × samples` sample points is swept around its main axis:
+//! the line from its joint to the joint of the child that continues its chain (the branching
+//! tree is cut into chains, each child with the heaviest subtree continuing its parent's
+//! chain, paper §3.3), or, where that segment is degenerate or the link is a leaf, the
+//! principal axis of its collision geometry. The tube spans the geometry's extent along that
+//! axis; its radius in each direction is where a ray from outside first meets the geometry:
+//! `<collision>` primitives, else the meshes when they resolve and parse, else the box with
+//! the link's mass and inertia. Each sample point gets a radial cylinder anchored at the
+//! link's centre of gravity. Elements must not intersect at rest: offending ends are shortened
+//! and radii shrunk, and every change is reported.
+
+use super::element::{CoatSource, Element, PropagationMode};
+use super::mesh_io::read_mesh;
+use super::spring::SpringParams;
+use super::Flesh;
+use crate::collision::{Aabb, Envelope, Geometry, GeometryPart};
+use crate::dynamics::kinematics::{forward_kinematics, frame_poses};
+use crate::dynamics::spatial::{Mat3, Pose, Vec3};
+use crate::dynamics::{Scratch, State};
+use crate::model::{Model, Shape};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Per-link settings of a coating file; every field optional (defaults below).
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSettings {
+    /// Coat this link (default: links with mass).
+    pub coated: Option<bool>,
+    /// Rings along the tube (default 6) and samples per ring (default 12).
+    pub rings: Option<usize>,
+    pub samples: Option<usize>,
+    /// Radial stiffness per cylinder, N/m (default: the link's weight on an eighth of its
+    /// cylinders compresses them by 5 % of its mean radius).
+    pub stiffness: Option<f64>,
+    /// Damping per cylinder, N·s/m; or as a ratio of critical (default ratio 0.5).
+    pub damping: Option<f64>,
+    pub damping_ratio: Option<f64>,
+    /// Mass per cylinder, kg (default: 10 % of the link's mass, shared).
+    pub mass: Option<f64>,
+    /// `intuitive` (default) or `geometric`.
+    pub mode: Option<String>,
+    /// Intuitive mode's coefficient, |kappa| < 1 (default -0.3: volume-preserving bulge).
+    pub kappa: Option<f64>,
+    /// Geometric mode's blend, 0 = constant volume … 1 = constant area (default 0).
+    pub area_weight: Option<f64>,
+    /// Neighbours per propagation zone (default 4).
+    pub zone_size: Option<usize>,
+    /// Scale of the sampled radii (default 1).
+    pub radius_scale: Option<f64>,
+}
+
+impl LinkSettings {
+    /// `self` with the unset fields taken from `base`.
+    fn over(&self, base: &LinkSettings) -> LinkSettings {
+        macro_rules! pick {
+            ($($f:ident),*) => { LinkSettings { $($f: self.$f.clone().or_else(|| base.$f.clone())),* } };
+        }
+        pick!(
+            coated,
+            rings,
+            samples,
+            stiffness,
+            damping,
+            damping_ratio,
+            mass,
+            mode,
+            kappa,
+            area_weight,
+            zone_size,
+            radius_scale
+        )
+    }
+}
+
+/// A coating file (TOML or YAML-free TOML): `[defaults]` then `[links.NAME]` tables.
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CoatingFile {
+    #[serde(default)]
+    pub defaults: LinkSettings,
+    #[serde(default)]
+    pub links: BTreeMap<String, LinkSettings>,
+    /// Where it was read from (for messages).
+    #[serde(skip)]
+    pub path: PathBuf,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum CoatError {
+    #[error("{file}: {msg}")]
+    File { file: String, msg: String },
+    #[error("{file}: {table}.{field}: {msg}")]
+    Field {
+        file: String,
+        table: String,
+        field: String,
+        msg: String,
+    },
+    #[error("link '{link}': {msg}")]
+    Link { link: String, msg: String },
+}
+
+impl CoatingFile {
+    pub fn read(path: &Path) -> Result<CoatingFile, CoatError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| CoatError::File {
+            file: file.clone(),
+            msg: format!("cannot read the coating file: {e}"),
+        })?;
+        let mut c: CoatingFile = toml::from_str(&text).map_err(|e| CoatError::File {
+            file: file.clone(),
+            msg: format!("not a valid coating file: {}", e.to_string().trim()),
+        })?;
+        c.path = path.to_path_buf();
+        c.validate()?;
+        Ok(c)
+    }
+
+    fn validate(&self) -> Result<(), CoatError> {
+        let file = self.path.display().to_string();
+        let tables = std::iter::once(("defaults".to_string(), &self.defaults))
+            .chain(self.links.iter().map(|(k, v)| (format!("links.{k}"), v)));
+        for (table, s) in tables {
+            let err = |field: &str, msg: String| CoatError::Field {
+                file: file.clone(),
+                table: table.clone(),
+                field: field.into(),
+                msg,
+            };
+            let positive = |field: &str, v: Option<f64>| match v {
+                Some(x) if !(x > 0.0) || !x.is_finite() => {
+                    Err(err(field, format!("must be a positive number, got {x}")))
+                }
+                _ => Ok(()),
+            };
+            positive("stiffness", s.stiffness)?;
+            positive("mass", s.mass)?;
+            positive("radius_scale", s.radius_scale)?;
+            for (f, v) in [("damping", s.damping), ("damping_ratio", s.damping_ratio)] {
+                if let Some(x) = v {
+                    if !(x >= 0.0) || !x.is_finite() {
+                        return Err(err(f, format!("must be ≥ 0, got {x}")));
+                    }
+                }
+            }
+            if let Some(k) = s.kappa {
+                if !(k > -1.0 && k < 1.0) {
+                    return Err(err("kappa", format!("must be in (-1, 1), got {k}")));
+                }
+            }
+            if let Some(w) = s.area_weight {
+                if !(0.0..=1.0).contains(&w) {
+                    return Err(err("area_weight", format!("must be in [0, 1], got {w}")));
+                }
+            }
+            if let Some(n) = s.samples {
+                if n < 3 {
+                    return Err(err("samples", format!("must be at least 3, got {n}")));
+                }
+            }
+            if let Some(n) = s.rings {
+                if n < 1 {
+                    return Err(err("rings", format!("must be at least 1, got {n}")));
+                }
+            }
+            if let Some(m) = &s.mode {
+                if m != "intuitive" && m != "geometric" {
+                    return Err(err(
+                        "mode",
+                        format!("'{m}' is not 'intuitive' or 'geometric'"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What was coated, per link.
+#[derive(Clone, Debug, Serialize)]
+pub struct LinkReport {
+    pub name: String,
+    pub coated: bool,
+    /// "primitive", "mesh", "inertia" or "none".
+    pub source: String,
+    pub rings: usize,
+    pub samples_per_ring: usize,
+    pub cylinders: usize,
+    pub triangles: usize,
+    /// Volume enclosed by the envelope at rest.
+    pub volume_m3: f64,
+    /// Volume of the geometry it was coated from (primitives, mesh or inertia box).
+    pub geometry_volume_m3: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct CoatReport {
+    pub links: Vec<LinkReport>,
+    pub cylinders: usize,
+    pub triangles: usize,
+    pub rest_intersections: usize,
+    pub adjustments: Vec<String>,
+}
+
+/// The coated flesh, what was done, and warnings (meshes that fell back to another source).
+pub struct Coated {
+    pub flesh: Flesh,
+    pub report: CoatReport,
+    pub warnings: Vec<String>,
+}
+
+const DEFAULT_RINGS: usize = 6;
+const DEFAULT_SAMPLES: usize = 12;
+
+/// A link's tube before it becomes an element: where it is and how to sample it.
+struct Tube {
+    frame: usize,
+    link: String,
+    source: CoatSource,
+    geometry: Geometry,
+    geometry_volume: f64,
+    origin: Vec3,
+    axis: Vec3,
+    u: Vec3,
+    w: Vec3,
+    t_min: f64,
+    t_max: f64,
+    reach: f64,
+    radius_scale: f64,
+    settings: LinkSettings,
+    mass: f64,
+    anchor: Vec3,
+}
+
+/// Coat every link with mass (or as the coating file says).
+pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatError> {
+    let mut warnings = Vec::new();
+    let empty = CoatingFile::default();
+    let file = file.unwrap_or(&empty);
+    for name in file.links.keys() {
+        if model.frame_index(name).is_none() {
+            return Err(CoatError::Field {
+                file: file.path.display().to_string(),
+                table: format!("links.{name}"),
+                field: "(table)".into(),
+                msg: format!("the URDF has no link '{name}'"),
+            });
+        }
+    }
+    let mut tubes: Vec<Tube> = Vec::new();
+    let mut reports: Vec<LinkReport> = Vec::new();
+    for (fi, frame) in model.frames.iter().enumerate() {
+        let s = file
+            .links
+            .get(&frame.name)
+            .cloned()
+            .unwrap_or_default()
+            .over(&file.defaults);
+        let has_mass = frame.inertia.mass > 0.0;
+        if !s.coated.unwrap_or(has_mass) {
+            reports.push(LinkReport {
+                name: frame.name.clone(),
+                coated: false,
+                source: "none".into(),
+                rings: 0,
+                samples_per_ring: 0,
+                cylinders: 0,
+                triangles: 0,
+                volume_m3: 0.0,
+                geometry_volume_m3: 0.0,
+            });
+            continue;
+        }
+        let tube = plan_tube(model, fi, s, &mut warnings)?;
+        reports.push(LinkReport {
+            name: frame.name.clone(),
+            coated: true,
+            source: tube.source.name().into(),
+            rings: 0,
+            samples_per_ring: 0,
+            cylinders: 0,
+            triangles: 0,
+            volume_m3: 0.0,
+            geometry_volume_m3: tube.geometry_volume,
+        });
+        tubes.push(tube);
+    }
+
+    // World placement of every frame at the zero configuration: the rest pose.
+    let mut scratch = Scratch::new(model);
+    let st = State::new(model);
+    forward_kinematics(model, &st.q, &st.v, &mut scratch);
+    let mut world = vec![Pose::IDENTITY; model.frames.len()];
+    frame_poses(model, &scratch, &mut world);
+
+    let mut elements: Vec<Element> = tubes
+        .iter()
+        .map(|t| build_element(t))
+        .collect::<Result<_, _>>()?;
+    let mut adjustments = Vec::new();
+    // Where springs of A enter B late (A's kernel is clear of B), each is shortened to just
+    // before it enters: the least change that removes the intersection. Where they enter early
+    // (A's kernel is in or near B), A's tube is shortened at the end facing B instead (up to
+    // 40 % of its length per end). A few rounds, since each change moves an envelope.
+    let mut shortened: BTreeMap<(usize, usize), (usize, f64)> = BTreeMap::new();
+    let mut cut: BTreeMap<(usize, usize), (usize, f64)> = BTreeMap::new();
+    let original: Vec<(f64, f64)> = tubes.iter().map(|t| (t.t_min, t.t_max)).collect();
+    let mut remaining = 0;
+    for round in 0..60 {
+        let crossings = rest_crossings(model, &elements, &world);
+        remaining = crossings.len();
+        if crossings.is_empty() {
+            break;
+        }
+        let mut pairs: BTreeMap<(usize, usize), Vec<Crossing>> = BTreeMap::new();
+        for c in crossings {
+            pairs.entry((c.element, c.other)).or_default().push(c);
+        }
+        let mut rebuilt: Vec<usize> = Vec::new();
+        for ((a, b), cs) in pairs {
+            if rebuilt.contains(&a) {
+                continue;
+            }
+            let mut fr: Vec<f64> = cs.iter().map(|c| c.fraction).collect();
+            fr.sort_by(f64::total_cmp);
+            let median = fr[fr.len() / 2];
+            let t = &mut tubes[a];
+            let len0 = original[a].1 - original[a].0;
+            // The end of A nearer to B's springs' entry points.
+            let pose = world[t.frame];
+            let b_centre = world[elements[b].frame].transform_point(&elements[b].anchor);
+            let along = (pose.inverse().transform_point(&b_centre) - t.origin).dot(&t.axis);
+            let end = usize::from((along - t.t_max).abs() < (along - t.t_min).abs());
+            let room = if end == 1 {
+                t.t_max - (original[a].1 - 0.4 * len0)
+            } else {
+                (original[a].0 + 0.4 * len0) - t.t_min
+            };
+            // Springs that keep entering after many rounds meet the other's end fan, whose
+            // apex does not move with the springs: cut the tube then too.
+            if (median < 0.35 || round >= 20) && room > 0.0 {
+                let step = (0.05 * len0).min(room);
+                if end == 1 {
+                    t.t_max -= step;
+                } else {
+                    t.t_min += step;
+                }
+                let e = cut.entry((a, b)).or_insert((end, 0.0));
+                e.1 += step;
+                elements[a] = build_element(t)?;
+                rebuilt.push(a);
+            } else {
+                for c in cs {
+                    let e = &mut elements[a];
+                    let old = e.rest[c.cylinder];
+                    let new_len = (old * c.fraction * 0.97).max(0.05 * old);
+                    e.rest[c.cylinder] = new_len;
+                    let entry = shortened.entry((a, b)).or_insert((0, 0.0));
+                    entry.0 += 1;
+                    entry.1 = entry.1.max(old - new_len);
+                }
+            }
+        }
+    }
+    for ((e, o), (end, len)) in &cut {
+        adjustments.push(format!(
+            "link '{}': tube shortened by {:.1} mm at end {end} (it overlapped '{}' at rest)",
+            elements[*e].link,
+            len * 1e3,
+            elements[*o].link
+        ));
+    }
+    for ((e, o), (n, worst)) in &shortened {
+        adjustments.push(format!(
+            "link '{}': {n} springs shortened (at most {:.1} mm) where they entered '{}' at rest",
+            elements[*e].link,
+            worst * 1e3,
+            elements[*o].link
+        ));
+    }
+
+    // Flat offsets, and the report's figures.
+    let mut offset = 0;
+    let mut triangles = 0;
+    for e in elements.iter_mut() {
+        e.offset = offset;
+        offset += e.cylinders();
+        let tris = 2 * e.samples * e.rings;
+        triangles += tris;
+        if let Some(r) = reports.iter_mut().find(|r| r.name == e.link) {
+            r.rings = e.rings;
+            r.samples_per_ring = e.samples;
+            r.cylinders = e.cylinders();
+            r.triangles = tris;
+            r.volume_m3 = e.volume(&e.rest);
+        }
+    }
+    let flesh = Flesh {
+        cylinders: offset,
+        elements,
+    };
+    Ok(Coated {
+        report: CoatReport {
+            links: reports,
+            cylinders: offset,
+            triangles,
+            rest_intersections: remaining,
+            adjustments,
+        },
+        flesh,
+        warnings,
+    })
+}
+
+/// A unit vector orthogonal to `a`.
+fn orthogonal(a: &Vec3) -> Vec3 {
+    let pick = if a.x.abs() < 0.6 {
+        Vec3::x()
+    } else if a.y.abs() < 0.6 {
+        Vec3::y()
+    } else {
+        Vec3::z()
+    };
+    (pick - a * a.dot(&pick)).normalize()
+}
+
+/// Sample points of a primitive's surface (for axes and extents).
+fn primitive_points(shape: &Shape, origin: &Pose, out: &mut Vec<Vec3>) {
+    let mut push = |p: Vec3| out.push(origin.transform_point(&p));
+    match shape {
+        Shape::Box { size } => {
+            for i in 0..8 {
+                let s = |b: usize| if i & (1 << b) != 0 { 0.5 } else { -0.5 };
+                push(Vec3::new(s(0) * size.x, s(1) * size.y, s(2) * size.z));
+            }
+        }
+        Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
+            let extra = if matches!(shape, Shape::Capsule { .. }) {
+                *radius
+            } else {
+                0.0
+            };
+            for k in 0..16 {
+                let a = k as f64 * std::f64::consts::TAU / 16.0;
+                for z in [-0.5 * length, 0.5 * length] {
+                    push(Vec3::new(radius * a.cos(), radius * a.sin(), z));
+                }
+            }
+            push(Vec3::new(0.0, 0.0, 0.5 * length + extra));
+            push(Vec3::new(0.0, 0.0, -0.5 * length - extra));
+        }
+        Shape::Sphere { radius } => {
+            for d in [Vec3::x(), Vec3::y(), Vec3::z()] {
+                push(d * *radius);
+                push(-d * *radius);
+            }
+        }
+        Shape::Mesh { .. } => {}
+    }
+}
+
+fn primitive_volume(shape: &Shape) -> f64 {
+    use std::f64::consts::PI;
+    match shape {
+        Shape::Box { size } => size.x * size.y * size.z,
+        Shape::Cylinder { radius, length } => PI * radius * radius * length,
+        Shape::Capsule { radius, length } => PI * radius * radius * (length + 4.0 / 3.0 * radius),
+        Shape::Sphere { radius } => 4.0 / 3.0 * PI * radius.powi(3),
+        Shape::Mesh { .. } => 0.0,
+    }
+}
+
+/// Decide a link's source, axis and extent.
+fn plan_tube(
+    model: &Model,
+    fi: usize,
+    s: LinkSettings,
+    warnings: &mut Vec<String>,
+) -> Result<Tube, CoatError> {
+    let frame = &model.frames[fi];
+    let link_err = |msg: String| CoatError::Link {
+        link: frame.name.clone(),
+        msg,
+    };
+    let mut geometry = Geometry::new();
+    let mut points: Vec<Vec3> = Vec::new();
+    let mut volume = 0.0;
+    let mut source = None;
+    // Primitives first, then meshes.
+    for c in model.collisions.iter().filter(|c| c.frame == fi) {
+        let part = match &c.shape {
+            Shape::Box { size } => GeometryPart::Box { half: size * 0.5 },
+            Shape::Cylinder { radius, length } => GeometryPart::Cylinder {
+                radius: *radius,
+                length: *length,
+            },
+            Shape::Capsule { radius, length } => GeometryPart::Capsule {
+                radius: *radius,
+                length: *length,
+            },
+            Shape::Sphere { radius } => GeometryPart::Sphere { radius: *radius },
+            Shape::Mesh { .. } => continue,
+        };
+        let dims_ok = match &c.shape {
+            Shape::Box { size } => size.iter().all(|x| *x > 0.0),
+            Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
+                *radius > 0.0 && *length >= 0.0
+            }
+            Shape::Sphere { radius } => *radius > 0.0,
+            Shape::Mesh { .. } => true,
+        };
+        if !dims_ok {
+            warnings.push(format!(
+                "link '{}': a degenerate collision primitive is ignored",
+                frame.name
+            ));
+            continue;
+        }
+        geometry.add(&c.origin, part).map_err(link_err)?;
+        primitive_points(&c.shape, &c.origin, &mut points);
+        volume += primitive_volume(&c.shape);
+        source = Some(CoatSource::Primitive);
+    }
+    if source.is_none() {
+        for c in model.collisions.iter().filter(|c| c.frame == fi) {
+            let Shape::Mesh { uri, path, scale } = &c.shape else {
+                continue;
+            };
+            let Some(path) = path else { continue };
+            match read_mesh(path) {
+                Ok((v, t)) => {
+                    let v: Vec<Vec3> = v.iter().map(|p| p.component_mul(scale)).collect();
+                    let mesh_volume = super::SkinMesh {
+                        vertices: v.clone(),
+                        normals: Vec::new(),
+                        triangles: t.clone(),
+                    }
+                    .volume()
+                    .abs();
+                    if let Err(e) = geometry.add(
+                        &c.origin,
+                        GeometryPart::Mesh {
+                            vertices: &v,
+                            triangles: &t,
+                        },
+                    ) {
+                        warnings.push(format!(
+                            "link '{}': mesh {uri}: {e}; trying the next source",
+                            frame.name
+                        ));
+                        continue;
+                    }
+                    points.extend(v.iter().map(|p| c.origin.transform_point(p)));
+                    volume += mesh_volume;
+                    source = Some(CoatSource::Mesh);
+                }
+                Err(e) => warnings.push(format!(
+                    "link '{}': {e:#}; trying the next source",
+                    frame.name
+                )),
+            }
+        }
+    }
+    let inertia = frame.inertia;
+    if source.is_none() {
+        // The box with the link's mass and inertia, at its CoG along its principal axes.
+        let eig = inertia.inertia_com.symmetric_eigen();
+        let m = inertia.mass.max(1e-9);
+        let i = eig.eigenvalues;
+        let mut dims = Vec3::new(
+            (6.0 * (i[1] + i[2] - i[0]) / m).max(0.0).sqrt(),
+            (6.0 * (i[0] + i[2] - i[1]) / m).max(0.0).sqrt(),
+            (6.0 * (i[0] + i[1] - i[2]) / m).max(0.0).sqrt(),
+        );
+        // A point mass (zero tensor) gets the cube of water of its mass.
+        let cube = (m / 1000.0).cbrt();
+        for d in dims.iter_mut() {
+            *d = d.max(0.25 * cube);
+        }
+        if dims.max() < 1e-6 {
+            dims = Vec3::repeat(cube);
+        }
+        let mut rot: Mat3 = eig.eigenvectors;
+        if rot.determinant() < 0.0 {
+            rot.column_mut(2).neg_mut();
+        }
+        let pose = Pose::new(rot, inertia.com);
+        let shape = Shape::Box { size: dims };
+        geometry
+            .add(&pose, GeometryPart::Box { half: dims * 0.5 })
+            .map_err(link_err)?;
+        primitive_points(&shape, &pose, &mut points);
+        volume = dims.x * dims.y * dims.z;
+        source = Some(CoatSource::Inertia);
+    }
+    let source = source.unwrap();
+
+    // The main axis: joint to the joint of the child continuing the chain (heaviest subtree).
+    let children: Vec<usize> = (0..model.frames.len())
+        .filter(|&c| model.frames[c].parent == Some(fi))
+        .collect();
+    let subtree_mass = |root: usize| -> f64 {
+        let mut m = 0.0;
+        let mut st = vec![root];
+        while let Some(f) = st.pop() {
+            m += model.frames[f].inertia.mass;
+            st.extend((0..model.frames.len()).filter(|&c| model.frames[c].parent == Some(f)));
+        }
+        m
+    };
+    let continuation = children
+        .iter()
+        .copied()
+        .filter(|&c| subtree_mass(c) > 0.0)
+        .max_by(|&a, &b| subtree_mass(a).total_cmp(&subtree_mass(b)).then(b.cmp(&a)));
+    let centroid = points.iter().sum::<Vec3>() / points.len().max(1) as f64;
+    let size = points
+        .iter()
+        .map(|p| (p - centroid).norm())
+        .fold(0.0, f64::max)
+        .max(1e-4);
+    let (origin, axis) = match continuation.map(|c| model.frames[c].joint_origin.trans) {
+        Some(d) if d.norm() > 0.25 * size => (Vec3::zeros(), d.normalize()),
+        _ => {
+            // Principal axis of the geometry's points.
+            let mut cov = Mat3::zeros();
+            for p in &points {
+                let d = p - centroid;
+                cov += d * d.transpose();
+            }
+            let eig = cov.symmetric_eigen();
+            let k = eig.eigenvalues.imax();
+            (
+                centroid,
+                eig.eigenvectors.column(k).into_owned().normalize(),
+            )
+        }
+    };
+    let (mut t_min, mut t_max) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut reach: f64 = 0.0;
+    for p in &points {
+        let t = (p - origin).dot(&axis);
+        t_min = t_min.min(t);
+        t_max = t_max.max(t);
+        reach = reach.max(((p - origin) - axis * t).norm());
+    }
+    if !(t_max - t_min > 1e-6) {
+        return Err(link_err("its geometry has no extent along any axis".into()));
+    }
+    let u = orthogonal(&axis);
+    let w = axis.cross(&u);
+    Ok(Tube {
+        frame: fi,
+        link: frame.name.clone(),
+        source,
+        geometry,
+        geometry_volume: volume,
+        origin,
+        axis,
+        u,
+        w,
+        t_min,
+        t_max,
+        reach: 2.0 * reach + 1e-3,
+        radius_scale: s.radius_scale.unwrap_or(1.0),
+        mass: inertia.mass,
+        anchor: inertia.com,
+        settings: s,
+    })
+}
+
+/// Sample a tube into an element.
+fn build_element(t: &Tube) -> Result<Element, CoatError> {
+    let s = &t.settings;
+    let rings = s.rings.unwrap_or(DEFAULT_RINGS);
+    let samples = s.samples.unwrap_or(DEFAULT_SAMPLES);
+    let n = rings * samples;
+    let mut radii = vec![f64::NAN; n];
+    let mut centers = Vec::with_capacity(rings);
+    let mut dirs = Vec::with_capacity(samples);
+    for k in 0..samples {
+        let a = k as f64 * std::f64::consts::TAU / samples as f64;
+        dirs.push(t.u * a.cos() + t.w * a.sin());
+    }
+    for r in 0..rings {
+        let tt = t.t_min + (r as f64 + 0.5) / rings as f64 * (t.t_max - t.t_min);
+        let c = t.origin + t.axis * tt;
+        centers.push(c);
+        for (k, d) in dirs.iter().enumerate() {
+            radii[r * samples + k] = t.geometry.outermost(&c, d, t.reach).unwrap_or(f64::NAN);
+        }
+    }
+    // Rays that missed the geometry take their ring's mean (or the whole tube's).
+    let mean = |xs: &[f64]| {
+        let v: Vec<f64> = xs
+            .iter()
+            .copied()
+            .filter(|x| x.is_finite() && *x > 0.0)
+            .collect();
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    };
+    let all = mean(&radii).unwrap_or(0.1 * (t.t_max - t.t_min));
+    for r in 0..rings {
+        let ring_mean = mean(&radii[r * samples..(r + 1) * samples]).unwrap_or(all);
+        for x in &mut radii[r * samples..(r + 1) * samples] {
+            if !(x.is_finite() && *x > 0.0) {
+                *x = ring_mean;
+            }
+        }
+    }
+    let mut axes = Vec::with_capacity(n);
+    let mut rest = Vec::with_capacity(n);
+    for r in 0..rings {
+        for k in 0..samples {
+            let p = centers[r] + dirs[k] * (radii[r * samples + k] * t.radius_scale);
+            let d = p - t.anchor;
+            let l = d.norm();
+            if !(l > 1e-9) {
+                return Err(CoatError::Link {
+                    link: t.link.clone(),
+                    msg: "a sample point falls on the centre of gravity".into(),
+                });
+            }
+            axes.push(d / l);
+            rest.push(l);
+        }
+    }
+    let ends = [t.origin + t.axis * t.t_min, t.origin + t.axis * t.t_max];
+    let mean_radius = radii.iter().sum::<f64>() / n as f64 * t.radius_scale;
+    let mass = s.mass.unwrap_or(0.1 * t.mass.max(1e-6) / n as f64);
+    let stiffness = s.stiffness.unwrap_or_else(|| {
+        let support = (n as f64 / 8.0).max(1.0);
+        (t.mass.max(1e-6) * 9.81 / (support * 0.05 * mean_radius.max(1e-4))).max(1.0)
+    });
+    let damping = s
+        .damping
+        .unwrap_or_else(|| s.damping_ratio.unwrap_or(0.5) * 2.0 * (stiffness * mass).sqrt());
+    let mode = match s.mode.as_deref() {
+        Some("geometric") => PropagationMode::Geometric {
+            area_weight: s.area_weight.unwrap_or(0.0),
+        },
+        _ => PropagationMode::Intuitive {
+            kappa: s.kappa.unwrap_or(-0.3),
+        },
+    };
+    let (zone_start, zone_index) = Element::default_zones(rings, samples, s.zone_size.unwrap_or(4));
+    Ok(Element {
+        link: t.link.clone(),
+        frame: t.frame,
+        source: t.source,
+        rings,
+        samples,
+        offset: 0,
+        anchor: t.anchor,
+        axes,
+        rest,
+        ends,
+        spring: SpringParams {
+            stiffness,
+            damping,
+            mass,
+        },
+        mode,
+        zone_start,
+        zone_index,
+    })
+}
+
+/// A spring of one element that crosses another element's envelope at rest.
+#[derive(Clone, Copy, Debug)]
+pub struct Crossing {
+    pub element: usize,
+    pub cylinder: usize,
+    pub other: usize,
+    /// Where along the spring (anchor → sample point, 0..1) it first enters.
+    pub fraction: f64,
+}
+
+/// Every spring (anchor → sample point) of each element that crosses another element's
+/// envelope in the rest pose. Elements on the same rigid body never move relative to each
+/// other and are not tested against each other.
+pub fn rest_crossings(model: &Model, elements: &[Element], world: &[Pose]) -> Vec<Crossing> {
+    let placed: Vec<(Vec<Vec3>, Vec3, Vec<Vec3>)> = elements
+        .iter()
+        .map(|e| {
+            let p = world[e.frame];
+            let samples: Vec<Vec3> = (0..e.cylinders())
+                .map(|i| p.transform_point(&e.point(i, e.rest[i])))
+                .collect();
+            let mut verts = samples.clone();
+            verts.push(p.transform_point(&e.ends[0]));
+            verts.push(p.transform_point(&e.ends[1]));
+            (samples, p.transform_point(&e.anchor), verts)
+        })
+        .collect();
+    let envelopes: Vec<Option<Envelope>> = elements
+        .iter()
+        .zip(&placed)
+        .map(|(e, (_, _, v))| Envelope::new(v, &e.envelope_triangles()).ok())
+        .collect();
+    let boxes: Vec<Aabb> = placed.iter().map(|(_, _, v)| Aabb::of_points(v)).collect();
+    let body = |e: &Element| model.frames[e.frame].body;
+    let mut out = Vec::new();
+    for a in 0..elements.len() {
+        for b in 0..elements.len() {
+            if a == b || body(&elements[a]) == body(&elements[b]) || !boxes[a].intersects(&boxes[b])
+            {
+                continue;
+            }
+            let Some(env) = &envelopes[b] else { continue };
+            let (samples, anchor, _) = &placed[a];
+            for (i, p) in samples.iter().enumerate() {
+                if let Some(fraction) = env.segment_crossing(anchor, p) {
+                    out.push(Crossing {
+                        element: a,
+                        cylinder: i,
+                        other: b,
+                        fraction,
+                    });
+                }
+            }
+        }
+    }
+    out
+}

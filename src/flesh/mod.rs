@@ -1,0 +1,92 @@
+//! The deformable flesh (paper §2.2–3): per coated link an [`Element`] of damped radial
+//! cylinders (radial stiffness layer), propagation zones and modes (propagation layer) and a
+//! B-spline skin (skin layer); and the automatic coating of a URDF skeleton.
+//!
+//! Fixed parameters live in [`Flesh`] (part of the `Model`); lengths and rates of every
+//! cylinder, in one flat array across elements, live in the state ([`FleshState`]).
+
+pub mod coating;
+pub mod element;
+pub mod mesh_io;
+pub mod skin;
+pub mod spring;
+
+pub use element::{CoatSource, Element, PropagationMode};
+pub use skin::{SkinMesh, SkinResolution, Surface};
+pub use spring::{Propagator, SpringParams};
+
+/// Every element of a model.
+#[derive(Clone, Debug, Default)]
+pub struct Flesh {
+    pub elements: Vec<Element>,
+    /// Total number of cylinders (length of the per-cylinder state arrays).
+    pub cylinders: usize,
+}
+
+/// The changing part of the flesh: each cylinder's length (m) and rate (m/s).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FleshState {
+    pub length: Vec<f64>,
+    pub rate: Vec<f64>,
+}
+
+impl Flesh {
+    /// Every cylinder at rest.
+    pub fn rest_state(&self) -> FleshState {
+        let mut length = Vec::with_capacity(self.cylinders);
+        for e in &self.elements {
+            length.extend_from_slice(&e.rest);
+        }
+        FleshState {
+            rate: vec![0.0; length.len()],
+            length,
+        }
+    }
+
+    pub fn element_of_link(&self, link: &str) -> Option<&Element> {
+        self.elements.iter().find(|e| e.link == link)
+    }
+}
+
+/// Per-element propagators for the current step size, recomputed only when it changes.
+#[derive(Clone, Debug, Default)]
+pub struct FreeUpdate {
+    dt: f64,
+    props: Vec<Propagator>,
+}
+
+impl FreeUpdate {
+    pub fn new(flesh: &Flesh) -> Self {
+        Self {
+            dt: f64::NAN,
+            props: flesh.elements.iter().map(|e| e.propagator(1.0)).collect(),
+        }
+    }
+
+    /// Step 2 of the paper's iteration: every cylinder follows its exact free motion over `dt`
+    /// under the radial force `force` (N, one per cylinder, + outward; empty: none).
+    pub fn advance(&mut self, flesh: &Flesh, state: &mut FleshState, force: &[f64], dt: f64) {
+        if dt != self.dt {
+            for (p, e) in self.props.iter_mut().zip(&flesh.elements) {
+                *p = e.propagator(dt);
+            }
+            self.dt = dt;
+        }
+        for (e, p) in flesh.elements.iter().zip(&self.props) {
+            let r = e.offset..e.offset + e.cylinders();
+            let f = if force.is_empty() {
+                &[][..]
+            } else {
+                &force[r.clone()]
+            };
+            spring::advance_all(
+                p,
+                1.0 / e.spring.stiffness,
+                &e.rest,
+                &mut state.length[r.clone()],
+                &mut state.rate[r],
+                f,
+            );
+        }
+    }
+}

@@ -1,0 +1,179 @@
+//! The skin layer: a uniform bicubic B-spline surface whose control points are exactly the
+//! sample points (periodic around the tube, C2), closed at each end of the tube by tripling a
+//! row of control points at the element's end point, so that the surface passes through it.
+//! Tessellated into a watertight, outward-oriented triangle mesh with normals.
+
+use super::element::Element;
+use crate::dynamics::spatial::Vec3;
+
+/// Tessellation density: vertices per B-spline span around the tube and along it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SkinResolution {
+    pub around: usize,
+    pub along: usize,
+}
+
+impl Default for SkinResolution {
+    fn default() -> Self {
+        Self {
+            around: 2,
+            along: 2,
+        }
+    }
+}
+
+/// A triangle mesh (link frame or world frame, as its producer says).
+#[derive(Clone, Debug, Default)]
+pub struct SkinMesh {
+    pub vertices: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl SkinMesh {
+    pub fn clear(&mut self) {
+        self.vertices.clear();
+        self.normals.clear();
+        self.triangles.clear();
+    }
+
+    /// Signed volume (positive when closed and outward-oriented), m³.
+    pub fn volume(&self) -> f64 {
+        self.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| self.vertices[i as usize]);
+                a.dot(&b.cross(&c))
+            })
+            .sum::<f64>()
+            / 6.0
+    }
+
+    /// Every undirected edge is used by exactly two triangles, once in each direction: closed,
+    /// manifold and consistently oriented.
+    pub fn is_watertight(&self) -> bool {
+        let mut directed: Vec<(u32, u32)> = Vec::with_capacity(self.triangles.len() * 3);
+        for t in &self.triangles {
+            for e in 0..3 {
+                directed.push((t[e], t[(e + 1) % 3]));
+            }
+        }
+        directed.sort_unstable();
+        if directed.windows(2).any(|w| w[0] == w[1]) {
+            return false;
+        }
+        directed
+            .iter()
+            .all(|&(a, b)| directed.binary_search(&(b, a)).is_ok())
+    }
+}
+
+/// Uniform cubic B-spline basis at `t ∈ [0, 1]` and its first and second derivatives.
+#[inline]
+pub fn basis(t: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
+    let (t2, t3, s) = (t * t, t * t * t, 1.0 - t);
+    (
+        [
+            s * s * s / 6.0,
+            (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0,
+            (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0,
+            t3 / 6.0,
+        ],
+        [
+            -0.5 * s * s,
+            1.5 * t2 - 2.0 * t,
+            -1.5 * t2 + t + 0.5,
+            0.5 * t2,
+        ],
+        [s, 3.0 * t - 2.0, 1.0 - 3.0 * t, t],
+    )
+}
+
+/// The skin surface of one element at its current lengths.
+pub struct Surface<'a> {
+    pub element: &'a Element,
+    pub lengths: &'a [f64],
+}
+
+impl Surface<'_> {
+    /// Spans around (one per sample) and along (rings + 3).
+    pub fn spans(&self) -> (usize, usize) {
+        (self.element.samples, self.element.rings + 3)
+    }
+
+    /// Control point of row `j` (0..rings + 6) and column `k` (periodic).
+    #[inline]
+    fn control(&self, j: usize, k: usize) -> Vec3 {
+        let e = self.element;
+        if j < 3 {
+            e.ends[0]
+        } else if j >= e.rings + 3 {
+            e.ends[1]
+        } else {
+            let i = e.index(j - 3, k);
+            e.point(i, self.lengths[i])
+        }
+    }
+
+    /// Point and derivatives (d/du, d/dv, d²/du², d²/dv²) in span (iu, iv) at (tu, tv).
+    pub fn eval(&self, iu: usize, tu: f64, iv: usize, tv: f64) -> [Vec3; 5] {
+        let (bu, du, ddu) = basis(tu);
+        let (bv, dv, ddv) = basis(tv);
+        let mut out = [Vec3::zeros(); 5];
+        for (j, ((bvj, dvj), ddvj)) in bv.iter().zip(&dv).zip(&ddv).enumerate() {
+            for (i, ((bui, dui), ddui)) in bu.iter().zip(&du).zip(&ddu).enumerate() {
+                let p = self.control(iv + j, iu + i);
+                out[0] += p * (bui * bvj);
+                out[1] += p * (dui * bvj);
+                out[2] += p * (bui * dvj);
+                out[3] += p * (ddui * bvj);
+                out[4] += p * (bui * ddvj);
+            }
+        }
+        out
+    }
+
+    /// Append the tessellation to `out` (link frame), with outward normals.
+    pub fn tessellate(&self, res: SkinResolution, out: &mut SkinMesh) {
+        let e = self.element;
+        let (su, sv) = self.spans();
+        let (au, av) = (res.around.max(1), res.along.max(1));
+        let nu = su * au;
+        let rows = sv * av + 1;
+        let base = out.vertices.len() as u32;
+        let axis = (e.ends[1] - e.ends[0])
+            .try_normalize(1e-15)
+            .unwrap_or(Vec3::z());
+        // Pole 0, the interior rows, pole 1.
+        out.vertices.push(e.ends[0]);
+        out.normals.push(-axis);
+        for row in 1..rows - 1 {
+            let (iv, tv) = (row / av, (row % av) as f64 / av as f64);
+            for col in 0..nu {
+                let (iu, tu) = (col / au, (col % au) as f64 / au as f64);
+                let [p, pu, pv, _, _] = self.eval(iu, tu, iv, tv);
+                out.vertices.push(p);
+                let n = pu.cross(&pv);
+                out.normals.push(n.try_normalize(1e-300).unwrap_or(axis));
+            }
+        }
+        out.vertices.push(e.ends[1]);
+        out.normals.push(axis);
+        let last = base + 1 + ((rows - 2) * nu) as u32;
+        let v = |r: usize, c: usize| base + 1 + (r * nu + c % nu) as u32;
+        let inner = rows - 2;
+        for c in 0..nu {
+            out.triangles.push([base, v(0, c + 1), v(0, c)]);
+        }
+        for r in 0..inner.saturating_sub(1) {
+            for c in 0..nu {
+                out.triangles.push([v(r, c), v(r, c + 1), v(r + 1, c + 1)]);
+                out.triangles.push([v(r, c), v(r + 1, c + 1), v(r + 1, c)]);
+            }
+        }
+        for c in 0..nu {
+            out.triangles
+                .push([last, v(inner - 1, c), v(inner - 1, c + 1)]);
+        }
+    }
+}
