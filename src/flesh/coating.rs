@@ -308,6 +308,7 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
     // 40 % of its length per end). A few rounds, since each change moves an envelope.
     let mut shortened: BTreeMap<(usize, usize), (usize, f64)> = BTreeMap::new();
     let mut cut: BTreeMap<(usize, usize), (usize, f64)> = BTreeMap::new();
+    let mut scaled: BTreeMap<usize, (usize, f64)> = BTreeMap::new();
     let original: Vec<(f64, f64)> = tubes.iter().map(|t| (t.t_min, t.t_max)).collect();
     let mut remaining = 0;
     for round in 0..60 {
@@ -353,6 +354,14 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
                 e.1 += step;
                 elements[a] = build_element(t)?;
                 rebuilt.push(a);
+            } else if round >= 30 {
+                // Shortening springs towards an anchor that sits near the other element only
+                // chases it: shrink the whole tube towards its axis instead.
+                t.radius_scale *= 0.9;
+                let e = scaled.entry(a).or_insert((b, 1.0));
+                e.1 = t.radius_scale;
+                elements[a] = build_element(t)?;
+                rebuilt.push(a);
             } else {
                 for c in cs {
                     let e = &mut elements[a];
@@ -372,6 +381,12 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
             elements[*e].link,
             len * 1e3,
             elements[*o].link
+        ));
+    }
+    for (e, (o, scale)) in &scaled {
+        adjustments.push(format!(
+            "link '{}': radius scaled by {scale:.2} (it overlapped '{}' at rest)",
+            elements[*e].link, elements[*o].link
         ));
     }
     for ((e, o), (n, worst)) in &shortened {
