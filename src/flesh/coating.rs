@@ -234,6 +234,10 @@ struct Tube {
     settings: LinkSettings,
     mass: f64,
     anchor: Vec3,
+    /// Half-spaces `n · x ≤ d` (link frame) the element must keep to (see `coat`).
+    planes: Vec<(Vec3, f64)>,
+    /// Centre of the geometry's points, link frame.
+    centroid: Vec3,
 }
 
 /// Coat every link with mass (or as the coating file says).
@@ -302,99 +306,66 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
         .map(|t| build_element(t))
         .collect::<Result<_, _>>()?;
     let mut adjustments = Vec::new();
-    // Where springs of A enter B late (A's kernel is clear of B), each is shortened to just
-    // before it enters: the least change that removes the intersection. Where they enter early
-    // (A's kernel is in or near B), A's tube is shortened at the end facing B instead (up to
-    // 40 % of its length per end). A few rounds, since each change moves an envelope.
-    let mut shortened: BTreeMap<(usize, usize), (usize, f64)> = BTreeMap::new();
-    let mut cut: BTreeMap<(usize, usize), (usize, f64)> = BTreeMap::new();
-    let mut scaled: BTreeMap<usize, (usize, f64)> = BTreeMap::new();
-    let original: Vec<(f64, f64)> = tubes.iter().map(|t| (t.t_min, t.t_max)).collect();
+    // Elements that overlap at rest are split by the plane halfway between their centres of
+    // gravity (their springs' anchors): each keeps to its own side, its sample points and end
+    // points pulled in along their springs. An anchor is on its own side, so every spring and
+    // every envelope (the hull of its vertices' triangles) then stays there: no spring of one
+    // can cross the other's envelope. New overlaps can only involve new pairs, so this ends.
+    let mut split: Vec<(usize, usize)> = Vec::new();
     let mut remaining = 0;
-    for round in 0..60 {
+    for _round in 0..tubes.len().max(1) {
         let crossings = rest_crossings(model, &elements, &world);
         remaining = crossings.len();
-        if crossings.is_empty() {
+        let mut new_pairs: Vec<(usize, usize)> = crossings
+            .iter()
+            .map(|c| (c.element.min(c.other), c.element.max(c.other)))
+            .filter(|p| !split.contains(p))
+            .collect();
+        new_pairs.sort_unstable();
+        new_pairs.dedup();
+        if new_pairs.is_empty() {
             break;
         }
-        let mut pairs: BTreeMap<(usize, usize), Vec<Crossing>> = BTreeMap::new();
-        for c in crossings {
-            pairs.entry((c.element, c.other)).or_default().push(c);
-        }
-        let mut rebuilt: Vec<usize> = Vec::new();
-        for ((a, b), cs) in pairs {
-            if rebuilt.contains(&a) {
-                continue;
-            }
-            let mut fr: Vec<f64> = cs.iter().map(|c| c.fraction).collect();
-            fr.sort_by(f64::total_cmp);
-            let median = fr[fr.len() / 2];
-            let t = &mut tubes[a];
-            let len0 = original[a].1 - original[a].0;
-            // The end of A nearer to B's springs' entry points.
-            let pose = world[t.frame];
-            let b_centre = world[elements[b].frame].transform_point(&elements[b].anchor);
-            let along = (pose.inverse().transform_point(&b_centre) - t.origin).dot(&t.axis);
-            let end = usize::from((along - t.t_max).abs() < (along - t.t_min).abs());
-            let room = if end == 1 {
-                t.t_max - (original[a].1 - 0.4 * len0)
-            } else {
-                (original[a].0 + 0.4 * len0) - t.t_min
+        let mut rebuild: Vec<usize> = Vec::new();
+        for &(a, b) in &new_pairs {
+            let ga = world[tubes[a].frame].transform_point(&tubes[a].anchor);
+            let gb = world[tubes[b].frame].transform_point(&tubes[b].anchor);
+            let gap = (gb - ga).norm();
+            let (n, mid, margin) = match (gb - ga).try_normalize(1e-9) {
+                Some(n) => (n, (ga + gb) * 0.5, (0.01 * gap).min(1e-3)),
+                None => {
+                    // One anchor for both (two fingers closed on each other): split at it,
+                    // across the line between the geometries' centres; the springs then only
+                    // meet at the anchor itself.
+                    let ca = world[tubes[a].frame].transform_point(&tubes[a].centroid);
+                    let cb = world[tubes[b].frame].transform_point(&tubes[b].centroid);
+                    let Some(n) = (cb - ca).try_normalize(1e-9) else {
+                        continue;
+                    };
+                    (n, ga, 0.0)
+                }
             };
-            // Springs that keep entering after many rounds meet the other's end fan, whose
-            // apex does not move with the springs: cut the tube then too.
-            if (median < 0.35 || round >= 20) && room > 0.0 {
-                let step = (0.05 * len0).min(room);
-                if end == 1 {
-                    t.t_max -= step;
-                } else {
-                    t.t_min += step;
-                }
-                let e = cut.entry((a, b)).or_insert((end, 0.0));
-                e.1 += step;
-                elements[a] = build_element(t)?;
-                rebuilt.push(a);
-            } else if round >= 30 {
-                // Shortening springs towards an anchor that sits near the other element only
-                // chases it: shrink the whole tube towards its axis instead.
-                t.radius_scale *= 0.9;
-                let e = scaled.entry(a).or_insert((b, 1.0));
-                e.1 = t.radius_scale;
-                elements[a] = build_element(t)?;
-                rebuilt.push(a);
-            } else {
-                for c in cs {
-                    let e = &mut elements[a];
-                    let old = e.rest[c.cylinder];
-                    let new_len = (old * c.fraction * 0.97).max(0.05 * old);
-                    e.rest[c.cylinder] = new_len;
-                    let entry = shortened.entry((a, b)).or_insert((0, 0.0));
-                    entry.0 += 1;
-                    entry.1 = entry.1.max(old - new_len);
-                }
+            for (t, sign) in [(a, 1.0), (b, -1.0)] {
+                // World half-space sign·n·(x - mid) ≤ -margin, in the link frame.
+                let pose = world[tubes[t].frame];
+                let nl = pose.rot.transpose() * (n * sign);
+                let ml = pose.inverse().transform_point(&mid);
+                tubes[t].planes.push((nl, nl.dot(&ml) - margin));
+                rebuild.push(t);
             }
+            split.push((a, b));
+        }
+        rebuild.sort_unstable();
+        rebuild.dedup();
+        for t in rebuild {
+            elements[t] = build_element(&tubes[t])?;
         }
     }
-    for ((e, o), (end, len)) in &cut {
+    for &(a, b) in &split {
         adjustments.push(format!(
-            "link '{}': tube shortened by {:.1} mm at end {end} (it overlapped '{}' at rest)",
-            elements[*e].link,
-            len * 1e3,
-            elements[*o].link
-        ));
-    }
-    for (e, (o, scale)) in &scaled {
-        adjustments.push(format!(
-            "link '{}': radius scaled by {scale:.2} (it overlapped '{}' at rest)",
-            elements[*e].link, elements[*o].link
-        ));
-    }
-    for ((e, o), (n, worst)) in &shortened {
-        adjustments.push(format!(
-            "link '{}': {n} springs shortened (at most {:.1} mm) where they entered '{}' at rest",
-            elements[*e].link,
-            worst * 1e3,
-            elements[*o].link
+            "links '{}' and '{}' overlapped at rest: split by the plane halfway between their \
+             centres of gravity",
+            elements[a].link, elements[b].link
         ));
     }
 
@@ -682,10 +653,27 @@ fn plan_tube(
         t_max,
         reach: 2.0 * reach + 1e-3,
         radius_scale: s.radius_scale.unwrap_or(1.0),
+        planes: Vec::new(),
+        centroid,
         mass: inertia.mass,
         anchor: inertia.com,
         settings: s,
     })
+}
+
+impl Tube {
+    /// Pull `p` towards the anchor, along its spring, until it is inside every half-space.
+    fn clip(&self, p: Vec3) -> Vec3 {
+        let g = self.anchor;
+        let mut s: f64 = 1.0;
+        for (n, d) in &self.planes {
+            let (ng, np) = (n.dot(&g), n.dot(&p));
+            if np > *d && ng <= *d {
+                s = s.min((d - ng) / (np - ng));
+            }
+        }
+        g + (p - g) * s
+    }
 }
 
 /// Sample a tube into an element.
@@ -731,20 +719,30 @@ fn build_element(t: &Tube) -> Result<Element, CoatError> {
     let mut rest = Vec::with_capacity(n);
     for r in 0..rings {
         for k in 0..samples {
-            let p = centers[r] + dirs[k] * (radii[r * samples + k] * t.radius_scale);
+            let p = t.clip(centers[r] + dirs[k] * (radii[r * samples + k] * t.radius_scale));
             let d = p - t.anchor;
             let l = d.norm();
-            if !(l > 1e-9) {
-                return Err(CoatError::Link {
-                    link: t.link.clone(),
-                    msg: "a sample point falls on the centre of gravity".into(),
-                });
+            let tiny = 1e-4 * (t.t_max - t.t_min);
+            if l > tiny {
+                axes.push(d / l);
+                rest.push(l);
+            } else {
+                // Clipped onto the anchor (a split through a shared anchor): a stub pointing
+                // into the element's own side.
+                let inward = -t.planes.iter().map(|(n, _)| *n).sum::<Vec3>();
+                let dir = inward
+                    .try_normalize(1e-12)
+                    .or_else(|| (centers[r] - t.anchor).try_normalize(1e-12))
+                    .unwrap_or(t.axis);
+                axes.push(dir);
+                rest.push(tiny);
             }
-            axes.push(d / l);
-            rest.push(l);
         }
     }
-    let ends = [t.origin + t.axis * t.t_min, t.origin + t.axis * t.t_max];
+    let ends = [
+        t.clip(t.origin + t.axis * t.t_min),
+        t.clip(t.origin + t.axis * t.t_max),
+    ];
     let mean_radius = radii.iter().sum::<f64>() / n as f64 * t.radius_scale;
     let mass = s.mass.unwrap_or(0.1 * t.mass.max(1e-6) / n as f64);
     let stiffness = s.stiffness.unwrap_or_else(|| {
@@ -829,7 +827,8 @@ pub fn rest_crossings(model: &Model, elements: &[Element], world: &[Pose]) -> Ve
             let Some(env) = &envelopes[b] else { continue };
             let (samples, anchor, _) = &placed[a];
             for (i, p) in samples.iter().enumerate() {
-                if let Some(fraction) = env.segment_crossing(anchor, p) {
+                // A spring that starts on the other envelope (a shared anchor) only touches it.
+                if let Some(fraction) = env.segment_crossing(anchor, p).filter(|f| *f > 1e-9) {
                     out.push(Crossing {
                         element: a,
                         cylinder: i,

@@ -1,0 +1,253 @@
+//! The flesh layers against independent facts: propagation modes (volume/area), the B-spline
+//! skin's continuity and closure, and the free update's exactness inside a whole element.
+
+use soft_skin::dynamics::spatial::Vec3;
+use soft_skin::flesh::skin::basis;
+use soft_skin::flesh::{
+    CoatSource, Element, Flesh, FreeUpdate, PropagationMode, SkinMesh, SkinResolution,
+    SpringParams, Surface,
+};
+
+/// A cylinder of radius `r` and length `h` along z, anchored at its centre.
+fn tube(rings: usize, samples: usize, r: f64, h: f64, mode: PropagationMode) -> Element {
+    let mut axes = Vec::new();
+    let mut rest = Vec::new();
+    for i in 0..rings {
+        let z = -0.5 * h + (i as f64 + 0.5) / rings as f64 * h;
+        for k in 0..samples {
+            let a = k as f64 * std::f64::consts::TAU / samples as f64;
+            let p = Vec3::new(r * a.cos(), r * a.sin(), z);
+            axes.push(p.normalize());
+            rest.push(p.norm());
+        }
+    }
+    let (zone_start, zone_index) = Element::default_zones(rings, samples, 4);
+    Element {
+        link: "tube".into(),
+        frame: 0,
+        source: CoatSource::Primitive,
+        rings,
+        samples,
+        offset: 0,
+        anchor: Vec3::zeros(),
+        axes,
+        rest,
+        ends: [Vec3::new(0.0, 0.0, -0.5 * h), Vec3::new(0.0, 0.0, 0.5 * h)],
+        spring: SpringParams {
+            stiffness: 500.0,
+            damping: 2.0,
+            mass: 0.01,
+        },
+        mode,
+        zone_start,
+        zone_index,
+    }
+}
+
+/// Push sample `i` in by `frac` of its rest length, propagate, return the lengths.
+fn dent(e: &Element, i: usize, frac: f64) -> Vec<f64> {
+    let mut len = e.rest.clone();
+    let delta = -frac * len[i];
+    len[i] += delta;
+    let locked = {
+        let mut l = vec![false; len.len()];
+        l[i] = true;
+        l
+    };
+    let mut work = vec![0.0; len.len()];
+    e.propagate(i, delta, &mut len, &locked, &mut work);
+    len
+}
+
+#[test]
+fn intuitive_mode_bulges_with_negative_kappa_and_follows_with_positive() {
+    let i = 2 * 16 + 3;
+    let bulge = tube(6, 16, 0.05, 0.3, PropagationMode::Intuitive { kappa: -0.5 });
+    let follow = tube(6, 16, 0.05, 0.3, PropagationMode::Intuitive { kappa: 0.5 });
+    let (lb, lf) = (dent(&bulge, i, 0.1), dent(&follow, i, 0.1));
+    for &j in bulge.zone(i) {
+        let j = j as usize;
+        assert!(lb[j] > bulge.rest[j], "kappa < 0: neighbour {j} bulges out");
+        assert!(
+            lf[j] < follow.rest[j],
+            "kappa > 0: neighbour {j} follows P in"
+        );
+    }
+    // Cylinders outside the zone do not move.
+    let far = 5 * 16 + 11;
+    assert_eq!(lb[far], bulge.rest[far]);
+    // The volume changes less when the neighbours bulge.
+    let v0 = bulge.volume(&bulge.rest);
+    let (dvb, dvf) = (
+        (bulge.volume(&lb) - v0).abs(),
+        (follow.volume(&lf) - v0).abs(),
+    );
+    println!(
+        "intuitive: |ΔV|/V = {:.2e} (kappa -0.5), {:.2e} (kappa 0.5)",
+        dvb / v0,
+        dvf / v0
+    );
+    assert!(dvb < dvf, "{dvb} vs {dvf}");
+}
+
+#[test]
+fn geometric_modes_keep_volume_or_area_within_one_percent() {
+    let i = 3 * 16 + 7;
+    let vol = tube(
+        6,
+        16,
+        0.05,
+        0.3,
+        PropagationMode::Geometric { area_weight: 0.0 },
+    );
+    let area = tube(
+        6,
+        16,
+        0.05,
+        0.3,
+        PropagationMode::Geometric { area_weight: 1.0 },
+    );
+    let (lv, la) = (dent(&vol, i, 0.1), dent(&area, i, 0.1));
+    let (v0, a0) = (vol.volume(&vol.rest), area.area(&area.rest));
+    let dv = (vol.volume(&lv) - v0).abs() / v0;
+    let da = (area.area(&la) - a0).abs() / a0;
+    // Without propagation the dent alone changes them by:
+    let mut plain = vol.rest.clone();
+    plain[i] *= 0.9;
+    let dv_plain = (vol.volume(&plain) - v0).abs() / v0;
+    println!("geometric: 10 % dent: |ΔV|/V = {dv:.2e} (constant volume; {dv_plain:.2e} unpropagated), |ΔA|/A = {da:.2e} (constant area)");
+    assert!(dv < 0.01 && dv < 0.1 * dv_plain, "volume {dv}");
+    assert!(da < 0.01, "area {da}");
+    // And the propagation moved the neighbours (it is not a no-op).
+    assert!(vol
+        .zone(i)
+        .iter()
+        .any(|&j| (lv[j as usize] - vol.rest[j as usize]).abs() > 1e-6));
+}
+
+#[test]
+fn envelope_is_closed_and_outward() {
+    let e = tube(5, 12, 0.05, 0.3, PropagationMode::Intuitive { kappa: -0.3 });
+    let n = e.cylinders();
+    let mut m = SkinMesh::default();
+    m.vertices = (0..n).map(|i| e.point(i, e.rest[i])).collect();
+    m.vertices.extend(e.ends);
+    m.triangles = e.envelope_triangles();
+    assert!(m.is_watertight());
+    assert!(m.volume() > 0.0);
+    assert!((m.volume() - e.volume(&e.rest)).abs() < 1e-15);
+}
+
+#[test]
+fn skin_is_watertight_outward_and_c2() {
+    let e = tube(5, 10, 0.05, 0.3, PropagationMode::Intuitive { kappa: -0.3 });
+    // Deform it irregularly so that the test is not about a symmetric shape.
+    let len: Vec<f64> = e
+        .rest
+        .iter()
+        .enumerate()
+        .map(|(i, l)| l * (1.0 + 0.2 * ((i * 7) as f64).sin()))
+        .collect();
+    let s = Surface {
+        element: &e,
+        lengths: &len,
+    };
+    for res in [1, 2, 4] {
+        let mut m = SkinMesh::default();
+        s.tessellate(
+            SkinResolution {
+                around: res,
+                along: res,
+            },
+            &mut m,
+        );
+        assert!(m.is_watertight(), "resolution {res}");
+        assert!(m.volume() > 0.0, "outward at resolution {res}");
+        assert_eq!(m.normals.len(), m.vertices.len());
+        // Vertex normals agree with the (outward) faces around them.
+        let mut face_sum = vec![Vec3::zeros(); m.vertices.len()];
+        for t in &m.triangles {
+            let [a, b, c] = t.map(|i| m.vertices[i as usize]);
+            let f = (b - a).cross(&(c - a));
+            for &i in t {
+                face_sum[i as usize] += f;
+            }
+        }
+        let agree = m
+            .normals
+            .iter()
+            .zip(&face_sum)
+            .filter(|(n, f)| n.dot(f) > 0.0)
+            .count();
+        assert_eq!(agree, m.vertices.len(), "resolution {res}");
+    }
+    // C2 across knot lines: second derivatives from both sides agree, checked numerically by
+    // finite differences of surface points.
+    let (su, sv) = s.spans();
+    let h = 1e-3;
+    let p = |iu: usize, tu: f64, iv: usize, tv: f64| s.eval(iu, tu, iv, tv)[0];
+    let mut worst: f64 = 0.0;
+    let mut scale: f64 = 0.0;
+    for iv in 1..sv - 1 {
+        for iu in 0..su {
+            // Along v, across the knot between spans iv-1 and iv, at tu = 0.3.
+            let left = (p(iu, 0.3, iv - 1, 1.0) - p(iu, 0.3, iv - 1, 1.0 - h) * 2.0
+                + p(iu, 0.3, iv - 1, 1.0 - 2.0 * h))
+                / (h * h);
+            let right =
+                (p(iu, 0.3, iv, 2.0 * h) - p(iu, 0.3, iv, h) * 2.0 + p(iu, 0.3, iv, 0.0)) / (h * h);
+            worst = worst.max((left - right).norm());
+            scale = scale.max(left.norm());
+            // Around u, across the knot between spans iu and iu+1 (periodic), at tv = 0.6.
+            let nu = (iu + 1) % su;
+            let left = (p(iu, 1.0, iv, 0.6) - p(iu, 1.0 - h, iv, 0.6) * 2.0
+                + p(iu, 1.0 - 2.0 * h, iv, 0.6))
+                / (h * h);
+            let right =
+                (p(nu, 2.0 * h, iv, 0.6) - p(nu, h, iv, 0.6) * 2.0 + p(nu, 0.0, iv, 0.6)) / (h * h);
+            worst = worst.max((left - right).norm());
+            scale = scale.max(left.norm());
+        }
+    }
+    // One-sided differences are O(h) accurate: a jump in the second derivative would show as
+    // an O(1) relative difference.
+    println!(
+        "skin: max jump of the second derivative across knots {:.2e} (relative {:.2e})",
+        worst,
+        worst / scale
+    );
+    assert!(worst < 1e-2 * scale, "{worst} vs {scale}");
+    // The basis itself is a partition of unity with continuous second derivatives at knots.
+    let (b0, _, dd0) = basis(0.0);
+    let (b1, _, dd1) = basis(1.0);
+    assert!((b0.iter().sum::<f64>() - 1.0).abs() < 1e-15);
+    for k in 0..3 {
+        assert!((dd1[k + 1] - dd0[k]).abs() < 1e-15 && (b1[k + 1] - b0[k]).abs() < 1e-15);
+    }
+}
+
+#[test]
+fn free_update_of_an_element_is_exact_at_any_step() {
+    let e = tube(4, 8, 0.05, 0.2, PropagationMode::Intuitive { kappa: -0.3 });
+    let flesh = Flesh {
+        cylinders: e.cylinders(),
+        elements: vec![e],
+    };
+    let mut a = flesh.rest_state();
+    for (i, l) in a.length.iter_mut().enumerate() {
+        *l *= 1.0 + 0.05 * (i as f64).cos();
+    }
+    let mut b = a.clone();
+    let force: Vec<f64> = (0..flesh.cylinders)
+        .map(|i| 0.3 * (i as f64).sin())
+        .collect();
+    let mut fa = FreeUpdate::new(&flesh);
+    let mut fb = FreeUpdate::new(&flesh);
+    fa.advance(&flesh, &mut a, &force, 0.02);
+    for _ in 0..20 {
+        fb.advance(&flesh, &mut b, &force, 0.001);
+    }
+    for (x, y) in a.length.iter().zip(&b.length) {
+        assert!((x - y).abs() < 1e-12 * x.abs(), "{x} vs {y}");
+    }
+}
