@@ -28,6 +28,8 @@ pub struct State {
     pub q: DVector<f64>,
     pub v: DVector<f64>,
     pub t: f64,
+    /// Lengths and rates of every flesh cylinder (empty for an uncoated model).
+    pub flesh: crate::flesh::FleshState,
 }
 
 impl State {
@@ -37,6 +39,7 @@ impl State {
             q: model.neutral_q(),
             v: DVector::zeros(model.nv),
             t: 0.0,
+            flesh: model.flesh.rest_state(),
         }
     }
 }

@@ -610,7 +610,15 @@ fn plan_tube(
         .fold(0.0, f64::max)
         .max(1e-4);
     let (origin, axis) = match continuation.map(|c| model.frames[c].joint_origin.trans) {
-        Some(d) if d.norm() > 0.25 * size => (Vec3::zeros(), d.normalize()),
+        // The joint-to-joint line, when it is long enough and runs through the geometry.
+        Some(d)
+            if d.norm() > 0.25 * size && {
+                let a = d.normalize();
+                (centroid - a * centroid.dot(&a)).norm() < 0.25 * size
+            } =>
+        {
+            (Vec3::zeros(), d.normalize())
+        }
         _ => {
             // Principal axis of the geometry's points.
             let mut cov = Mat3::zeros();

@@ -1,0 +1,240 @@
+//! Coating every bundled URDF and the real ones in ../shared/urdf: every link with mass
+//! coated, no rest-pose intersection, watertight outward envelopes and skins, mesh files that
+//! independent readers (stl_io, tobj) read back closed; volumes reported against the geometry.
+
+mod common;
+use common::*;
+use serde_json::Value;
+use soft_skin::flesh::coating::coat;
+use soft_skin::flesh::SkinMesh;
+use soft_skin::model::{load_urdf, BaseMode, LoadOptions, PackagePaths};
+use std::path::PathBuf;
+
+fn urdfs() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = [
+        "pendulum",
+        "double_pendulum",
+        "arm7",
+        "skittle",
+        "chain",
+        "octopus",
+    ]
+    .iter()
+    .map(|n| repo(&format!("urdf/{n}.urdf")))
+    .collect();
+    for p in [
+        "panda/panda.urdf",
+        "panda/panda_collision.urdf",
+        "ur5/ur5_robot.urdf",
+        "talos/talos_reduced.urdf",
+        "double_pendulum/double_pendulum.urdf",
+        "double_pendulum/double_pendulum_simple.urdf",
+        "double_pendulum/double_pendulum_continuous.urdf",
+    ] {
+        v.push(shared(&format!("urdf/{p}")));
+    }
+    v
+}
+
+#[test]
+fn every_urdf_coats_with_no_rest_intersection_and_closed_envelopes() {
+    let pkg = shared("urdf");
+    for urdf in urdfs() {
+        let o = soft_skin(&[
+            "coat",
+            "--urdf",
+            urdf.to_str().unwrap(),
+            "--package-path",
+            pkg.to_str().unwrap(),
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}: {}", urdf.display(), stderr(&o));
+        let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
+        assert_eq!(j["rest_intersections"], 0, "{}", urdf.display());
+        // The library's own view: masses from the URDF, envelopes closed.
+        let opts = LoadOptions {
+            base: BaseMode::Auto,
+            package_paths: PackagePaths {
+                dirs: vec![pkg.clone()],
+            },
+        };
+        let model = load_urdf(&urdf, &opts).unwrap().model;
+        let coated = coat(&model, None).unwrap();
+        let mut ratios = Vec::new();
+        for f in &model.frames {
+            let rep = j["links"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|l| l["name"] == f.name.as_str())
+                .unwrap();
+            assert_eq!(
+                rep["coated"].as_bool().unwrap(),
+                f.inertia.mass > 0.0,
+                "{}: {}",
+                urdf.display(),
+                f.name
+            );
+            if f.inertia.mass > 0.0 {
+                let r = rep["volume_m3"].as_f64().unwrap()
+                    / rep["geometry_volume_m3"].as_f64().unwrap();
+                ratios.push((
+                    f.name.clone(),
+                    rep["source"].as_str().unwrap().to_string(),
+                    r,
+                ));
+            }
+        }
+        for e in &coated.flesh.elements {
+            let mut m = SkinMesh::default();
+            m.vertices = (0..e.cylinders()).map(|i| e.point(i, e.rest[i])).collect();
+            m.vertices.extend(e.ends);
+            m.triangles = e.envelope_triangles();
+            assert!(m.is_watertight(), "{}: {} envelope", urdf.display(), e.link);
+            assert!(
+                m.volume() > 0.0,
+                "{}: {} envelope inside out",
+                urdf.display(),
+                e.link
+            );
+        }
+        let lo = ratios.iter().map(|r| r.2).fold(f64::INFINITY, f64::min);
+        let hi = ratios.iter().map(|r| r.2).fold(0.0, f64::max);
+        let outside: Vec<String> = ratios
+            .iter()
+            .filter(|r| r.2 < 0.5 || r.2 > 2.0)
+            .map(|r| format!("{} ({}) {:.2}", r.0, r.1, r.2))
+            .collect();
+        println!(
+            "{}: {} elements, envelope/geometry volume {:.2}–{:.2}; outside 0.5–2: {}",
+            urdf.file_name().unwrap().to_string_lossy(),
+            ratios.len(),
+            lo,
+            hi,
+            if outside.is_empty() {
+                "none".to_string()
+            } else {
+                outside.join(", ")
+            }
+        );
+        // Bundled models: within the sensible factor everywhere.
+        if urdf.starts_with(repo("urdf")) {
+            assert!(outside.is_empty(), "{}: {outside:?}", urdf.display());
+        }
+    }
+}
+
+#[test]
+fn skin_mesh_files_read_back_closed_with_independent_readers() {
+    let dir = tempfile::tempdir().unwrap();
+    let pkg = shared("urdf");
+    for (urdf, ext) in [
+        (shared("urdf/panda/panda.urdf"), "stl"),
+        (repo("urdf/octopus.urdf"), "obj"),
+        (repo("urdf/arm7.urdf"), "ply"),
+    ] {
+        let out = dir.path().join(format!("skin.{ext}"));
+        let o = soft_skin(&[
+            "coat",
+            "--urdf",
+            urdf.to_str().unwrap(),
+            "--package-path",
+            pkg.to_str().unwrap(),
+            "--mesh",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let m = match ext {
+            "stl" => {
+                let mut f = std::fs::File::open(&out).unwrap();
+                let s = stl_io::read_stl(&mut f).unwrap();
+                SkinMesh {
+                    vertices: s
+                        .vertices
+                        .iter()
+                        .map(|v| {
+                            soft_skin::dynamics::spatial::Vec3::new(
+                                v.0[0] as f64,
+                                v.0[1] as f64,
+                                v.0[2] as f64,
+                            )
+                        })
+                        .collect(),
+                    normals: Vec::new(),
+                    triangles: s
+                        .faces
+                        .iter()
+                        .map(|f| f.vertices.map(|i| i as u32))
+                        .collect(),
+                }
+            }
+            "obj" => {
+                let (models, _) = tobj::load_obj(
+                    &out,
+                    &tobj::LoadOptions {
+                        single_index: true,
+                        ..Default::default()
+                    },
+                )
+                .unwrap();
+                let mesh = &models[0].mesh;
+                SkinMesh {
+                    vertices: mesh
+                        .positions
+                        .chunks(3)
+                        .map(|p| {
+                            soft_skin::dynamics::spatial::Vec3::new(
+                                p[0] as f64,
+                                p[1] as f64,
+                                p[2] as f64,
+                            )
+                        })
+                        .collect(),
+                    normals: Vec::new(),
+                    triangles: mesh.indices.chunks(3).map(|t| [t[0], t[1], t[2]]).collect(),
+                }
+            }
+            _ => {
+                // PLY: our own ASCII, checked for its header and counts.
+                let text = std::fs::read_to_string(&out).unwrap();
+                assert!(text.starts_with("ply\nformat ascii 1.0"));
+                let nv: usize = text
+                    .lines()
+                    .find_map(|l| l.strip_prefix("element vertex "))
+                    .unwrap()
+                    .parse()
+                    .unwrap();
+                let body: Vec<&str> = text
+                    .lines()
+                    .skip_while(|l| *l != "end_header")
+                    .skip(1)
+                    .collect();
+                let vertices = body[..nv]
+                    .iter()
+                    .map(|l| {
+                        let x: Vec<f64> = l.split(' ').map(|t| t.parse().unwrap()).collect();
+                        soft_skin::dynamics::spatial::Vec3::new(x[0], x[1], x[2])
+                    })
+                    .collect();
+                let triangles = body[nv..]
+                    .iter()
+                    .map(|l| {
+                        let x: Vec<u32> =
+                            l.split(' ').skip(1).map(|t| t.parse().unwrap()).collect();
+                        [x[0], x[1], x[2]]
+                    })
+                    .collect();
+                SkinMesh {
+                    vertices,
+                    normals: Vec::new(),
+                    triangles,
+                }
+            }
+        };
+        assert!(!m.triangles.is_empty());
+        assert!(m.volume() > 0.0, "{ext}: outward");
+        // STL stores triangle soups: stl_io merges equal vertices, which makes shells that
+        // touch at a point share it; closure is checked on every edge being used twice.
+        assert!(m.is_watertight(), "{ext}: watertight");
+    }
+}
