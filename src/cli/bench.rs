@@ -22,6 +22,21 @@ pub enum BenchCommand {
     Dynamics(DynamicsArgs),
     /// Error against reference trajectories (Pinocchio) per integrator and step size.
     Accuracy(super::accuracy::AccuracyArgs),
+    /// Flesh: free update per cylinder, skin tessellation and coating time of one robot.
+    Flesh(FleshArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct FleshArgs {
+    #[arg(long, value_name = "FILE")]
+    pub urdf: PathBuf,
+    #[arg(long, value_name = "DIR")]
+    pub package_path: Vec<PathBuf>,
+    /// Steps per repeat of the free update.
+    #[arg(long, default_value_t = 20_000)]
+    pub steps: u64,
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
 }
 
 #[derive(Args, Debug)]
@@ -50,6 +65,7 @@ pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
     match cmd {
         BenchCommand::Dynamics(a) => dynamics(a),
         BenchCommand::Accuracy(a) => super::accuracy::run(a),
+        BenchCommand::Flesh(a) => flesh(a),
     }
 }
 
@@ -236,5 +252,69 @@ fn dynamics(a: DynamicsArgs) -> Result<(), CliError> {
         line.push_str(&format!(" check_aba={err:.1e}"));
     }
     println!("{line}");
+    Ok(())
+}
+
+fn flesh(a: FleshArgs) -> Result<(), CliError> {
+    use crate::flesh::coating::coat;
+    use crate::flesh::{FreeUpdate, SkinMesh, SkinResolution, Surface};
+    if a.steps == 0 || a.repeats == 0 {
+        return Err(anyhow::anyhow!("--steps and --repeats must be ≥ 1").into());
+    }
+    let mut model = load_model(&a.urdf, false, false, &a.package_path)?;
+    // Coating: median of a few runs (it is a one-off cost, timed on the wall clock).
+    let mut coat_ms = Vec::new();
+    let mut coated = None;
+    for _ in 0..a.repeats {
+        let t0 = std::time::Instant::now();
+        let c = coat(&model, None)?;
+        coat_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        coated = Some(c);
+    }
+    coat_ms.sort_by(f64::total_cmp);
+    model.flesh = coated.unwrap().flesh;
+    let flesh = &model.flesh;
+    let n = flesh.cylinders.max(1) as f64;
+    let mut state = flesh.rest_state();
+    for (i, l) in state.length.iter_mut().enumerate() {
+        *l *= 1.0 + 0.01 * (i as f64).sin();
+    }
+    let mut update = FreeUpdate::new(flesh);
+    let free = time_ns(a.steps, a.repeats, || {
+        update.advance(flesh, &mut state, &[], black_box(1e-3));
+        black_box(&state.length);
+    }) / n;
+    let force: Vec<f64> = (0..flesh.cylinders)
+        .map(|i| 0.1 * (i as f64).cos())
+        .collect();
+    let forced = time_ns(a.steps, a.repeats, || {
+        update.advance(flesh, &mut state, black_box(&force), black_box(1e-3));
+        black_box(&state.length);
+    }) / n;
+    let mut mesh = SkinMesh::default();
+    let res = SkinResolution::default();
+    let skin_ns = time_ns((a.steps / 100).max(10), a.repeats, || {
+        mesh.clear();
+        for e in &flesh.elements {
+            let l = &state.length[e.offset..e.offset + e.cylinders()];
+            Surface {
+                element: e,
+                lengths: l,
+            }
+            .tessellate(res, &mut mesh);
+        }
+        black_box(&mesh.vertices);
+    });
+    println!(
+        "robot={} elements={} cylinders={} free_update_ns_per_cylinder={free:.2} \
+         forced_update_ns_per_cylinder={forced:.2} skin_tessellation_us={:.1} skin_triangles={} \
+         coating_ms={:.2}",
+        model.name,
+        flesh.elements.len(),
+        flesh.cylinders,
+        skin_ns / 1e3,
+        mesh.triangles.len(),
+        coat_ms[coat_ms.len() / 2]
+    );
     Ok(())
 }

@@ -107,16 +107,19 @@ pub fn advance_all(
     rate: &mut [f64],
     force: &[f64],
 ) {
+    // A spring that has come to rest decays towards 0 through subnormal numbers, which are
+    // ~20x slower on x86: deviations below 1e-200 m (or m/s) are flushed to zero.
+    let flush = |x: f64| if x.abs() < 1e-200 { 0.0 } else { x };
     if force.is_empty() {
         for ((l, r), l0) in length.iter_mut().zip(rate.iter_mut()).zip(rest) {
-            let y = *l - l0;
-            let v = *r;
+            let y = flush(*l - l0);
+            let v = flush(*r);
             *l = l0 + prop.yy * y + prop.yv * v;
             *r = prop.vy * y + prop.vv * v;
         }
     } else {
         for (((l, r), l0), f) in length.iter_mut().zip(rate.iter_mut()).zip(rest).zip(force) {
-            let (x, v) = prop.apply(*l - l0, *r, f * inv_stiffness);
+            let (x, v) = prop.apply(flush(*l - l0), flush(*r), f * inv_stiffness);
             *l = l0 + x;
             *r = v;
         }
