@@ -111,6 +111,34 @@ impl Geometry {
         Ok(())
     }
 
+    /// Volume of the union of the parts, estimated on an `n³` grid of cell centres over the
+    /// box `[lo, hi]` (overlapping primitives counted once). For closed solids only.
+    pub fn union_volume(&self, lo: &Vec3, hi: &Vec3, n: usize) -> f64 {
+        let d = (hi - lo) / n as f64;
+        let mut inside = 0usize;
+        for i in 0..n {
+            for j in 0..n {
+                for k in 0..n {
+                    let p = lo
+                        + Vec3::new(
+                            (i as f64 + 0.5) * d.x,
+                            (j as f64 + 0.5) * d.y,
+                            (k as f64 + 0.5) * d.z,
+                        );
+                    let pp = to_parry(&p);
+                    if self
+                        .shapes
+                        .iter()
+                        .any(|(pose, s)| s.contains_point(pose, pp))
+                    {
+                        inside += 1;
+                    }
+                }
+            }
+        }
+        inside as f64 * d.x * d.y * d.z
+    }
+
     /// Distance from `origin` along unit `dir` to the outermost surface crossing within
     /// `reach` (a ray cast back from `origin + reach·dir`), or `None` if the ray misses.
     pub fn outermost(&self, origin: &Vec3, dir: &Vec3, reach: f64) -> Option<f64> {

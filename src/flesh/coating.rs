@@ -332,7 +332,26 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
             let gb = world[tubes[b].frame].transform_point(&tubes[b].anchor);
             let gap = (gb - ga).norm();
             let (n, mid, margin) = match (gb - ga).try_normalize(1e-9) {
-                Some(n) => (n, (ga + gb) * 0.5, (0.01 * gap).min(1e-3)),
+                Some(n) => {
+                    // Across a joint the split goes through the hinge (paper Fig. 7: a chain's
+                    // elements meet there), when it lies between the two anchors.
+                    let margin = (0.01 * gap).min(1e-3);
+                    let (fa, fb) = (
+                        model.frames[tubes[a].frame].parent,
+                        model.frames[tubes[b].frame].parent,
+                    );
+                    let hinge = if fb == Some(tubes[a].frame) {
+                        Some(world[tubes[b].frame].trans)
+                    } else if fa == Some(tubes[b].frame) {
+                        Some(world[tubes[a].frame].trans)
+                    } else {
+                        None
+                    };
+                    let mid = hinge
+                        .filter(|j| n.dot(&(j - ga)) > 0.25 * gap && n.dot(&(gb - j)) > 0.25 * gap)
+                        .unwrap_or((ga + gb) * 0.5);
+                    (n, mid, margin)
+                }
                 None => {
                     // One anchor for both (two fingers closed on each other): split at it,
                     // across the line between the geometries' centres; the springs then only
@@ -603,6 +622,18 @@ fn plan_tube(
         .copied()
         .filter(|&c| subtree_mass(c) > 0.0)
         .max_by(|&a, &b| subtree_mass(a).total_cmp(&subtree_mass(b)).then(b.cmp(&a)));
+    // Several primitives usually overlap (a capsule made of a cylinder and two spheres): count
+    // their union once.
+    let primitives = model
+        .collisions
+        .iter()
+        .filter(|c| c.frame == fi && !matches!(c.shape, Shape::Mesh { .. }))
+        .count();
+    if source == CoatSource::Primitive && primitives > 1 {
+        let b = Aabb::of_points(&points);
+        let pad = (b.max - b.min) * 0.02;
+        volume = geometry.union_volume(&(b.min - pad), &(b.max + pad), 48);
+    }
     let centroid = points.iter().sum::<Vec3>() / points.len().max(1) as f64;
     let size = points
         .iter()
