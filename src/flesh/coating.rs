@@ -331,47 +331,57 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
             let ga = world[tubes[a].frame].transform_point(&tubes[a].anchor);
             let gb = world[tubes[b].frame].transform_point(&tubes[b].anchor);
             let gap = (gb - ga).norm();
-            let (n, mid, margin) = match (gb - ga).try_normalize(1e-9) {
+            // The half-spaces, in each link's frame, for a world plane (n, point) that keeps
+            // a on the side n·(x - point) ≤ -margin and b on the other.
+            let (pose_a, pose_b) = (world[tubes[a].frame], world[tubes[b].frame]);
+            let planes_for = |n: &Vec3, point: &Vec3, margin: f64| {
+                [(pose_a, 1.0), (pose_b, -1.0)].map(|(pose, sign)| {
+                    let nl = pose.rot.transpose() * (n * sign);
+                    let pl = pose.inverse().transform_point(point);
+                    (nl, nl.dot(&pl) - margin)
+                })
+            };
+            let chosen = match (gb - ga).try_normalize(1e-9) {
                 Some(n) => {
-                    // Across a joint the split goes through the hinge (paper Fig. 7: a chain's
-                    // elements meet there), when it lies between the two anchors.
+                    // The plane between the anchors that leaves the smaller of the two the most
+                    // of its volume (a fair split of what they share).
                     let margin = (0.01 * gap).min(1e-3);
-                    let (fa, fb) = (
-                        model.frames[tubes[a].frame].parent,
-                        model.frames[tubes[b].frame].parent,
-                    );
-                    let hinge = if fb == Some(tubes[a].frame) {
-                        Some(world[tubes[b].frame].trans)
-                    } else if fa == Some(tubes[b].frame) {
-                        Some(world[tubes[a].frame].trans)
-                    } else {
-                        None
-                    };
-                    let mid = hinge
-                        .filter(|j| n.dot(&(j - ga)) > 0.25 * gap && n.dot(&(gb - j)) > 0.25 * gap)
-                        .unwrap_or((ga + gb) * 0.5);
-                    (n, mid, margin)
+                    let full = |t: usize| elements[t].volume(&elements[t].rest).max(1e-300);
+                    let (va, vb) = (full(a), full(b));
+                    let mut best: Option<(f64, [(Vec3, f64); 2])> = None;
+                    for f in [0.15, 0.25, 0.35, 0.5, 0.65, 0.75, 0.85] {
+                        let planes = planes_for(&n, &(ga + (gb - ga) * f), margin);
+                        let mut score = f64::INFINITY;
+                        for (k, t) in [a, b].into_iter().enumerate() {
+                            let mut trial = tubes[t].planes.clone();
+                            std::mem::swap(&mut tubes[t].planes, &mut trial);
+                            tubes[t].planes.push(planes[k]);
+                            let e = build_element(&tubes[t]);
+                            std::mem::swap(&mut tubes[t].planes, &mut trial);
+                            let v = e.map(|e| e.volume(&e.rest)).unwrap_or(0.0);
+                            score = score.min(v / if t == a { va } else { vb });
+                        }
+                        if best.as_ref().is_none_or(|(s, _)| score > *s) {
+                            best = Some((score, planes));
+                        }
+                    }
+                    best.map(|b| b.1)
                 }
                 None => {
                     // One anchor for both (two fingers closed on each other): split at it,
                     // across the line between the geometries' centres; the springs then only
                     // meet at the anchor itself.
-                    let ca = world[tubes[a].frame].transform_point(&tubes[a].centroid);
-                    let cb = world[tubes[b].frame].transform_point(&tubes[b].centroid);
-                    let Some(n) = (cb - ca).try_normalize(1e-9) else {
-                        continue;
-                    };
-                    (n, ga, 0.0)
+                    let ca = pose_a.transform_point(&tubes[a].centroid);
+                    let cb = pose_b.transform_point(&tubes[b].centroid);
+                    (cb - ca)
+                        .try_normalize(1e-9)
+                        .map(|n| planes_for(&n, &ga, 0.0))
                 }
             };
-            for (t, sign) in [(a, 1.0), (b, -1.0)] {
-                // World half-space sign·n·(x - mid) ≤ -margin, in the link frame.
-                let pose = world[tubes[t].frame];
-                let nl = pose.rot.transpose() * (n * sign);
-                let ml = pose.inverse().transform_point(&mid);
-                tubes[t].planes.push((nl, nl.dot(&ml) - margin));
-                rebuild.push(t);
-            }
+            let Some(planes) = chosen else { continue };
+            tubes[a].planes.push(planes[0]);
+            tubes[b].planes.push(planes[1]);
+            rebuild.extend([a, b]);
             split.push((a, b));
         }
         rebuild.sort_unstable();
