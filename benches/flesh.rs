@@ -3,7 +3,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use soft_skin::flesh::coating::coat;
-use soft_skin::flesh::{FreeUpdate, SkinMesh, SkinResolution, Surface};
+use soft_skin::flesh::{FreeUpdate, SkinMesh, SkinResolution, Surface, Tessellator};
 use soft_skin::model::{load_urdf, BaseMode, LoadOptions, PackagePaths};
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -33,16 +33,20 @@ fn flesh(c: &mut Criterion) {
         |b| b.iter(|| update.advance(flesh, &mut state, &[], black_box(1e-3))),
     );
     let mut mesh = SkinMesh::default();
+    let mut tess = Tessellator::default();
     c.bench_function("panda/skin_tessellation", |b| {
         b.iter(|| {
             mesh.clear();
             for e in &flesh.elements {
                 let l = &state.length[e.offset..e.offset + e.cylinders()];
-                Surface {
-                    element: e,
-                    lengths: l,
-                }
-                .tessellate(SkinResolution::default(), &mut mesh);
+                tess.tessellate(
+                    &Surface {
+                        element: e,
+                        lengths: l,
+                    },
+                    SkinResolution::default(),
+                    &mut mesh,
+                );
             }
         })
     });

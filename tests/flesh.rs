@@ -182,41 +182,41 @@ fn skin_is_watertight_outward_and_c2() {
         assert_eq!(agree, m.vertices.len(), "resolution {res}");
     }
     // C2 across knot lines: second derivatives from both sides agree, checked numerically by
-    // finite differences of surface points.
+    // one-sided finite differences of surface points. Their error is O(h), so for a C2
+    // surface the jump halves with h; a jump in the second derivative would stay.
     let (su, sv) = s.spans();
-    let h = 1e-3;
     let p = |iu: usize, tu: f64, iv: usize, tv: f64| s.eval(iu, tu, iv, tv)[0];
-    let mut worst: f64 = 0.0;
-    let mut scale: f64 = 0.0;
-    for iv in 1..sv - 1 {
-        for iu in 0..su {
-            // Along v, across the knot between spans iv-1 and iv, at tu = 0.3.
-            let left = (p(iu, 0.3, iv - 1, 1.0) - p(iu, 0.3, iv - 1, 1.0 - h) * 2.0
-                + p(iu, 0.3, iv - 1, 1.0 - 2.0 * h))
-                / (h * h);
-            let right =
-                (p(iu, 0.3, iv, 2.0 * h) - p(iu, 0.3, iv, h) * 2.0 + p(iu, 0.3, iv, 0.0)) / (h * h);
-            worst = worst.max((left - right).norm());
-            scale = scale.max(left.norm());
-            // Around u, across the knot between spans iu and iu+1 (periodic), at tv = 0.6.
-            let nu = (iu + 1) % su;
-            let left = (p(iu, 1.0, iv, 0.6) - p(iu, 1.0 - h, iv, 0.6) * 2.0
-                + p(iu, 1.0 - 2.0 * h, iv, 0.6))
-                / (h * h);
-            let right =
-                (p(nu, 2.0 * h, iv, 0.6) - p(nu, h, iv, 0.6) * 2.0 + p(nu, 0.0, iv, 0.6)) / (h * h);
-            worst = worst.max((left - right).norm());
-            scale = scale.max(left.norm());
+    let jump = |h: f64| {
+        let (mut worst, mut scale): (f64, f64) = (0.0, 0.0);
+        for iv in 1..sv - 1 {
+            for iu in 0..su {
+                // Along v, across the knot between spans iv-1 and iv, at tu = 0.3.
+                let l = (p(iu, 0.3, iv - 1, 1.0) - p(iu, 0.3, iv - 1, 1.0 - h) * 2.0
+                    + p(iu, 0.3, iv - 1, 1.0 - 2.0 * h))
+                    / (h * h);
+                let r = (p(iu, 0.3, iv, 2.0 * h) - p(iu, 0.3, iv, h) * 2.0 + p(iu, 0.3, iv, 0.0))
+                    / (h * h);
+                worst = worst.max((l - r).norm());
+                scale = scale.max(l.norm());
+                // Around u, across the knot between spans iu and iu+1 (periodic), at tv = 0.6.
+                let nu = (iu + 1) % su;
+                let l = (p(iu, 1.0, iv, 0.6) - p(iu, 1.0 - h, iv, 0.6) * 2.0
+                    + p(iu, 1.0 - 2.0 * h, iv, 0.6))
+                    / (h * h);
+                let r = (p(nu, 2.0 * h, iv, 0.6) - p(nu, h, iv, 0.6) * 2.0 + p(nu, 0.0, iv, 0.6))
+                    / (h * h);
+                worst = worst.max((l - r).norm());
+                scale = scale.max(l.norm());
+            }
         }
-    }
-    // One-sided differences are O(h) accurate: a jump in the second derivative would show as
-    // an O(1) relative difference.
-    println!(
-        "skin: max jump of the second derivative across knots {:.2e} (relative {:.2e})",
-        worst,
         worst / scale
+    };
+    let (j1, j2) = (jump(2e-3), jump(1e-3));
+    println!("skin: relative jump of the second derivative across knots {j1:.2e} (h = 2e-3), {j2:.2e} (h = 1e-3)");
+    assert!(
+        j2 < 0.6 * j1 && j2 < 1e-2,
+        "{j1} -> {j2}: not converging to 0"
     );
-    assert!(worst < 1e-2 * scale, "{worst} vs {scale}");
     // The basis itself is a partition of unity with continuous second derivatives at knots.
     let (b0, _, dd0) = basis(0.0);
     let (b1, _, dd1) = basis(1.0);

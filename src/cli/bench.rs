@@ -257,7 +257,7 @@ fn dynamics(a: DynamicsArgs) -> Result<(), CliError> {
 
 fn flesh(a: FleshArgs) -> Result<(), CliError> {
     use crate::flesh::coating::coat;
-    use crate::flesh::{FreeUpdate, SkinMesh, SkinResolution, Surface};
+    use crate::flesh::{FreeUpdate, SkinMesh, SkinResolution, Surface, Tessellator};
     if a.steps == 0 || a.repeats == 0 {
         return Err(anyhow::anyhow!("--steps and --repeats must be ≥ 1").into());
     }
@@ -292,16 +292,20 @@ fn flesh(a: FleshArgs) -> Result<(), CliError> {
         black_box(&state.length);
     }) / n;
     let mut mesh = SkinMesh::default();
+    let mut tess = Tessellator::default();
     let res = SkinResolution::default();
     let skin_ns = time_ns((a.steps / 100).max(10), a.repeats, || {
         mesh.clear();
         for e in &flesh.elements {
             let l = &state.length[e.offset..e.offset + e.cylinders()];
-            Surface {
-                element: e,
-                lengths: l,
-            }
-            .tessellate(res, &mut mesh);
+            tess.tessellate(
+                &Surface {
+                    element: e,
+                    lengths: l,
+                },
+                res,
+                &mut mesh,
+            );
         }
         black_box(&mesh.vertices);
     });

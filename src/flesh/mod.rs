@@ -12,7 +12,7 @@ pub mod skin;
 pub mod spring;
 
 pub use element::{CoatSource, Element, PropagationMode};
-pub use skin::{SkinMesh, SkinResolution, Surface};
+pub use skin::{SkinMesh, SkinResolution, Surface, Tessellator};
 pub use spring::{Propagator, SpringParams};
 
 /// Every element of a model.

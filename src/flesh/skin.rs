@@ -133,28 +133,76 @@ impl Surface<'_> {
         out
     }
 
-    /// Append the tessellation to `out` (link frame), with outward normals.
+    /// Append the tessellation to `out` (link frame), with outward normals. Allocates its
+    /// scratch; repeated tessellation should use a [`Tessellator`].
     pub fn tessellate(&self, res: SkinResolution, out: &mut SkinMesh) {
-        let e = self.element;
-        let (su, sv) = self.spans();
+        Tessellator::default().tessellate(self, res, out);
+    }
+}
+
+/// Scratch for tessellating skins again and again without allocating (once warm).
+#[derive(Clone, Debug, Default)]
+pub struct Tessellator {
+    control: Vec<Vec3>,
+    row: Vec<Vec3>,
+    row_dv: Vec<Vec3>,
+}
+
+impl Tessellator {
+    /// Append `surface`'s tessellation to `out` (link frame), with outward normals.
+    pub fn tessellate(&mut self, surface: &Surface, res: SkinResolution, out: &mut SkinMesh) {
+        let e = surface.element;
+        let (su, sv) = surface.spans();
         let (au, av) = (res.around.max(1), res.along.max(1));
         let nu = su * au;
         let rows = sv * av + 1;
+        // The control net once: rows (rings + 6) × samples.
+        self.control.clear();
+        for j in 0..e.rings + 6 {
+            for k in 0..su {
+                self.control.push(surface.control(j, k));
+            }
+        }
         let base = out.vertices.len() as u32;
         let axis = (e.ends[1] - e.ends[0])
             .try_normalize(1e-15)
             .unwrap_or(Vec3::z());
-        // Pole 0, the interior rows, pole 1.
         out.vertices.push(e.ends[0]);
         out.normals.push(-axis);
+        let ubasis: Vec<([f64; 4], [f64; 4])> = (0..au)
+            .map(|c| {
+                let (b, d, _) = basis(c as f64 / au as f64);
+                (b, d)
+            })
+            .collect();
         for row in 1..rows - 1 {
             let (iv, tv) = (row / av, (row % av) as f64 / av as f64);
+            let (bv, dv, _) = basis(tv);
+            // Blend the four control rows once per tessellation row.
+            self.row.clear();
+            self.row_dv.clear();
+            for k in 0..su {
+                let (mut q, mut dq) = (Vec3::zeros(), Vec3::zeros());
+                for j in 0..4 {
+                    let c = self.control[(iv + j) * su + k];
+                    q += c * bv[j];
+                    dq += c * dv[j];
+                }
+                self.row.push(q);
+                self.row_dv.push(dq);
+            }
             for col in 0..nu {
-                let (iu, tu) = (col / au, (col % au) as f64 / au as f64);
-                let [p, pu, pv, _, _] = self.eval(iu, tu, iv, tv);
+                let (iu, (bu, du)) = (col / au, ubasis[col % au]);
+                let (mut p, mut pu, mut pv) = (Vec3::zeros(), Vec3::zeros(), Vec3::zeros());
+                for i in 0..4 {
+                    let k = (iu + i) % su;
+                    p += self.row[k] * bu[i];
+                    pu += self.row[k] * du[i];
+                    pv += self.row_dv[k] * bu[i];
+                }
                 out.vertices.push(p);
-                let n = pu.cross(&pv);
-                out.normals.push(n.try_normalize(1e-300).unwrap_or(axis));
+                out.normals
+                    .push(pu.cross(&pv).try_normalize(1e-300).unwrap_or(axis));
             }
         }
         out.vertices.push(e.ends[1]);
