@@ -130,3 +130,25 @@ fn rk4_is_fourth_order_on_the_floating_base() {
     let s = run(4e-3, 50);
     assert!((s.q.rows(3, 4).norm() - 1.0).abs() < 1e-14);
 }
+
+#[test]
+fn the_flesh_free_update_allocates_nothing() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let opts = LoadOptions::default();
+    let mut model = load_urdf(&repo("urdf/octopus.urdf"), &opts).unwrap().model;
+    model.flesh = soft_skin::flesh::coating::coat(&model, None).unwrap().flesh;
+    let mut state = State::new(&model);
+    assert_eq!(state.flesh.length.len(), model.flesh.cylinders);
+    let force = vec![0.1; model.flesh.cylinders];
+    let mut update = soft_skin::flesh::FreeUpdate::new(&model.flesh);
+    update.advance(&model.flesh, &mut state.flesh, &force, 1e-3);
+    COUNTING.fetch_add(1, Ordering::SeqCst);
+    let before = ALLOCS.load(Ordering::SeqCst);
+    for k in 0..100 {
+        let dt = if k % 2 == 0 { 1e-3 } else { 5e-4 };
+        update.advance(&model.flesh, &mut state.flesh, &force, dt);
+    }
+    let allocs = ALLOCS.load(Ordering::SeqCst) - before;
+    COUNTING.fetch_sub(1, Ordering::SeqCst);
+    assert_eq!(allocs, 0);
+}

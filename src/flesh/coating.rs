@@ -305,6 +305,7 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
         .iter()
         .map(|t| build_element(t))
         .collect::<Result<_, _>>()?;
+    let unsplit: Vec<f64> = elements.iter().map(|e| e.volume(&e.rest)).collect();
     let mut adjustments = Vec::new();
     // Elements that overlap at rest are split by the plane halfway between their centres of
     // gravity (their springs' anchors): each keeps to its own side, its sample points and end
@@ -390,11 +391,15 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
             elements[t] = build_element(&tubes[t])?;
         }
     }
+    let kept = |e: usize| 100.0 * elements[e].volume(&elements[e].rest) / unsplit[e].max(1e-300);
     for &(a, b) in &split {
         adjustments.push(format!(
-            "links '{}' and '{}' overlapped at rest: split by the plane halfway between their \
-             centres of gravity",
-            elements[a].link, elements[b].link
+            "links '{}' and '{}' overlapped at rest: split by a plane between their centres of \
+             gravity (they keep {:.0} % and {:.0} % of their volume after all splits)",
+            elements[a].link,
+            elements[b].link,
+            kept(a),
+            kept(b)
         ));
     }
 
