@@ -179,3 +179,38 @@ fn bad_mesh_output_and_resolution() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn explicit_zones_are_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("coating.toml");
+    std::fs::write(&path, "[links.link2.zones]\n0 = [1, 12, 13]\n5 = [4]\n").unwrap();
+    let o = soft_skin(&[
+        "coat",
+        "--urdf",
+        repo("urdf/arm7.urdf").to_str().unwrap(),
+        "--coating",
+        path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for (bad, needle) in [
+        ("0 = [0]", "not another cylinder"),
+        ("999 = [1]", "does not exist"),
+        ("x = [1]", "cylinder index"),
+    ] {
+        std::fs::write(&path, format!("[links.link2.zones]\n{bad}\n")).unwrap();
+        let o = soft_skin(&[
+            "coat",
+            "--urdf",
+            repo("urdf/arm7.urdf").to_str().unwrap(),
+            "--coating",
+            path.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+        let e = stderr(&o);
+        assert!(
+            e.contains("coating.toml") && e.contains("links.link2.zones.") && e.contains(needle),
+            "{e}"
+        );
+    }
+}

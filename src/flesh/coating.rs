@@ -49,6 +49,9 @@ pub struct LinkSettings {
     pub area_weight: Option<f64>,
     /// Neighbours per propagation zone (default 4).
     pub zone_size: Option<usize>,
+    /// Explicit propagation zones: cylinder index (ring × samples + sample, as a string key)
+    /// → the cylinders it propagates to; the others keep the default zone.
+    pub zones: Option<BTreeMap<String, Vec<usize>>>,
     /// Scale of the sampled radii (default 1).
     pub radius_scale: Option<f64>,
 }
@@ -71,12 +74,13 @@ impl LinkSettings {
             kappa,
             area_weight,
             zone_size,
+            zones,
             radius_scale
         )
     }
 }
 
-/// A coating file (TOML or YAML-free TOML): `[defaults]` then `[links.NAME]` tables.
+/// A coating file (TOML): `[defaults]` then `[links.NAME]` tables.
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CoatingFile {
@@ -238,6 +242,8 @@ struct Tube {
     planes: Vec<(Vec3, f64)>,
     /// Centre of the geometry's points, link frame.
     centroid: Vec3,
+    /// The coating file its settings came from (for messages).
+    coating_file: String,
 }
 
 /// Coat every link with mass (or as the coating file says).
@@ -279,7 +285,8 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
             });
             continue;
         }
-        let tube = plan_tube(model, fi, s, &mut warnings)?;
+        let mut tube = plan_tube(model, fi, s, &mut warnings)?;
+        tube.coating_file = file.path.display().to_string();
         reports.push(LinkReport {
             name: frame.name.clone(),
             coated: true,
@@ -709,6 +716,7 @@ fn plan_tube(
         radius_scale: s.radius_scale.unwrap_or(1.0),
         planes: Vec::new(),
         centroid,
+        coating_file: String::new(),
         mass: inertia.mass,
         anchor: inertia.com,
         settings: s,
@@ -814,7 +822,39 @@ fn build_element(t: &Tube) -> Result<Element, CoatError> {
             kappa: s.kappa.unwrap_or(-0.3),
         },
     };
-    let (zone_start, zone_index) = Element::default_zones(rings, samples, s.zone_size.unwrap_or(4));
+    let (mut zone_start, mut zone_index) =
+        Element::default_zones(rings, samples, s.zone_size.unwrap_or(4));
+    if let Some(zones) = &s.zones {
+        // Rebuild the CSR with the explicit lists in place of the defaults.
+        let mut lists: Vec<Vec<u32>> = (0..n)
+            .map(|i| zone_index[zone_start[i] as usize..zone_start[i + 1] as usize].to_vec())
+            .collect();
+        for (key, list) in zones {
+            let bad = |msg: String| CoatError::Field {
+                file: t.coating_file.clone(),
+                table: format!("links.{}", t.link),
+                field: format!("zones.{key}"),
+                msg,
+            };
+            let i: usize = key
+                .parse()
+                .map_err(|_| bad("the key must be a cylinder index".into()))?;
+            if i >= n {
+                return Err(bad(format!("cylinder {i} does not exist ({n} cylinders)")));
+            }
+            if let Some(j) = list.iter().find(|&&j| j >= n || j == i) {
+                return Err(bad(format!("{j} is not another cylinder of this element")));
+            }
+            lists[i] = list.iter().map(|&j| j as u32).collect();
+        }
+        zone_start.clear();
+        zone_index.clear();
+        for l in &lists {
+            zone_start.push(zone_index.len() as u32);
+            zone_index.extend_from_slice(l);
+        }
+        zone_start.push(zone_index.len() as u32);
+    }
     Ok(Element {
         link: t.link.clone(),
         frame: t.frame,
