@@ -611,6 +611,19 @@ fn plan_tube(
         if dims.max() < 1e-6 {
             dims = Vec3::repeat(cube);
         }
+        // Inertias inflated beyond any solid (placeholder values are common: the UR5's wrists
+        // have the inertia of a 0.5 m box of 1.2 kg, 9 kg/m³) do not describe the shape: keep
+        // the proportions, at the density of water.
+        let density = m / (dims.x * dims.y * dims.z);
+        if density < 100.0 {
+            dims *= (density / 1000.0).cbrt();
+            warnings.push(format!(
+                "link '{}': its inertia is that of a {:.2} m box at {density:.0} kg/m³, too light for \
+                 a solid: coated from a box of the same proportions at 1000 kg/m³ instead",
+                frame.name,
+                dims.max() * (1000.0 / density).cbrt()
+            ));
+        }
         let mut rot: Mat3 = eig.eigenvectors;
         if rot.determinant() < 0.0 {
             rot.column_mut(2).neg_mut();
