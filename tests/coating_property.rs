@@ -31,7 +31,18 @@ fn link_spec() -> impl Strategy<Value = LinkSpec> {
         prop::array::uniform3(-1.5f64..1.5),
         0usize..3,
     )
-        .prop_map(|(shape, a, b, c, offset, joint, rpy, parent_back)| LinkSpec { shape, a, b, c, offset, joint, rpy, parent_back })
+        .prop_map(
+            |(shape, a, b, c, offset, joint, rpy, parent_back)| LinkSpec {
+                shape,
+                a,
+                b,
+                c,
+                offset,
+                joint,
+                rpy,
+                parent_back,
+            },
+        )
 }
 
 fn urdf(links: &[LinkSpec]) -> String {
@@ -44,7 +55,11 @@ fn urdf(links: &[LinkSpec]) -> String {
             _ => format!("<capsule radius=\"{}\" length=\"{}\"/>", l.a * 0.5, l.c),
         };
         let [ox, oy, oz] = l.offset;
-        let parent = if i == 0 { "base".to_string() } else { format!("l{}", i.saturating_sub(1 + l.parent_back.min(i - 1))) };
+        let parent = if i == 0 {
+            "base".to_string()
+        } else {
+            format!("l{}", i.saturating_sub(1 + l.parent_back.min(i - 1)))
+        };
         let [jx, jy, jz] = l.joint;
         let [r, p, y] = l.rpy;
         s += &format!(

@@ -9,6 +9,7 @@ pub mod coat;
 mod compare;
 pub mod csv;
 mod names;
+mod scene_run;
 mod simulate;
 
 pub use compare::{compare_csv, compare_tables, Comparison};

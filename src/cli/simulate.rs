@@ -14,9 +14,20 @@ use std::path::PathBuf;
 
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
-    /// The robot's URDF.
+    /// The robot's URDF (or give a --scene).
+    #[arg(
+        long,
+        value_name = "FILE",
+        required_unless_present = "scene",
+        conflicts_with = "scene"
+    )]
+    pub urdf: Option<PathBuf>,
+    /// A scene file (bodies, obstacles, step): runs the collision + skeleton loop.
     #[arg(long, value_name = "FILE")]
-    pub urdf: PathBuf,
+    pub scene: Option<PathBuf>,
+    /// With --scene: write a JSON summary (steps, contacts, energies, momentum, bodies).
+    #[arg(long, value_name = "OUT.json")]
+    pub summary: Option<PathBuf>,
     /// Fix the URDF's root link to the world (the default, unless the URDF has a floating joint).
     #[arg(long, conflicts_with = "floating_base")]
     pub fixed_base: bool,
@@ -34,14 +45,9 @@ pub struct SimulateArgs {
         allow_hyphen_values = true
     )]
     pub dt: f64,
-    /// Simulated time, s.
-    #[arg(
-        long,
-        default_value_t = 1.0,
-        value_name = "S",
-        allow_hyphen_values = true
-    )]
-    pub duration: f64,
+    /// Simulated time, s (default 1, or the scene's `duration`).
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    pub duration: Option<f64>,
     /// One CSV row every this many seconds (a multiple of --dt).
     #[arg(
         long,
@@ -77,8 +83,8 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "DIR")]
     pub package_path: Vec<PathBuf>,
     /// Where to write the trajectory.
-    #[arg(long, value_name = "OUT.csv")]
-    pub csv: PathBuf,
+    #[arg(long, value_name = "OUT.csv", required_unless_present = "scene")]
+    pub csv: Option<PathBuf>,
 }
 
 /// A model and its initial state and inputs, from the command line.
@@ -110,7 +116,11 @@ pub fn load_model(
 }
 
 fn setup(a: &SimulateArgs) -> Result<Setup, CliError> {
-    let mut model = load_model(&a.urdf, a.fixed_base, a.floating_base, &a.package_path)?;
+    let urdf = a
+        .urdf
+        .as_deref()
+        .expect("clap requires --urdf without --scene");
+    let mut model = load_model(urdf, a.fixed_base, a.floating_base, &a.package_path)?;
     model.gravity = Vec3::from(parse_vec3("--gravity", &a.gravity)?);
     model.joint_damping = !a.no_joint_damping;
     let mut state = State::new(&model);
@@ -146,8 +156,9 @@ fn check_times(a: &SimulateArgs) -> anyhow::Result<(u64, u64)> {
     if !(a.dt > 0.0) || !a.dt.is_finite() {
         bail!("--dt must be a positive number of seconds, got {}", a.dt);
     }
-    if !(a.duration >= 0.0) || !a.duration.is_finite() {
-        bail!("--duration must be ≥ 0 s, got {}", a.duration);
+    let duration = a.duration.unwrap_or(1.0);
+    if !(duration >= 0.0) || !duration.is_finite() {
+        bail!("--duration must be ≥ 0 s, got {duration}");
     }
     if !(a.output_every > 0.0) || !a.output_every.is_finite() {
         bail!(
@@ -163,7 +174,7 @@ fn check_times(a: &SimulateArgs) -> anyhow::Result<(u64, u64)> {
             a.dt
         );
     }
-    let steps = (a.duration / a.dt - 1e-9).ceil().max(0.0);
+    let steps = (duration / a.dt - 1e-9).ceil().max(0.0);
     if steps > 1e12 {
         bail!("--duration / --dt = {steps:e} steps: too many");
     }
@@ -171,14 +182,18 @@ fn check_times(a: &SimulateArgs) -> anyhow::Result<(u64, u64)> {
 }
 
 pub fn run(a: SimulateArgs) -> Result<(), CliError> {
+    if let Some(scene) = &a.scene {
+        return super::scene_run::run(scene, &a);
+    }
     let (steps, every) = check_times(&a)?;
+    let csv = a.csv.clone().expect("clap requires --csv without --scene");
     let Setup {
         model,
         mut state,
         inputs,
     } = setup(&a)?;
-    let file = std::fs::File::create(&a.csv)
-        .with_context(|| format!("cannot create {}", a.csv.display()))?;
+    let file =
+        std::fs::File::create(&csv).with_context(|| format!("cannot create {}", csv.display()))?;
     let mut out = std::io::BufWriter::new(file);
     writeln!(out, "{}", csv_header(&model).join(","))?;
     let mut buf = ryu::Buffer::new();
@@ -208,7 +223,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
             return Err(runtime_error(anyhow::anyhow!(
                 "the state diverged (NaN or infinity) at t = {t} s; the {rows} rows before it \
                  are in {} (try a smaller --dt or --integrator rk4)",
-                a.csv.display()
+                csv.display()
             )))
         }
         Err(RunError::Output(e)) => return Err(e.into()),
@@ -218,7 +233,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     println!(
         "wrote {rows} rows to {} ({simulated} s simulated, dt = {} s, {:?}; {wall:.3} s wall, \
          real-time factor {:.1})",
-        a.csv.display(),
+        csv.display(),
         a.dt,
         a.integrator,
         simulated / wall.max(1e-9)

@@ -187,3 +187,105 @@ impl Envelope {
             .map(|toi| toi / len)
     }
 }
+
+/// A rigid obstacle's shape, in its own frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ObstacleShape {
+    Sphere {
+        radius: f64,
+    },
+    Box {
+        size: Vec3,
+    },
+    /// Along z, centred.
+    Cylinder {
+        radius: f64,
+        length: f64,
+    },
+    Capsule {
+        radius: f64,
+        length: f64,
+    },
+    /// The solid half-space below the plane through the origin with this outward normal.
+    HalfSpace {
+        normal: Vec3,
+    },
+    Mesh {
+        vertices: Vec<Vec3>,
+        triangles: Vec<[u32; 3]>,
+    },
+}
+
+/// A rigid obstacle placed in the world.
+pub struct Obstacle {
+    shape: SharedShape,
+    pose: PPose,
+    /// `None` for unbounded shapes (half-spaces).
+    pub aabb: Option<Aabb>,
+}
+
+impl Obstacle {
+    pub fn new(shape: &ObstacleShape, pose: &Pose) -> Result<Self, String> {
+        let mut pose_l = *pose;
+        let s = match shape {
+            ObstacleShape::Sphere { radius } => SharedShape::ball(*radius),
+            ObstacleShape::Box { size } => {
+                SharedShape::cuboid(0.5 * size.x, 0.5 * size.y, 0.5 * size.z)
+            }
+            ObstacleShape::Cylinder { radius, length } => {
+                let to_z = Pose::new(
+                    *Rotation3::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.0).matrix(),
+                    Vec3::zeros(),
+                );
+                pose_l = pose.compose(&to_z);
+                SharedShape::cylinder(0.5 * length, *radius)
+            }
+            ObstacleShape::Capsule { radius, length } => {
+                SharedShape::capsule_z(0.5 * length, *radius)
+            }
+            ObstacleShape::HalfSpace { normal } => {
+                let n = normal
+                    .try_normalize(1e-12)
+                    .ok_or("the plane's normal is zero")?;
+                SharedShape::halfspace(to_parry(&n))
+            }
+            ObstacleShape::Mesh {
+                vertices,
+                triangles,
+            } => {
+                let v: Vec<PVec> = vertices.iter().map(to_parry).collect();
+                SharedShape::new(TriMesh::new(v, triangles.clone()).map_err(|e| format!("{e:?}"))?)
+            }
+        };
+        let pp = pose_to_parry(&pose_l);
+        let aabb = match shape {
+            ObstacleShape::HalfSpace { .. } => None,
+            _ => {
+                let b = s.compute_aabb(&pp);
+                Some(Aabb {
+                    min: Vec3::new(b.mins.x, b.mins.y, b.mins.z),
+                    max: Vec3::new(b.maxs.x, b.maxs.y, b.maxs.z),
+                })
+            }
+        };
+        Ok(Self {
+            shape: s,
+            pose: pp,
+            aabb,
+        })
+    }
+
+    /// Where the segment `a → b` enters the obstacle, as a fraction of its length (0 when `a`
+    /// is already inside), or `None`.
+    pub fn segment_entry(&self, a: &Vec3, b: &Vec3) -> Option<f64> {
+        let d = b - a;
+        let len = d.norm();
+        if len <= 0.0 {
+            return None;
+        }
+        let ray = Ray::new(to_parry(a), to_parry(&(d / len)));
+        self.shape
+            .cast_ray(&self.pose, &ray, len, true)
+            .map(|toi| toi / len)
+    }
+}

@@ -226,6 +226,17 @@ impl Model {
         self.frames.iter().position(|f| f.name == name)
     }
 
+    /// Place the whole robot at `pose` in the world: root joints and world-fixed frames move
+    /// with it (a floating base's pose is set through `q` instead).
+    pub fn place_root(&mut self, pose: &Pose) {
+        for b in self.bodies.iter_mut().filter(|b| b.parent.is_none()) {
+            b.tree = pose.compose(&b.tree);
+        }
+        for f in self.frames.iter_mut().filter(|f| f.body.is_none()) {
+            f.placement = pose.compose(&f.placement);
+        }
+    }
+
     /// Total mass of all bodies.
     pub fn total_mass(&self) -> f64 {
         self.bodies.iter().map(|b| b.inertia.mass).sum()

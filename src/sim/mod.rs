@@ -3,6 +3,9 @@
 //! For now this is the skeleton alone: a fixed step, inputs held constant, a callback at every
 //! output row. Flesh and collisions plug in here as the paper's five-step iteration.
 
+pub mod scene;
+pub mod world;
+
 use crate::dynamics::kinematics::{energy, forward_kinematics};
 use crate::dynamics::rnea::gravity_torques;
 use crate::dynamics::{Energy, Inputs, Integrator, Scratch, State, Stepper};

@@ -1,0 +1,159 @@
+//! `soft_skin simulate --scene FILE`: the collision + skeleton loop over a scene.
+
+use super::csv::fmt_f64;
+use super::simulate::SimulateArgs;
+use super::{runtime_error, warn_all, CliError};
+use crate::sim::world::World;
+use anyhow::Context;
+use serde_json::json;
+use std::io::Write;
+use std::path::Path;
+
+pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
+    let mut world = World::from_scene(scene)?;
+    warn_all(&world.warnings);
+    let text = std::fs::read_to_string(scene).unwrap_or_default();
+    let scene_duration = toml::from_str::<toml::Value>(&text)
+        .ok()
+        .and_then(|v| v.get("duration").and_then(|d| d.as_float()))
+        .unwrap_or(1.0);
+    let duration = a.duration.unwrap_or(scene_duration);
+    if !(duration >= 0.0) || !duration.is_finite() {
+        return Err(anyhow::anyhow!("--duration must be ≥ 0 s, got {duration}").into());
+    }
+    let dt = world.dt;
+    let steps = (duration / dt - 1e-9).ceil().max(0.0) as u64;
+    let every = ((a.output_every / dt).round() as u64).max(1);
+    let several = world.bodies.len() > 1;
+    let mut out = match &a.csv {
+        Some(p) => {
+            let f = std::fs::File::create(p)
+                .with_context(|| format!("cannot create {}", p.display()))?;
+            let mut w = std::io::BufWriter::new(f);
+            let mut header = vec!["t".to_string()];
+            for b in &world.bodies {
+                let pre = if several {
+                    format!("{}/", b.name)
+                } else {
+                    String::new()
+                };
+                header.extend(b.model.q_names().iter().map(|n| format!("{pre}q_{n}")));
+                header.extend(b.model.v_names().iter().map(|n| format!("{pre}v_{n}")));
+            }
+            header.extend(["contacts", "contact_force_z", "energy"].map(String::from));
+            writeln!(w, "{}", header.join(","))?;
+            Some(w)
+        }
+        None => None,
+    };
+    let mut buf = ryu::Buffer::new();
+    let start = world.totals();
+    let (mut e_max, mut max_contacts, mut max_depth) = (start.energy, 0usize, 0.0f64);
+    let t0 = std::time::Instant::now();
+    for k in 0..=steps {
+        if k > 0 {
+            world.step();
+            for b in &world.bodies {
+                if !b
+                    .state
+                    .q
+                    .iter()
+                    .chain(b.state.v.iter())
+                    .all(|x| x.is_finite())
+                {
+                    if let Some(w) = out.as_mut() {
+                        w.flush()?;
+                    }
+                    return Err(runtime_error(anyhow::anyhow!(
+                        "body '{}' diverged (NaN or infinity) at step {k}, t = {} s (try a smaller dt)",
+                        b.name,
+                        k as f64 * dt
+                    )));
+                }
+            }
+            max_contacts = max_contacts.max(world.contacts.len());
+            for c in &world.contacts {
+                max_depth = max_depth.max(c.depth);
+            }
+        }
+        if k % every == 0 || k == steps {
+            let tot = world.totals();
+            e_max = e_max.max(tot.energy);
+            if let Some(w) = out.as_mut() {
+                write!(w, "{}", fmt_f64(k as f64 * dt, &mut buf))?;
+                for b in &world.bodies {
+                    for x in b.state.q.iter().chain(b.state.v.iter()) {
+                        write!(w, ",{}", fmt_f64(*x, &mut buf))?;
+                    }
+                }
+                let fz: f64 = world.contacts.iter().map(|c| c.force.z).sum();
+                write!(w, ",{},{}", world.contacts.len(), fmt_f64(fz, &mut buf))?;
+                writeln!(w, ",{}", fmt_f64(tot.energy, &mut buf))?;
+            }
+        }
+    }
+    if let Some(w) = out.as_mut() {
+        w.flush()?;
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let end = world.totals();
+    let simulated = steps as f64 * dt;
+    println!(
+        "{steps} steps of {dt} s ({simulated} s simulated), max {max_contacts} contacts, max penetration \
+         {:.2} mm; {wall:.3} s wall, real-time factor {:.2}",
+        max_depth * 1e3,
+        simulated / wall.max(1e-9)
+    );
+    if let Some(p) = &a.summary {
+        let bodies: serde_json::Map<String, serde_json::Value> = world
+            .bodies
+            .iter()
+            .map(|b| {
+                let q: serde_json::Map<_, _> = b
+                    .model
+                    .q_names()
+                    .into_iter()
+                    .zip(b.state.q.iter())
+                    .map(|(n, x)| (n, json!(x)))
+                    .collect();
+                let v: serde_json::Map<_, _> = b
+                    .model
+                    .v_names()
+                    .into_iter()
+                    .zip(b.state.v.iter())
+                    .map(|(n, x)| (n, json!(x)))
+                    .collect();
+                (b.name.clone(), json!({ "q": q, "v": v }))
+            })
+            .collect();
+        let m = |t: &crate::sim::world::Totals| {
+            json!([
+                t.linear.x,
+                t.linear.y,
+                t.linear.z,
+                t.angular.x,
+                t.angular.y,
+                t.angular.z
+            ])
+        };
+        let summary = json!({
+            "steps": steps,
+            "rollbacks": 0,
+            "dt_min": dt,
+            "dt_max": dt,
+            "max_penetration_m": max_depth,
+            "max_contacts": max_contacts,
+            "energy_start": start.energy,
+            "energy_end": end.energy,
+            "energy_max": e_max,
+            "wall_s": wall,
+            "realtime_factor": simulated / wall.max(1e-9),
+            "momentum_start": m(&start),
+            "momentum_end": m(&end),
+            "bodies": bodies,
+        });
+        std::fs::write(p, serde_json::to_string_pretty(&summary)?)
+            .with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,247 @@
+//! Scene files (TOML, kept next to the models as `urdf/<name>.scene.toml`): bodies, obstacles,
+//! gravity and the step. Paths are relative to the scene file.
+
+use crate::collision::ObstacleShape;
+use crate::dynamics::spatial::Vec3;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Step size, s.
+    pub dt: f64,
+    /// Default duration, s.
+    #[serde(default = "default_duration")]
+    pub duration: f64,
+    #[serde(default = "default_gravity")]
+    pub gravity: [f64; 3],
+    #[serde(default, rename = "body")]
+    pub bodies: Vec<BodySpec>,
+    #[serde(default, rename = "obstacle")]
+    pub obstacles: Vec<ObstacleSpec>,
+}
+
+fn default_duration() -> f64 {
+    1.0
+}
+fn default_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    pub name: String,
+    pub urdf: PathBuf,
+    #[serde(default)]
+    pub coating: Option<PathBuf>,
+    /// Give the root 6 DOF (else it is fixed at `position`/`rpy`).
+    #[serde(default)]
+    pub floating: bool,
+    #[serde(default)]
+    pub position: [f64; 3],
+    #[serde(default)]
+    pub rpy: [f64; 3],
+    /// Initial joint positions and velocities by name (`base_vx`… for a floating base).
+    #[serde(default)]
+    pub q0: BTreeMap<String, f64>,
+    #[serde(default)]
+    pub v0: BTreeMap<String, f64>,
+    /// Constant joint torques by name.
+    #[serde(default)]
+    pub torque: BTreeMap<String, f64>,
+    #[serde(default)]
+    pub package_path: Vec<PathBuf>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    pub name: String,
+    /// `plane`, `sphere`, `box`, `cylinder`, `capsule` or `mesh`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    #[serde(default)]
+    pub position: [f64; 3],
+    #[serde(default)]
+    pub rpy: [f64; 3],
+    pub radius: Option<f64>,
+    pub length: Option<f64>,
+    pub size: Option<[f64; 3]>,
+    /// Plane: outward normal (default +z) through `position`.
+    pub normal: Option<[f64; 3]>,
+    /// Mesh file (STL/OBJ).
+    pub file: Option<PathBuf>,
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {key}: {msg}")]
+pub struct SceneError {
+    pub file: String,
+    pub key: String,
+    pub msg: String,
+}
+
+impl SceneFile {
+    pub fn read(path: &Path) -> Result<SceneFile, SceneError> {
+        let file = path.display().to_string();
+        let err = |key: &str, msg: String| SceneError {
+            file: file.clone(),
+            key: key.into(),
+            msg,
+        };
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| err("(file)", format!("cannot read the scene: {e}")))?;
+        let mut s: SceneFile = toml::from_str(&text).map_err(|e| {
+            err(
+                "(file)",
+                format!("not a valid scene: {}", e.to_string().trim()),
+            )
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        if !(s.dt > 0.0) || !s.dt.is_finite() {
+            return Err(err(
+                "dt",
+                format!("must be a positive step in seconds, got {}", s.dt),
+            ));
+        }
+        if !(s.duration >= 0.0) || !s.duration.is_finite() {
+            return Err(err(
+                "duration",
+                format!("must be ≥ 0 s, got {}", s.duration),
+            ));
+        }
+        if s.gravity.iter().any(|g| !g.is_finite()) {
+            return Err(err("gravity", "must be finite".into()));
+        }
+        if s.bodies.is_empty() {
+            return Err(err("body", "the scene has no [[body]]".into()));
+        }
+        let mut names = Vec::new();
+        for (i, b) in s.bodies.iter_mut().enumerate() {
+            let key = |k: &str| format!("body[{i}] ('{}').{k}", b.name);
+            if names.contains(&b.name) {
+                return Err(err(&key("name"), "two bodies have this name".into()));
+            }
+            names.push(b.name.clone());
+            b.urdf = dir.join(&b.urdf);
+            if !b.urdf.is_file() {
+                return Err(err(
+                    &key("urdf"),
+                    format!("no such file: {}", b.urdf.display()),
+                ));
+            }
+            if let Some(c) = &b.coating {
+                b.coating = Some(dir.join(c));
+            }
+            b.package_path = b.package_path.iter().map(|p| dir.join(p)).collect();
+            let finite = b
+                .position
+                .iter()
+                .chain(&b.rpy)
+                .chain(b.q0.values())
+                .chain(b.v0.values())
+                .chain(b.torque.values())
+                .all(|x| x.is_finite());
+            if !finite {
+                return Err(err(&key("(values)"), "NaN or infinity".into()));
+            }
+        }
+        for (i, o) in s.obstacles.iter_mut().enumerate() {
+            let key = |k: &str| format!("obstacle[{i}] ('{}').{k}", o.name);
+            let finite = o
+                .position
+                .iter()
+                .chain(&o.rpy)
+                .chain(o.size.iter().flatten())
+                .chain(o.normal.iter().flatten())
+                .chain(o.radius.iter())
+                .chain(o.length.iter())
+                .all(|x| x.is_finite());
+            if !finite {
+                return Err(err(&key("(values)"), "NaN or infinity".into()));
+            }
+            if let Some(f) = &o.file {
+                o.file = Some(dir.join(f));
+            }
+        }
+        Ok(s)
+    }
+
+    /// The shape of obstacle `i`, checked.
+    pub fn obstacle_shape(&self, i: usize, file: &Path) -> Result<ObstacleShape, SceneError> {
+        let o = &self.obstacles[i];
+        let err = |k: &str, msg: String| SceneError {
+            file: file.display().to_string(),
+            key: format!("obstacle[{i}] ('{}').{k}", o.name),
+            msg,
+        };
+        let positive = |k: &str, v: Option<f64>| -> Result<f64, SceneError> {
+            match v {
+                Some(x) if x > 0.0 => Ok(x),
+                Some(x) => Err(err(k, format!("must be positive, got {x}"))),
+                None => Err(err(k, "is required for this type".into())),
+            }
+        };
+        Ok(match o.kind.as_str() {
+            "plane" => ObstacleShape::HalfSpace {
+                normal: Vec3::from(o.normal.unwrap_or([0.0, 0.0, 1.0])),
+            },
+            "sphere" => ObstacleShape::Sphere {
+                radius: positive("radius", o.radius)?,
+            },
+            "box" => {
+                let s = o
+                    .size
+                    .ok_or_else(|| err("size", "is required for a box".into()))?;
+                if s.iter().any(|x| !(*x > 0.0)) {
+                    return Err(err(
+                        "size",
+                        format!("every side must be positive, got {s:?}"),
+                    ));
+                }
+                ObstacleShape::Box {
+                    size: Vec3::from(s),
+                }
+            }
+            "cylinder" => ObstacleShape::Cylinder {
+                radius: positive("radius", o.radius)?,
+                length: positive("length", o.length)?,
+            },
+            "capsule" => ObstacleShape::Capsule {
+                radius: positive("radius", o.radius)?,
+                length: positive("length", o.length)?,
+            },
+            "mesh" => {
+                let f = o
+                    .file
+                    .as_ref()
+                    .ok_or_else(|| err("file", "is required for a mesh".into()))?;
+                let (vertices, triangles) = crate::flesh::mesh_io::read_mesh(f)
+                    .map_err(|e| err("file", format!("{e:#}")))?;
+                let degenerate = triangles.iter().all(|t| {
+                    let [a, b, c] = t.map(|k| vertices[k as usize]);
+                    (b - a).cross(&(c - a)).norm() < 1e-15
+                });
+                if degenerate {
+                    return Err(err(
+                        "file",
+                        "the mesh is degenerate (no triangle has area)".into(),
+                    ));
+                }
+                ObstacleShape::Mesh {
+                    vertices,
+                    triangles,
+                }
+            }
+            other => return Err(err(
+                "type",
+                format!(
+                    "unknown obstacle type '{other}' (plane, sphere, box, cylinder, capsule, mesh)"
+                ),
+            )),
+        })
+    }
+}

@@ -1,0 +1,125 @@
+//! Scenes through the binary: a coated block settles on the ground under its weight; bad scene
+//! files are clear errors (exit 2) naming the file and the key.
+
+mod common;
+use common::*;
+use soft_skin::cli::csv::Table;
+
+#[test]
+fn a_coated_block_settles_on_the_ground_carrying_its_weight() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("drop.csv");
+    let summary = dir.path().join("drop.json");
+    let o = soft_skin(&[
+        "simulate",
+        "--scene",
+        repo("urdf/block_drop.scene.toml").to_str().unwrap(),
+        "--duration",
+        "8",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = Table::read(&csv).unwrap();
+    let fz = t.column("contact_force_z").unwrap();
+    let last: Vec<&Vec<f64>> = t.rows.iter().filter(|r| r[0] >= 7.5).collect();
+    let mean = last.iter().map(|r| r[fz]).sum::<f64>() / last.len() as f64;
+    let weight = 2.0 * 9.81;
+    println!("block at rest: mean normal force {mean:.4} N, weight {weight:.4} N");
+    assert!((mean - weight).abs() < 0.01 * weight, "{mean} vs {weight}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    for k in [
+        "steps",
+        "rollbacks",
+        "dt_min",
+        "dt_max",
+        "max_penetration_m",
+        "max_contacts",
+        "energy_start",
+        "energy_end",
+        "energy_max",
+        "wall_s",
+        "realtime_factor",
+        "momentum_start",
+        "momentum_end",
+        "bodies",
+    ] {
+        assert!(s.get(k).is_some(), "summary lacks {k}");
+    }
+    // Penetration below the flesh's thickness (the block's flesh is 5 cm deep below its kernel).
+    let depth = s["max_penetration_m"].as_f64().unwrap();
+    assert!(depth > 0.0 && depth < 0.05, "{depth}");
+    // Energy only decreases overall (damped flesh), and the block ends at rest.
+    assert!(s["energy_end"].as_f64().unwrap() < s["energy_start"].as_f64().unwrap());
+    let vz = s["bodies"]["block"]["v"]["base_vz"].as_f64().unwrap();
+    assert!(vz.abs() < 1e-3, "{vz}");
+}
+
+fn scene_error(text: &str, needles: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.scene.toml");
+    let text = text.replace("BLOCK", repo("urdf/block.urdf").to_str().unwrap());
+    std::fs::write(&path, text).unwrap();
+    let o = soft_skin(&["simulate", "--scene", path.to_str().unwrap()]);
+    let e = stderr(&o);
+    assert!(!e.contains("panicked"), "{e}");
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("bad.scene.toml"), "names the file: {e}");
+    for n in needles {
+        assert!(e.contains(n), "expected {n:?} in {e}");
+    }
+}
+
+const GOOD: &str = "dt = 0.001\n[[body]]\nname = \"b\"\nurdf = \"BLOCK\"\nfloating = true\nposition = [0, 0, 0.2]\n[[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n";
+
+#[test]
+fn bad_scene_files() {
+    scene_error(
+        &GOOD.replace("BLOCK", "/nonexistent.urdf"),
+        &["body[0] ('b').urdf", "no such file"],
+    );
+    scene_error(&GOOD.replace("dt = 0.001", "dt = 0"), &["dt", "positive"]);
+    scene_error(&GOOD.replace("dt = 0.001", "dt = -1"), &["dt"]);
+    scene_error(&GOOD.replace("dt = 0.001", "dt = nan"), &["dt"]);
+    scene_error(
+        &GOOD.replace("position = [0, 0, 0.2]", "position = [0, nan, 0.2]"),
+        &["body[0]", "NaN"],
+    );
+    scene_error(
+        &(GOOD.to_string() + "q0 = { elbow = 1.0 }\n")
+            .replace("[[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n", ""),
+        &["q0", "unknown name 'elbow'"],
+    );
+    scene_error(
+        &(GOOD.to_string() + "[[obstacle]]\nname = \"s\"\ntype = \"sphere\"\nradius = -1\n"),
+        &["obstacle[1] ('s').radius", "positive"],
+    );
+    scene_error(
+        &(GOOD.to_string() + "[[obstacle]]\nname = \"w\"\ntype = \"box\"\nsize = [1, 0, 1]\n"),
+        &["obstacle[1] ('w').size"],
+    );
+    scene_error(
+        &(GOOD.to_string() + "[[obstacle]]\nname = \"x\"\ntype = \"cone\"\n"),
+        &["obstacle[1] ('x').type", "unknown obstacle type"],
+    );
+    scene_error(
+        &GOOD.replace("name = \"ground\"", "name = \"ground\"\ncolor = 3"),
+        &["not a valid scene", "color"],
+    );
+    scene_error("dt = 0.001\n", &["body", "no [[body]]"]);
+    // A degenerate mesh obstacle.
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("flat.obj");
+    std::fs::write(&mesh, "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n").unwrap();
+    scene_error(
+        &(GOOD.to_string()
+            + &format!(
+                "[[obstacle]]\nname = \"m\"\ntype = \"mesh\"\nfile = \"{}\"\n",
+                mesh.display()
+            )),
+        &["obstacle[1] ('m').file", "degenerate"],
+    );
+}
