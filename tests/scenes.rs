@@ -123,3 +123,49 @@ fn bad_scene_files() {
         &["obstacle[1] ('m').file", "degenerate"],
     );
 }
+
+#[test]
+fn colliding_coated_bodies_keep_momentum_in_zero_gravity() {
+    // Flesh against flesh: every spring force acts equally and oppositely on both bodies and is
+    // held fixed in the world over a step, so momentum is conserved to round-off.
+    let dir = tempfile::tempdir().unwrap();
+    let summary = dir.path().join("c.json");
+    let csv = dir.path().join("c.csv");
+    let o = soft_skin(&[
+        "simulate",
+        "--scene",
+        repo("urdf/blocks_collide.scene.toml").to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let m0: Vec<f64> = s["momentum_start"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let m1: Vec<f64> = s["momentum_end"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    // Each block carries 2 kg·m/s: the scale of the linear momentum; angular as given.
+    let lin = (0..3).map(|k| (m1[k] - m0[k]).abs()).fold(0.0, f64::max) / 2.0;
+    let ang = (0..3)
+        .map(|k| (m1[k + 3] - m0[k + 3]).abs())
+        .fold(0.0, f64::max)
+        / m0[5].abs();
+    println!("blocks collide: momentum drift linear {lin:.2e}, angular {ang:.2e} (relative)");
+    assert!(lin < 1e-9 && ang < 1e-9, "{lin} {ang}");
+    // They did collide and bounce: both end back beyond where they started (world x).
+    let xl = s["bodies"]["left"]["q"]["base_x"].as_f64().unwrap();
+    let xr = s["bodies"]["right"]["q"]["base_x"].as_f64().unwrap();
+    assert!(xl < -0.3 && xr > 0.3, "no bounce: {xl} {xr}");
+    assert!(s["max_contacts"].as_u64().unwrap() > 0);
+}

@@ -71,7 +71,7 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
                     )));
                 }
             }
-            max_contacts = max_contacts.max(world.contacts.len());
+            max_contacts = max_contacts.max(world.contacts.len() + world.flesh_contacts.len());
             for c in &world.contacts {
                 max_depth = max_depth.max(c.depth);
             }
@@ -87,7 +87,12 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
                     }
                 }
                 let fz: f64 = world.contacts.iter().map(|c| c.force.z).sum();
-                write!(w, ",{},{}", world.contacts.len(), fmt_f64(fz, &mut buf))?;
+                write!(
+                    w,
+                    ",{},{}",
+                    world.contacts.len() + world.flesh_contacts.len(),
+                    fmt_f64(fz, &mut buf)
+                )?;
                 writeln!(w, ",{}", fmt_f64(tot.energy, &mut buf))?;
             }
         }

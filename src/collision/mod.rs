@@ -289,3 +289,36 @@ impl Obstacle {
             .map(|toi| toi / len)
     }
 }
+
+/// Where segment `a → b` crosses triangle `(p0, p1, p2)` (either side): the fraction along the
+/// segment and the barycentric coordinates `(w0, w1, w2)` of the crossing (Möller–Trumbore).
+#[inline]
+pub fn segment_triangle(
+    a: &Vec3,
+    b: &Vec3,
+    p0: &Vec3,
+    p1: &Vec3,
+    p2: &Vec3,
+) -> Option<(f64, [f64; 3])> {
+    let d = b - a;
+    let e1 = p1 - p0;
+    let e2 = p2 - p0;
+    let h = d.cross(&e2);
+    let det = e1.dot(&h);
+    if det.abs() < 1e-18 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = a - p0;
+    let u = inv * s.dot(&h);
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(&e1);
+    let v = inv * d.dot(&q);
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = inv * e2.dot(&q);
+    (t > 0.0 && t < 1.0).then_some((t, [1.0 - u - v, u, v]))
+}

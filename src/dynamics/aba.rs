@@ -19,6 +19,7 @@ pub fn aba(model: &Model, state: &State, inputs: &Inputs, scratch: &mut Scratch)
         state.v.as_slice(),
         inputs.tau.as_slice(),
         &inputs.f_ext,
+        &inputs.f_ext_world,
         scratch,
     )
 }
@@ -29,6 +30,7 @@ pub(crate) fn aba_parts(
     v: &[f64],
     tau: &[f64],
     f_ext: &[Force],
+    f_ext_world: &[Force],
     s: &mut Scratch,
 ) {
     let n = model.bodies.len();
@@ -49,6 +51,15 @@ pub(crate) fn aba_parts(
         let mut pa = vel.cross_force(&b.inertia.mul_motion(&vel));
         if let Some(fe) = f_ext.get(i) {
             pa -= *fe;
+        }
+        if let Some(fw) = f_ext_world.get(i) {
+            // World poses only when needed: one composition per body.
+            let world = match b.parent {
+                Some(p) => s.pose_world[p].compose(&up),
+                None => up,
+            };
+            s.pose_world[i] = world;
+            pa -= world.inv_act_force(fw);
         }
         s.pa[i] = pa;
     }
@@ -150,7 +161,7 @@ pub fn singular_joint(model: &Model) -> Option<(usize, f64)> {
     let mut s = Scratch::new(model);
     let q = model.neutral_q();
     let z = vec![0.0; model.nv];
-    aba_parts(model, q.as_slice(), &z, &z, &[], &mut s);
+    aba_parts(model, q.as_slice(), &z, &z, &[], &[], &mut s);
     for (i, b) in model.bodies.iter().enumerate() {
         if b.motion == JointMotion::Free {
             let m = s.ia[i].to_matrix6();

@@ -104,6 +104,7 @@ impl Stepper {
             v.as_slice(),
             self.tau_total.as_slice(),
             &inputs.f_ext,
+            &inputs.f_ext_world,
             &mut self.scratch,
         );
         self.dv[k].copy_from(&self.scratch.qdd);

@@ -49,9 +49,14 @@ impl State {
 pub struct Inputs {
     /// Generalised forces, laid out like `v`.
     pub tau: DVector<f64>,
-    /// External spatial force on each body, in the body frame, about the body origin (empty:
-    /// none). Contact wrenches enter here.
+    /// External spatial force on each body (empty: none). Contact wrenches enter here.
     pub f_ext: Vec<Force>,
+    /// `f_ext` is in each body's frame, about its origin, and turns with the body during a
+    /// step (a force along a spring fixed in the body). `f_ext_world`, added to it, is in world
+    /// coordinates about the world origin and stays fixed in the world during a step, so that
+    /// equal and opposite forces between two bodies stay so at every integrator stage
+    /// (momentum is conserved). Either may be empty.
+    pub f_ext_world: Vec<Force>,
 }
 
 impl Inputs {
@@ -59,6 +64,7 @@ impl Inputs {
         Self {
             tau: DVector::zeros(model.nv),
             f_ext: Vec::new(),
+            f_ext_world: Vec::new(),
         }
     }
 }

@@ -236,12 +236,14 @@ impl SceneFile {
                     triangles,
                 }
             }
-            other => return Err(err(
-                "type",
-                format!(
+            other => {
+                return Err(err(
+                    "type",
+                    format!(
                     "unknown obstacle type '{other}' (plane, sphere, box, cylinder, capsule, mesh)"
                 ),
-            )),
+                ))
+            }
         })
     }
 }

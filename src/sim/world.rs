@@ -30,6 +30,24 @@ pub struct Body {
     /// Cylinders already deformed this step (by a contact or its propagation).
     locked: Vec<bool>,
     work: Vec<f64>,
+    /// Envelope triangles of each element (topology, fixed), and this step's world points of
+    /// every element (its samples, then its two end points: `offset + 2·element` onwards).
+    envelope: Vec<Vec<[u32; 3]>>,
+    points_w: Vec<Vec3>,
+    /// Each cylinder's length at the end of the previous step. A contact propagates only what
+    /// it changed since then: the free update's relaxation that the contact undoes every step
+    /// is not propagated again (that would pump the neighbours a little more each step).
+    prev_len: Vec<f64>,
+}
+
+/// A sample point of one element that entered another element's envelope, this step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FleshContact {
+    /// (body, element, cylinder) of the sample point P.
+    pub p: (usize, usize, usize),
+    /// (body, element) entered, and the cylinders of the facet's corners (None: an end point).
+    pub q: (usize, usize),
+    pub corners: [Option<usize>; 3],
 }
 
 /// A contact of one cylinder with an obstacle, this step.
@@ -53,7 +71,49 @@ pub struct World {
     pub obstacle_names: Vec<String>,
     pub dt: f64,
     pub contacts: Vec<Contact>,
+    pub flesh_contacts: Vec<FleshContact>,
     pub warnings: Vec<String>,
+}
+
+/// An element's spring `i` in the world: anchor, unit axis, sample point, length, rest length,
+/// stiffness, damping.
+fn spring_world(b: &Body, e: usize, i: usize) -> (Vec3, Vec3, Vec3, f64, f64, f64, f64) {
+    let el = &b.model.flesh.elements[e];
+    let frame = &b.model.frames[el.frame];
+    let w = frame
+        .body
+        .map(|bi| b.aux.pose_world[bi].compose(&frame.placement))
+        .unwrap_or(frame.placement);
+    let l = b.state.flesh.length[el.offset + i];
+    (
+        w.transform_point(&el.anchor),
+        w.rot * el.axes[i],
+        w.transform_point(&el.point(i, l)),
+        l,
+        el.rest[i],
+        el.spring.stiffness,
+        el.spring.damping,
+    )
+}
+
+/// World velocity of the point `x` (world) carried by element `e`'s link (zero on the world).
+fn point_velocity(b: &Body, e: usize, x: &Vec3) -> Vec3 {
+    let frame = &b.model.frames[b.model.flesh.elements[e].frame];
+    let Some(bi) = frame.body else {
+        return Vec3::zeros();
+    };
+    let pose = b.aux.pose_world[bi];
+    let vel = b.aux.vel[bi];
+    let local = pose.rot.transpose() * (x - pose.trans);
+    pose.rot * (vel.v + vel.w.cross(&local))
+}
+
+/// Add a world force at a world point to the external wrench of element `e`'s link (world
+/// coordinates, about the world origin).
+fn apply_force(b: &mut Body, e: usize, x: &Vec3, f: &Vec3) {
+    let frame = &b.model.frames[b.model.flesh.elements[e].frame];
+    let Some(bi) = frame.body else { return };
+    b.inputs.f_ext_world[bi] += Force::new(x.cross(f), *f);
 }
 
 /// Totals over every body.
@@ -147,6 +207,7 @@ impl World {
                 inputs.tau[k] = *x;
             }
             inputs.f_ext = vec![Force::ZERO; model.bodies.len()];
+            inputs.f_ext_world = vec![Force::ZERO; model.bodies.len()];
             let n = model.flesh.cylinders;
             bodies.push(Body {
                 name: b.name.clone(),
@@ -154,6 +215,14 @@ impl World {
                 free: FreeUpdate::new(&model.flesh),
                 aux: Scratch::new(&model),
                 locked: vec![false; n],
+                envelope: model
+                    .flesh
+                    .elements
+                    .iter()
+                    .map(|e| e.envelope_triangles())
+                    .collect(),
+                points_w: vec![Vec3::zeros(); n + 2 * model.flesh.elements.len()],
+                prev_len: state.flesh.length.clone(),
                 work: vec![
                     0.0;
                     model
@@ -185,6 +254,7 @@ impl World {
             obstacles,
             dt: scene.dt,
             contacts: Vec::new(),
+            flesh_contacts: Vec::new(),
             warnings,
         })
     }
@@ -194,7 +264,208 @@ impl World {
         self.kinematics();
         self.free_update();
         self.flesh_vs_obstacles();
+        self.flesh_vs_flesh();
         self.respond_and_integrate();
+    }
+
+    /// World position of every element's vertices (after the contacts so far).
+    fn place_points(&mut self) {
+        for b in &mut self.bodies {
+            for (ei, e) in b.model.flesh.elements.iter().enumerate() {
+                let frame = &b.model.frames[e.frame];
+                let w = match frame.body {
+                    Some(bi) => b.aux.pose_world[bi].compose(&frame.placement),
+                    None => frame.placement,
+                };
+                let base = e.offset + 2 * ei;
+                for i in 0..e.cylinders() {
+                    b.points_w[base + i] =
+                        w.transform_point(&e.point(i, b.state.flesh.length[e.offset + i]));
+                }
+                b.points_w[base + e.cylinders()] = w.transform_point(&e.ends[0]);
+                b.points_w[base + e.cylinders() + 1] = w.transform_point(&e.ends[1]);
+            }
+        }
+    }
+
+    /// Step 4: a sample point P of one element whose spring crosses another element's envelope
+    /// (at I, in facet ABC) meets it by relative stiffness: with `k = kP / (kP + α kA + β kB + γ
+    /// kC)`, P goes to `Mc = k P + (1 - k) I` and A, B, C move along their axes, in proportion
+    /// to their compliance, until Mc lies in ABC; then both propagate. A spring deformed this
+    /// step is not deformed again. Elements of one rigid body are not tested against each other.
+    pub fn flesh_vs_flesh(&mut self) {
+        self.flesh_contacts.clear();
+        self.place_points();
+        let nb = self.bodies.len();
+        for b1 in 0..nb {
+            for b2 in 0..nb {
+                let (n1, n2) = (
+                    self.bodies[b1].model.flesh.elements.len(),
+                    self.bodies[b2].model.flesh.elements.len(),
+                );
+                for e1 in 0..n1 {
+                    for e2 in 0..n2 {
+                        if b1 == b2 {
+                            let m = &self.bodies[b1].model;
+                            let (f1, f2) = (m.flesh.elements[e1].frame, m.flesh.elements[e2].frame);
+                            if e1 == e2 || m.frames[f1].body == m.frames[f2].body {
+                                continue;
+                            }
+                        }
+                        self.element_pair(b1, e1, b2, e2);
+                    }
+                }
+            }
+        }
+    }
+
+    fn element_pair(&mut self, b1: usize, e1: usize, b2: usize, e2: usize) {
+        // Broad phase: the boxes of the two elements' points.
+        let (box1, box2) = {
+            let (m1, m2) = (&self.bodies[b1], &self.bodies[b2]);
+            let (el1, el2) = (&m1.model.flesh.elements[e1], &m2.model.flesh.elements[e2]);
+            let r1 = el1.offset + 2 * e1..el1.offset + 2 * e1 + el1.cylinders() + 2;
+            let r2 = el2.offset + 2 * e2..el2.offset + 2 * e2 + el2.cylinders() + 2;
+            (
+                crate::collision::Aabb::of_points(&m1.points_w[r1]),
+                crate::collision::Aabb::of_points(&m2.points_w[r2]),
+            )
+        };
+        if !box1.intersects(&box2) {
+            return;
+        }
+        let n1 = self.bodies[b1].model.flesh.elements[e1].cylinders();
+        for i in 0..n1 {
+            // Gather what the test needs (copies: the two bodies may be the same).
+            let (anchor, p, g1, k1, locked) = {
+                let body = &self.bodies[b1];
+                let el = &body.model.flesh.elements[e1];
+                let frame = &body.model.frames[el.frame];
+                let w = frame
+                    .body
+                    .map(|bi| body.aux.pose_world[bi].compose(&frame.placement))
+                    .unwrap_or(frame.placement);
+                (
+                    w.transform_point(&el.anchor),
+                    body.points_w[el.offset + 2 * e1 + i],
+                    el.offset + i,
+                    el.spring.stiffness,
+                    body.locked[el.offset + i],
+                )
+            };
+            if locked {
+                continue;
+            }
+            // Narrow phase: the spring segment against every facet of the other envelope.
+            let (hit, n2c) = {
+                let body = &self.bodies[b2];
+                let el = &body.model.flesh.elements[e2];
+                let base = el.offset + 2 * e2;
+                let mut best: Option<(f64, [f64; 3], [u32; 3])> = None;
+                for t in &body.envelope[e2] {
+                    let [a, b, c] = t.map(|v| body.points_w[base + v as usize]);
+                    if let Some((f, w)) =
+                        crate::collision::segment_triangle(&anchor, &p, &a, &b, &c)
+                    {
+                        if best.is_none_or(|(bf, _, _)| f < bf) {
+                            best = Some((f, w, *t));
+                        }
+                    }
+                }
+                (best, el.cylinders())
+            };
+            let Some((f, bary, tri)) = hit else { continue };
+            let k2 = self.bodies[b2].model.flesh.elements[e2].spring.stiffness;
+            // End points are rigid: no compliance.
+            let corners: [Option<usize>; 3] =
+                tri.map(|v| ((v as usize) < n2c).then_some(v as usize));
+            let denom = k1
+                + (0..3)
+                    .map(|j| {
+                        if corners[j].is_some() {
+                            bary[j] * k2
+                        } else {
+                            bary[j] * 1e12 * k2
+                        }
+                    })
+                    .sum::<f64>();
+            let k = k1 / denom;
+            // P moves to Mc along its own spring.
+            let len = self.bodies[b1].state.flesh.length[g1];
+            let frac_mc = k * 1.0 + (1.0 - k) * f;
+            let new_len = frac_mc * len;
+            let mc = anchor + (p - anchor) * frac_mc;
+            {
+                let body = &mut self.bodies[b1];
+                body.state.flesh.length[g1] = new_len;
+                body.locked[g1] = true;
+                let el = &body.model.flesh.elements[e1];
+                let r = el.offset..el.offset + el.cylinders();
+                let since = new_len - body.prev_len[g1];
+                el.propagate(
+                    i,
+                    since,
+                    &mut body.state.flesh.length[r.clone()],
+                    &body.locked[r],
+                    &mut body.work,
+                );
+            }
+            // A, B, C move along their axes so that the facet passes through Mc.
+            {
+                let body = &mut self.bodies[b2];
+                let el = &body.model.flesh.elements[e2];
+                let frame = &body.model.frames[el.frame];
+                let w = frame
+                    .body
+                    .map(|bi| body.aux.pose_world[bi].compose(&frame.placement))
+                    .unwrap_or(frame.placement);
+                let base = el.offset + 2 * e2;
+                let [a, b, c] = tri.map(|v| body.points_w[base + v as usize]);
+                let normal = (b - a)
+                    .cross(&(c - a))
+                    .try_normalize(1e-300)
+                    .unwrap_or(Vec3::z());
+                let i_pt = anchor + (p - anchor) * f;
+                let need = normal.dot(&(mc - i_pt));
+                let mut denom = 0.0;
+                for j in 0..3 {
+                    if let Some(cj) = corners[j] {
+                        let u = w.rot * el.axes[cj];
+                        denom += bary[j] * bary[j] * normal.dot(&u) / k2;
+                    }
+                }
+                if denom.abs() > 1e-300 {
+                    let s = need / denom;
+                    for j in 0..3 {
+                        if let Some(cj) = corners[j] {
+                            let g = el.offset + cj;
+                            if body.locked[g] {
+                                continue;
+                            }
+                            let d = s * bary[j] / k2;
+                            let old = body.state.flesh.length[g];
+                            let new = (old + d).max(0.0);
+                            body.state.flesh.length[g] = new;
+                            body.locked[g] = true;
+                            let r = el.offset..el.offset + el.cylinders();
+                            let since = new - body.prev_len[g];
+                            el.propagate(
+                                cj,
+                                since,
+                                &mut body.state.flesh.length[r.clone()],
+                                &body.locked[r],
+                                &mut body.work,
+                            );
+                        }
+                    }
+                }
+            }
+            self.flesh_contacts.push(FleshContact {
+                p: (b1, e1, i),
+                q: (b2, e2),
+                corners,
+            });
+        }
     }
 
     /// Step 1: poses and velocities of every link.
@@ -208,6 +479,7 @@ impl World {
     pub fn free_update(&mut self) {
         let dt = self.dt;
         for b in &mut self.bodies {
+            b.prev_len.copy_from_slice(&b.state.flesh.length);
             b.free.advance(&b.model.flesh, &mut b.state.flesh, &[], dt);
             b.locked.fill(false);
         }
@@ -256,7 +528,7 @@ impl World {
                         b.locked[g] = true;
                         let lens = &mut b.state.flesh.length[range.clone()];
                         let locked = &b.locked[range.clone()];
-                        e.propagate(i, new_len - len, lens, locked, &mut b.work);
+                        e.propagate(i, new_len - b.prev_len[g], lens, locked, &mut b.work);
                         self.contacts.push(Contact {
                             body: bi,
                             element: ei,
@@ -276,6 +548,7 @@ impl World {
     pub fn respond_and_integrate(&mut self) {
         for b in &mut self.bodies {
             b.inputs.f_ext.fill(Force::ZERO);
+            b.inputs.f_ext_world.fill(Force::ZERO);
         }
         for c in &mut self.contacts {
             let b = &mut self.bodies[c.body];
@@ -287,11 +560,35 @@ impl World {
             // Outward push of the compressed spring and damper; contacts only push.
             let push =
                 (-e.spring.stiffness * (l - e.rest[c.cylinder]) - e.spring.damping * ld).max(0.0);
+            // Along the spring, which is fixed in the body: a body-frame force.
             let axis_b = frame.placement.rot * e.axes[c.cylinder];
             let p_b = frame.placement.transform_point(&e.point(c.cylinder, l));
             let f_b = -axis_b * push;
             b.inputs.f_ext[body_idx] += Force::new(p_b.cross(&f_b), f_b);
             c.force = b.aux.pose_world[body_idx].rot * f_b;
+        }
+        // Flesh against flesh: each compressed spring pushes along its axis on its own kernel,
+        // and equally and oppositely on the other body at the same point.
+        for fc in &self.flesh_contacts {
+            let (b1, e1, i) = fc.p;
+            let (b2, e2) = fc.q;
+            let (anchor1, axis1, p_w, l1, l01, k1, c1) = spring_world(&self.bodies[b1], e1, i);
+            let rate1 = -(point_velocity(&self.bodies[b1], e1, &anchor1)
+                - point_velocity(&self.bodies[b2], e2, &p_w))
+            .dot(&axis1);
+            let push1 = (-k1 * (l1 - l01) - c1 * rate1).max(0.0);
+            apply_force(&mut self.bodies[b1], e1, &p_w, &(-axis1 * push1));
+            apply_force(&mut self.bodies[b2], e2, &p_w, &(axis1 * push1));
+            for cj in fc.corners.iter().flatten() {
+                let (anchor2, axis2, q_w, l2, l02, k2, c2) =
+                    spring_world(&self.bodies[b2], e2, *cj);
+                let rate2 = -(point_velocity(&self.bodies[b2], e2, &anchor2)
+                    - point_velocity(&self.bodies[b1], e1, &q_w))
+                .dot(&axis2);
+                let push2 = (-k2 * (l2 - l02) - c2 * rate2).max(0.0);
+                apply_force(&mut self.bodies[b2], e2, &q_w, &(-axis2 * push2));
+                apply_force(&mut self.bodies[b1], e1, &q_w, &(axis2 * push2));
+            }
         }
         let dt = self.dt;
         for b in &mut self.bodies {
