@@ -24,6 +24,20 @@ pub enum BenchCommand {
     Accuracy(super::accuracy::AccuracyArgs),
     /// Flesh: free update per cylinder, skin tessellation and coating time of one robot.
     Flesh(FleshArgs),
+    /// The full collision + skeleton step of a scene, and each of its stages.
+    Step(StepArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct StepArgs {
+    #[arg(long, value_name = "FILE")]
+    pub scene: PathBuf,
+    /// Steps simulated before timing (to reach contact), s of simulated time.
+    #[arg(long, default_value_t = 0.5)]
+    pub warmup: f64,
+    /// Steps timed.
+    #[arg(long, default_value_t = 2000)]
+    pub steps: usize,
 }
 
 #[derive(Args, Debug)]
@@ -66,6 +80,7 @@ pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
         BenchCommand::Dynamics(a) => dynamics(a),
         BenchCommand::Accuracy(a) => super::accuracy::run(a),
         BenchCommand::Flesh(a) => flesh(a),
+        BenchCommand::Step(a) => step(a),
     }
 }
 
@@ -319,6 +334,60 @@ fn flesh(a: FleshArgs) -> Result<(), CliError> {
         skin_ns / 1e3,
         mesh.triangles.len(),
         coat_ms[coat_ms.len() / 2]
+    );
+    Ok(())
+}
+
+/// Median thread-CPU ns of each stage over `a.steps` steps, after a warm-up in simulated time.
+fn step(a: StepArgs) -> Result<(), CliError> {
+    use crate::sim::world::World;
+    if a.steps == 0 || !(a.warmup >= 0.0) {
+        return Err(anyhow::anyhow!("--steps must be ≥ 1 and --warmup ≥ 0").into());
+    }
+    let mut world = World::from_scene(&a.scene)?;
+    super::warn_all(&world.warnings);
+    let warm = (a.warmup / world.dt).round() as usize;
+    for _ in 0..warm {
+        world.step();
+    }
+    let mut stages: [Vec<f64>; 5] = Default::default();
+    let mut contacts = 0usize;
+    for _ in 0..a.steps {
+        let t0 = thread_cpu_s();
+        world.kinematics();
+        let t1 = thread_cpu_s();
+        world.free_update();
+        let t2 = thread_cpu_s();
+        world.flesh_vs_obstacles();
+        let t3 = thread_cpu_s();
+        world.flesh_vs_flesh();
+        let t4 = thread_cpu_s();
+        world.respond_and_integrate();
+        let t5 = thread_cpu_s();
+        for (k, d) in [t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4]
+            .into_iter()
+            .enumerate()
+        {
+            stages[k].push(d * 1e9);
+        }
+        contacts += world.contacts.len() + world.flesh_contacts.len();
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let m: Vec<f64> = stages.iter_mut().map(median).collect();
+    let samples: usize = world.bodies.iter().map(|b| b.model.flesh.cylinders).sum();
+    println!(
+        "step_ns={:.0} samples={samples} contacts={:.1} kinematics_ns={:.0} free_update_ns={:.0} \
+         flesh_vs_obstacles_ns={:.0} flesh_vs_flesh_ns={:.0} response_and_aba_ns={:.0}",
+        m.iter().sum::<f64>(),
+        contacts as f64 / a.steps as f64,
+        m[0],
+        m[1],
+        m[2],
+        m[3],
+        m[4]
     );
     Ok(())
 }

@@ -52,8 +52,25 @@ pub struct BodySpec {
     /// Constant joint torques by name.
     #[serde(default)]
     pub torque: BTreeMap<String, f64>,
+    /// Add the gravity torques g(q) (RNEA) to `torque` at every step: the arm holds itself.
+    #[serde(default)]
+    pub gravity_compensation: bool,
+    /// Flesh contacts between this body's own links: `non-adjacent` (the default: links joined
+    /// by a joint are not tested, as in MuJoCo, since a URDF's joint limits already bound their
+    /// angle), `all` (the paper's angle constraints: neighbours' flesh stops the bend) or `none`.
+    #[serde(default)]
+    pub self_collision: SelfCollision,
     #[serde(default)]
     pub package_path: Vec<PathBuf>,
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum SelfCollision {
+    #[default]
+    NonAdjacent,
+    All,
+    None,
 }
 
 #[derive(Clone, Debug, Deserialize)]

@@ -24,6 +24,10 @@ pub struct Body {
     pub model: Model,
     pub state: State,
     pub inputs: Inputs,
+    /// The commanded torques, and whether g(q) is added to them every step.
+    pub torque: nalgebra::DVector<f64>,
+    pub gravity_compensation: bool,
+    pub self_collision: super::scene::SelfCollision,
     stepper: Stepper,
     free: FreeUpdate,
     aux: Scratch,
@@ -211,6 +215,9 @@ impl World {
             let n = model.flesh.cylinders;
             bodies.push(Body {
                 name: b.name.clone(),
+                torque: inputs.tau.clone(),
+                gravity_compensation: b.gravity_compensation,
+                self_collision: b.self_collision,
                 stepper: Stepper::new(&model, Integrator::Rk4),
                 free: FreeUpdate::new(&model.flesh),
                 aux: Scratch::new(&model),
@@ -306,10 +313,25 @@ impl World {
                 for e1 in 0..n1 {
                     for e2 in 0..n2 {
                         if b1 == b2 {
-                            let m = &self.bodies[b1].model;
+                            let body = &self.bodies[b1];
+                            let m = &body.model;
                             let (f1, f2) = (m.flesh.elements[e1].frame, m.flesh.elements[e2].frame);
-                            if e1 == e2 || m.frames[f1].body == m.frames[f2].body {
+                            let (k1, k2) = (m.frames[f1].body, m.frames[f2].body);
+                            if e1 == e2 || k1 == k2 {
                                 continue;
+                            }
+                            let adjacent = |a: Option<usize>, b: Option<usize>| match a {
+                                Some(a) => m.bodies[a].parent == b,
+                                None => false,
+                            };
+                            match body.self_collision {
+                                super::scene::SelfCollision::None => continue,
+                                super::scene::SelfCollision::NonAdjacent
+                                    if adjacent(k1, k2) || adjacent(k2, k1) =>
+                                {
+                                    continue
+                                }
+                                _ => {}
                             }
                         }
                         self.element_pair(b1, e1, b2, e2);
@@ -592,6 +614,11 @@ impl World {
         }
         let dt = self.dt;
         for b in &mut self.bodies {
+            if b.gravity_compensation {
+                crate::dynamics::rnea::gravity_torques(&b.model, &b.state.q, &mut b.aux);
+                b.inputs.tau.copy_from(&b.torque);
+                b.inputs.tau += &b.aux.tau;
+            }
             b.stepper.step(&b.model, &mut b.state, &b.inputs, dt);
         }
     }
