@@ -13,6 +13,22 @@ fn to_parry(v: &Vec3) -> PVec {
     PVec::new(v.x, v.y, v.z)
 }
 
+/// The ray along segment `a → b` and the segment's length (`None` if it has none).
+fn segment_ray(a: &Vec3, b: &Vec3) -> Option<(Ray, f64)> {
+    let d = b - a;
+    let len = d.norm();
+    (len > 0.0).then(|| (Ray::new(to_parry(a), to_parry(&(d / len))), len))
+}
+
+/// parry's cylinders run along y, URDF's along z: the pose of a URDF cylinder's parry shape.
+fn cylinder_pose(pose: &Pose) -> Pose {
+    let to_z = Pose::new(
+        *Rotation3::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.0).matrix(),
+        Vec3::zeros(),
+    );
+    pose.compose(&to_z)
+}
+
 fn pose_to_parry(p: &Pose) -> PPose {
     let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(p.rot));
     Isometry3::from_parts(Translation3::from(p.trans), rot).into()
@@ -86,12 +102,7 @@ impl Geometry {
         let shape = match part {
             GeometryPart::Box { half } => SharedShape::cuboid(half.x, half.y, half.z),
             GeometryPart::Cylinder { radius, length } => {
-                // parry's cylinder is along y; URDF's along z.
-                let to_z = Pose::new(
-                    *Rotation3::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.0).matrix(),
-                    Vec3::zeros(),
-                );
-                pose = origin.compose(&to_z);
+                pose = cylinder_pose(origin);
                 SharedShape::cylinder(0.5 * length, radius)
             }
             GeometryPart::Capsule { radius, length } => {
@@ -176,12 +187,7 @@ impl Envelope {
 
     /// Where the segment `a → b` first crosses the envelope, as a fraction of its length.
     pub fn segment_crossing(&self, a: &Vec3, b: &Vec3) -> Option<f64> {
-        let d = b - a;
-        let len = d.norm();
-        if len <= 0.0 {
-            return None;
-        }
-        let ray = Ray::new(to_parry(a), to_parry(&(d / len)));
+        let (ray, len) = segment_ray(a, b)?;
         self.mesh
             .cast_ray(&PPose::IDENTITY, &ray, len, false)
             .map(|toi| toi / len)
@@ -233,11 +239,7 @@ impl Obstacle {
                 SharedShape::cuboid(0.5 * size.x, 0.5 * size.y, 0.5 * size.z)
             }
             ObstacleShape::Cylinder { radius, length } => {
-                let to_z = Pose::new(
-                    *Rotation3::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.0).matrix(),
-                    Vec3::zeros(),
-                );
-                pose_l = pose.compose(&to_z);
+                pose_l = cylinder_pose(pose);
                 SharedShape::cylinder(0.5 * length, *radius)
             }
             ObstacleShape::Capsule { radius, length } => {
@@ -278,12 +280,7 @@ impl Obstacle {
     /// Where the segment `a → b` enters the obstacle, as a fraction of its length (0 when `a`
     /// is already inside), or `None`.
     pub fn segment_entry(&self, a: &Vec3, b: &Vec3) -> Option<f64> {
-        let d = b - a;
-        let len = d.norm();
-        if len <= 0.0 {
-            return None;
-        }
-        let ray = Ray::new(to_parry(a), to_parry(&(d / len)));
+        let (ray, len) = segment_ray(a, b)?;
         self.shape
             .cast_ray(&self.pose, &ray, len, true)
             .map(|toi| toi / len)
