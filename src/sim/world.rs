@@ -378,7 +378,15 @@ impl World {
             if locked {
                 continue;
             }
-            // Narrow phase: the spring segment against every facet of the other envelope.
+            // Narrow phase: the spring segment against the other envelope's facets, each first
+            // against the segment's box (most springs point away from the other element).
+            let seg = crate::collision::Aabb {
+                min: anchor.inf(&p),
+                max: anchor.sup(&p),
+            };
+            if !seg.intersects(&box2) {
+                continue;
+            }
             let (hit, n2c) = {
                 let body = &self.bodies[b2];
                 let el = &body.model.flesh.elements[e2];
@@ -386,6 +394,11 @@ impl World {
                 let mut best: Option<(f64, [f64; 3], [u32; 3])> = None;
                 for t in &body.envelope[e2] {
                     let [a, b, c] = t.map(|v| body.points_w[base + v as usize]);
+                    let tmin = a.inf(&b).inf(&c);
+                    let tmax = a.sup(&b).sup(&c);
+                    if (0..3).any(|k| tmax[k] < seg.min[k] || tmin[k] > seg.max[k]) {
+                        continue;
+                    }
                     if let Some((f, w)) =
                         crate::collision::segment_triangle(&anchor, &p, &a, &b, &c)
                     {
