@@ -64,29 +64,6 @@ pub struct Geometry {
     shapes: Vec<(PPose, SharedShape)>,
 }
 
-/// A primitive or mesh in a link frame: what [`Geometry`] is built from.
-pub enum GeometryPart<'a> {
-    Box {
-        half: Vec3,
-    },
-    /// Along z (URDF), centred.
-    Cylinder {
-        radius: f64,
-        length: f64,
-    },
-    Capsule {
-        radius: f64,
-        length: f64,
-    },
-    Sphere {
-        radius: f64,
-    },
-    Mesh {
-        vertices: &'a [Vec3],
-        triangles: &'a [[u32; 3]],
-    },
-}
-
 impl Geometry {
     pub fn new() -> Self {
         Self { shapes: Vec::new() }
@@ -96,29 +73,10 @@ impl Geometry {
         self.shapes.is_empty()
     }
 
-    /// Add a part placed at `origin` in the link frame. Errors for degenerate meshes.
-    pub fn add(&mut self, origin: &Pose, part: GeometryPart) -> Result<(), String> {
-        let mut pose = *origin;
-        let shape = match part {
-            GeometryPart::Box { half } => SharedShape::cuboid(half.x, half.y, half.z),
-            GeometryPart::Cylinder { radius, length } => {
-                pose = cylinder_pose(origin);
-                SharedShape::cylinder(0.5 * length, radius)
-            }
-            GeometryPart::Capsule { radius, length } => {
-                SharedShape::capsule_z(0.5 * length, radius)
-            }
-            GeometryPart::Sphere { radius } => SharedShape::ball(radius),
-            GeometryPart::Mesh {
-                vertices,
-                triangles,
-            } => {
-                let v: Vec<PVec> = vertices.iter().map(to_parry).collect();
-                let t = TriMesh::new(v, triangles.to_vec()).map_err(|e| format!("{e:?}"))?;
-                SharedShape::new(t)
-            }
-        };
-        self.shapes.push((pose_to_parry(&pose), shape));
+    /// Add a solid placed at `origin` in the link frame. Errors for degenerate meshes.
+    pub fn add(&mut self, origin: &Pose, solid: &Solid) -> Result<(), String> {
+        let (shape, pose) = parry_shape(solid, origin)?;
+        self.shapes.push((pose, shape));
         Ok(())
     }
 
@@ -194,9 +152,9 @@ impl Envelope {
     }
 }
 
-/// A rigid obstacle's shape, in its own frame.
+/// A rigid solid in its own frame: a link's collision part or an obstacle.
 #[derive(Clone, Debug, PartialEq)]
-pub enum ObstacleShape {
+pub enum Solid {
     Sphere {
         radius: f64,
     },
@@ -222,6 +180,35 @@ pub enum ObstacleShape {
     },
 }
 
+/// The parry shape of a solid placed at `pose`, and the pose parry needs (its cylinders run
+/// along y, URDF's along z).
+fn parry_shape(solid: &Solid, pose: &Pose) -> Result<(SharedShape, PPose), String> {
+    let mut at = *pose;
+    let shape = match solid {
+        Solid::Sphere { radius } => SharedShape::ball(*radius),
+        Solid::Box { size } => SharedShape::cuboid(0.5 * size.x, 0.5 * size.y, 0.5 * size.z),
+        Solid::Cylinder { radius, length } => {
+            at = cylinder_pose(pose);
+            SharedShape::cylinder(0.5 * length, *radius)
+        }
+        Solid::Capsule { radius, length } => SharedShape::capsule_z(0.5 * length, *radius),
+        Solid::HalfSpace { normal } => {
+            let n = normal
+                .try_normalize(1e-12)
+                .ok_or("the plane's normal is zero")?;
+            SharedShape::halfspace(to_parry(&n))
+        }
+        Solid::Mesh {
+            vertices,
+            triangles,
+        } => {
+            let v: Vec<PVec> = vertices.iter().map(to_parry).collect();
+            SharedShape::new(TriMesh::new(v, triangles.clone()).map_err(|e| format!("{e:?}"))?)
+        }
+    };
+    Ok((shape, pose_to_parry(&at)))
+}
+
 /// A rigid obstacle placed in the world.
 pub struct Obstacle {
     shape: SharedShape,
@@ -231,37 +218,10 @@ pub struct Obstacle {
 }
 
 impl Obstacle {
-    pub fn new(shape: &ObstacleShape, pose: &Pose) -> Result<Self, String> {
-        let mut pose_l = *pose;
-        let s = match shape {
-            ObstacleShape::Sphere { radius } => SharedShape::ball(*radius),
-            ObstacleShape::Box { size } => {
-                SharedShape::cuboid(0.5 * size.x, 0.5 * size.y, 0.5 * size.z)
-            }
-            ObstacleShape::Cylinder { radius, length } => {
-                pose_l = cylinder_pose(pose);
-                SharedShape::cylinder(0.5 * length, *radius)
-            }
-            ObstacleShape::Capsule { radius, length } => {
-                SharedShape::capsule_z(0.5 * length, *radius)
-            }
-            ObstacleShape::HalfSpace { normal } => {
-                let n = normal
-                    .try_normalize(1e-12)
-                    .ok_or("the plane's normal is zero")?;
-                SharedShape::halfspace(to_parry(&n))
-            }
-            ObstacleShape::Mesh {
-                vertices,
-                triangles,
-            } => {
-                let v: Vec<PVec> = vertices.iter().map(to_parry).collect();
-                SharedShape::new(TriMesh::new(v, triangles.clone()).map_err(|e| format!("{e:?}"))?)
-            }
-        };
-        let pp = pose_to_parry(&pose_l);
+    pub fn new(shape: &Solid, pose: &Pose) -> Result<Self, String> {
+        let (s, pp) = parry_shape(shape, pose)?;
         let aabb = match shape {
-            ObstacleShape::HalfSpace { .. } => None,
+            Solid::HalfSpace { .. } => None,
             _ => {
                 let b = s.compute_aabb(&pp);
                 Some(Aabb {

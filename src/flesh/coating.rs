@@ -15,7 +15,7 @@ use super::element::{CoatSource, Element, PropagationMode};
 use super::mesh_io::read_mesh;
 use super::spring::SpringParams;
 use super::Flesh;
-use crate::collision::{Aabb, Envelope, Geometry, GeometryPart};
+use crate::collision::{Aabb, Envelope, Geometry, Solid};
 use crate::dynamics::kinematics::{forward_kinematics, frame_poses};
 use crate::dynamics::spatial::{Mat3, Pose, Vec3};
 use crate::dynamics::{Scratch, State};
@@ -520,16 +520,16 @@ fn plan_tube(
     // Primitives first, then meshes.
     for c in model.collisions.iter().filter(|c| c.frame == fi) {
         let part = match &c.shape {
-            Shape::Box { size } => GeometryPart::Box { half: size * 0.5 },
-            Shape::Cylinder { radius, length } => GeometryPart::Cylinder {
+            Shape::Box { size } => Solid::Box { size: *size },
+            Shape::Cylinder { radius, length } => Solid::Cylinder {
                 radius: *radius,
                 length: *length,
             },
-            Shape::Capsule { radius, length } => GeometryPart::Capsule {
+            Shape::Capsule { radius, length } => Solid::Capsule {
                 radius: *radius,
                 length: *length,
             },
-            Shape::Sphere { radius } => GeometryPart::Sphere { radius: *radius },
+            Shape::Sphere { radius } => Solid::Sphere { radius: *radius },
             Shape::Mesh { .. } => continue,
         };
         let dims_ok = match &c.shape {
@@ -547,7 +547,7 @@ fn plan_tube(
             ));
             continue;
         }
-        geometry.add(&c.origin, part).map_err(link_err)?;
+        geometry.add(&c.origin, &part).map_err(link_err)?;
         primitive_points(&c.shape, &c.origin, &mut points);
         volume += primitive_volume(&c.shape);
         source = Some(CoatSource::Primitive);
@@ -570,9 +570,9 @@ fn plan_tube(
                     .abs();
                     if let Err(e) = geometry.add(
                         &c.origin,
-                        GeometryPart::Mesh {
-                            vertices: &v,
-                            triangles: &t,
+                        &Solid::Mesh {
+                            vertices: v.clone(),
+                            triangles: t.clone(),
                         },
                     ) {
                         warnings.push(format!(
@@ -631,7 +631,7 @@ fn plan_tube(
         let pose = Pose::new(rot, inertia.com);
         let shape = Shape::Box { size: dims };
         geometry
-            .add(&pose, GeometryPart::Box { half: dims * 0.5 })
+            .add(&pose, &Solid::Box { size: dims })
             .map_err(link_err)?;
         primitive_points(&shape, &pose, &mut points);
         volume = dims.x * dims.y * dims.z;

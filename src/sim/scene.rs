@@ -1,7 +1,7 @@
 //! Scene files (TOML, kept next to the models as `urdf/<name>.scene.toml`): bodies, obstacles,
 //! gravity and the step. Paths are relative to the scene file.
 
-use crate::collision::ObstacleShape;
+use crate::collision::Solid;
 use crate::dynamics::spatial::Vec3;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -188,7 +188,7 @@ impl SceneFile {
     }
 
     /// The shape of obstacle `i`, checked.
-    pub fn obstacle_shape(&self, i: usize, file: &Path) -> Result<ObstacleShape, SceneError> {
+    pub fn obstacle_shape(&self, i: usize, file: &Path) -> Result<Solid, SceneError> {
         let o = &self.obstacles[i];
         let err = |k: &str, msg: String| SceneError {
             file: file.display().to_string(),
@@ -203,10 +203,10 @@ impl SceneFile {
             }
         };
         Ok(match o.kind.as_str() {
-            "plane" => ObstacleShape::HalfSpace {
+            "plane" => Solid::HalfSpace {
                 normal: Vec3::from(o.normal.unwrap_or([0.0, 0.0, 1.0])),
             },
-            "sphere" => ObstacleShape::Sphere {
+            "sphere" => Solid::Sphere {
                 radius: positive("radius", o.radius)?,
             },
             "box" => {
@@ -219,15 +219,15 @@ impl SceneFile {
                         format!("every side must be positive, got {s:?}"),
                     ));
                 }
-                ObstacleShape::Box {
+                Solid::Box {
                     size: Vec3::from(s),
                 }
             }
-            "cylinder" => ObstacleShape::Cylinder {
+            "cylinder" => Solid::Cylinder {
                 radius: positive("radius", o.radius)?,
                 length: positive("length", o.length)?,
             },
-            "capsule" => ObstacleShape::Capsule {
+            "capsule" => Solid::Capsule {
                 radius: positive("radius", o.radius)?,
                 length: positive("length", o.length)?,
             },
@@ -248,7 +248,7 @@ impl SceneFile {
                         "the mesh is degenerate (no triangle has area)".into(),
                     ));
                 }
-                ObstacleShape::Mesh {
+                Solid::Mesh {
                     vertices,
                     triangles,
                 }
