@@ -152,3 +152,22 @@ fn the_flesh_free_update_allocates_nothing() {
     COUNTING.fetch_sub(1, Ordering::SeqCst);
     assert_eq!(allocs, 0);
 }
+
+#[test]
+fn a_scene_step_allocates_nothing_once_warm() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let mut world =
+        soft_skin::sim::world::World::from_scene(&repo("urdf/blocks_collide.scene.toml")).unwrap();
+    // Warm up through the collision, so that the contact lists have grown to their size.
+    for _ in 0..400 {
+        world.step();
+    }
+    COUNTING.fetch_add(1, Ordering::SeqCst);
+    let before = ALLOCS.load(Ordering::SeqCst);
+    for _ in 0..20 {
+        world.step();
+    }
+    let allocs = ALLOCS.load(Ordering::SeqCst) - before;
+    COUNTING.fetch_sub(1, Ordering::SeqCst);
+    assert_eq!(allocs, 0);
+}

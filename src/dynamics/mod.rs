@@ -93,6 +93,8 @@ pub struct Scratch {
     pub tau: DVector<f64>,
     /// Joint-space inertia from CRBA (full, symmetric).
     pub mass_matrix: DMatrix<f64>,
+    /// Zeros laid out like `v` (for g(q) without allocating).
+    pub(crate) zeros: DVector<f64>,
 }
 
 impl Scratch {
@@ -118,6 +120,7 @@ impl Scratch {
             qdd: DVector::zeros(model.nv),
             tau: DVector::zeros(model.nv),
             mass_matrix: DMatrix::zeros(model.nv, model.nv),
+            zeros: DVector::zeros(model.nv),
         }
     }
 }

@@ -56,7 +56,9 @@ pub fn rnea(
 }
 
 /// Gravity torques `g(q)` (what holds the robot still), into `scratch.tau`.
+/// Allocates nothing: the zero velocity and acceleration come from the scratch.
 pub fn gravity_torques(model: &Model, q: &DVector<f64>, s: &mut Scratch) {
-    let z = DVector::zeros(model.nv);
+    let z = std::mem::take(&mut s.zeros);
     rnea(model, q, &z, &z, &[], s);
+    s.zeros = z;
 }
