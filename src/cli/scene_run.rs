@@ -50,8 +50,23 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
     let start = world.totals();
     let (mut e_max, mut max_contacts, mut max_depth) = (start.energy, 0usize, 0.0f64);
     let t0 = std::time::Instant::now();
+    // A progress bar (on a terminal only) once a run has taken more than two seconds.
+    let bar = indicatif::ProgressBar::hidden();
+    bar.set_length(steps);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps, {eta} left")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut bar_shown = false;
     for k in 0..=steps {
         if k > 0 {
+            if k % 256 == 0 {
+                if !bar_shown && t0.elapsed().as_secs_f64() > 2.0 {
+                    bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                    bar_shown = true;
+                }
+                bar.set_position(k);
+            }
             world.step();
             for b in &world.bodies {
                 if !b
@@ -97,6 +112,7 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
             }
         }
     }
+    bar.finish_and_clear();
     if let Some(w) = out.as_mut() {
         w.flush()?;
     }
