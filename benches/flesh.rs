@@ -3,7 +3,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use soft_skin::flesh::coating::coat;
-use soft_skin::flesh::{FreeUpdate, SkinMesh, SkinResolution, Surface, Tessellator};
+use soft_skin::flesh::{FreeUpdate, SkinMesh, SkinResolution, Tessellator};
 use soft_skin::model::{load_urdf, BaseMode, LoadOptions, PackagePaths};
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -37,17 +37,7 @@ fn flesh(c: &mut Criterion) {
     c.bench_function("panda/skin_tessellation", |b| {
         b.iter(|| {
             mesh.clear();
-            for e in &flesh.elements {
-                let l = &state.length[e.offset..e.offset + e.cylinders()];
-                tess.tessellate(
-                    &Surface {
-                        element: e,
-                        lengths: l,
-                    },
-                    SkinResolution::default(),
-                    &mut mesh,
-                );
-            }
+            tess.tessellate_flesh(flesh, &state.length, SkinResolution::default(), &mut mesh);
         })
     });
     if let Ok(talos) = load_urdf(&shared.join("talos/talos_reduced.urdf"), &opts) {

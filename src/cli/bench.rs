@@ -272,7 +272,7 @@ fn dynamics(a: DynamicsArgs) -> Result<(), CliError> {
 
 fn flesh(a: FleshArgs) -> Result<(), CliError> {
     use crate::flesh::coating::coat;
-    use crate::flesh::{FreeUpdate, SkinMesh, SkinResolution, Surface, Tessellator};
+    use crate::flesh::{FreeUpdate, SkinMesh, SkinResolution, Tessellator};
     if a.steps == 0 || a.repeats == 0 {
         return Err(anyhow::anyhow!("--steps and --repeats must be ≥ 1").into());
     }
@@ -311,17 +311,7 @@ fn flesh(a: FleshArgs) -> Result<(), CliError> {
     let res = SkinResolution::default();
     let skin_ns = time_ns((a.steps / 100).max(10), a.repeats, || {
         mesh.clear();
-        for e in &flesh.elements {
-            let l = &state.length[e.offset..e.offset + e.cylinders()];
-            tess.tessellate(
-                &Surface {
-                    element: e,
-                    lengths: l,
-                },
-                res,
-                &mut mesh,
-            );
-        }
+        tess.tessellate_flesh(flesh, &state.length, res, &mut mesh);
         black_box(&mesh.vertices);
     });
     println!(

@@ -2,12 +2,10 @@
 
 use super::simulate::load_model;
 use super::{warn_all, CliError};
-use crate::dynamics::kinematics::{forward_kinematics, frame_poses};
-use crate::dynamics::spatial::Pose;
-use crate::dynamics::{Scratch, State};
+use crate::dynamics::kinematics::rest_frame_poses;
 use crate::flesh::coating::{coat, CoatingFile};
 use crate::flesh::mesh_io::write_mesh;
-use crate::flesh::{SkinMesh, SkinResolution, Surface};
+use crate::flesh::{SkinMesh, SkinResolution, Surface, Tessellator};
 use crate::model::Model;
 use clap::Args;
 use std::path::PathBuf;
@@ -34,20 +32,20 @@ pub struct CoatArgs {
 
 /// The skin of every element at rest, in the world frame, as one mesh.
 pub fn rest_skin(model: &Model, res: SkinResolution) -> SkinMesh {
-    let mut s = Scratch::new(model);
-    let st = State::new(model);
-    forward_kinematics(model, &st.q, &st.v, &mut s);
-    let mut world = vec![Pose::IDENTITY; model.frames.len()];
-    frame_poses(model, &s, &mut world);
+    let world = rest_frame_poses(model);
     let mut all = SkinMesh::default();
     let mut one = SkinMesh::default();
+    let mut tess = Tessellator::default();
     for e in &model.flesh.elements {
         one.clear();
-        Surface {
-            element: e,
-            lengths: &e.rest,
-        }
-        .tessellate(res, &mut one);
+        tess.tessellate(
+            &Surface {
+                element: e,
+                lengths: &e.rest,
+            },
+            res,
+            &mut one,
+        );
         let p = world[e.frame];
         let base = all.vertices.len() as u32;
         all.vertices

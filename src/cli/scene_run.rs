@@ -12,12 +12,7 @@ use std::path::Path;
 pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
     let mut world = World::from_scene(scene)?;
     warn_all(&world.warnings);
-    let text = std::fs::read_to_string(scene).unwrap_or_default();
-    let scene_duration = toml::from_str::<toml::Value>(&text)
-        .ok()
-        .and_then(|v| v.get("duration").and_then(|d| d.as_float()))
-        .unwrap_or(1.0);
-    let duration = a.duration.unwrap_or(scene_duration);
+    let duration = a.duration.unwrap_or(world.duration);
     if !(duration >= 0.0) || !duration.is_finite() {
         return Err(anyhow::anyhow!("--duration must be ≥ 0 s, got {duration}").into());
     }

@@ -69,10 +69,6 @@ impl Geometry {
         Self { shapes: Vec::new() }
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.shapes.is_empty()
-    }
-
     /// Add a solid placed at `origin` in the link frame. Errors for degenerate meshes.
     pub fn add(&mut self, origin: &Pose, solid: &Solid) -> Result<(), String> {
         let (shape, pose) = parry_shape(solid, origin)?;
@@ -178,6 +174,72 @@ pub enum Solid {
         vertices: Vec<Vec3>,
         triangles: Vec<[u32; 3]>,
     },
+}
+
+impl Solid {
+    /// Points on the surface (corners, rims, poles) in the frame where the solid sits at
+    /// `origin`, for axes and extents; none for half-spaces; a mesh's vertices.
+    pub fn surface_points(&self, origin: &Pose, out: &mut Vec<Vec3>) {
+        let mut push = |p: Vec3| out.push(origin.transform_point(&p));
+        match self {
+            Solid::Box { size } => {
+                for i in 0..8 {
+                    let s = |b: usize| if i & (1 << b) != 0 { 0.5 } else { -0.5 };
+                    push(Vec3::new(s(0) * size.x, s(1) * size.y, s(2) * size.z));
+                }
+            }
+            Solid::Cylinder { radius, length } | Solid::Capsule { radius, length } => {
+                let extra = if matches!(self, Solid::Capsule { .. }) {
+                    *radius
+                } else {
+                    0.0
+                };
+                for k in 0..16 {
+                    let a = k as f64 * std::f64::consts::TAU / 16.0;
+                    for z in [-0.5 * length, 0.5 * length] {
+                        push(Vec3::new(radius * a.cos(), radius * a.sin(), z));
+                    }
+                }
+                push(Vec3::new(0.0, 0.0, 0.5 * length + extra));
+                push(Vec3::new(0.0, 0.0, -0.5 * length - extra));
+            }
+            Solid::Sphere { radius } => {
+                for d in [Vec3::x(), Vec3::y(), Vec3::z()] {
+                    push(d * *radius);
+                    push(-d * *radius);
+                }
+            }
+            Solid::HalfSpace { .. } => {}
+            Solid::Mesh { vertices, .. } => vertices.iter().for_each(|v| push(*v)),
+        }
+    }
+
+    /// Its volume, m³ (infinite for a half-space; a mesh's is not computed here: 0).
+    pub fn volume(&self) -> f64 {
+        use std::f64::consts::PI;
+        match self {
+            Solid::Box { size } => size.x * size.y * size.z,
+            Solid::Cylinder { radius, length } => PI * radius * radius * length,
+            Solid::Capsule { radius, length } => {
+                PI * radius * radius * (length + 4.0 / 3.0 * radius)
+            }
+            Solid::Sphere { radius } => 4.0 / 3.0 * PI * radius.powi(3),
+            Solid::HalfSpace { .. } => f64::INFINITY,
+            Solid::Mesh { .. } => 0.0,
+        }
+    }
+
+    /// Every dimension positive (a box side, a radius; a length may be 0).
+    pub fn is_proper(&self) -> bool {
+        match self {
+            Solid::Box { size } => size.iter().all(|x| *x > 0.0),
+            Solid::Cylinder { radius, length } => *radius > 0.0 && *length >= 0.0,
+            Solid::Capsule { radius, length } => *radius > 0.0 && *length >= 0.0,
+            Solid::Sphere { radius } => *radius > 0.0,
+            Solid::HalfSpace { normal } => normal.norm() > 0.0,
+            Solid::Mesh { triangles, .. } => !triangles.is_empty(),
+        }
+    }
 }
 
 /// The parry shape of a solid placed at `pose`, and the pose parry needs (its cylinders run

@@ -70,3 +70,14 @@ pub fn momentum(model: &Model, s: &Scratch) -> Force {
     }
     h
 }
+
+/// The world placement of every URDF link frame at the neutral configuration (the rest pose
+/// the flesh is coated in).
+pub fn rest_frame_poses(model: &Model) -> Vec<Pose> {
+    let mut s = Scratch::new(model);
+    let st = crate::dynamics::State::new(model);
+    forward_kinematics(model, &st.q, &st.v, &mut s);
+    let mut world = vec![Pose::IDENTITY; model.frames.len()];
+    frame_poses(model, &s, &mut world);
+    world
+}

@@ -16,9 +16,8 @@ use super::mesh_io::read_mesh;
 use super::spring::SpringParams;
 use super::Flesh;
 use crate::collision::{Aabb, Envelope, Geometry, Solid};
-use crate::dynamics::kinematics::{forward_kinematics, frame_poses};
+use crate::dynamics::kinematics::rest_frame_poses;
 use crate::dynamics::spatial::{Mat3, Pose, Vec3};
-use crate::dynamics::{Scratch, State};
 use crate::model::{Model, Shape};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -302,11 +301,7 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
     }
 
     // World placement of every frame at the zero configuration: the rest pose.
-    let mut scratch = Scratch::new(model);
-    let st = State::new(model);
-    forward_kinematics(model, &st.q, &st.v, &mut scratch);
-    let mut world = vec![Pose::IDENTITY; model.frames.len()];
-    frame_poses(model, &scratch, &mut world);
+    let world = rest_frame_poses(model);
 
     let mut elements: Vec<Element> = tubes
         .iter()
@@ -455,52 +450,6 @@ fn orthogonal(a: &Vec3) -> Vec3 {
     (pick - a * a.dot(&pick)).normalize()
 }
 
-/// Sample points of a primitive's surface (for axes and extents).
-fn primitive_points(shape: &Shape, origin: &Pose, out: &mut Vec<Vec3>) {
-    let mut push = |p: Vec3| out.push(origin.transform_point(&p));
-    match shape {
-        Shape::Box { size } => {
-            for i in 0..8 {
-                let s = |b: usize| if i & (1 << b) != 0 { 0.5 } else { -0.5 };
-                push(Vec3::new(s(0) * size.x, s(1) * size.y, s(2) * size.z));
-            }
-        }
-        Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
-            let extra = if matches!(shape, Shape::Capsule { .. }) {
-                *radius
-            } else {
-                0.0
-            };
-            for k in 0..16 {
-                let a = k as f64 * std::f64::consts::TAU / 16.0;
-                for z in [-0.5 * length, 0.5 * length] {
-                    push(Vec3::new(radius * a.cos(), radius * a.sin(), z));
-                }
-            }
-            push(Vec3::new(0.0, 0.0, 0.5 * length + extra));
-            push(Vec3::new(0.0, 0.0, -0.5 * length - extra));
-        }
-        Shape::Sphere { radius } => {
-            for d in [Vec3::x(), Vec3::y(), Vec3::z()] {
-                push(d * *radius);
-                push(-d * *radius);
-            }
-        }
-        Shape::Mesh { .. } => {}
-    }
-}
-
-fn primitive_volume(shape: &Shape) -> f64 {
-    use std::f64::consts::PI;
-    match shape {
-        Shape::Box { size } => size.x * size.y * size.z,
-        Shape::Cylinder { radius, length } => PI * radius * radius * length,
-        Shape::Capsule { radius, length } => PI * radius * radius * (length + 4.0 / 3.0 * radius),
-        Shape::Sphere { radius } => 4.0 / 3.0 * PI * radius.powi(3),
-        Shape::Mesh { .. } => 0.0,
-    }
-}
-
 /// Decide a link's source, axis and extent.
 fn plan_tube(
     model: &Model,
@@ -519,37 +468,19 @@ fn plan_tube(
     let mut source = None;
     // Primitives first, then meshes.
     for c in model.collisions.iter().filter(|c| c.frame == fi) {
-        let part = match &c.shape {
-            Shape::Box { size } => Solid::Box { size: *size },
-            Shape::Cylinder { radius, length } => Solid::Cylinder {
-                radius: *radius,
-                length: *length,
-            },
-            Shape::Capsule { radius, length } => Solid::Capsule {
-                radius: *radius,
-                length: *length,
-            },
-            Shape::Sphere { radius } => Solid::Sphere { radius: *radius },
-            Shape::Mesh { .. } => continue,
+        let Shape::Primitive(part) = &c.shape else {
+            continue;
         };
-        let dims_ok = match &c.shape {
-            Shape::Box { size } => size.iter().all(|x| *x > 0.0),
-            Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
-                *radius > 0.0 && *length >= 0.0
-            }
-            Shape::Sphere { radius } => *radius > 0.0,
-            Shape::Mesh { .. } => true,
-        };
-        if !dims_ok {
+        if !part.is_proper() {
             warnings.push(format!(
                 "link '{}': a degenerate collision primitive is ignored",
                 frame.name
             ));
             continue;
         }
-        geometry.add(&c.origin, &part).map_err(link_err)?;
-        primitive_points(&c.shape, &c.origin, &mut points);
-        volume += primitive_volume(&c.shape);
+        geometry.add(&c.origin, part).map_err(link_err)?;
+        part.surface_points(&c.origin, &mut points);
+        volume += part.volume();
         source = Some(CoatSource::Primitive);
     }
     if source.is_none() {
@@ -629,11 +560,9 @@ fn plan_tube(
             rot.column_mut(2).neg_mut();
         }
         let pose = Pose::new(rot, inertia.com);
-        let shape = Shape::Box { size: dims };
-        geometry
-            .add(&pose, &Solid::Box { size: dims })
-            .map_err(link_err)?;
-        primitive_points(&shape, &pose, &mut points);
+        let solid = Solid::Box { size: dims };
+        geometry.add(&pose, &solid).map_err(link_err)?;
+        solid.surface_points(&pose, &mut points);
         volume = dims.x * dims.y * dims.z;
         source = Some(CoatSource::Inertia);
     }
@@ -662,7 +591,7 @@ fn plan_tube(
     let primitives = model
         .collisions
         .iter()
-        .filter(|c| c.frame == fi && !matches!(c.shape, Shape::Mesh { .. }))
+        .filter(|c| c.frame == fi && matches!(c.shape, Shape::Primitive(_)))
         .count();
     if source == CoatSource::Primitive && primitives > 1 {
         let b = Aabb::of_points(&points);

@@ -149,6 +149,28 @@ pub struct Tessellator {
 }
 
 impl Tessellator {
+    /// Append the skin of every element of `flesh` at `lengths` (link frames, one shell per
+    /// element) to `out`.
+    pub fn tessellate_flesh(
+        &mut self,
+        flesh: &super::Flesh,
+        lengths: &[f64],
+        res: SkinResolution,
+        out: &mut SkinMesh,
+    ) {
+        for e in &flesh.elements {
+            let l = &lengths[e.offset..e.offset + e.cylinders()];
+            self.tessellate(
+                &Surface {
+                    element: e,
+                    lengths: l,
+                },
+                res,
+                out,
+            );
+        }
+    }
+
     /// Append `surface`'s tessellation to `out` (link frame), with outward normals.
     pub fn tessellate(&mut self, surface: &Surface, res: SkinResolution, out: &mut SkinMesh) {
         let e = surface.element;

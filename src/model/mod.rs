@@ -110,20 +110,8 @@ pub struct Frame {
 /// A collision shape of a link, in the link's frame.
 #[derive(Clone, Debug)]
 pub enum Shape {
-    Box {
-        size: Vec3,
-    },
-    Cylinder {
-        radius: f64,
-        length: f64,
-    },
-    Capsule {
-        radius: f64,
-        length: f64,
-    },
-    Sphere {
-        radius: f64,
-    },
+    /// A URDF primitive: box, cylinder (along z), capsule or sphere.
+    Primitive(crate::collision::Solid),
     /// `path` is `None` when the URI could not be resolved (a warning was given).
     Mesh {
         uri: String,

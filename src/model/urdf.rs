@@ -7,6 +7,7 @@
 use super::{
     Body, Collision, Frame, JointLimits, JointMotion, JointType, Model, PackagePaths, Shape,
 };
+use crate::collision::Solid;
 use crate::dynamics::spatial::{Mat3, Pose, RigidInertia, Vec3};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -729,18 +730,24 @@ impl Builder<'_> {
         for (li, l) in self.robot.links.iter().enumerate() {
             for c in &l.collision {
                 let shape = match &c.geometry {
-                    urdf_rs::Geometry::Box { size } => Shape::Box {
+                    urdf_rs::Geometry::Box { size } => Shape::Primitive(Solid::Box {
                         size: Vec3::from(size.0),
-                    },
-                    urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
-                        radius: *radius,
-                        length: *length,
-                    },
-                    urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
-                        radius: *radius,
-                        length: *length,
-                    },
-                    urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
+                    }),
+                    urdf_rs::Geometry::Cylinder { radius, length } => {
+                        Shape::Primitive(Solid::Cylinder {
+                            radius: *radius,
+                            length: *length,
+                        })
+                    }
+                    urdf_rs::Geometry::Capsule { radius, length } => {
+                        Shape::Primitive(Solid::Capsule {
+                            radius: *radius,
+                            length: *length,
+                        })
+                    }
+                    urdf_rs::Geometry::Sphere { radius } => {
+                        Shape::Primitive(Solid::Sphere { radius: *radius })
+                    }
                     urdf_rs::Geometry::Mesh { filename, scale } => {
                         let path = self.opts.package_paths.resolve(filename, &self.dir);
                         if path.is_none() {

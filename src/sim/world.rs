@@ -16,6 +16,7 @@ use crate::dynamics::{Inputs, Integrator, Scratch, State, Stepper};
 use crate::flesh::coating::{coat, CoatingFile};
 use crate::flesh::FreeUpdate;
 use crate::model::{load_urdf, BaseMode, LoadOptions, Model, PackagePaths};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// One coated robot of the scene.
@@ -42,6 +43,8 @@ pub struct Body {
     /// it changed since then: the free update's relaxation that the contact undoes every step
     /// is not propagated again (that would pump the neighbours a little more each step).
     prev_len: Vec<f64>,
+    /// Per element, 1.5 × its longest spring: the radius of the box tested against obstacles.
+    reach: Vec<f64>,
 }
 
 /// A sample point of one element that entered another element's envelope, this step.
@@ -74,20 +77,27 @@ pub struct World {
     pub obstacles: Vec<Obstacle>,
     pub obstacle_names: Vec<String>,
     pub dt: f64,
+    /// The scene's duration, s.
+    pub duration: f64,
     pub contacts: Vec<Contact>,
     pub flesh_contacts: Vec<FleshContact>,
     pub warnings: Vec<String>,
+}
+
+/// The world pose of element `e`'s link (after step 1's kinematics).
+fn link_pose(b: &Body, e: usize) -> Pose {
+    let frame = &b.model.frames[b.model.flesh.elements[e].frame];
+    match frame.body {
+        Some(bi) => b.aux.pose_world[bi].compose(&frame.placement),
+        None => frame.placement,
+    }
 }
 
 /// An element's spring `i` in the world: anchor, unit axis, sample point, length, rest length,
 /// stiffness, damping.
 fn spring_world(b: &Body, e: usize, i: usize) -> (Vec3, Vec3, Vec3, f64, f64, f64, f64) {
     let el = &b.model.flesh.elements[e];
-    let frame = &b.model.frames[el.frame];
-    let w = frame
-        .body
-        .map(|bi| b.aux.pose_world[bi].compose(&frame.placement))
-        .unwrap_or(frame.placement);
+    let w = link_pose(b, e);
     let l = b.state.flesh.length[el.offset + i];
     (
         w.transform_point(&el.anchor),
@@ -182,34 +192,25 @@ impl World {
                 }
             }
             let (qn, vn) = (model.q_names(), model.v_names());
-            for (n, x) in &b.q0 {
-                let k = qn.iter().position(|m| m == n).ok_or_else(|| {
-                    serr(
-                        "q0",
-                        format!("unknown name '{n}'; valid: {}", qn.join(", ")),
-                    )
-                })?;
-                state.q[k] = *x;
-            }
             let mut inputs = Inputs::new(&model);
-            for (n, x) in &b.v0 {
-                let k = vn.iter().position(|m| m == n).ok_or_else(|| {
-                    serr(
-                        "v0",
-                        format!("unknown name '{n}'; valid: {}", vn.join(", ")),
-                    )
-                })?;
-                state.v[k] = *x;
-            }
-            for (n, x) in &b.torque {
-                let k = vn.iter().position(|m| m == n).ok_or_else(|| {
-                    serr(
-                        "torque",
-                        format!("unknown name '{n}'; valid: {}", vn.join(", ")),
-                    )
-                })?;
-                inputs.tau[k] = *x;
-            }
+            let set = |key: &str,
+                       values: &BTreeMap<String, f64>,
+                       names: &[String],
+                       target: &mut nalgebra::DVector<f64>| {
+                for (n, x) in values {
+                    let k = names.iter().position(|m| m == n).ok_or_else(|| {
+                        serr(
+                            key,
+                            format!("unknown name '{n}'; valid: {}", names.join(", ")),
+                        )
+                    })?;
+                    target[k] = *x;
+                }
+                Ok::<(), SceneError>(())
+            };
+            set("q0", &b.q0, &qn, &mut state.q)?;
+            set("v0", &b.v0, &vn, &mut state.v)?;
+            set("torque", &b.torque, &vn, &mut inputs.tau)?;
             inputs.f_ext = vec![Force::ZERO; model.bodies.len()];
             inputs.f_ext_world = vec![Force::ZERO; model.bodies.len()];
             let n = model.flesh.cylinders;
@@ -230,6 +231,12 @@ impl World {
                     .collect(),
                 points_w: vec![Vec3::zeros(); n + 2 * model.flesh.elements.len()],
                 prev_len: state.flesh.length.clone(),
+                reach: model
+                    .flesh
+                    .elements
+                    .iter()
+                    .map(|e| 1.5 * e.rest.iter().fold(0.0f64, |m, l| m.max(*l)))
+                    .collect(),
                 work: vec![
                     0.0;
                     model
@@ -260,6 +267,7 @@ impl World {
             obstacle_names: scene.obstacles.iter().map(|o| o.name.clone()).collect(),
             obstacles,
             dt: scene.dt,
+            duration: scene.duration,
             contacts: Vec::new(),
             flesh_contacts: Vec::new(),
             warnings,
@@ -278,12 +286,9 @@ impl World {
     /// World position of every element's vertices (after the contacts so far).
     fn place_points(&mut self) {
         for b in &mut self.bodies {
-            for (ei, e) in b.model.flesh.elements.iter().enumerate() {
-                let frame = &b.model.frames[e.frame];
-                let w = match frame.body {
-                    Some(bi) => b.aux.pose_world[bi].compose(&frame.placement),
-                    None => frame.placement,
-                };
+            for ei in 0..b.model.flesh.elements.len() {
+                let w = link_pose(b, ei);
+                let e = &b.model.flesh.elements[ei];
                 let base = e.offset + 2 * ei;
                 for i in 0..e.cylinders() {
                     b.points_w[base + i] =
@@ -362,11 +367,7 @@ impl World {
             let (anchor, p, g1, k1, locked) = {
                 let body = &self.bodies[b1];
                 let el = &body.model.flesh.elements[e1];
-                let frame = &body.model.frames[el.frame];
-                let w = frame
-                    .body
-                    .map(|bi| body.aux.pose_world[bi].compose(&frame.placement))
-                    .unwrap_or(frame.placement);
+                let w = link_pose(body, e1);
                 (
                     w.transform_point(&el.anchor),
                     body.points_w[el.offset + 2 * e1 + i],
@@ -447,13 +448,9 @@ impl World {
             }
             // A, B, C move along their axes so that the facet passes through Mc.
             {
+                let w = link_pose(&self.bodies[b2], e2);
                 let body = &mut self.bodies[b2];
                 let el = &body.model.flesh.elements[e2];
-                let frame = &body.model.frames[el.frame];
-                let w = frame
-                    .body
-                    .map(|bi| body.aux.pose_world[bi].compose(&frame.placement))
-                    .unwrap_or(frame.placement);
                 let base = el.offset + 2 * e2;
                 let [a, b, c] = tri.map(|v| body.points_w[base + v as usize]);
                 let normal = (b - a)
@@ -530,7 +527,7 @@ impl World {
                 let Some(body_idx) = frame.body else { continue };
                 let link_world = b.aux.pose_world[body_idx].compose(&frame.placement);
                 let anchor_w = link_world.transform_point(&e.anchor);
-                let reach = e.rest.iter().fold(0.0f64, |m, l| m.max(*l)) * 1.5;
+                let reach = b.reach[ei];
                 let sphere_box = crate::collision::Aabb {
                     min: anchor_w - Vec3::repeat(reach),
                     max: anchor_w + Vec3::repeat(reach),
