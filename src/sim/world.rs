@@ -122,6 +122,18 @@ fn point_velocity(b: &Body, e: usize, x: &Vec3) -> Vec3 {
     pose.rot * (vel.v + vel.w.cross(&local))
 }
 
+/// Spring `(body, element, cylinder)`, pressed against element `(body, element)` of another
+/// link: its spring-and-damper push (contacts only push) on its own kernel, along its axis, and
+/// the equal and opposite force on the other link at the sample point.
+fn spring_push(bodies: &mut [Body], (b, e, i): (usize, usize, usize), (ob, oe): (usize, usize)) {
+    let (anchor, axis, p_w, l, l0, k, c) = spring_world(&bodies[b], e, i);
+    let rate = -(point_velocity(&bodies[b], e, &anchor) - point_velocity(&bodies[ob], oe, &p_w))
+        .dot(&axis);
+    let push = (-k * (l - l0) - c * rate).max(0.0);
+    apply_force(&mut bodies[b], e, &p_w, &(-axis * push));
+    apply_force(&mut bodies[ob], oe, &p_w, &(axis * push));
+}
+
 /// Add a world force at a world point to the external wrench of element `e`'s link (world
 /// coordinates, about the world origin).
 fn apply_force(b: &mut Body, e: usize, x: &Vec3, f: &Vec3) {
@@ -604,22 +616,9 @@ impl World {
         for fc in &self.flesh_contacts {
             let (b1, e1, i) = fc.p;
             let (b2, e2) = fc.q;
-            let (anchor1, axis1, p_w, l1, l01, k1, c1) = spring_world(&self.bodies[b1], e1, i);
-            let rate1 = -(point_velocity(&self.bodies[b1], e1, &anchor1)
-                - point_velocity(&self.bodies[b2], e2, &p_w))
-            .dot(&axis1);
-            let push1 = (-k1 * (l1 - l01) - c1 * rate1).max(0.0);
-            apply_force(&mut self.bodies[b1], e1, &p_w, &(-axis1 * push1));
-            apply_force(&mut self.bodies[b2], e2, &p_w, &(axis1 * push1));
+            spring_push(&mut self.bodies, (b1, e1, i), (b2, e2));
             for cj in fc.corners.iter().flatten() {
-                let (anchor2, axis2, q_w, l2, l02, k2, c2) =
-                    spring_world(&self.bodies[b2], e2, *cj);
-                let rate2 = -(point_velocity(&self.bodies[b2], e2, &anchor2)
-                    - point_velocity(&self.bodies[b1], e1, &q_w))
-                .dot(&axis2);
-                let push2 = (-k2 * (l2 - l02) - c2 * rate2).max(0.0);
-                apply_force(&mut self.bodies[b2], e2, &q_w, &(-axis2 * push2));
-                apply_force(&mut self.bodies[b1], e1, &q_w, &(axis2 * push2));
+                spring_push(&mut self.bodies, (b2, e2, *cj), (b1, e1));
             }
         }
         let dt = self.dt;
