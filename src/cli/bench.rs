@@ -328,7 +328,8 @@ fn flesh(a: FleshArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Median thread-CPU ns of each stage over `a.steps` steps, after a warm-up in simulated time.
+/// Median thread-CPU ns of a whole step (with the adaptive rule's save and check) and of each
+/// stage, over `a.steps` steps each, after a warm-up in simulated time.
 fn step(a: StepArgs) -> Result<(), CliError> {
     use crate::sim::world::World;
     if a.steps == 0 || !(a.warmup >= 0.0) {
@@ -336,31 +337,44 @@ fn step(a: StepArgs) -> Result<(), CliError> {
     }
     let mut world = World::from_scene(&a.scene)?;
     super::warn_all(&world.warnings);
-    let warm = (a.warmup / world.dt).round() as usize;
-    for _ in 0..warm {
-        world.step();
+    while world.t < a.warmup - 1e-12 {
+        world.step().map_err(|e| super::runtime_error(e.into()))?;
     }
-    let mut stages: [Vec<f64>; 5] = Default::default();
+    let mut whole = Vec::with_capacity(a.steps);
     let mut contacts = 0usize;
+    let start = world.stats;
     for _ in 0..a.steps {
+        let t0 = thread_cpu_s();
+        world.step().map_err(|e| super::runtime_error(e.into()))?;
+        whole.push((thread_cpu_s() - t0) * 1e9);
+        contacts += world.contacts.len() + world.flesh_contacts.len();
+    }
+    let rollbacks = world.stats.rollbacks - start.rollbacks;
+    // The stages one by one (the same work as a step without the adaptive rule).
+    let mut stages: [Vec<f64>; 6] = Default::default();
+    for _ in 0..a.steps {
+        let dt = world.dt_now;
         let t0 = thread_cpu_s();
         world.kinematics();
         let t1 = thread_cpu_s();
-        world.free_update();
+        world.free_update(dt);
         let t2 = thread_cpu_s();
-        world.flesh_vs_obstacles();
+        world.broad_phase();
         let t3 = thread_cpu_s();
-        world.flesh_vs_flesh();
+        world.flesh_vs_obstacles();
         let t4 = thread_cpu_s();
-        world.respond_and_integrate();
+        world.flesh_vs_flesh();
         let t5 = thread_cpu_s();
-        for (k, d) in [t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4]
+        world.respond();
+        world.integrate(dt);
+        world.t += dt;
+        let t6 = thread_cpu_s();
+        for (k, d) in [t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5]
             .into_iter()
             .enumerate()
         {
             stages[k].push(d * 1e9);
         }
-        contacts += world.contacts.len() + world.flesh_contacts.len();
     }
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
@@ -369,15 +383,17 @@ fn step(a: StepArgs) -> Result<(), CliError> {
     let m: Vec<f64> = stages.iter_mut().map(median).collect();
     let samples: usize = world.bodies.iter().map(|b| b.model.flesh.cylinders).sum();
     println!(
-        "step_ns={:.0} samples={samples} contacts={:.1} kinematics_ns={:.0} free_update_ns={:.0} \
-         flesh_vs_obstacles_ns={:.0} flesh_vs_flesh_ns={:.0} response_and_aba_ns={:.0}",
-        m.iter().sum::<f64>(),
+        "step_ns={:.0} samples={samples} contacts={:.1} rollbacks={rollbacks} kinematics_ns={:.0} \
+         free_update_ns={:.0} broad_phase_ns={:.0} flesh_vs_obstacles_ns={:.0} \
+         flesh_vs_flesh_ns={:.0} response_and_aba_ns={:.0}",
+        median(&mut whole),
         contacts as f64 / a.steps as f64,
         m[0],
         m[1],
         m[2],
         m[3],
-        m[4]
+        m[4],
+        m[5]
     );
     Ok(())
 }

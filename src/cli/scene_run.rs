@@ -17,8 +17,7 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
         return Err(anyhow::anyhow!("--duration must be ≥ 0 s, got {duration}").into());
     }
     let dt = world.dt;
-    let steps = (duration / dt - 1e-9).ceil().max(0.0) as u64;
-    let every = ((a.output_every / dt).round() as u64).max(1);
+    let every = a.output_every.max(1e-12);
     let several = world.bodies.len() > 1;
     let mut out = match &a.csv {
         Some(p) => {
@@ -43,68 +42,62 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
     };
     let mut buf = ryu::Buffer::new();
     let start = world.totals();
-    let (mut e_max, mut max_contacts, mut max_depth) = (start.energy, 0usize, 0.0f64);
+    let mut e_max = start.energy;
     let t0 = std::time::Instant::now();
     // A progress bar (on a terminal only) once a run has taken more than two seconds.
     let bar = indicatif::ProgressBar::hidden();
-    bar.set_length(steps);
+    bar.set_length((duration * 1e3).round() as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps, {eta} left")
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} ms simulated, {eta} left")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let mut bar_shown = false;
-    for k in 0..=steps {
-        if k > 0 {
-            if k % 256 == 0 {
-                if !bar_shown && t0.elapsed().as_secs_f64() > 2.0 {
-                    bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
-                    bar_shown = true;
-                }
-                bar.set_position(k);
-            }
-            world.step();
+    let mut row = |world: &mut World, w: &mut Option<std::io::BufWriter<std::fs::File>>| {
+        let tot = world.totals();
+        e_max = e_max.max(tot.energy);
+        if let Some(w) = w.as_mut() {
+            write!(w, "{}", fmt_f64(world.t, &mut buf))?;
             for b in &world.bodies {
-                if !b
-                    .state
-                    .q
-                    .iter()
-                    .chain(b.state.v.iter())
-                    .all(|x| x.is_finite())
-                {
-                    if let Some(w) = out.as_mut() {
-                        w.flush()?;
-                    }
-                    return Err(runtime_error(anyhow::anyhow!(
-                        "body '{}' diverged (NaN or infinity) at step {k}, t = {} s (try a smaller dt)",
-                        b.name,
-                        k as f64 * dt
-                    )));
+                for x in b.state.q.iter().chain(b.state.v.iter()) {
+                    write!(w, ",{}", fmt_f64(*x, &mut buf))?;
                 }
             }
-            max_contacts = max_contacts.max(world.contacts.len() + world.flesh_contacts.len());
-            for c in &world.contacts {
-                max_depth = max_depth.max(c.depth);
-            }
+            let fz: f64 = world.contacts.iter().map(|c| c.force.z).sum();
+            write!(
+                w,
+                ",{},{}",
+                world.contacts.len() + world.flesh_contacts.len(),
+                fmt_f64(fz, &mut buf)
+            )?;
+            writeln!(w, ",{}", fmt_f64(tot.energy, &mut buf))?;
         }
-        if k % every == 0 || k == steps {
-            let tot = world.totals();
-            e_max = e_max.max(tot.energy);
+        Ok::<(), anyhow::Error>(())
+    };
+    row(&mut world, &mut out)?;
+    let mut next_row = 1u64;
+    // Time ends on the duration and on every output time exactly: steps are shortened to land
+    // there.
+    while world.t < duration - 1e-12 * duration.max(1.0) {
+        let next_t = (next_row as f64 * every).min(duration);
+        if let Err(e) = world.step_at_most(next_t - world.t) {
             if let Some(w) = out.as_mut() {
-                write!(w, "{}", fmt_f64(k as f64 * dt, &mut buf))?;
-                for b in &world.bodies {
-                    for x in b.state.q.iter().chain(b.state.v.iter()) {
-                        write!(w, ",{}", fmt_f64(*x, &mut buf))?;
-                    }
-                }
-                let fz: f64 = world.contacts.iter().map(|c| c.force.z).sum();
-                write!(
-                    w,
-                    ",{},{}",
-                    world.contacts.len() + world.flesh_contacts.len(),
-                    fmt_f64(fz, &mut buf)
-                )?;
-                writeln!(w, ",{}", fmt_f64(tot.energy, &mut buf))?;
+                w.flush()?;
             }
+            return Err(runtime_error(anyhow::anyhow!(
+                "{e} (try a smaller dt or dt_min)"
+            )));
+        }
+        if world.stats.steps % 256 == 0 {
+            if !bar_shown && t0.elapsed().as_secs_f64() > 2.0 {
+                bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                bar_shown = true;
+            }
+            bar.set_position((world.t * 1e3) as u64);
+        }
+        if world.t >= next_t - 1e-12 * next_t.max(1.0) {
+            world.t = next_t;
+            row(&mut world, &mut out)?;
+            next_row += 1;
         }
     }
     bar.finish_and_clear();
@@ -113,11 +106,17 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
     }
     let wall = t0.elapsed().as_secs_f64();
     let end = world.totals();
-    let simulated = steps as f64 * dt;
+    let simulated = world.t;
+    let st = world.stats;
     println!(
-        "{steps} steps of {dt} s ({simulated} s simulated), max {max_contacts} contacts, max penetration \
+        "{} steps ({} rollbacks, dt {}…{} s) over {simulated} s, max {} contacts, max penetration \
          {:.2} mm; {wall:.3} s wall, real-time factor {:.2}",
-        max_depth * 1e3,
+        st.steps,
+        st.rollbacks,
+        st.dt_min.min(dt),
+        st.dt_max.max(st.dt_min.min(dt)),
+        st.max_contacts,
+        st.max_penetration * 1e3,
         simulated / wall.max(1e-9)
     );
     if let Some(p) = &a.summary {
@@ -153,12 +152,15 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
             ])
         };
         let summary = json!({
-            "steps": steps,
-            "rollbacks": 0,
-            "dt_min": dt,
-            "dt_max": dt,
-            "max_penetration_m": max_depth,
-            "max_contacts": max_contacts,
+            "steps": st.steps,
+            "rollbacks": st.rollbacks,
+            "forced_steps": st.forced,
+            "kernel_impulses": st.kernel_impulses,
+            "joint_limit_stops": st.limit_stops,
+            "dt_min": if st.steps > 0 { st.dt_min } else { dt },
+            "dt_max": if st.steps > 0 { st.dt_max } else { dt },
+            "max_penetration_m": st.max_penetration,
+            "max_contacts": st.max_contacts,
             "energy_start": start.energy,
             "energy_end": end.energy,
             "energy_max": e_max,

@@ -275,6 +275,8 @@ fn parry_shape(solid: &Solid, pose: &Pose) -> Result<(SharedShape, PPose), Strin
 pub struct Obstacle {
     shape: SharedShape,
     pose: PPose,
+    /// parry's cylinders run along y: their pose carries a fixed turn (see `cylinder_pose`).
+    turned: bool,
     /// `None` for unbounded shapes (half-spaces).
     pub aabb: Option<Aabb>,
 }
@@ -282,21 +284,34 @@ pub struct Obstacle {
 impl Obstacle {
     pub fn new(shape: &Solid, pose: &Pose) -> Result<Self, String> {
         let (s, pp) = parry_shape(shape, pose)?;
-        let aabb = match shape {
-            Solid::HalfSpace { .. } => None,
-            _ => {
-                let b = s.compute_aabb(&pp);
-                Some(Aabb {
-                    min: Vec3::new(b.mins.x, b.mins.y, b.mins.z),
-                    max: Vec3::new(b.maxs.x, b.maxs.y, b.maxs.z),
-                })
-            }
-        };
-        Ok(Self {
+        let mut o = Self {
             shape: s,
             pose: pp,
-            aabb,
-        })
+            turned: matches!(shape, Solid::Cylinder { .. }),
+            aabb: (!matches!(shape, Solid::HalfSpace { .. })).then_some(Aabb {
+                min: Vec3::zeros(),
+                max: Vec3::zeros(),
+            }),
+        };
+        o.set_pose(pose);
+        Ok(o)
+    }
+
+    /// Move the obstacle (a scripted path): its pose and its box.
+    pub fn set_pose(&mut self, pose: &Pose) {
+        let at = if self.turned {
+            cylinder_pose(pose)
+        } else {
+            *pose
+        };
+        self.pose = pose_to_parry(&at);
+        if self.aabb.is_some() {
+            let b = self.shape.compute_aabb(&self.pose);
+            self.aabb = Some(Aabb {
+                min: Vec3::new(b.mins.x, b.mins.y, b.mins.z),
+                max: Vec3::new(b.maxs.x, b.maxs.y, b.maxs.z),
+            });
+        }
     }
 
     /// Where the segment `a → b` enters the obstacle, as a fraction of its length (0 when `a`
@@ -306,6 +321,64 @@ impl Obstacle {
         self.shape
             .cast_ray(&self.pose, &ray, len, true)
             .map(|toi| toi / len)
+    }
+
+    /// [`Self::segment_entry`] and the obstacle's outward unit normal there (`-(b - a)`'s
+    /// direction when `a` is already inside, where the surface normal is undefined).
+    pub fn segment_entry_normal(&self, a: &Vec3, b: &Vec3) -> Option<(f64, Vec3)> {
+        let (ray, len) = segment_ray(a, b)?;
+        let hit = self
+            .shape
+            .cast_ray_and_get_normal(&self.pose, &ray, len, true)?;
+        let n = Vec3::new(hit.normal.x, hit.normal.y, hit.normal.z);
+        let d = (b - a) / len;
+        let n = match n.try_normalize(1e-12) {
+            Some(n) if hit.time_of_impact > 0.0 && n.dot(&d) < 0.0 => n,
+            _ => -d,
+        };
+        Some((hit.time_of_impact / len, n))
+    }
+}
+
+/// Broad phase: parry's bounding-volume hierarchy over boxes (one leaf per box, updated in
+/// place every step, so nothing is allocated once the tree holds every leaf), and the
+/// overlapping pairs it finds, sorted so that what follows does not depend on the tree's shape.
+#[derive(Default)]
+pub struct BroadPhase {
+    bvh: parry3d_f64::partitioning::Bvh,
+    workspace: parry3d_f64::partitioning::BvhWorkspace,
+    /// Overlapping leaf pairs `(i, j)`, `i < j`, in increasing order.
+    pub pairs: Vec<(u32, u32)>,
+}
+
+impl BroadPhase {
+    /// Set leaf `i` to `boxes[i]` for every `i`, then collect the overlapping pairs.
+    pub fn find_pairs(&mut self, boxes: &[Aabb]) {
+        let to_bb =
+            |b: &Aabb| parry3d_f64::bounding_volume::Aabb::new(to_parry(&b.min), to_parry(&b.max));
+        if self.bvh.leaf_count() as usize != boxes.len() {
+            // First call (or a new leaf count): build a balanced tree once.
+            let leaves: Vec<_> = boxes.iter().map(to_bb).collect();
+            self.bvh = parry3d_f64::partitioning::Bvh::from_leaves(
+                parry3d_f64::partitioning::BvhBuildStrategy::Binned,
+                &leaves,
+            );
+        } else {
+            for (i, b) in boxes.iter().enumerate() {
+                self.bvh.insert_or_update_partially(to_bb(b), i as u32, 0.0);
+            }
+            self.bvh.refit_without_opt();
+        }
+        self.pairs.clear();
+        let pairs = &mut self.pairs;
+        self.bvh
+            .traverse_bvtt_single_tree::<false>(&mut self.workspace, &mut |a, b| {
+                pairs.push((a.min(b), a.max(b)))
+            });
+        // The tree's leaf boxes are exact: keep only pairs whose boxes really overlap.
+        pairs.retain(|&(a, b)| boxes[a as usize].intersects(&boxes[b as usize]));
+        pairs.sort_unstable();
+        pairs.dedup();
     }
 }
 

@@ -3,6 +3,7 @@
 //! For now this is the skeleton alone: a fixed step, inputs held constant, a callback at every
 //! output row. Flesh and collisions plug in here as the paper's five-step iteration.
 
+pub mod impulse;
 pub mod scene;
 pub mod world;
 

@@ -21,6 +21,31 @@ pub struct SceneFile {
     pub bodies: Vec<BodySpec>,
     #[serde(default, rename = "obstacle")]
     pub obstacles: Vec<ObstacleSpec>,
+    /// Adaptive step: after a step, if the energy of the bodies in contact grew by more than
+    /// the work done on them plus `energy_tolerance` (relative), the step is taken again with
+    /// half the step size, down to `dt_min` (default dt / 1024); it grows back after calm steps.
+    #[serde(default = "default_true")]
+    pub adaptive: bool,
+    pub dt_min: Option<f64>,
+    #[serde(default = "default_energy_tolerance")]
+    pub energy_tolerance: f64,
+    /// The rigid kernel's share of every spring's rest length (the flesh is the rest): when a
+    /// contact crushes a spring to it, the kernels meet and an impulse stops their approach.
+    #[serde(default = "default_kernel")]
+    pub kernel: f64,
+    /// Restitution of kernel–kernel impulses and joint-limit stops, 0 … 1.
+    #[serde(default)]
+    pub restitution: f64,
+}
+
+fn default_true() -> bool {
+    true
+}
+fn default_energy_tolerance() -> f64 {
+    1e-6
+}
+fn default_kernel() -> f64 {
+    0.25
 }
 
 fn default_duration() -> f64 {
@@ -62,6 +87,38 @@ pub struct BodySpec {
     pub self_collision: SelfCollision,
     #[serde(default)]
     pub package_path: Vec<PathBuf>,
+    /// Coulomb friction coefficient of this body's flesh (a contact uses the larger of its two
+    /// sides'; 0, the default, is the paper's frictionless model).
+    #[serde(default)]
+    pub friction: f64,
+    /// Stop joints at their URDF limits (an inelastic impulse through the articulated body).
+    #[serde(default = "default_true")]
+    pub joint_limits: bool,
+    /// External forces on links over time intervals.
+    #[serde(default, rename = "force")]
+    pub forces: Vec<ForceSpec>,
+}
+
+/// A constant world-frame force (and torque) on a link from `start` to `end` seconds, applied
+/// at `point` (link frame).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForceSpec {
+    pub link: String,
+    #[serde(default)]
+    pub force: [f64; 3],
+    #[serde(default)]
+    pub torque: [f64; 3],
+    #[serde(default)]
+    pub point: [f64; 3],
+    #[serde(default)]
+    pub start: f64,
+    #[serde(default = "default_end")]
+    pub end: f64,
+}
+
+fn default_end() -> f64 {
+    f64::INFINITY
 }
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
@@ -91,6 +148,17 @@ pub struct ObstacleSpec {
     pub normal: Option<[f64; 3]>,
     /// Mesh file (STL/OBJ).
     pub file: Option<PathBuf>,
+    /// Scripted motion: `position(t) = position + velocity·t + amplitude·sin(2π·frequency·t)`,
+    /// whose velocity is known exactly and enters the contact response.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    #[serde(default)]
+    pub amplitude: [f64; 3],
+    #[serde(default)]
+    pub frequency: f64,
+    /// Coulomb friction coefficient (see the body's).
+    #[serde(default)]
+    pub friction: f64,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -133,6 +201,29 @@ impl SceneFile {
         if s.gravity.iter().any(|g| !g.is_finite()) {
             return Err(err("gravity", "must be finite".into()));
         }
+        if let Some(m) = s.dt_min {
+            if !(m > 0.0 && m <= s.dt) {
+                return Err(err("dt_min", format!("must be in (0, dt], got {m}")));
+            }
+        }
+        if !(s.energy_tolerance >= 0.0) || !s.energy_tolerance.is_finite() {
+            return Err(err(
+                "energy_tolerance",
+                format!("must be ≥ 0, got {}", s.energy_tolerance),
+            ));
+        }
+        if !(s.kernel >= 0.0 && s.kernel < 1.0) {
+            return Err(err(
+                "kernel",
+                format!("must be in [0, 1), got {}", s.kernel),
+            ));
+        }
+        if !(s.restitution >= 0.0 && s.restitution <= 1.0) {
+            return Err(err(
+                "restitution",
+                format!("must be in [0, 1], got {}", s.restitution),
+            ));
+        }
         if s.bodies.is_empty() {
             return Err(err("body", "the scene has no [[body]]".into()));
         }
@@ -165,6 +256,32 @@ impl SceneFile {
             if !finite {
                 return Err(err(&key("(values)"), "NaN or infinity".into()));
             }
+            if !(b.friction >= 0.0) || !b.friction.is_finite() {
+                return Err(err(
+                    &key("friction"),
+                    format!("must be ≥ 0, got {}", b.friction),
+                ));
+            }
+            for (k, f) in b.forces.iter().enumerate() {
+                let fk = key(&format!("force[{k}]"));
+                if !f
+                    .force
+                    .iter()
+                    .chain(&f.torque)
+                    .chain(&f.point)
+                    .all(|x| x.is_finite())
+                    || !f.start.is_finite()
+                    || f.end.is_nan()
+                {
+                    return Err(err(&fk, "NaN or infinity".into()));
+                }
+                if f.end < f.start {
+                    return Err(err(
+                        &fk,
+                        format!("end ({}) is before start ({})", f.end, f.start),
+                    ));
+                }
+            }
         }
         for (i, o) in s.obstacles.iter_mut().enumerate() {
             let key = |k: &str| format!("obstacle[{i}] ('{}').{k}", o.name);
@@ -176,9 +293,24 @@ impl SceneFile {
                 .chain(o.normal.iter().flatten())
                 .chain(o.radius.iter())
                 .chain(o.length.iter())
+                .chain(&o.velocity)
+                .chain(&o.amplitude)
+                .chain([&o.frequency, &o.friction])
                 .all(|x| x.is_finite());
             if !finite {
                 return Err(err(&key("(values)"), "NaN or infinity".into()));
+            }
+            if o.friction < 0.0 {
+                return Err(err(
+                    &key("friction"),
+                    format!("must be ≥ 0, got {}", o.friction),
+                ));
+            }
+            if o.frequency < 0.0 {
+                return Err(err(
+                    &key("frequency"),
+                    format!("must be ≥ 0 Hz, got {}", o.frequency),
+                ));
             }
             if let Some(f) = &o.file {
                 o.file = Some(dir.join(f));

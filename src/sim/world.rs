@@ -4,20 +4,72 @@
 //! 2. [`World::free_update`]: every cylinder follows its exact free motion;
 //! 3. [`World::flesh_vs_obstacles`]: a sample point whose spring enters an obstacle is put at the
 //!    entry point, and the deformation propagates;
-//! 4. flesh vs flesh: not yet (see the issue notes);
-//! 5. [`World::respond_and_integrate`]: each compressed cylinder pushes with its spring and damper
-//!    along its axis; the wrenches enter ABA with torques and gravity; integrate.
+//! 4. [`World::flesh_vs_flesh`]: sample points inside another element's envelope meet it by
+//!    relative stiffness;
+//! 5. [`World::respond`] then [`World::integrate`]: each compressed cylinder pushes with its
+//!    spring and damper along its axis; the wrenches enter ABA with torques, gravity and
+//!    external forces; integrate.
+//!
+//! [`World::step`] runs 5 (integrate) then 1–4 and 5 (respond) at the new state, so that after
+//! a step the contacts, forces and energy all belong to the state it reached; that is what the
+//! adaptive step checks before it accepts a step (or goes back and halves it).
 
-use super::scene::{SceneError, SceneFile};
-use crate::collision::Obstacle;
+use super::impulse::Impulses;
+use super::scene::{SceneError, SceneFile, SelfCollision};
+use crate::collision::{Aabb, BroadPhase, Obstacle};
 use crate::dynamics::kinematics::{energy, forward_kinematics, momentum};
 use crate::dynamics::spatial::{Force, Pose, Vec3};
 use crate::dynamics::{Inputs, Integrator, Scratch, State, Stepper};
 use crate::flesh::coating::{coat, CoatingFile};
 use crate::flesh::FreeUpdate;
-use crate::model::{load_urdf, BaseMode, LoadOptions, Model, PackagePaths};
+use crate::model::{load_urdf, BaseMode, JointType, LoadOptions, Model, PackagePaths};
 use std::collections::BTreeMap;
 use std::path::Path;
+
+/// Below this tangential speed Coulomb friction is scaled down smoothly (m/s), so that a
+/// sticking contact does not chatter.
+const FRICTION_SPEED: f64 = 0.01;
+/// Calm steps before a halved step is doubled again.
+const CALM_STEPS: u32 = 16;
+
+/// A force on a link over a time interval (world frame, at a link-frame point).
+#[derive(Clone, Debug)]
+pub struct TimedForce {
+    pub frame: usize,
+    pub force: Vec3,
+    pub torque: Vec3,
+    pub point: Vec3,
+    pub start: f64,
+    pub end: f64,
+    /// Where the point was, and the link's orientation, when the step began (for its work).
+    at_start: Option<(Vec3, Pose)>,
+}
+
+/// Energy of one body: skeleton kinetic and potential, and the elastic energy of its springs
+/// that are in contact. (A spring out of contact exerts no force on the skeleton: its free
+/// oscillation is the closed-form damped cylinder, passive by construction, and not counted.)
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BodyEnergy {
+    pub kinetic: f64,
+    pub potential: f64,
+    pub contact: f64,
+}
+
+impl BodyEnergy {
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.potential + self.contact
+    }
+}
+
+/// What a rollback restores: a body as it was when the step began.
+#[derive(Clone, Debug)]
+struct Saved {
+    state: State,
+    prev_len: Vec<f64>,
+    inputs: Inputs,
+    energy: BodyEnergy,
+    in_contact: bool,
+}
 
 /// One coated robot of the scene.
 pub struct Body {
@@ -28,23 +80,33 @@ pub struct Body {
     /// The commanded torques, and whether g(q) is added to them every step.
     pub torque: nalgebra::DVector<f64>,
     pub gravity_compensation: bool,
-    pub self_collision: super::scene::SelfCollision,
+    pub self_collision: SelfCollision,
+    pub friction: f64,
+    pub joint_limits: bool,
+    pub forces: Vec<TimedForce>,
+    pub energy: BodyEnergy,
+    /// Whether any of its elements touched something at the last detection.
+    pub in_contact: bool,
     stepper: Stepper,
     free: FreeUpdate,
     aux: Scratch,
+    impulses: Impulses,
     /// Cylinders already deformed this step (by a contact or its propagation).
     locked: Vec<bool>,
     work: Vec<f64>,
     /// Envelope triangles of each element (topology, fixed), and this step's world points of
-    /// every element (its samples, then its two end points: `offset + 2·element` onwards).
+    /// the elements that meet another element: their rest sample points, then their two end
+    /// points (`offset + 2·element` onwards); `placed` says which are up to date.
     envelope: Vec<Vec<[u32; 3]>>,
     points_w: Vec<Vec3>,
+    placed: Vec<bool>,
     /// Each cylinder's length at the end of the previous step. A contact propagates only what
     /// it changed since then: the free update's relaxation that the contact undoes every step
     /// is not propagated again (that would pump the neighbours a little more each step).
     prev_len: Vec<f64>,
-    /// Per element, 1.5 × its longest spring: the radius of the box tested against obstacles.
-    reach: Vec<f64>,
+    /// Per element, the link-frame box of its points up to 1.25 × rest length and its ends.
+    local_box: Vec<Aabb>,
+    saved: Saved,
 }
 
 /// A sample point of one element that entered another element's envelope, this step.
@@ -55,6 +117,15 @@ pub struct FleshContact {
     /// (body, element) entered, and the cylinders of the facet's corners (None: an end point).
     pub q: (usize, usize),
     pub corners: [Option<usize>; 3],
+    /// World point where P was put (Mc), and the force body `p.0` receives there, N.
+    pub point: Vec3,
+    pub force: Vec3,
+    /// How far P's rest point was inside the other element's rest envelope, along P's axis, m
+    /// (`d`), and how much of it P's own spring took (`x_p`, the rest went to A, B, C).
+    pub depth: f64,
+    pub x_p: f64,
+    /// The facet's unit normal, turned towards P's body.
+    pub normal: Vec3,
 }
 
 /// A contact of one cylinder with an obstacle, this step.
@@ -70,44 +141,107 @@ pub struct Contact {
     pub force: Vec3,
     /// How far the free sample point was inside the obstacle, m.
     pub depth: f64,
+    /// The obstacle's outward unit normal at the contact.
+    pub normal: Vec3,
+}
+
+/// A scripted obstacle path: `position(t) = p0 + velocity·t + amplitude·sin(2π f t)`.
+#[derive(Clone, Copy, Debug)]
+pub struct ObstaclePath {
+    pub pose0: Pose,
+    pub velocity: Vec3,
+    pub amplitude: Vec3,
+    pub frequency: f64,
+    pub friction: f64,
+}
+
+impl ObstaclePath {
+    pub fn moves(&self) -> bool {
+        self.velocity != Vec3::zeros() || (self.amplitude != Vec3::zeros() && self.frequency > 0.0)
+    }
+    pub fn pose(&self, t: f64) -> Pose {
+        let w = 2.0 * std::f64::consts::PI * self.frequency;
+        Pose::new(
+            self.pose0.rot,
+            self.pose0.trans + self.velocity * t + self.amplitude * (w * t).sin(),
+        )
+    }
+    pub fn velocity(&self, t: f64) -> Vec3 {
+        let w = 2.0 * std::f64::consts::PI * self.frequency;
+        self.velocity + self.amplitude * (w * (w * t).cos())
+    }
+}
+
+/// Counters over a run.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Stats {
+    pub steps: u64,
+    pub rollbacks: u64,
+    /// Steps accepted at `dt_min` although the energy still grew.
+    pub forced: u64,
+    pub dt_min: f64,
+    pub dt_max: f64,
+    pub max_penetration: f64,
+    pub max_contacts: usize,
+    /// Kernel–kernel impulses and joint-limit stops.
+    pub kernel_impulses: u64,
+    pub limit_stops: u64,
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("body '{body}' diverged (NaN or infinity) at step {step}, t = {t} s, even at the smallest step {dt_min} s")]
+pub struct Diverged {
+    pub body: String,
+    pub step: u64,
+    pub t: f64,
+    pub dt_min: f64,
 }
 
 pub struct World {
     pub bodies: Vec<Body>,
     pub obstacles: Vec<Obstacle>,
     pub obstacle_names: Vec<String>,
+    pub paths: Vec<ObstaclePath>,
+    /// Nominal step, smallest step, and the step the adaptive rule uses now, s.
     pub dt: f64,
-    /// The scene's duration, s.
+    pub dt_min: f64,
+    pub dt_now: f64,
+    pub adaptive: bool,
+    pub energy_tolerance: f64,
+    pub kernel: f64,
+    pub restitution: f64,
+    /// Simulated time, s, and the scene's duration.
+    pub t: f64,
     pub duration: f64,
     pub contacts: Vec<Contact>,
     pub flesh_contacts: Vec<FleshContact>,
     pub warnings: Vec<String>,
+    pub stats: Stats,
+    broad: BroadPhase,
+    /// Broad-phase leaves: every element `(body, element)`, then every bounded obstacle.
+    leaves: Vec<(usize, usize)>,
+    boxes: Vec<Aabb>,
+    bounded: Vec<usize>,
+    /// Power the moving obstacles put into the bodies at the last detection, W.
+    obstacle_power: f64,
+    saved_t: f64,
+    saved_obstacle_power: f64,
+    saved_contacts: Vec<Contact>,
+    saved_flesh_contacts: Vec<FleshContact>,
+    calm: u32,
 }
 
 /// The world pose of element `e`'s link (after step 1's kinematics).
 fn link_pose(b: &Body, e: usize) -> Pose {
-    let frame = &b.model.frames[b.model.flesh.elements[e].frame];
+    frame_pose(b, b.model.flesh.elements[e].frame)
+}
+
+fn frame_pose(b: &Body, f: usize) -> Pose {
+    let frame = &b.model.frames[f];
     match frame.body {
         Some(bi) => b.aux.pose_world[bi].compose(&frame.placement),
         None => frame.placement,
     }
-}
-
-/// An element's spring `i` in the world: anchor, unit axis, sample point, length, rest length,
-/// stiffness, damping.
-fn spring_world(b: &Body, e: usize, i: usize) -> (Vec3, Vec3, Vec3, f64, f64, f64, f64) {
-    let el = &b.model.flesh.elements[e];
-    let w = link_pose(b, e);
-    let l = b.state.flesh.length[el.offset + i];
-    (
-        w.transform_point(&el.anchor),
-        w.rot * el.axes[i],
-        w.transform_point(&el.point(i, l)),
-        l,
-        el.rest[i],
-        el.spring.stiffness,
-        el.spring.damping,
-    )
 }
 
 /// World velocity of the point `x` (world) carried by element `e`'s link (zero on the world).
@@ -122,16 +256,15 @@ fn point_velocity(b: &Body, e: usize, x: &Vec3) -> Vec3 {
     pose.rot * (vel.v + vel.w.cross(&local))
 }
 
-/// Spring `(body, element, cylinder)`, pressed against element `(body, element)` of another
-/// link: its spring-and-damper push (contacts only push) on its own kernel, along its axis, and
-/// the equal and opposite force on the other link at the sample point.
-fn spring_push(bodies: &mut [Body], (b, e, i): (usize, usize, usize), (ob, oe): (usize, usize)) {
-    let (anchor, axis, p_w, l, l0, k, c) = spring_world(&bodies[b], e, i);
-    let rate = -(point_velocity(&bodies[b], e, &anchor) - point_velocity(&bodies[ob], oe, &p_w))
-        .dot(&axis);
-    let push = (-k * (l - l0) - c * rate).max(0.0);
-    apply_force(&mut bodies[b], e, &p_w, &(-axis * push));
-    apply_force(&mut bodies[ob], oe, &p_w, &(axis * push));
+/// Coulomb friction opposing the tangential part (to `n`) of the sliding velocity `v_rel`,
+/// for a normal push `push`.
+fn friction_force(mu: f64, push: f64, n: &Vec3, v_rel: &Vec3) -> Vec3 {
+    if mu == 0.0 || push == 0.0 {
+        return Vec3::zeros();
+    }
+    let vt = v_rel - n * n.dot(v_rel);
+    let s = vt.norm();
+    -vt * (mu * push / (s * s + FRICTION_SPEED * FRICTION_SPEED).sqrt())
 }
 
 /// Add a world force at a world point to the external wrench of element `e`'s link (world
@@ -140,6 +273,20 @@ fn apply_force(b: &mut Body, e: usize, x: &Vec3, f: &Vec3) {
     let frame = &b.model.frames[b.model.flesh.elements[e].frame];
     let Some(bi) = frame.body else { return };
     b.inputs.f_ext_world[bi] += Force::new(x.cross(f), *f);
+}
+
+/// Springs meeting a surface at a grazing angle are taken as if at this cosine: the normal
+/// stiffness of a spring at angle θ is k / cos²θ, which has no bound at grazing incidence.
+const COS_MIN: f64 = 0.25;
+
+/// The normal push of a spring of stiffness `k` and damping `c` compressed by `x` at angle
+/// `cos` to the surface normal, approaching it at `approach` (m/s, normal): the gradient of its
+/// elastic energy ½ k x² with respect to the normal distance (x = depth / cos), plus damping.
+/// Only the normal part can be carried by a frictionless surface; friction adds the rest.
+#[inline]
+fn normal_push(k: f64, c: f64, x: f64, cos: f64, approach: f64) -> f64 {
+    let cos = cos.max(COS_MIN);
+    (k * x / cos + c * approach / (cos * cos)).max(0.0)
 }
 
 /// Totals over every body.
@@ -223,17 +370,65 @@ impl World {
             set("q0", &b.q0, &qn, &mut state.q)?;
             set("v0", &b.v0, &vn, &mut state.v)?;
             set("torque", &b.torque, &vn, &mut inputs.tau)?;
+            let mut forces = Vec::new();
+            for (k, f) in b.forces.iter().enumerate() {
+                let frame = model
+                    .frames
+                    .iter()
+                    .position(|fr| fr.name == f.link)
+                    .ok_or_else(|| {
+                        serr(
+                            &format!("force[{k}].link"),
+                            format!("no link '{}' in {}", f.link, b.urdf.display()),
+                        )
+                    })?;
+                forces.push(TimedForce {
+                    frame,
+                    force: Vec3::from(f.force),
+                    torque: Vec3::from(f.torque),
+                    point: Vec3::from(f.point),
+                    start: f.start,
+                    end: f.end,
+                    at_start: None,
+                });
+            }
             inputs.f_ext = vec![Force::ZERO; model.bodies.len()];
             inputs.f_ext_world = vec![Force::ZERO; model.bodies.len()];
             let n = model.flesh.cylinders;
+            let local_box = model
+                .flesh
+                .elements
+                .iter()
+                .map(|e| {
+                    let mut pts: Vec<Vec3> = (0..e.cylinders())
+                        .map(|i| e.point(i, 1.25 * e.rest[i]))
+                        .collect();
+                    pts.extend_from_slice(&e.ends);
+                    pts.push(e.anchor);
+                    Aabb::of_points(&pts)
+                })
+                .collect();
+            let saved = Saved {
+                state: state.clone(),
+                prev_len: state.flesh.length.clone(),
+                inputs: inputs.clone(),
+                energy: BodyEnergy::default(),
+                in_contact: false,
+            };
             bodies.push(Body {
                 name: b.name.clone(),
                 torque: inputs.tau.clone(),
                 gravity_compensation: b.gravity_compensation,
                 self_collision: b.self_collision,
+                friction: b.friction,
+                joint_limits: b.joint_limits,
+                forces,
+                energy: BodyEnergy::default(),
+                in_contact: false,
                 stepper: Stepper::new(&model, Integrator::Rk4),
                 free: FreeUpdate::new(&model.flesh),
                 aux: Scratch::new(&model),
+                impulses: Impulses::new(&model),
                 locked: vec![false; n],
                 envelope: model
                     .flesh
@@ -242,13 +437,9 @@ impl World {
                     .map(|e| e.envelope_triangles())
                     .collect(),
                 points_w: vec![Vec3::zeros(); n + 2 * model.flesh.elements.len()],
+                placed: vec![false; model.flesh.elements.len()],
                 prev_len: state.flesh.length.clone(),
-                reach: model
-                    .flesh
-                    .elements
-                    .iter()
-                    .map(|e| 1.5 * e.rest.iter().fold(0.0f64, |m, l| m.max(*l)))
-                    .collect(),
+                local_box,
                 work: vec![
                     0.0;
                     model
@@ -259,12 +450,14 @@ impl World {
                         .max()
                         .unwrap_or(0)
                 ],
+                saved,
                 model,
                 state,
                 inputs,
             });
         }
         let mut obstacles = Vec::new();
+        let mut paths = Vec::new();
         for (i, o) in scene.obstacles.iter().enumerate() {
             let shape = scene.obstacle_shape(i, path)?;
             let pose = Pose::from_xyz_rpy(o.position, o.rpy);
@@ -273,42 +466,426 @@ impl World {
                 key: format!("obstacle[{i}] ('{}')", o.name),
                 msg: e,
             })?);
+            paths.push(ObstaclePath {
+                pose0: pose,
+                velocity: Vec3::from(o.velocity),
+                amplitude: Vec3::from(o.amplitude),
+                frequency: o.frequency,
+                friction: o.friction,
+            });
         }
-        Ok(World {
+        let mut leaves: Vec<(usize, usize)> = Vec::new();
+        for (bi, b) in bodies.iter().enumerate() {
+            for ei in 0..b.model.flesh.elements.len() {
+                leaves.push((bi, ei));
+            }
+        }
+        let bounded: Vec<usize> = (0..obstacles.len())
+            .filter(|&k| obstacles[k].aabb.is_some())
+            .collect();
+        let n_leaves = leaves.len() + bounded.len();
+        let dt_min = scene.dt_min.unwrap_or(scene.dt / 1024.0);
+        let mut world = World {
             bodies,
             obstacle_names: scene.obstacles.iter().map(|o| o.name.clone()).collect(),
             obstacles,
+            paths,
             dt: scene.dt,
+            dt_min,
+            dt_now: scene.dt,
+            adaptive: scene.adaptive,
+            energy_tolerance: scene.energy_tolerance,
+            kernel: scene.kernel,
+            restitution: scene.restitution,
+            t: 0.0,
             duration: scene.duration,
             contacts: Vec::new(),
             flesh_contacts: Vec::new(),
             warnings,
-        })
+            stats: Stats {
+                dt_min: f64::INFINITY,
+                ..Stats::default()
+            },
+            broad: BroadPhase::default(),
+            leaves,
+            boxes: vec![
+                Aabb {
+                    min: Vec3::zeros(),
+                    max: Vec3::zeros()
+                };
+                n_leaves
+            ],
+            bounded,
+            obstacle_power: 0.0,
+            saved_t: 0.0,
+            saved_obstacle_power: 0.0,
+            saved_contacts: Vec::new(),
+            saved_flesh_contacts: Vec::new(),
+            calm: 0,
+        };
+        // The contacts, forces and energy of the initial state.
+        world.detect(0.0);
+        world.stats.max_contacts = 0;
+        world.stats.max_penetration = 0.0;
+        Ok(world)
     }
 
-    /// One iteration of the five steps.
-    pub fn step(&mut self) {
+    /// One accepted step (of `dt_now`, or less if the adaptive rule halves it).
+    pub fn step(&mut self) -> Result<f64, Diverged> {
+        self.step_at_most(f64::INFINITY)
+    }
+
+    /// One accepted step no longer than `max_dt` (to land on an output time).
+    pub fn step_at_most(&mut self, max_dt: f64) -> Result<f64, Diverged> {
+        self.save();
+        loop {
+            let dt = self.dt_now.min(max_dt);
+            self.integrate(dt);
+            self.t = self.saved_t + dt;
+            self.move_obstacles();
+            self.detect(dt);
+            let bad = self.bodies.iter().position(|b| {
+                !b.state
+                    .q
+                    .iter()
+                    .chain(b.state.v.iter())
+                    .chain(&b.state.flesh.length)
+                    .all(|x| x.is_finite())
+            });
+            let grew = bad.is_none() && self.adaptive && self.energy_grew(dt);
+            let can_halve = self.adaptive && dt > self.dt_min * (1.0 + 1e-9);
+            if bad.is_none() && (!grew || !can_halve) {
+                if grew {
+                    self.stats.forced += 1;
+                }
+                self.accept(dt);
+                return Ok(dt);
+            }
+            if let Some(bi) = bad {
+                if !can_halve {
+                    return Err(Diverged {
+                        body: self.bodies[bi].name.clone(),
+                        step: self.stats.steps + 1,
+                        t: self.t,
+                        dt_min: self.dt_min,
+                    });
+                }
+            }
+            self.restore();
+            self.stats.rollbacks += 1;
+            self.dt_now = (dt * 0.5).max(self.dt_min);
+            self.calm = 0;
+        }
+    }
+
+    fn accept(&mut self, dt: f64) {
+        let s = &mut self.stats;
+        s.steps += 1;
+        s.dt_min = s.dt_min.min(dt);
+        s.dt_max = s.dt_max.max(dt);
+        self.calm += 1;
+        if self.calm >= CALM_STEPS && self.dt_now < self.dt {
+            self.dt_now = (self.dt_now * 2.0).min(self.dt);
+            self.calm = 0;
+        }
+    }
+
+    /// Whether the energy of the bodies in contact (at either end of the step) grew by more than
+    /// the work done on them (joint torques, external forces, moving obstacles) plus the
+    /// tolerance.
+    fn energy_grew(&self, dt: f64) -> bool {
+        let (mut before, mut after, mut scale, mut work) = (0.0, 0.0, 1e-12, 0.0);
+        let mut any = false;
+        for b in &self.bodies {
+            if !(b.in_contact || b.saved.in_contact) {
+                continue;
+            }
+            any = true;
+            before += b.saved.energy.total();
+            after += b.energy.total();
+            scale += b.saved.energy.kinetic
+                + b.saved.energy.contact
+                + b.energy.kinetic
+                + b.energy.contact;
+            // Torques held over the step: their work is τ·Δq on every 1-DOF joint.
+            for j in &b.model.bodies {
+                if j.joint_type != JointType::Floating {
+                    work += b.saved.inputs.tau[j.idx_v]
+                        * (b.state.q[j.idx_q] - b.saved.state.q[j.idx_q]);
+                }
+            }
+            for f in &b.forces {
+                if let Some((x0, pose0)) = f.at_start {
+                    let pose1 = frame_pose(b, f.frame);
+                    work += f.force.dot(&(pose1.transform_point(&f.point) - x0));
+                    // The small rotation over the step, pose0 → pose1.
+                    let dr = pose1.rot * pose0.rot.transpose();
+                    let angle = nalgebra::Rotation3::from_matrix_unchecked(dr).scaled_axis();
+                    work += f.torque.dot(&angle);
+                }
+            }
+        }
+        if !any {
+            return false;
+        }
+        work += 0.5 * (self.saved_obstacle_power + self.obstacle_power) * dt;
+        let g = after - before - work > self.energy_tolerance * scale;
+        if g && std::env::var_os("SOFT_SKIN_DEBUG").is_some() {
+            eprintln!(
+                "t={:.6} dt={dt:.3e} before={before:.9e} after={after:.9e} work={work:.3e} scale={scale:.3e} contacts={}",
+                self.t,
+                self.contacts.len() + self.flesh_contacts.len()
+            );
+        }
+        g
+    }
+
+    fn save(&mut self) {
+        for b in &mut self.bodies {
+            let s = &mut b.saved;
+            s.state.q.copy_from(&b.state.q);
+            s.state.v.copy_from(&b.state.v);
+            s.state.t = b.state.t;
+            s.state.flesh.length.copy_from_slice(&b.state.flesh.length);
+            s.state.flesh.rate.copy_from_slice(&b.state.flesh.rate);
+            s.prev_len.copy_from_slice(&b.prev_len);
+            s.inputs.tau.copy_from(&b.inputs.tau);
+            s.inputs.f_ext.copy_from_slice(&b.inputs.f_ext);
+            s.inputs.f_ext_world.copy_from_slice(&b.inputs.f_ext_world);
+            s.energy = b.energy;
+            s.in_contact = b.in_contact;
+        }
+        self.saved_t = self.t;
+        self.saved_obstacle_power = self.obstacle_power;
+        self.saved_contacts.clone_from(&self.contacts);
+        self.saved_flesh_contacts.clone_from(&self.flesh_contacts);
+    }
+
+    fn restore(&mut self) {
+        for b in &mut self.bodies {
+            let s = &b.saved;
+            b.state.q.copy_from(&s.state.q);
+            b.state.v.copy_from(&s.state.v);
+            b.state.t = s.state.t;
+            b.state.flesh.length.copy_from_slice(&s.state.flesh.length);
+            b.state.flesh.rate.copy_from_slice(&s.state.flesh.rate);
+            b.prev_len.copy_from_slice(&s.prev_len);
+            b.inputs.tau.copy_from(&s.inputs.tau);
+            b.inputs.f_ext.copy_from_slice(&s.inputs.f_ext);
+            b.inputs.f_ext_world.copy_from_slice(&s.inputs.f_ext_world);
+            b.energy = s.energy;
+            b.in_contact = s.in_contact;
+            forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+        }
+        self.t = self.saved_t;
+        self.obstacle_power = self.saved_obstacle_power;
+        self.contacts.clone_from(&self.saved_contacts);
+        self.flesh_contacts.clone_from(&self.saved_flesh_contacts);
+        self.move_obstacles();
+    }
+
+    fn move_obstacles(&mut self) {
+        for (o, p) in self.obstacles.iter_mut().zip(&self.paths) {
+            if p.moves() {
+                o.set_pose(&p.pose(self.t));
+            }
+        }
+    }
+
+    /// Stages 1–4 and the response at the current state: kinematics, the free update over the
+    /// step just taken (`dt`; 0 for the initial state), contacts, kernel impulses, contact
+    /// forces and energies.
+    pub fn detect(&mut self, dt: f64) {
         self.kinematics();
-        self.free_update();
+        self.free_update(dt);
+        self.broad_phase();
         self.flesh_vs_obstacles();
         self.flesh_vs_flesh();
-        self.respond_and_integrate();
+        self.kernel_impulses();
+        self.respond();
+        let n = self.contacts.len() + self.flesh_contacts.len();
+        self.stats.max_contacts = self.stats.max_contacts.max(n);
+        for c in &self.contacts {
+            self.stats.max_penetration = self.stats.max_penetration.max(c.depth);
+        }
+        for c in &self.flesh_contacts {
+            self.stats.max_penetration = self.stats.max_penetration.max(c.depth);
+        }
     }
 
-    /// World position of every element's vertices (after the contacts so far).
-    fn place_points(&mut self) {
+    /// Step 1: poses and velocities of every link.
+    pub fn kinematics(&mut self) {
         for b in &mut self.bodies {
-            for ei in 0..b.model.flesh.elements.len() {
-                let w = link_pose(b, ei);
-                let e = &b.model.flesh.elements[ei];
-                let base = e.offset + 2 * ei;
-                for i in 0..e.cylinders() {
-                    b.points_w[base + i] =
-                        w.transform_point(&e.point(i, b.state.flesh.length[e.offset + i]));
-                }
-                b.points_w[base + e.cylinders()] = w.transform_point(&e.ends[0]);
-                b.points_w[base + e.cylinders() + 1] = w.transform_point(&e.ends[1]);
+            forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+        }
+    }
+
+    /// Step 2: the free motion of every cylinder over the step.
+    pub fn free_update(&mut self, dt: f64) {
+        for b in &mut self.bodies {
+            b.prev_len.copy_from_slice(&b.state.flesh.length);
+            if dt > 0.0 {
+                b.free.advance(&b.model.flesh, &mut b.state.flesh, &[], dt);
             }
+            b.locked.fill(false);
+            b.placed.fill(false);
+            b.in_contact = false;
+        }
+    }
+
+    /// The world box of every element and bounded obstacle, and the pairs that overlap.
+    pub fn broad_phase(&mut self) {
+        for (k, &(bi, ei)) in self.leaves.iter().enumerate() {
+            let b = &self.bodies[bi];
+            let w = link_pose(b, ei);
+            let lb = &b.local_box[ei];
+            let c = w.transform_point(&((lb.min + lb.max) * 0.5));
+            let h = (lb.max - lb.min) * 0.5;
+            // The rotated box's half-extents: |R| h.
+            let r = w.rot.abs() * h;
+            self.boxes[k] = Aabb {
+                min: c - r,
+                max: c + r,
+            };
+        }
+        let n = self.leaves.len();
+        for (j, &o) in self.bounded.iter().enumerate() {
+            self.boxes[n + j] = self.obstacles[o].aabb.expect("bounded obstacle");
+        }
+        self.broad.find_pairs(&self.boxes);
+    }
+
+    /// Step 3: springs that enter an obstacle put their sample point at the entry point (the
+    /// obstacle is rigid), then the deformation propagates through the element's zone. The
+    /// spring segment is tested at its rest length.
+    pub fn flesh_vs_obstacles(&mut self) {
+        self.contacts.clear();
+        self.obstacle_power = 0.0;
+        let n = self.leaves.len();
+        // Bounded obstacles from the broad phase, then half-spaces against every element.
+        for k in 0..self.broad.pairs.len() {
+            let (a, b) = self.broad.pairs[k];
+            let (a, b) = (a as usize, b as usize);
+            if a < n && b >= n {
+                let (bi, ei) = self.leaves[a];
+                self.element_obstacle(bi, ei, self.bounded[b - n]);
+            }
+        }
+        for o in 0..self.obstacles.len() {
+            if self.obstacles[o].aabb.is_none() {
+                for k in 0..n {
+                    let (bi, ei) = self.leaves[k];
+                    self.element_obstacle(bi, ei, o);
+                }
+            }
+        }
+    }
+
+    fn element_obstacle(&mut self, bi: usize, ei: usize, oi: usize) {
+        let b = &mut self.bodies[bi];
+        let e = &b.model.flesh.elements[ei];
+        let frame = &b.model.frames[e.frame];
+        let Some(body_idx) = frame.body else { return };
+        let link_world = b.aux.pose_world[body_idx].compose(&frame.placement);
+        let anchor_w = link_world.transform_point(&e.anchor);
+        let o = &self.obstacles[oi];
+        let path = &self.paths[oi];
+        let v_obs = path.velocity(self.t);
+        // Velocity of the anchor against the obstacle, body frame, for the spring's rate.
+        let anchor_b = frame.placement.transform_point(&e.anchor);
+        let vel = b.aux.vel[body_idx];
+        let rot_w = b.aux.pose_world[body_idx].rot;
+        let v_anchor_b = vel.v + vel.w.cross(&anchor_b) - rot_w.transpose() * v_obs;
+        let range = e.offset..e.offset + e.cylinders();
+        for i in 0..e.cylinders() {
+            let g = e.offset + i;
+            // Tested at its rest length, like flesh against flesh: the contact's elastic energy
+            // then starts from zero as the surface reaches the rest skin, whatever the free
+            // oscillation has done to the spring (a retracted spring tested where it was
+            // snapped onto the surface with energy from nowhere: measured, 0.05 J at once).
+            let len = e.rest[i];
+            let p_w = link_world.transform_point(&e.point(i, len));
+            if let Some(bx) = o.aabb {
+                let seg = Aabb {
+                    min: anchor_w.inf(&p_w),
+                    max: anchor_w.sup(&p_w),
+                };
+                if !seg.intersects(&bx) {
+                    continue;
+                }
+            }
+            let Some((f, normal)) = o
+                .segment_entry_normal(&anchor_w, &p_w)
+                .filter(|(f, _)| *f < 1.0)
+            else {
+                continue;
+            };
+            let new_len = f * len;
+            b.in_contact = true;
+            // The shape: a spring deformed this step (by another obstacle) is not deformed
+            // again. The force below comes from each contact's own depth either way.
+            if !b.locked[g] {
+                b.state.flesh.length[g] = new_len;
+                let axis_b = frame.placement.rot * e.axes[i];
+                // Held on the obstacle's surface, the spring shortens as fast as its anchor
+                // moves towards it.
+                b.state.flesh.rate[g] = -v_anchor_b.dot(&axis_b);
+                b.locked[g] = true;
+                let lens = &mut b.state.flesh.length[range.clone()];
+                let locked = &b.locked[range.clone()];
+                e.propagate(i, new_len - b.prev_len[g], lens, locked, &mut b.work);
+            }
+            self.contacts.push(Contact {
+                body: bi,
+                element: ei,
+                cylinder: i,
+                obstacle: oi,
+                point: link_world.transform_point(&e.point(i, new_len)),
+                force: Vec3::zeros(),
+                depth: (len - new_len).max(0.0),
+                normal,
+            });
+        }
+    }
+
+    /// World position of element `ei`'s rest vertices (once per step).
+    fn place_rest_points(&mut self, bi: usize, ei: usize) {
+        let b = &mut self.bodies[bi];
+        if b.placed[ei] {
+            return;
+        }
+        b.placed[ei] = true;
+        let w = link_pose(b, ei);
+        let e = &b.model.flesh.elements[ei];
+        let base = e.offset + 2 * ei;
+        for i in 0..e.cylinders() {
+            b.points_w[base + i] = w.transform_point(&e.point(i, e.rest[i]));
+        }
+        b.points_w[base + e.cylinders()] = w.transform_point(&e.ends[0]);
+        b.points_w[base + e.cylinders() + 1] = w.transform_point(&e.ends[1]);
+    }
+
+    /// Whether two elements may touch (elements of one rigid body never; links joined by a
+    /// joint as the body's `self_collision` says).
+    fn may_touch(&self, (b1, e1): (usize, usize), (b2, e2): (usize, usize)) -> bool {
+        if b1 != b2 {
+            return true;
+        }
+        let body = &self.bodies[b1];
+        let m = &body.model;
+        let (f1, f2) = (m.flesh.elements[e1].frame, m.flesh.elements[e2].frame);
+        let (k1, k2) = (m.frames[f1].body, m.frames[f2].body);
+        if e1 == e2 || k1 == k2 {
+            return false;
+        }
+        let adjacent = |a: Option<usize>, b: Option<usize>| match a {
+            Some(a) => m.bodies[a].parent == b,
+            None => false,
+        };
+        match body.self_collision {
+            SelfCollision::None => false,
+            SelfCollision::NonAdjacent => !(adjacent(k1, k2) || adjacent(k2, k1)),
+            SelfCollision::All => true,
         }
     }
 
@@ -316,67 +893,43 @@ impl World {
     /// (at I, in facet ABC) meets it by relative stiffness: with `k = kP / (kP + α kA + β kB + γ
     /// kC)`, P goes to `Mc = k P + (1 - k) I` and A, B, C move along their axes, in proportion
     /// to their compliance, until Mc lies in ABC; then both propagate. A spring deformed this
-    /// step is not deformed again. Elements of one rigid body are not tested against each other.
+    /// step is not deformed again.
+    ///
+    /// The test is made between rest shapes (P at its rest length, the other envelope at rest),
+    /// so that the contact force is a function of where the two links are. Testing against the
+    /// deformed envelopes fed each step's compression back into the next one and gained energy
+    /// (+46 % over one collision of two blocks, not shrinking with the step; measured).
     pub fn flesh_vs_flesh(&mut self) {
         self.flesh_contacts.clear();
-        self.place_points();
-        let nb = self.bodies.len();
-        for b1 in 0..nb {
-            for b2 in 0..nb {
-                let (n1, n2) = (
-                    self.bodies[b1].model.flesh.elements.len(),
-                    self.bodies[b2].model.flesh.elements.len(),
-                );
-                for e1 in 0..n1 {
-                    for e2 in 0..n2 {
-                        if b1 == b2 {
-                            let body = &self.bodies[b1];
-                            let m = &body.model;
-                            let (f1, f2) = (m.flesh.elements[e1].frame, m.flesh.elements[e2].frame);
-                            let (k1, k2) = (m.frames[f1].body, m.frames[f2].body);
-                            if e1 == e2 || k1 == k2 {
-                                continue;
-                            }
-                            let adjacent = |a: Option<usize>, b: Option<usize>| match a {
-                                Some(a) => m.bodies[a].parent == b,
-                                None => false,
-                            };
-                            match body.self_collision {
-                                super::scene::SelfCollision::None => continue,
-                                super::scene::SelfCollision::NonAdjacent
-                                    if adjacent(k1, k2) || adjacent(k2, k1) =>
-                                {
-                                    continue
-                                }
-                                _ => {}
-                            }
-                        }
-                        self.element_pair(b1, e1, b2, e2);
-                    }
-                }
+        let n = self.leaves.len();
+        for k in 0..self.broad.pairs.len() {
+            let (a, b) = self.broad.pairs[k];
+            let (a, b) = (a as usize, b as usize);
+            if b >= n {
+                continue;
             }
+            let (la, lb) = (self.leaves[a], self.leaves[b]);
+            if !self.may_touch(la, lb) {
+                continue;
+            }
+            self.place_rest_points(la.0, la.1);
+            self.place_rest_points(lb.0, lb.1);
+            self.element_pair(la.0, la.1, lb.0, lb.1);
+            self.element_pair(lb.0, lb.1, la.0, la.1);
         }
     }
 
     fn element_pair(&mut self, b1: usize, e1: usize, b2: usize, e2: usize) {
-        // Broad phase: the boxes of the two elements' points.
-        let (box1, box2) = {
-            let (m1, m2) = (&self.bodies[b1], &self.bodies[b2]);
-            let (el1, el2) = (&m1.model.flesh.elements[e1], &m2.model.flesh.elements[e2]);
-            let r1 = el1.offset + 2 * e1..el1.offset + 2 * e1 + el1.cylinders() + 2;
+        let box2 = {
+            let m2 = &self.bodies[b2];
+            let el2 = &m2.model.flesh.elements[e2];
             let r2 = el2.offset + 2 * e2..el2.offset + 2 * e2 + el2.cylinders() + 2;
-            (
-                crate::collision::Aabb::of_points(&m1.points_w[r1]),
-                crate::collision::Aabb::of_points(&m2.points_w[r2]),
-            )
+            Aabb::of_points(&m2.points_w[r2])
         };
-        if !box1.intersects(&box2) {
-            return;
-        }
         let n1 = self.bodies[b1].model.flesh.elements[e1].cylinders();
         for i in 0..n1 {
             // Gather what the test needs (copies: the two bodies may be the same).
-            let (anchor, p, g1, k1, locked) = {
+            let (anchor, p, g1, k1, locked, rest) = {
                 let body = &self.bodies[b1];
                 let el = &body.model.flesh.elements[e1];
                 let w = link_pose(body, e1);
@@ -386,14 +939,12 @@ impl World {
                     el.offset + i,
                     el.spring.stiffness,
                     body.locked[el.offset + i],
+                    el.rest[i],
                 )
             };
-            if locked {
-                continue;
-            }
             // Narrow phase: the spring segment against the other envelope's facets, each first
             // against the segment's box (most springs point away from the other element).
-            let seg = crate::collision::Aabb {
+            let seg = Aabb {
                 min: anchor.inf(&p),
                 max: anchor.sup(&p),
             };
@@ -439,13 +990,22 @@ impl World {
                     .sum::<f64>();
             let k = k1 / denom;
             // P moves to Mc along its own spring.
-            let len = self.bodies[b1].state.flesh.length[g1];
-            let frac_mc = k * 1.0 + (1.0 - k) * f;
-            let new_len = frac_mc * len;
+            let frac_mc = k + (1.0 - k) * f;
+            let new_len = frac_mc * rest;
             let mc = anchor + (p - anchor) * frac_mc;
-            {
+            // Held against the other surface, each spring's end moves with that surface: the
+            // cylinder's own speed is absorbed (an inelastic contact of its mass).
+            let axis_p = (p - anchor) / rest.max(1e-300);
+            let rate_p = (point_velocity(&self.bodies[b2], e2, &mc)
+                - point_velocity(&self.bodies[b1], e1, &anchor))
+            .dot(&axis_p);
+            // The shapes follow the paper's rule (a spring deformed this step is not deformed
+            // again); the force comes from this contact's geometry either way, so that it is a
+            // function of where the links are, not of the order contacts were found in.
+            if !locked {
                 let body = &mut self.bodies[b1];
                 body.state.flesh.length[g1] = new_len;
+                body.state.flesh.rate[g1] = rate_p;
                 body.locked[g1] = true;
                 let el = &body.model.flesh.elements[e1];
                 let r = el.offset..el.offset + el.cylinders();
@@ -461,6 +1021,16 @@ impl World {
             // A, B, C move along their axes so that the facet passes through Mc.
             {
                 let w = link_pose(&self.bodies[b2], e2);
+                let mut rates = [0.0; 3];
+                for j in 0..3 {
+                    if let Some(cj) = corners[j] {
+                        let el = &self.bodies[b2].model.flesh.elements[e2];
+                        let a_w = w.transform_point(&el.anchor);
+                        rates[j] = (point_velocity(&self.bodies[b1], e1, &mc)
+                            - point_velocity(&self.bodies[b2], e2, &a_w))
+                        .dot(&(w.rot * el.axes[cj]));
+                    }
+                }
                 let body = &mut self.bodies[b2];
                 let el = &body.model.flesh.elements[e2];
                 let base = el.offset + 2 * e2;
@@ -487,9 +1057,9 @@ impl World {
                                 continue;
                             }
                             let d = s * bary[j] / k2;
-                            let old = body.state.flesh.length[g];
-                            let new = (old + d).max(0.0);
+                            let new = (el.rest[cj] + d).max(0.0);
                             body.state.flesh.length[g] = new;
+                            body.state.flesh.rate[g] = rates[j];
                             body.locked[g] = true;
                             let r = el.offset..el.offset + el.cylinders();
                             let since = new - body.prev_len[g];
@@ -504,135 +1074,274 @@ impl World {
                     }
                 }
             }
+            self.bodies[b1].in_contact = true;
+            self.bodies[b2].in_contact = true;
+            let facet_n = {
+                let body = &self.bodies[b2];
+                let base = body.model.flesh.elements[e2].offset + 2 * e2;
+                let [a, b, c] = tri.map(|v| body.points_w[base + v as usize]);
+                (b - a)
+                    .cross(&(c - a))
+                    .try_normalize(1e-300)
+                    .unwrap_or(-axis_p)
+            };
+            let normal = if facet_n.dot(&axis_p) > 0.0 {
+                -facet_n
+            } else {
+                facet_n
+            };
             self.flesh_contacts.push(FleshContact {
                 p: (b1, e1, i),
                 q: (b2, e2),
                 corners,
+                point: mc,
+                force: Vec3::zeros(),
+                depth: (1.0 - f) * rest,
+                x_p: rest - new_len,
+                normal,
             });
         }
     }
 
-    /// Step 1: poses and velocities of every link.
-    pub fn kinematics(&mut self) {
-        for b in &mut self.bodies {
-            forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+    /// Kernels that meet: where a contact has crushed a spring to the rigid kernel (`kernel` ×
+    /// its rest length), an impulse through the articulated bodies stops the kernels'
+    /// approach (restitution `restitution`), so that nothing tunnels. At most one per element
+    /// and step: the deepest.
+    fn kernel_impulses(&mut self) {
+        let kf = self.kernel;
+        if kf <= 0.0 {
+            return;
         }
-    }
-
-    /// Step 2: the free motion of every cylinder over the step.
-    pub fn free_update(&mut self) {
-        let dt = self.dt;
-        for b in &mut self.bodies {
-            b.prev_len.copy_from_slice(&b.state.flesh.length);
-            b.free.advance(&b.model.flesh, &mut b.state.flesh, &[], dt);
-            b.locked.fill(false);
-        }
-    }
-
-    /// Step 3: springs that enter an obstacle put their sample point at the entry point (the
-    /// obstacle is rigid), then the deformation propagates through the element's zone.
-    pub fn flesh_vs_obstacles(&mut self) {
-        self.contacts.clear();
-        for (bi, b) in self.bodies.iter_mut().enumerate() {
-            for (ei, e) in b.model.flesh.elements.iter().enumerate() {
-                let frame = &b.model.frames[e.frame];
-                let Some(body_idx) = frame.body else { continue };
-                let link_world = b.aux.pose_world[body_idx].compose(&frame.placement);
-                let anchor_w = link_world.transform_point(&e.anchor);
-                let reach = b.reach[ei];
-                let sphere_box = crate::collision::Aabb {
-                    min: anchor_w - Vec3::repeat(reach),
-                    max: anchor_w + Vec3::repeat(reach),
-                };
-                // Velocity of the anchor, body frame, for the spring's rate against the obstacle.
-                let anchor_b = frame.placement.transform_point(&e.anchor);
-                let vel = b.aux.vel[body_idx];
-                let v_anchor_b = vel.v + vel.w.cross(&anchor_b);
-                let range = e.offset..e.offset + e.cylinders();
-                for (oi, o) in self.obstacles.iter().enumerate() {
-                    if o.aabb.is_some_and(|bx| !bx.intersects(&sphere_box)) {
-                        continue;
-                    }
-                    for i in 0..e.cylinders() {
-                        let g = e.offset + i;
-                        if b.locked[g] {
-                            continue;
-                        }
-                        let len = b.state.flesh.length[g];
-                        let p_w = link_world.transform_point(&e.point(i, len));
-                        let Some(f) = o.segment_entry(&anchor_w, &p_w).filter(|f| *f < 1.0) else {
-                            continue;
-                        };
-                        let new_len = f * len;
-                        b.state.flesh.length[g] = new_len;
-                        let axis_b = frame.placement.rot * e.axes[i];
-                        // Held on a static surface, the spring shortens as fast as its anchor
-                        // moves towards it.
-                        b.state.flesh.rate[g] = -v_anchor_b.dot(&axis_b);
-                        b.locked[g] = true;
-                        let lens = &mut b.state.flesh.length[range.clone()];
-                        let locked = &b.locked[range.clone()];
-                        e.propagate(i, new_len - b.prev_len[g], lens, locked, &mut b.work);
-                        self.contacts.push(Contact {
-                            body: bi,
-                            element: ei,
-                            cylinder: i,
-                            obstacle: oi,
-                            point: link_world.transform_point(&e.point(i, new_len)),
-                            force: Vec3::zeros(),
-                            depth: len - new_len,
-                        });
+        // Obstacles.
+        let mut k = 0;
+        while k < self.contacts.len() {
+            let c = self.contacts[k];
+            // The deepest crushed contact of this element (contacts come grouped by element).
+            let mut best: Option<(f64, usize)> = None;
+            let mut j = k;
+            while j < self.contacts.len()
+                && self.contacts[j].body == c.body
+                && self.contacts[j].element == c.element
+                && self.contacts[j].obstacle == c.obstacle
+            {
+                let cj = self.contacts[j];
+                let b = &self.bodies[cj.body];
+                let e = &b.model.flesh.elements[cj.element];
+                let l = b.state.flesh.length[e.offset + cj.cylinder];
+                let crush = kf * e.rest[cj.cylinder] - l;
+                if crush > 0.0 && best.is_none_or(|(d, _)| crush > d) {
+                    best = Some((crush, j));
+                }
+                j += 1;
+            }
+            if let Some((_, jj)) = best {
+                let cj = self.contacts[jj];
+                let v_obs = self.paths[cj.obstacle].velocity(self.t);
+                let b = &mut self.bodies[cj.body];
+                let e = &b.model.flesh.elements[cj.element];
+                let w = link_pose(b, cj.element);
+                let axis = w.rot * e.axes[cj.cylinder];
+                let kp = w.transform_point(&e.point(cj.cylinder, kf * e.rest[cj.cylinder]));
+                let frame = b.model.frames[e.frame].body;
+                let approach = (point_velocity(b, cj.element, &kp) - v_obs).dot(&axis);
+                if let (Some(bi), true) = (frame, approach > 0.0) {
+                    let e_rest = self.restitution;
+                    let (model, state, imp) = (&b.model, &mut b.state, &mut b.impulses);
+                    let (dv, delta) = imp.point_response(model, &state.q, bi, &kp, &(-axis));
+                    if delta > 0.0 {
+                        let j = (1.0 + e_rest) * approach / delta;
+                        state.v.axpy(j, dv, 1.0);
+                        forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+                        self.stats.kernel_impulses += 1;
                     }
                 }
+            }
+            k = j;
+        }
+        // Flesh against flesh: P's spring crushed to its kernel.
+        for k in 0..self.flesh_contacts.len() {
+            let fc = self.flesh_contacts[k];
+            let (b1, e1, i) = fc.p;
+            let (b2, e2) = fc.q;
+            let (kp, axis, crushed) = {
+                let b = &self.bodies[b1];
+                let e = &b.model.flesh.elements[e1];
+                let w = link_pose(b, e1);
+                let l = b.state.flesh.length[e.offset + i];
+                (
+                    w.transform_point(&e.point(i, kf * e.rest[i])),
+                    w.rot * e.axes[i],
+                    l < kf * e.rest[i],
+                )
+            };
+            if !crushed {
+                continue;
+            }
+            let approach = (point_velocity(&self.bodies[b1], e1, &kp)
+                - point_velocity(&self.bodies[b2], e2, &kp))
+            .dot(&axis);
+            if approach <= 0.0 {
+                continue;
+            }
+            let (Some(k1), Some(k2)) = (
+                self.bodies[b1].model.frames[self.bodies[b1].model.flesh.elements[e1].frame].body,
+                self.bodies[b2].model.frames[self.bodies[b2].model.flesh.elements[e2].frame].body,
+            ) else {
+                continue;
+            };
+            if b1 == b2 {
+                // One body: both sides through the same articulated body.
+                let b = &mut self.bodies[b1];
+                let (dv, delta) = b
+                    .impulses
+                    .pair_response(&b.model, &b.state.q, k1, k2, &kp, &axis);
+                if delta > 0.0 {
+                    let j = (1.0 + self.restitution) * approach / delta;
+                    b.state.v.axpy(j, dv, 1.0);
+                    forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+                    self.stats.kernel_impulses += 1;
+                }
+                continue;
+            }
+            let d1 = {
+                let b = &mut self.bodies[b1];
+                b.impulses
+                    .point_response(&b.model, &b.state.q, k1, &kp, &(-axis))
+                    .1
+            };
+            let d2 = {
+                let b = &mut self.bodies[b2];
+                b.impulses
+                    .point_response(&b.model, &b.state.q, k2, &kp, &axis)
+                    .1
+            };
+            // Each side's share of how much a unit impulse cuts the approach speed.
+            let delta = d1 + d2;
+            if delta > 0.0 {
+                let j = (1.0 + self.restitution) * approach / delta;
+                for bi in [b1, b2] {
+                    let b = &mut self.bodies[bi];
+                    let dv = b.impulses.last_response();
+                    b.state.v.axpy(j, dv, 1.0);
+                    forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+                }
+                self.stats.kernel_impulses += 1;
             }
         }
     }
 
-    /// Step 5: contact wrenches from the compressed cylinders, then ABA and integration.
-    pub fn respond_and_integrate(&mut self) {
+    /// Step 5, first half: contact wrenches from the compressed cylinders, gravity
+    /// compensation, external forces; and each body's energy.
+    pub fn respond(&mut self) {
         for b in &mut self.bodies {
             b.inputs.f_ext.fill(Force::ZERO);
             b.inputs.f_ext_world.fill(Force::ZERO);
+            b.energy.contact = 0.0;
         }
         for c in &mut self.contacts {
             let b = &mut self.bodies[c.body];
             let e = &b.model.flesh.elements[c.element];
-            let frame = &b.model.frames[e.frame];
-            let Some(body_idx) = frame.body else { continue };
-            let g = e.offset + c.cylinder;
-            let (l, ld) = (b.state.flesh.length[g], b.state.flesh.rate[g]);
-            // Outward push of the compressed spring and damper; contacts only push.
-            let push =
-                (-e.spring.stiffness * (l - e.rest[c.cylinder]) - e.spring.damping * ld).max(0.0);
-            // Along the spring, which is fixed in the body: a body-frame force.
-            let axis_b = frame.placement.rot * e.axes[c.cylinder];
-            let p_b = frame.placement.transform_point(&e.point(c.cylinder, l));
-            let f_b = -axis_b * push;
-            b.inputs.f_ext[body_idx] += Force::new(p_b.cross(&f_b), f_b);
-            c.force = b.aux.pose_world[body_idx].rot * f_b;
+            let Some(bi) = b.model.frames[e.frame].body else {
+                continue;
+            };
+            let x = c.depth;
+            b.energy.contact += 0.5 * e.spring.stiffness * x * x;
+            let axis = link_pose(b, c.element).rot * e.axes[c.cylinder];
+            let path = &self.paths[c.obstacle];
+            let v_obs = path.velocity(self.t);
+            let v_rel = point_velocity(b, c.element, &c.point) - v_obs;
+            let push = normal_push(
+                e.spring.stiffness,
+                e.spring.damping,
+                x,
+                -axis.dot(&c.normal),
+                -v_rel.dot(&c.normal),
+            );
+            let mu = b.friction.max(path.friction);
+            let f = c.normal * push + friction_force(mu, push, &c.normal, &v_rel);
+            b.inputs.f_ext_world[bi] += Force::new(c.point.cross(&f), f);
+            c.force = f;
+            self.obstacle_power += f.dot(&v_obs);
         }
-        // Flesh against flesh: each compressed spring pushes along its axis on its own kernel,
-        // and equally and oppositely on the other body at the same point.
-        for fc in &self.flesh_contacts {
+        // Flesh against flesh: one push per contact along the facet's normal, from P's spring
+        // (in series with A, B, C's: the same force), equal and opposite on the other body.
+        for k in 0..self.flesh_contacts.len() {
+            let fc = self.flesh_contacts[k];
             let (b1, e1, i) = fc.p;
             let (b2, e2) = fc.q;
-            spring_push(&mut self.bodies, (b1, e1, i), (b2, e2));
-            for cj in fc.corners.iter().flatten() {
-                spring_push(&mut self.bodies, (b2, e2, *cj), (b1, e1));
-            }
+            let (kp, cp, axis) = {
+                let b = &self.bodies[b1];
+                let e = &b.model.flesh.elements[e1];
+                (
+                    e.spring.stiffness,
+                    e.spring.damping,
+                    link_pose(b, e1).rot * e.axes[i],
+                )
+            };
+            let v_rel = point_velocity(&self.bodies[b1], e1, &fc.point)
+                - point_velocity(&self.bodies[b2], e2, &fc.point);
+            // P's spring carries a share x_p / d of the overlap: the pair's stiffness is
+            // k_P x_p / d, and its damping in the same proportion.
+            let share = if fc.depth > 0.0 {
+                fc.x_p / fc.depth
+            } else {
+                0.0
+            };
+            let push = normal_push(
+                kp * share,
+                cp * share,
+                fc.depth,
+                -axis.dot(&fc.normal),
+                -v_rel.dot(&fc.normal),
+            );
+            let mu = self.bodies[b1].friction.max(self.bodies[b2].friction);
+            let f = fc.normal * push + friction_force(mu, push, &fc.normal, &v_rel);
+            apply_force(&mut self.bodies[b1], e1, &fc.point, &f);
+            apply_force(&mut self.bodies[b2], e2, &fc.point, &(-f));
+            self.flesh_contacts[k].force = f;
+            // ½ k_s d², split between the two bodies as the overlap is.
+            let u = 0.5 * kp * fc.x_p * fc.depth;
+            self.bodies[b1].energy.contact += u * share;
+            self.bodies[b2].energy.contact += u * (1.0 - share);
         }
-        let dt = self.dt;
+        let t = self.t;
         for b in &mut self.bodies {
+            b.inputs.tau.copy_from(&b.torque);
             if b.gravity_compensation {
                 crate::dynamics::rnea::gravity_torques(&b.model, &b.state.q, &mut b.aux);
-                b.inputs.tau.copy_from(&b.torque);
                 b.inputs.tau += &b.aux.tau;
             }
-            b.stepper.step(&b.model, &mut b.state, &b.inputs, dt);
+            for k in 0..b.forces.len() {
+                let f = &b.forces[k];
+                let active = t >= f.start && t < f.end;
+                let pose = frame_pose(b, f.frame);
+                let x = pose.transform_point(&f.point);
+                let (force, torque, frame) = (f.force, f.torque, f.frame);
+                b.forces[k].at_start = active.then_some((x, pose));
+                if let (true, Some(bi)) = (active, b.model.frames[frame].body) {
+                    b.inputs.f_ext_world[bi] += Force::new(x.cross(&force) + torque, force);
+                }
+            }
+            let en = energy(&b.model, &b.aux);
+            b.energy.kinetic = en.kinetic;
+            b.energy.potential = en.potential;
         }
     }
 
-    /// Energy (skeleton kinetic + potential, plus the flesh's elastic energy) and momentum.
+    /// Step 5, second half: ABA with the wrenches and torques held over the step; integrate;
+    /// stop joints at their limits.
+    pub fn integrate(&mut self, dt: f64) {
+        let e = self.restitution;
+        for b in &mut self.bodies {
+            b.stepper.step(&b.model, &mut b.state, &b.inputs, dt);
+            if b.joint_limits {
+                self.stats.limit_stops += b.impulses.joint_limits(&b.model, &mut b.state, e);
+            }
+        }
+    }
+
+    /// Energy (skeleton kinetic + potential, plus the elastic energy of the springs in
+    /// contact) and momentum, at the current state.
     pub fn totals(&mut self) -> Totals {
         let mut t = Totals {
             energy: 0.0,
@@ -641,13 +1350,8 @@ impl World {
         };
         for b in &mut self.bodies {
             forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
-            t.energy += energy(&b.model, &b.aux).mechanical();
-            for e in &b.model.flesh.elements {
-                for i in 0..e.cylinders() {
-                    let x = b.state.flesh.length[e.offset + i] - e.rest[i];
-                    t.energy += 0.5 * e.spring.stiffness * x * x;
-                }
-            }
+            let en = energy(&b.model, &b.aux);
+            t.energy += en.mechanical() + b.energy.contact;
             let h = momentum(&b.model, &b.aux);
             t.linear += h.f;
             t.angular += h.n;

@@ -1,0 +1,144 @@
+//! Impulses through the articulated bodies: kernels that meet and joints at their limits.
+//!
+//! The response to an impulse is `Δv = M⁻¹ Jᵀ p`. ABA gives `M⁻¹ (τ + Jᵀ f) - M⁻¹ b(q, 0)` as
+//! the difference of two ABA calls at zero velocity (the gravity terms cancel), so no mass
+//! matrix is formed and nothing is allocated.
+
+use crate::dynamics::aba::aba_parts;
+use crate::dynamics::kinematics::forward_kinematics;
+use crate::dynamics::spatial::{Force, Vec3};
+use crate::dynamics::{Scratch, State};
+use crate::model::{JointType, Model};
+use nalgebra::DVector;
+
+pub struct Impulses {
+    scratch: Scratch,
+    zeros: DVector<f64>,
+    tau: DVector<f64>,
+    f: Vec<Force>,
+    a0: DVector<f64>,
+    dv: DVector<f64>,
+}
+
+impl Impulses {
+    pub fn new(model: &Model) -> Self {
+        Self {
+            scratch: Scratch::new(model),
+            zeros: DVector::zeros(model.nv),
+            tau: DVector::zeros(model.nv),
+            f: vec![Force::ZERO; model.bodies.len()],
+            a0: DVector::zeros(model.nv),
+            dv: DVector::zeros(model.nv),
+        }
+    }
+
+    /// `dv = M⁻¹ (tau + Jᵀ f)` for the generalised force in `self.tau` and world wrenches in
+    /// `self.f`.
+    fn solve(&mut self, model: &Model, q: &DVector<f64>) {
+        let (z, s) = (self.zeros.as_slice(), &mut self.scratch);
+        aba_parts(model, q.as_slice(), z, z, &[], &[], s);
+        self.a0.copy_from(&s.qdd);
+        aba_parts(model, q.as_slice(), z, self.tau.as_slice(), &[], &self.f, s);
+        self.dv.copy_from(&s.qdd);
+        self.dv -= &self.a0;
+    }
+
+    /// World velocity of the world point `x` carried by body `bi` when the joints move at `dv`.
+    fn point_velocity(&mut self, model: &Model, q: &DVector<f64>, bi: usize, x: &Vec3) -> Vec3 {
+        forward_kinematics(model, q, &self.dv, &mut self.scratch);
+        let pose = self.scratch.pose_world[bi];
+        let vel = self.scratch.vel[bi];
+        let local = pose.rot.transpose() * (x - pose.trans);
+        pose.rot * (vel.v + vel.w.cross(&local))
+    }
+
+    /// A unit impulse along `dir` at world point `x` of body `bi`: the joint velocity change,
+    /// and the change of the point's speed along `dir` (> 0).
+    pub fn point_response(
+        &mut self,
+        model: &Model,
+        q: &DVector<f64>,
+        bi: usize,
+        x: &Vec3,
+        dir: &Vec3,
+    ) -> (&DVector<f64>, f64) {
+        self.tau.fill(0.0);
+        self.f.fill(Force::ZERO);
+        self.f[bi] = Force::new(x.cross(dir), *dir);
+        self.solve(model, q);
+        let delta = self.point_velocity(model, q, bi, x).dot(dir);
+        (&self.dv, delta)
+    }
+
+    /// Unit impulses `-axis` on body `k1` and `+axis` on body `k2` of one tree, both at `x`: the
+    /// joint velocity change, and how much the approach speed `(v1 - v2)·axis` drops (> 0).
+    pub fn pair_response(
+        &mut self,
+        model: &Model,
+        q: &DVector<f64>,
+        k1: usize,
+        k2: usize,
+        x: &Vec3,
+        axis: &Vec3,
+    ) -> (&DVector<f64>, f64) {
+        self.tau.fill(0.0);
+        self.f.fill(Force::ZERO);
+        self.f[k1] += Force::new(x.cross(&(-axis)), -axis);
+        self.f[k2] += Force::new(x.cross(axis), *axis);
+        self.solve(model, q);
+        let v1 = self.point_velocity(model, q, k1, x);
+        let v2 = {
+            let pose = self.scratch.pose_world[k2];
+            let vel = self.scratch.vel[k2];
+            let local = pose.rot.transpose() * (x - pose.trans);
+            pose.rot * (vel.v + vel.w.cross(&local))
+        };
+        (&self.dv, -(v1 - v2).dot(axis))
+    }
+
+    /// The joint velocity change of the last response.
+    pub fn last_response(&self) -> &DVector<f64> {
+        &self.dv
+    }
+
+    /// Joints past their URDF limits go back to the limit, and an impulse on the joint stops
+    /// its outward speed (restitution `e`), through the whole articulated body. Returns the
+    /// number of stops.
+    pub fn joint_limits(&mut self, model: &Model, state: &mut State, e: f64) -> u64 {
+        let mut stops = 0;
+        for b in &model.bodies {
+            if !matches!(b.joint_type, JointType::Revolute | JointType::Prismatic) {
+                continue;
+            }
+            let (lo, hi) = (b.limits.lower, b.limits.upper);
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                continue;
+            }
+            let (iq, iv) = (b.idx_q, b.idx_v);
+            let q = state.q[iq];
+            let (limit, outward) = if q > hi {
+                (hi, 1.0)
+            } else if q < lo {
+                (lo, -1.0)
+            } else {
+                continue;
+            };
+            state.q[iq] = limit;
+            let speed = outward * state.v[iv];
+            if speed <= 0.0 {
+                continue;
+            }
+            self.tau.fill(0.0);
+            self.f.fill(Force::ZERO);
+            self.tau[iv] = 1.0;
+            self.solve(model, &state.q);
+            let delta = self.dv[iv];
+            if delta > 0.0 {
+                let lambda = -(1.0 + e) * state.v[iv] / delta;
+                state.v.axpy(lambda, &self.dv, 1.0);
+                stops += 1;
+            }
+        }
+        stops
+    }
+}
