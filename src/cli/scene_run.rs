@@ -161,6 +161,7 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
             "dt_max": if st.steps > 0 { st.dt_max } else { dt },
             "max_penetration_m": st.max_penetration,
             "max_contacts": st.max_contacts,
+            "max_flesh_contacts": st.max_flesh_contacts,
             "energy_start": start.energy,
             "energy_end": end.energy,
             "energy_max": e_max,

@@ -41,8 +41,10 @@ pub struct TimedForce {
     pub point: Vec3,
     pub start: f64,
     pub end: f64,
-    /// Where the point was, and the link's orientation, when the step began (for its work).
+    /// Where the point was, and the link's orientation, at the last detection (if the force
+    /// was on), and the same when the step began (for its work over the step).
     at_start: Option<(Vec3, Pose)>,
+    at_step_start: Option<(Vec3, Pose)>,
 }
 
 /// Energy of one body: skeleton kinetic and potential, and the elastic energy of its springs
@@ -183,6 +185,8 @@ pub struct Stats {
     pub dt_max: f64,
     pub max_penetration: f64,
     pub max_contacts: usize,
+    /// Most flesh–flesh contacts at once (between bodies or the links of one).
+    pub max_flesh_contacts: usize,
     /// Kernel–kernel impulses and joint-limit stops.
     pub kernel_impulses: u64,
     pub limit_stops: u64,
@@ -390,6 +394,7 @@ impl World {
                     start: f.start,
                     end: f.end,
                     at_start: None,
+                    at_step_start: None,
                 });
             }
             inputs.f_ext = vec![Force::ZERO; model.bodies.len()];
@@ -526,6 +531,7 @@ impl World {
         // The contacts, forces and energy of the initial state.
         world.detect(0.0);
         world.stats.max_contacts = 0;
+        world.stats.max_flesh_contacts = 0;
         world.stats.max_penetration = 0.0;
         Ok(world)
     }
@@ -538,6 +544,7 @@ impl World {
     /// One accepted step no longer than `max_dt` (to land on an output time).
     pub fn step_at_most(&mut self, max_dt: f64) -> Result<f64, Diverged> {
         self.save();
+        let mut last_excess: Option<f64> = None;
         loop {
             let dt = self.dt_now.min(max_dt);
             self.integrate(dt);
@@ -552,8 +559,18 @@ impl World {
                     .chain(&b.state.flesh.length)
                     .all(|x| x.is_finite())
             });
-            let grew = bad.is_none() && self.adaptive && self.energy_grew(dt);
-            let can_halve = self.adaptive && dt > self.dt_min * (1.0 + 1e-9);
+            let excess = if bad.is_none() && self.adaptive {
+                self.energy_excess(dt)
+            } else {
+                0.0
+            };
+            let grew = excess > 0.0;
+            // Halving cures what the step size causes (the excess then falls like a power of
+            // dt); a growth that does not fall is a jump of the contact set, which no step
+            // size removes: accept it rather than halve down to dt_min for nothing.
+            let converging = last_excess.is_none_or(|e: f64| excess < 0.7 * e);
+            last_excess = Some(excess);
+            let can_halve = self.adaptive && dt > self.dt_min * (1.0 + 1e-9) && converging;
             if bad.is_none() && (!grew || !can_halve) {
                 if grew {
                     self.stats.forced += 1;
@@ -562,7 +579,7 @@ impl World {
                 return Ok(dt);
             }
             if let Some(bi) = bad {
-                if !can_halve {
+                if !(self.adaptive && dt > self.dt_min * (1.0 + 1e-9)) {
                     return Err(Diverged {
                         body: self.bodies[bi].name.clone(),
                         step: self.stats.steps + 1,
@@ -590,10 +607,10 @@ impl World {
         }
     }
 
-    /// Whether the energy of the bodies in contact (at either end of the step) grew by more than
+    /// By how much the energy of the bodies in contact (at either end of the step) grew beyond
     /// the work done on them (joint torques, external forces, moving obstacles) plus the
-    /// tolerance.
-    fn energy_grew(&self, dt: f64) -> bool {
+    /// tolerance (> 0: too much).
+    fn energy_excess(&self, dt: f64) -> f64 {
         let (mut before, mut after, mut scale, mut work) = (0.0, 0.0, 1e-12, 0.0);
         let mut any = false;
         for b in &self.bodies {
@@ -615,7 +632,7 @@ impl World {
                 }
             }
             for f in &b.forces {
-                if let Some((x0, pose0)) = f.at_start {
+                if let Some((x0, pose0)) = f.at_step_start {
                     let pose1 = frame_pose(b, f.frame);
                     work += f.force.dot(&(pose1.transform_point(&f.point) - x0));
                     // The small rotation over the step, pose0 → pose1.
@@ -626,18 +643,18 @@ impl World {
             }
         }
         if !any {
-            return false;
+            return 0.0;
         }
         work += 0.5 * (self.saved_obstacle_power + self.obstacle_power) * dt;
-        let g = after - before - work > self.energy_tolerance * scale;
-        if g && std::env::var_os("SOFT_SKIN_DEBUG").is_some() {
+        let excess = after - before - work - self.energy_tolerance * scale;
+        if excess > 0.0 && std::env::var_os("SOFT_SKIN_DEBUG").is_some() {
             eprintln!(
                 "t={:.6} dt={dt:.3e} before={before:.9e} after={after:.9e} work={work:.3e} scale={scale:.3e} contacts={}",
                 self.t,
                 self.contacts.len() + self.flesh_contacts.len()
             );
         }
-        g
+        excess
     }
 
     fn save(&mut self) {
@@ -654,6 +671,9 @@ impl World {
             s.inputs.f_ext_world.copy_from_slice(&b.inputs.f_ext_world);
             s.energy = b.energy;
             s.in_contact = b.in_contact;
+            for f in &mut b.forces {
+                f.at_step_start = f.at_start;
+            }
         }
         self.saved_t = self.t;
         self.saved_obstacle_power = self.obstacle_power;
@@ -705,6 +725,8 @@ impl World {
         self.respond();
         let n = self.contacts.len() + self.flesh_contacts.len();
         self.stats.max_contacts = self.stats.max_contacts.max(n);
+        self.stats.max_flesh_contacts =
+            self.stats.max_flesh_contacts.max(self.flesh_contacts.len());
         for c in &self.contacts {
             self.stats.max_penetration = self.stats.max_penetration.max(c.depth);
         }
