@@ -110,6 +110,37 @@ fn bad_scene_files() {
         &["not a valid scene", "color"],
     );
     scene_error("dt = 0.001\n", &["body", "no [[body]]"]);
+    // The collision loop's own keys.
+    scene_error(
+        &GOOD.replace("dt = 0.001", "dt = 0.001\ndt_min = 0.01"),
+        &["dt_min"],
+    );
+    scene_error(
+        &GOOD.replace("dt = 0.001", "dt = 0.001\nkernel = 1.5"),
+        &["kernel"],
+    );
+    scene_error(
+        &GOOD.replace("dt = 0.001", "dt = 0.001\nrestitution = -1"),
+        &["restitution"],
+    );
+    scene_error(
+        &GOOD.replace("type = \"plane\"", "type = \"plane\"\nfriction = -0.5"),
+        &["obstacle[0] ('ground').friction"],
+    );
+    scene_error(
+        &GOOD.replace(
+            "position = [0, 0, 0.2]",
+            "position = [0, 0, 0.2]\n[[body.force]]\nlink = \"block\"\nstart = 1.0\nend = 0.5",
+        ),
+        &["body[0] ('b').force[0]", "before start"],
+    );
+    scene_error(
+        &GOOD.replace(
+            "position = [0, 0, 0.2]",
+            "position = [0, 0, 0.2]\n[[body.force]]\nlink = \"wing\"",
+        ),
+        &["force[0].link", "no link 'wing'"],
+    );
     // A degenerate mesh obstacle.
     let dir = tempfile::tempdir().unwrap();
     let mesh = dir.path().join("flat.obj");

@@ -279,9 +279,24 @@ pub struct Obstacle {
     turned: bool,
     /// `None` for unbounded shapes (half-spaces).
     pub aabb: Option<Aabb>,
+    /// A half-space's local outward normal, and its world point and normal (for culling).
+    local_normal: Option<Vec3>,
+    pub plane: Option<(Vec3, Vec3)>,
 }
 
 impl Obstacle {
+    /// Whether a box lies wholly outside (a half-space) — no spring in it can touch.
+    pub fn box_clear_of_plane(&self, b: &Aabb) -> bool {
+        match self.plane {
+            Some((p, n)) => {
+                let c = (b.min + b.max) * 0.5;
+                let h = (b.max - b.min) * 0.5;
+                n.dot(&(c - p)) - n.abs().dot(&h) > 0.0
+            }
+            None => false,
+        }
+    }
+
     pub fn new(shape: &Solid, pose: &Pose) -> Result<Self, String> {
         let (s, pp) = parry_shape(shape, pose)?;
         let mut o = Self {
@@ -292,6 +307,11 @@ impl Obstacle {
                 min: Vec3::zeros(),
                 max: Vec3::zeros(),
             }),
+            local_normal: match shape {
+                Solid::HalfSpace { normal } => normal.try_normalize(1e-12),
+                _ => None,
+            },
+            plane: None,
         };
         o.set_pose(pose);
         Ok(o)
@@ -305,6 +325,9 @@ impl Obstacle {
             *pose
         };
         self.pose = pose_to_parry(&at);
+        if let Some(n) = self.local_normal {
+            self.plane = Some((pose.trans, pose.rot * n));
+        }
         if self.aabb.is_some() {
             let b = self.shape.compute_aabb(&self.pose);
             self.aabb = Some(Aabb {

@@ -796,6 +796,9 @@ impl World {
         for o in 0..self.obstacles.len() {
             if self.obstacles[o].aabb.is_none() {
                 for k in 0..n {
+                    if self.obstacles[o].box_clear_of_plane(&self.boxes[k]) {
+                        continue;
+                    }
                     let (bi, ei) = self.leaves[k];
                     self.element_obstacle(bi, ei, o);
                 }
