@@ -43,13 +43,17 @@ impl Impulses {
         self.dv -= &self.a0;
     }
 
-    /// World velocity of the world point `x` carried by body `bi` when the joints move at `dv`.
-    fn point_velocity(&mut self, model: &Model, q: &DVector<f64>, bi: usize, x: &Vec3) -> Vec3 {
-        forward_kinematics(model, q, &self.dv, &mut self.scratch);
+    /// World velocity of the world point `x` carried by body `bi` when the joints move at `dv`
+    /// (after `kinematics_of_dv`).
+    fn point_velocity(&self, bi: usize, x: &Vec3) -> Vec3 {
         let pose = self.scratch.pose_world[bi];
         let vel = self.scratch.vel[bi];
         let local = pose.rot.transpose() * (x - pose.trans);
         pose.rot * (vel.v + vel.w.cross(&local))
+    }
+
+    fn kinematics_of_dv(&mut self, model: &Model, q: &DVector<f64>) {
+        forward_kinematics(model, q, &self.dv, &mut self.scratch);
     }
 
     /// A unit impulse along `dir` at world point `x` of body `bi`: the joint velocity change,
@@ -66,7 +70,8 @@ impl Impulses {
         self.f.fill(Force::ZERO);
         self.f[bi] = Force::new(x.cross(dir), *dir);
         self.solve(model, q);
-        let delta = self.point_velocity(model, q, bi, x).dot(dir);
+        self.kinematics_of_dv(model, q);
+        let delta = self.point_velocity(bi, x).dot(dir);
         (&self.dv, delta)
     }
 
@@ -86,13 +91,8 @@ impl Impulses {
         self.f[k1] += Force::new(x.cross(&(-axis)), -axis);
         self.f[k2] += Force::new(x.cross(axis), *axis);
         self.solve(model, q);
-        let v1 = self.point_velocity(model, q, k1, x);
-        let v2 = {
-            let pose = self.scratch.pose_world[k2];
-            let vel = self.scratch.vel[k2];
-            let local = pose.rot.transpose() * (x - pose.trans);
-            pose.rot * (vel.v + vel.w.cross(&local))
-        };
+        self.kinematics_of_dv(model, q);
+        let (v1, v2) = (self.point_velocity(k1, x), self.point_velocity(k2, x));
         (&self.dv, -(v1 - v2).dot(axis))
     }
 
