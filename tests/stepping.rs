@@ -159,15 +159,18 @@ fn a_scene_step_allocates_nothing_once_warm() {
     let mut world =
         soft_skin::sim::world::World::from_scene(&repo("urdf/blocks_collide.scene.toml")).unwrap();
     // Warm up through the collision, so that the contact lists have grown to their size.
-    for _ in 0..400 {
-        world.step();
+    for _ in 0..360 {
+        world.step().unwrap();
     }
     COUNTING.fetch_add(1, Ordering::SeqCst);
     let before = ALLOCS.load(Ordering::SeqCst);
+    let mut touching = 0;
     for _ in 0..20 {
-        world.step();
+        world.step().unwrap();
+        touching += world.flesh_contacts.len();
     }
     let allocs = ALLOCS.load(Ordering::SeqCst) - before;
     COUNTING.fetch_sub(1, Ordering::SeqCst);
+    assert!(touching > 0, "the counted steps were not in contact");
     assert_eq!(allocs, 0);
 }

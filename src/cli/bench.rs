@@ -350,11 +350,13 @@ fn step(a: StepArgs) -> Result<(), CliError> {
         contacts += world.contacts.len() + world.flesh_contacts.len();
     }
     let rollbacks = world.stats.rollbacks - start.rollbacks;
-    // The stages one by one (the same work as a step without the adaptive rule).
+    // The stages one by one (the same work as a step without the adaptive rule's save and
+    // check).
     let mut stages: [Vec<f64>; 6] = Default::default();
     for _ in 0..a.steps {
         let dt = world.dt_now;
         let t0 = thread_cpu_s();
+        world.move_obstacles();
         world.kinematics();
         let t1 = thread_cpu_s();
         world.free_update(dt);
@@ -365,6 +367,7 @@ fn step(a: StepArgs) -> Result<(), CliError> {
         let t4 = thread_cpu_s();
         world.flesh_vs_flesh();
         let t5 = thread_cpu_s();
+        world.kernel_impulses();
         world.respond();
         world.integrate(dt);
         world.t += dt;

@@ -108,13 +108,14 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
     let end = world.totals();
     let simulated = world.t;
     let st = world.stats;
+    let (dt_lo, dt_hi) = st.dt_range(dt);
     println!(
         "{} steps ({} rollbacks, dt {}…{} s) over {simulated} s, max {} contacts, max penetration \
          {:.2} mm; {wall:.3} s wall, real-time factor {:.2}",
         st.steps,
         st.rollbacks,
-        st.dt_min.min(dt),
-        st.dt_max.max(st.dt_min.min(dt)),
+        dt_lo,
+        dt_hi,
         st.max_contacts,
         st.max_penetration * 1e3,
         simulated / wall.max(1e-9)
@@ -157,8 +158,8 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
             "forced_steps": st.forced,
             "kernel_impulses": st.kernel_impulses,
             "joint_limit_stops": st.limit_stops,
-            "dt_min": if st.steps > 0 { st.dt_min } else { dt },
-            "dt_max": if st.steps > 0 { st.dt_max } else { dt },
+            "dt_min": dt_lo,
+            "dt_max": dt_hi,
             "max_penetration_m": st.max_penetration,
             "max_contacts": st.max_contacts,
             "max_flesh_contacts": st.max_flesh_contacts,

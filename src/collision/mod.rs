@@ -281,7 +281,7 @@ pub struct Obstacle {
     pub aabb: Option<Aabb>,
     /// A half-space's local outward normal, and its world point and normal (for culling).
     local_normal: Option<Vec3>,
-    pub plane: Option<(Vec3, Vec3)>,
+    plane: Option<(Vec3, Vec3)>,
 }
 
 impl Obstacle {
@@ -382,6 +382,10 @@ impl BroadPhase {
         if self.bvh.leaf_count() as usize != boxes.len() {
             // First call (or a new leaf count): build a balanced tree once.
             let leaves: Vec<_> = boxes.iter().map(to_bb).collect();
+            // Room for every pair (up to 65 536) so that the list does not grow while stepping.
+            let n = boxes.len();
+            self.pairs
+                .reserve((n * n.saturating_sub(1) / 2).min(1 << 16));
             self.bvh = parry3d_f64::partitioning::Bvh::from_leaves(
                 parry3d_f64::partitioning::BvhBuildStrategy::Binned,
                 &leaves,

@@ -1,6 +1,6 @@
 //! Forward kinematics of bodies and frames, energies, momentum.
 
-use super::spatial::{Force, Motion, Pose};
+use super::spatial::{Force, Motion, Pose, Vec3};
 use super::{joint_frame_and_velocity, Scratch};
 use crate::model::Model;
 use nalgebra::DVector;
@@ -16,6 +16,14 @@ impl Energy {
     pub fn mechanical(&self) -> f64 {
         self.kinetic + self.potential
     }
+}
+
+/// World velocity of the world point `x` fixed in a body at world pose `pose` moving with body
+/// velocity `vel` (body frame).
+#[inline]
+pub fn point_velocity(pose: &Pose, vel: &Motion, x: &Vec3) -> Vec3 {
+    let local = pose.rot.transpose() * (x - pose.trans);
+    pose.rot * (vel.v + vel.w.cross(&local))
 }
 
 /// Body poses in the world and body velocities (body frame), into `scratch`.

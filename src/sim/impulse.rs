@@ -5,7 +5,7 @@
 //! matrix is formed and nothing is allocated.
 
 use crate::dynamics::aba::aba_parts;
-use crate::dynamics::kinematics::forward_kinematics;
+use crate::dynamics::kinematics::{forward_kinematics, point_velocity};
 use crate::dynamics::spatial::{Force, Vec3};
 use crate::dynamics::{Scratch, State};
 use crate::model::{JointType, Model};
@@ -46,10 +46,7 @@ impl Impulses {
     /// World velocity of the world point `x` carried by body `bi` when the joints move at `dv`
     /// (after `kinematics_of_dv`).
     fn point_velocity(&self, bi: usize, x: &Vec3) -> Vec3 {
-        let pose = self.scratch.pose_world[bi];
-        let vel = self.scratch.vel[bi];
-        let local = pose.rot.transpose() * (x - pose.trans);
-        pose.rot * (vel.v + vel.w.cross(&local))
+        point_velocity(&self.scratch.pose_world[bi], &self.scratch.vel[bi], x)
     }
 
     fn kinematics_of_dv(&mut self, model: &Model, q: &DVector<f64>) {

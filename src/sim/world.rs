@@ -17,7 +17,7 @@
 use super::impulse::Impulses;
 use super::scene::{SceneError, SceneFile, SelfCollision};
 use crate::collision::{Aabb, BroadPhase, Obstacle};
-use crate::dynamics::kinematics::{energy, forward_kinematics, momentum};
+use crate::dynamics::kinematics::{self, energy, forward_kinematics, momentum};
 use crate::dynamics::spatial::{Force, Pose, Vec3};
 use crate::dynamics::{Inputs, Integrator, Scratch, State, Stepper};
 use crate::flesh::coating::{coat, CoatingFile};
@@ -116,9 +116,8 @@ pub struct Body {
 pub struct FleshContact {
     /// (body, element, cylinder) of the sample point P.
     pub p: (usize, usize, usize),
-    /// (body, element) entered, and the cylinders of the facet's corners (None: an end point).
+    /// (body, element) entered.
     pub q: (usize, usize),
-    pub corners: [Option<usize>; 3],
     /// World point where P was put (Mc), and the force body `p.0` receives there, N.
     pub point: Vec3,
     pub force: Vec3,
@@ -192,6 +191,17 @@ pub struct Stats {
     pub limit_stops: u64,
 }
 
+impl Stats {
+    /// The smallest and largest step taken; `nominal` for both before any step.
+    pub fn dt_range(&self, nominal: f64) -> (f64, f64) {
+        if self.steps > 0 {
+            (self.dt_min, self.dt_max)
+        } else {
+            (nominal, nominal)
+        }
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 #[error("body '{body}' diverged (NaN or infinity) at step {step}, t = {t} s, even at the smallest step {dt_min} s")]
 pub struct Diverged {
@@ -250,14 +260,10 @@ fn frame_pose(b: &Body, f: usize) -> Pose {
 
 /// World velocity of the point `x` (world) carried by element `e`'s link (zero on the world).
 fn point_velocity(b: &Body, e: usize, x: &Vec3) -> Vec3 {
-    let frame = &b.model.frames[b.model.flesh.elements[e].frame];
-    let Some(bi) = frame.body else {
-        return Vec3::zeros();
-    };
-    let pose = b.aux.pose_world[bi];
-    let vel = b.aux.vel[bi];
-    let local = pose.rot.transpose() * (x - pose.trans);
-    pose.rot * (vel.v + vel.w.cross(&local))
+    match b.model.frames[b.model.flesh.elements[e].frame].body {
+        Some(bi) => kinematics::point_velocity(&b.aux.pose_world[bi], &b.aux.vel[bi], x),
+        None => Vec3::zeros(),
+    }
 }
 
 /// Coulomb friction opposing the tangential part (to `n`) of the sliding velocity `v_rel`,
@@ -291,6 +297,21 @@ const COS_MIN: f64 = 0.25;
 fn normal_push(k: f64, c: f64, x: f64, cos: f64, approach: f64) -> f64 {
     let cos = cos.max(COS_MIN);
     (k * x / cos + c * approach / (cos * cos)).max(0.0)
+}
+
+/// `dst = src` for two states of one model, without allocating.
+fn copy_state(dst: &mut State, src: &State) {
+    dst.q.copy_from(&src.q);
+    dst.v.copy_from(&src.v);
+    dst.t = src.t;
+    dst.flesh.length.copy_from_slice(&src.flesh.length);
+    dst.flesh.rate.copy_from_slice(&src.flesh.rate);
+}
+
+fn copy_inputs(dst: &mut Inputs, src: &Inputs) {
+    dst.tau.copy_from(&src.tau);
+    dst.f_ext.copy_from_slice(&src.f_ext);
+    dst.f_ext_world.copy_from_slice(&src.f_ext_world);
 }
 
 /// Totals over every body.
@@ -490,6 +511,7 @@ impl World {
             .collect();
         let n_leaves = leaves.len() + bounded.len();
         let dt_min = scene.dt_min.unwrap_or(scene.dt / 1024.0);
+        let springs: usize = bodies.iter().map(|b| b.model.flesh.cylinders).sum();
         let mut world = World {
             bodies,
             obstacle_names: scene.obstacles.iter().map(|o| o.name.clone()).collect(),
@@ -504,8 +526,11 @@ impl World {
             restitution: scene.restitution,
             t: 0.0,
             duration: scene.duration,
-            contacts: Vec::new(),
-            flesh_contacts: Vec::new(),
+            // Room for one contact per spring, and one flesh contact per spring, from the start:
+            // the lists then do not grow (allocate) inside the stepping loop when a collision
+            // first brings that many.
+            contacts: Vec::with_capacity(springs),
+            flesh_contacts: Vec::with_capacity(springs),
             warnings,
             stats: Stats {
                 dt_min: f64::INFINITY,
@@ -524,8 +549,8 @@ impl World {
             obstacle_power: 0.0,
             saved_t: 0.0,
             saved_obstacle_power: 0.0,
-            saved_contacts: Vec::new(),
-            saved_flesh_contacts: Vec::new(),
+            saved_contacts: Vec::with_capacity(springs),
+            saved_flesh_contacts: Vec::with_capacity(springs),
             calm: 0,
         };
         // The contacts, forces and energy of the initial state.
@@ -660,15 +685,9 @@ impl World {
     fn save(&mut self) {
         for b in &mut self.bodies {
             let s = &mut b.saved;
-            s.state.q.copy_from(&b.state.q);
-            s.state.v.copy_from(&b.state.v);
-            s.state.t = b.state.t;
-            s.state.flesh.length.copy_from_slice(&b.state.flesh.length);
-            s.state.flesh.rate.copy_from_slice(&b.state.flesh.rate);
+            copy_state(&mut s.state, &b.state);
             s.prev_len.copy_from_slice(&b.prev_len);
-            s.inputs.tau.copy_from(&b.inputs.tau);
-            s.inputs.f_ext.copy_from_slice(&b.inputs.f_ext);
-            s.inputs.f_ext_world.copy_from_slice(&b.inputs.f_ext_world);
+            copy_inputs(&mut s.inputs, &b.inputs);
             s.energy = b.energy;
             s.in_contact = b.in_contact;
             for f in &mut b.forces {
@@ -681,30 +700,24 @@ impl World {
         self.saved_flesh_contacts.clone_from(&self.flesh_contacts);
     }
 
+    /// Back to the step's start. (Link poses and obstacle poses are not restored: the retry
+    /// integrates, moves the obstacles and runs the kinematics before anything reads them.)
     fn restore(&mut self) {
         for b in &mut self.bodies {
             let s = &b.saved;
-            b.state.q.copy_from(&s.state.q);
-            b.state.v.copy_from(&s.state.v);
-            b.state.t = s.state.t;
-            b.state.flesh.length.copy_from_slice(&s.state.flesh.length);
-            b.state.flesh.rate.copy_from_slice(&s.state.flesh.rate);
+            copy_state(&mut b.state, &s.state);
             b.prev_len.copy_from_slice(&s.prev_len);
-            b.inputs.tau.copy_from(&s.inputs.tau);
-            b.inputs.f_ext.copy_from_slice(&s.inputs.f_ext);
-            b.inputs.f_ext_world.copy_from_slice(&s.inputs.f_ext_world);
+            copy_inputs(&mut b.inputs, &s.inputs);
             b.energy = s.energy;
             b.in_contact = s.in_contact;
-            forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
         }
         self.t = self.saved_t;
         self.obstacle_power = self.saved_obstacle_power;
         self.contacts.clone_from(&self.saved_contacts);
         self.flesh_contacts.clone_from(&self.saved_flesh_contacts);
-        self.move_obstacles();
     }
 
-    fn move_obstacles(&mut self) {
+    pub fn move_obstacles(&mut self) {
         for (o, p) in self.obstacles.iter_mut().zip(&self.paths) {
             if p.moves() {
                 o.set_pose(&p.pose(self.t));
@@ -1043,6 +1056,22 @@ impl World {
                     &mut body.work,
                 );
             }
+            // The facet's unit normal, turned towards P's body (its sign does not matter to
+            // the corners' move below: `need` and `denom` both change sign with it).
+            let normal = {
+                let body = &self.bodies[b2];
+                let base = body.model.flesh.elements[e2].offset + 2 * e2;
+                let [a, b, c] = tri.map(|v| body.points_w[base + v as usize]);
+                let n = (b - a)
+                    .cross(&(c - a))
+                    .try_normalize(1e-300)
+                    .unwrap_or(-axis_p);
+                if n.dot(&axis_p) > 0.0 {
+                    -n
+                } else {
+                    n
+                }
+            };
             // A, B, C move along their axes so that the facet passes through Mc.
             {
                 let w = link_pose(&self.bodies[b2], e2);
@@ -1058,12 +1087,6 @@ impl World {
                 }
                 let body = &mut self.bodies[b2];
                 let el = &body.model.flesh.elements[e2];
-                let base = el.offset + 2 * e2;
-                let [a, b, c] = tri.map(|v| body.points_w[base + v as usize]);
-                let normal = (b - a)
-                    .cross(&(c - a))
-                    .try_normalize(1e-300)
-                    .unwrap_or(Vec3::z());
                 let i_pt = anchor + (p - anchor) * f;
                 let need = normal.dot(&(mc - i_pt));
                 let mut denom = 0.0;
@@ -1101,24 +1124,9 @@ impl World {
             }
             self.bodies[b1].in_contact = true;
             self.bodies[b2].in_contact = true;
-            let facet_n = {
-                let body = &self.bodies[b2];
-                let base = body.model.flesh.elements[e2].offset + 2 * e2;
-                let [a, b, c] = tri.map(|v| body.points_w[base + v as usize]);
-                (b - a)
-                    .cross(&(c - a))
-                    .try_normalize(1e-300)
-                    .unwrap_or(-axis_p)
-            };
-            let normal = if facet_n.dot(&axis_p) > 0.0 {
-                -facet_n
-            } else {
-                facet_n
-            };
             self.flesh_contacts.push(FleshContact {
                 p: (b1, e1, i),
                 q: (b2, e2),
-                corners,
                 point: mc,
                 force: Vec3::zeros(),
                 depth: (1.0 - f) * rest,
@@ -1132,7 +1140,7 @@ impl World {
     /// its rest length), an impulse through the articulated bodies stops the kernels'
     /// approach (restitution `restitution`), so that nothing tunnels. At most one per element
     /// and step: the deepest.
-    fn kernel_impulses(&mut self) {
+    pub fn kernel_impulses(&mut self) {
         let kf = self.kernel;
         if kf <= 0.0 {
             return;
@@ -1338,12 +1346,15 @@ impl World {
             }
             for k in 0..b.forces.len() {
                 let f = &b.forces[k];
-                let active = t >= f.start && t < f.end;
+                if !(t >= f.start && t < f.end) {
+                    b.forces[k].at_start = None;
+                    continue;
+                }
                 let pose = frame_pose(b, f.frame);
                 let x = pose.transform_point(&f.point);
                 let (force, torque, frame) = (f.force, f.torque, f.frame);
-                b.forces[k].at_start = active.then_some((x, pose));
-                if let (true, Some(bi)) = (active, b.model.frames[frame].body) {
+                b.forces[k].at_start = Some((x, pose));
+                if let Some(bi) = b.model.frames[frame].body {
                     b.inputs.f_ext_world[bi] += Force::new(x.cross(&force) + torque, force);
                 }
             }
@@ -1366,17 +1377,16 @@ impl World {
     }
 
     /// Energy (skeleton kinetic + potential, plus the elastic energy of the springs in
-    /// contact) and momentum, at the current state.
-    pub fn totals(&mut self) -> Totals {
+    /// contact) and momentum, at the current state (as the last detection left it: after
+    /// `from_scene` and after every step).
+    pub fn totals(&self) -> Totals {
         let mut t = Totals {
             energy: 0.0,
             linear: Vec3::zeros(),
             angular: Vec3::zeros(),
         };
-        for b in &mut self.bodies {
-            forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
-            let en = energy(&b.model, &b.aux);
-            t.energy += en.mechanical() + b.energy.contact;
+        for b in &self.bodies {
+            t.energy += b.energy.total();
             let h = momentum(&b.model, &b.aux);
             t.linear += h.f;
             t.angular += h.n;
