@@ -77,7 +77,10 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
     let mut next_row = 1u64;
     // Time ends on the duration and on every output time exactly: steps are shortened to land
     // there.
-    while world.t < duration - 1e-12 * duration.max(1.0) {
+    // Times within a millionth of a step of an output time count as there (rollbacks' halved
+    // steps add up to it only to rounding; a sliver step would follow).
+    let snap = 1e-6 * world.dt;
+    while world.t < duration - snap {
         let next_t = (next_row as f64 * every).min(duration);
         if let Err(e) = world.step_at_most(next_t - world.t) {
             if let Some(w) = out.as_mut() {
@@ -94,7 +97,7 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
             }
             bar.set_position((world.t * 1e3) as u64);
         }
-        if world.t >= next_t - 1e-12 * next_t.max(1.0) {
+        if world.t >= next_t - snap {
             world.t = next_t;
             row(&mut world, &mut out)?;
             next_row += 1;

@@ -57,6 +57,54 @@ impl Aabb {
     pub fn intersects(&self, o: &Aabb) -> bool {
         (0..3).all(|i| self.min[i] <= o.max[i] && o.min[i] <= self.max[i])
     }
+
+    /// The axis-aligned box around this box moved by `pose`.
+    pub fn transformed(&self, pose: &Pose) -> Aabb {
+        let c = pose.transform_point(&((self.min + self.max) * 0.5));
+        // The rotated box's half-extents: |R| h.
+        let r = pose.rot.abs() * ((self.max - self.min) * 0.5);
+        Aabb {
+            min: c - r,
+            max: c + r,
+        }
+    }
+}
+
+fn to_parry_box(b: &Aabb) -> parry3d_f64::bounding_volume::Aabb {
+    parry3d_f64::bounding_volume::Aabb::new(to_parry(&b.min), to_parry(&b.max))
+}
+
+/// Segments fixed in one frame (an element's springs at rest, in its link frame) in a BVH:
+/// which of them may meet a box, in O(log n) instead of a test per segment.
+pub struct SegmentTree {
+    bvh: parry3d_f64::partitioning::Bvh,
+}
+
+impl SegmentTree {
+    pub fn new(segments: impl Iterator<Item = (Vec3, Vec3)>) -> Self {
+        let leaves: Vec<_> = segments
+            .map(|(a, b)| {
+                to_parry_box(&Aabb {
+                    min: a.inf(&b),
+                    max: a.sup(&b),
+                })
+            })
+            .collect();
+        Self {
+            bvh: parry3d_f64::partitioning::Bvh::from_leaves(
+                parry3d_f64::partitioning::BvhBuildStrategy::Binned,
+                &leaves,
+            ),
+        }
+    }
+
+    /// The segments whose boxes meet `b`, in increasing order, into `out` (cleared first).
+    pub fn overlapping(&self, b: &Aabb, out: &mut Vec<u32>) {
+        out.clear();
+        let q = to_parry_box(b);
+        out.extend(self.bvh.intersect_aabb(&q));
+        out.sort_unstable();
+    }
 }
 
 /// A link's collision geometry as parry shapes, for casting rays at it.
@@ -137,6 +185,14 @@ impl Envelope {
         let v: Vec<PVec> = vertices.iter().map(to_parry).collect();
         let mesh = TriMesh::new(v, triangles.to_vec()).map_err(|e| format!("{e:?}"))?;
         Ok(Self { mesh, aabb })
+    }
+
+    /// The first triangle the segment `a → b` crosses (through the mesh's BVH), if any.
+    pub fn first_crossed_triangle(&self, a: &Vec3, b: &Vec3) -> Option<u32> {
+        let (ray, len) = segment_ray(a, b)?;
+        self.mesh
+            .cast_local_ray_and_get_normal(&ray, len, false)
+            .map(|hit| hit.subshape)
     }
 
     /// Where the segment `a → b` first crosses the envelope, as a fraction of its length.
@@ -377,8 +433,7 @@ pub struct BroadPhase {
 impl BroadPhase {
     /// Set leaf `i` to `boxes[i]` for every `i`, then collect the overlapping pairs.
     pub fn find_pairs(&mut self, boxes: &[Aabb]) {
-        let to_bb =
-            |b: &Aabb| parry3d_f64::bounding_volume::Aabb::new(to_parry(&b.min), to_parry(&b.max));
+        let to_bb = to_parry_box;
         if self.bvh.leaf_count() as usize != boxes.len() {
             // First call (or a new leaf count): build a balanced tree once.
             let leaves: Vec<_> = boxes.iter().map(to_bb).collect();

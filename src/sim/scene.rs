@@ -45,7 +45,7 @@ fn default_energy_tolerance() -> f64 {
     1e-6
 }
 fn default_kernel() -> f64 {
-    0.25
+    0.0
 }
 
 fn default_duration() -> f64 {
@@ -97,6 +97,14 @@ pub struct BodySpec {
     /// External forces on links over time intervals.
     #[serde(default, rename = "force")]
     pub forces: Vec<ForceSpec>,
+    /// A joint-space impedance controller holding joints at their `q0`, by joint name:
+    /// `τ += hold_stiffness (q0 - q) - hold_damping v`, on top of `torque` (and gravity
+    /// compensation), as a robot's own controller would while it pushes. N·m/rad and
+    /// N·m·s/rad (N/m, N·s/m for prismatic joints).
+    #[serde(default)]
+    pub hold_stiffness: BTreeMap<String, f64>,
+    #[serde(default)]
+    pub hold_damping: BTreeMap<String, f64>,
 }
 
 /// A constant world-frame force (and torque) on a link from `start` to `end` seconds, applied
@@ -261,6 +269,17 @@ impl SceneFile {
                     &key("friction"),
                     format!("must be ≥ 0, got {}", b.friction),
                 ));
+            }
+            for (name, map) in [
+                ("hold_stiffness", &b.hold_stiffness),
+                ("hold_damping", &b.hold_damping),
+            ] {
+                if let Some((j, x)) = map.iter().find(|(_, x)| !(**x >= 0.0) || !x.is_finite()) {
+                    return Err(err(
+                        &key(&format!("{name}.{j}")),
+                        format!("must be a finite gain ≥ 0, got {x}"),
+                    ));
+                }
             }
             for (k, f) in b.forces.iter().enumerate() {
                 let fk = key(&format!("force[{k}]"));

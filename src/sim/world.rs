@@ -16,7 +16,7 @@
 
 use super::impulse::Impulses;
 use super::scene::{SceneError, SceneFile, SelfCollision};
-use crate::collision::{Aabb, BroadPhase, Obstacle};
+use crate::collision::{Aabb, BroadPhase, Envelope, Obstacle, SegmentTree};
 use crate::dynamics::kinematics::{self, energy, forward_kinematics, momentum};
 use crate::dynamics::spatial::{Force, Pose, Vec3};
 use crate::dynamics::{Inputs, Integrator, Scratch, State, Stepper};
@@ -82,6 +82,12 @@ pub struct Body {
     /// The commanded torques, and whether g(q) is added to them every step.
     pub torque: nalgebra::DVector<f64>,
     pub gravity_compensation: bool,
+    /// Joint-space hold (see the scene's `hold_stiffness`): per velocity index, the gains
+    /// (0 where unheld); and the held positions (q0).
+    pub hold_kp: nalgebra::DVector<f64>,
+    pub hold_kd: nalgebra::DVector<f64>,
+    pub hold_q: nalgebra::DVector<f64>,
+    held: bool,
     pub self_collision: SelfCollision,
     pub friction: f64,
     pub joint_limits: bool,
@@ -96,12 +102,16 @@ pub struct Body {
     /// Cylinders already deformed this step (by a contact or its propagation).
     locked: Vec<bool>,
     work: Vec<f64>,
-    /// Envelope triangles of each element (topology, fixed), and this step's world points of
-    /// the elements that meet another element: their rest sample points, then their two end
-    /// points (`offset + 2·element` onwards); `placed` says which are up to date.
+    /// Envelope triangles of each element (topology, fixed: `0..n` its sample points, `n`,
+    /// `n + 1` its end points).
     envelope: Vec<Vec<[u32; 3]>>,
-    points_w: Vec<Vec3>,
-    placed: Vec<bool>,
+    /// Each element's rest envelope in its link frame with its BVH: the narrow phase finds
+    /// the facet a spring crosses in O(log facets).
+    rest_envelope: Vec<Envelope>,
+    /// Each element's springs at rest (link frame) in a BVH, and the box of its rest envelope:
+    /// the springs of one element that may cross another's envelope are found by box query.
+    rest_springs: Vec<SegmentTree>,
+    rest_box: Vec<Aabb>,
     /// Each cylinder's length at the end of the previous step. A contact propagates only what
     /// it changed since then: the free update's relaxation that the contact undoes every step
     /// is not propagated again (that would pump the neighbours a little more each step).
@@ -235,6 +245,8 @@ pub struct World {
     /// Broad-phase leaves: every element `(body, element)`, then every bounded obstacle.
     leaves: Vec<(usize, usize)>,
     boxes: Vec<Aabb>,
+    /// Scratch for the narrow phase's candidate springs (reserved: no allocation per step).
+    candidates: Vec<u32>,
     bounded: Vec<usize>,
     /// Power the moving obstacles put into the bodies at the last detection, W.
     obstacle_power: f64,
@@ -395,6 +407,45 @@ impl World {
             set("q0", &b.q0, &qn, &mut state.q)?;
             set("v0", &b.v0, &vn, &mut state.v)?;
             set("torque", &b.torque, &vn, &mut inputs.tau)?;
+            // Held joints: 1-DOF joints only (a floating base is not held).
+            let joint_names: Vec<String> = model
+                .bodies
+                .iter()
+                .map(|j| {
+                    if j.nv() == 1 {
+                        j.joint.clone()
+                    } else {
+                        String::new()
+                    }
+                })
+                .collect();
+            let mut hold_kp = nalgebra::DVector::zeros(model.nv);
+            let mut hold_kd = nalgebra::DVector::zeros(model.nv);
+            for (key, map, gains) in [
+                ("hold_stiffness", &b.hold_stiffness, &mut hold_kp),
+                ("hold_damping", &b.hold_damping, &mut hold_kd),
+            ] {
+                for (n, x) in map {
+                    let j = joint_names
+                        .iter()
+                        .position(|m| !m.is_empty() && m == n)
+                        .ok_or_else(|| {
+                            serr(
+                                key,
+                                format!(
+                                    "no 1-DOF joint '{n}'; valid: {}",
+                                    joint_names
+                                        .iter()
+                                        .filter(|m| !m.is_empty())
+                                        .cloned()
+                                        .collect::<Vec<_>>()
+                                        .join(", ")
+                                ),
+                            )
+                        })?;
+                    gains[model.bodies[j].idx_v] = *x;
+                }
+            }
             let mut forces = Vec::new();
             for (k, f) in b.forces.iter().enumerate() {
                 let frame = model
@@ -421,6 +472,21 @@ impl World {
             inputs.f_ext = vec![Force::ZERO; model.bodies.len()];
             inputs.f_ext_world = vec![Force::ZERO; model.bodies.len()];
             let n = model.flesh.cylinders;
+            let rest_envelope = model
+                .flesh
+                .elements
+                .iter()
+                .map(|e| {
+                    e.rest_envelope().map_err(|m| SceneError {
+                        file: path.display().to_string(),
+                        key: format!("body[{i}] ('{}')", b.name),
+                        msg: format!(
+                            "link '{}': its flesh envelope is not a valid mesh: {m}",
+                            e.link
+                        ),
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
             let local_box = model
                 .flesh
                 .elements
@@ -445,6 +511,10 @@ impl World {
                 name: b.name.clone(),
                 torque: inputs.tau.clone(),
                 gravity_compensation: b.gravity_compensation,
+                hold_kp,
+                hold_kd,
+                hold_q: state.q.clone(),
+                held: !(b.hold_stiffness.is_empty() && b.hold_damping.is_empty()),
                 self_collision: b.self_collision,
                 friction: b.friction,
                 joint_limits: b.joint_limits,
@@ -462,8 +532,29 @@ impl World {
                     .iter()
                     .map(|e| e.envelope_triangles())
                     .collect(),
-                points_w: vec![Vec3::zeros(); n + 2 * model.flesh.elements.len()],
-                placed: vec![false; model.flesh.elements.len()],
+                rest_envelope,
+                rest_springs: model
+                    .flesh
+                    .elements
+                    .iter()
+                    .map(|e| {
+                        SegmentTree::new(
+                            (0..e.cylinders()).map(|i| (e.anchor, e.point(i, e.rest[i]))),
+                        )
+                    })
+                    .collect(),
+                rest_box: model
+                    .flesh
+                    .elements
+                    .iter()
+                    .map(|e| {
+                        Aabb::of_points(
+                            &(0..e.cylinders() as u32 + 2)
+                                .map(|v| e.rest_vertex(v))
+                                .collect::<Vec<_>>(),
+                        )
+                    })
+                    .collect(),
                 prev_len: state.flesh.length.clone(),
                 local_box,
                 work: vec![
@@ -545,6 +636,7 @@ impl World {
                 };
                 n_leaves
             ],
+            candidates: Vec::with_capacity(springs),
             bounded,
             obstacle_power: 0.0,
             saved_t: 0.0,
@@ -763,7 +855,6 @@ impl World {
                 b.free.advance(&b.model.flesh, &mut b.state.flesh, &[], dt);
             }
             b.locked.fill(false);
-            b.placed.fill(false);
             b.in_contact = false;
         }
     }
@@ -774,14 +865,7 @@ impl World {
             let b = &self.bodies[bi];
             let w = link_pose(b, ei);
             let lb = &b.local_box[ei];
-            let c = w.transform_point(&((lb.min + lb.max) * 0.5));
-            let h = (lb.max - lb.min) * 0.5;
-            // The rotated box's half-extents: |R| h.
-            let r = w.rot.abs() * h;
-            self.boxes[k] = Aabb {
-                min: c - r,
-                max: c + r,
-            };
+            self.boxes[k] = lb.transformed(&w);
         }
         let n = self.leaves.len();
         for (j, &o) in self.bounded.iter().enumerate() {
@@ -820,6 +904,18 @@ impl World {
     }
 
     fn element_obstacle(&mut self, bi: usize, ei: usize, oi: usize) {
+        let mut candidates = std::mem::take(&mut self.candidates);
+        self.element_obstacle_with(bi, ei, oi, &mut candidates);
+        self.candidates = candidates;
+    }
+
+    fn element_obstacle_with(
+        &mut self,
+        bi: usize,
+        ei: usize,
+        oi: usize,
+        candidates: &mut Vec<u32>,
+    ) {
         let b = &mut self.bodies[bi];
         let e = &b.model.flesh.elements[ei];
         let frame = &b.model.frames[e.frame];
@@ -835,7 +931,19 @@ impl World {
         let rot_w = b.aux.pose_world[body_idx].rot;
         let v_anchor_b = vel.v + vel.w.cross(&anchor_b) - rot_w.transpose() * v_obs;
         let range = e.offset..e.offset + e.cylinders();
-        for i in 0..e.cylinders() {
+        // A bounded obstacle: only the springs whose rest boxes meet its box (a query of the
+        // element's spring tree in its link frame); a half-space: all of them.
+        match o.aabb {
+            Some(bx) => {
+                b.rest_springs[ei].overlapping(&bx.transformed(&link_world.inverse()), candidates)
+            }
+            None => {
+                candidates.clear();
+                candidates.extend(0..e.cylinders() as u32);
+            }
+        }
+        for &i in candidates.iter() {
+            let i = i as usize;
             let g = e.offset + i;
             // Tested at its rest length, like flesh against flesh: the contact's elastic energy
             // then starts from zero as the surface reaches the rest skin, whatever the free
@@ -886,23 +994,6 @@ impl World {
         }
     }
 
-    /// World position of element `ei`'s rest vertices (once per step).
-    fn place_rest_points(&mut self, bi: usize, ei: usize) {
-        let b = &mut self.bodies[bi];
-        if b.placed[ei] {
-            return;
-        }
-        b.placed[ei] = true;
-        let w = link_pose(b, ei);
-        let e = &b.model.flesh.elements[ei];
-        let base = e.offset + 2 * ei;
-        for i in 0..e.cylinders() {
-            b.points_w[base + i] = w.transform_point(&e.point(i, e.rest[i]));
-        }
-        b.points_w[base + e.cylinders()] = w.transform_point(&e.ends[0]);
-        b.points_w[base + e.cylinders() + 1] = w.transform_point(&e.ends[1]);
-    }
-
     /// Whether two elements may touch (elements of one rigid body never; links joined by a
     /// joint as the body's `self_collision` says).
     fn may_touch(&self, (b1, e1): (usize, usize), (b2, e2): (usize, usize)) -> bool {
@@ -950,67 +1041,63 @@ impl World {
             if !self.may_touch(la, lb) {
                 continue;
             }
-            self.place_rest_points(la.0, la.1);
-            self.place_rest_points(lb.0, lb.1);
             self.element_pair(la.0, la.1, lb.0, lb.1);
             self.element_pair(lb.0, lb.1, la.0, la.1);
         }
     }
 
     fn element_pair(&mut self, b1: usize, e1: usize, b2: usize, e2: usize) {
-        let box2 = {
-            let m2 = &self.bodies[b2];
-            let el2 = &m2.model.flesh.elements[e2];
-            let r2 = el2.offset + 2 * e2..el2.offset + 2 * e2 + el2.cylinders() + 2;
-            Aabb::of_points(&m2.points_w[r2])
-        };
-        let n1 = self.bodies[b1].model.flesh.elements[e1].cylinders();
-        for i in 0..n1 {
+        let (w1, w2) = (
+            link_pose(&self.bodies[b1], e1),
+            link_pose(&self.bodies[b2], e2),
+        );
+        // e1's link frame → e2's, where e2's rest envelope is fixed.
+        let to_2 = w2.inverse().compose(&w1);
+        // Only P's springs that may reach e2's rest envelope: a box query in e1's link frame.
+        let mut candidates = std::mem::take(&mut self.candidates);
+        {
+            let in_1 = self.bodies[b2].rest_box[e2].transformed(&to_2.inverse());
+            self.bodies[b1].rest_springs[e1].overlapping(&in_1, &mut candidates);
+        }
+        for &i in &candidates {
+            let i = i as usize;
             // Gather what the test needs (copies: the two bodies may be the same).
-            let (anchor, p, g1, k1, locked, rest) = {
-                let body = &self.bodies[b1];
-                let el = &body.model.flesh.elements[e1];
-                let w = link_pose(body, e1);
+            let (anchor_l, p_l, g1, k1, locked, rest) = {
+                let el = &self.bodies[b1].model.flesh.elements[e1];
                 (
-                    w.transform_point(&el.anchor),
-                    body.points_w[el.offset + 2 * e1 + i],
+                    el.anchor,
+                    el.point(i, el.rest[i]),
                     el.offset + i,
                     el.spring.stiffness,
-                    body.locked[el.offset + i],
+                    self.bodies[b1].locked[el.offset + i],
                     el.rest[i],
                 )
             };
-            // Narrow phase: the spring segment against the other envelope's facets, each first
-            // against the segment's box (most springs point away from the other element).
-            let seg = Aabb {
-                min: anchor.inf(&p),
-                max: anchor.sup(&p),
-            };
-            if !seg.intersects(&box2) {
-                continue;
-            }
+            // Narrow phase in e2's frame: the segment's box against the envelope's (tight
+            // there: most candidates stop here), then the envelope's BVH gives the first facet
+            // crossed and Möller–Trumbore its fraction and barycentrics.
+            let (a_2, p_2) = (to_2.transform_point(&anchor_l), to_2.transform_point(&p_l));
             let (hit, n2c) = {
                 let body = &self.bodies[b2];
                 let el = &body.model.flesh.elements[e2];
-                let base = el.offset + 2 * e2;
-                let mut best: Option<(f64, [f64; 3], [u32; 3])> = None;
-                for t in &body.envelope[e2] {
-                    let [a, b, c] = t.map(|v| body.points_w[base + v as usize]);
-                    let tmin = a.inf(&b).inf(&c);
-                    let tmax = a.sup(&b).sup(&c);
-                    if (0..3).any(|k| tmax[k] < seg.min[k] || tmin[k] > seg.max[k]) {
-                        continue;
-                    }
-                    if let Some((f, w)) =
-                        crate::collision::segment_triangle(&anchor, &p, &a, &b, &c)
-                    {
-                        if best.is_none_or(|(bf, _, _)| f < bf) {
-                            best = Some((f, w, *t));
-                        }
-                    }
+                let seg = Aabb {
+                    min: a_2.inf(&p_2),
+                    max: a_2.sup(&p_2),
+                };
+                if !seg.intersects(&body.rest_box[e2]) {
+                    continue;
                 }
-                (best, el.cylinders())
+                let hit = body.rest_envelope[e2]
+                    .first_crossed_triangle(&a_2, &p_2)
+                    .and_then(|t| {
+                        let tri = body.envelope[e2][t as usize];
+                        let [a, b, c] = tri.map(|v| el.rest_vertex(v));
+                        crate::collision::segment_triangle(&a_2, &p_2, &a, &b, &c)
+                            .map(|(f, w)| (f, w, tri))
+                    });
+                (hit, el.cylinders())
             };
+            let (anchor, p) = (w1.transform_point(&anchor_l), w1.transform_point(&p_l));
             let Some((f, bary, tri)) = hit else { continue };
             let k2 = self.bodies[b2].model.flesh.elements[e2].spring.stiffness;
             // End points are rigid: no compliance.
@@ -1059,9 +1146,8 @@ impl World {
             // The facet's unit normal, turned towards P's body (its sign does not matter to
             // the corners' move below: `need` and `denom` both change sign with it).
             let normal = {
-                let body = &self.bodies[b2];
-                let base = body.model.flesh.elements[e2].offset + 2 * e2;
-                let [a, b, c] = tri.map(|v| body.points_w[base + v as usize]);
+                let el = &self.bodies[b2].model.flesh.elements[e2];
+                let [a, b, c] = tri.map(|v| w2.transform_point(&el.rest_vertex(v)));
                 let n = (b - a)
                     .cross(&(c - a))
                     .try_normalize(1e-300)
@@ -1134,6 +1220,7 @@ impl World {
                 normal,
             });
         }
+        self.candidates = candidates;
     }
 
     /// Kernels that meet: where a contact has crushed a spring to the rigid kernel (`kernel` ×
@@ -1339,10 +1426,25 @@ impl World {
         }
         let t = self.t;
         for b in &mut self.bodies {
+            // The energy first: gravity compensation's RNEA below reuses the scratch (at zero
+            // velocity). Measured before this order was fixed: with gravity compensation the
+            // energy check saw no kinetic energy and rolled the Panda back 85 000 times in 2 s.
+            let en = energy(&b.model, &b.aux);
+            b.energy.kinetic = en.kinetic;
+            b.energy.potential = en.potential;
             b.inputs.tau.copy_from(&b.torque);
             if b.gravity_compensation {
                 crate::dynamics::rnea::gravity_torques(&b.model, &b.state.q, &mut b.aux);
                 b.inputs.tau += &b.aux.tau;
+            }
+            if b.held {
+                for j in &b.model.bodies {
+                    if j.nv() == 1 {
+                        let (iq, iv) = (j.idx_q, j.idx_v);
+                        b.inputs.tau[iv] += b.hold_kp[iv] * (b.hold_q[iq] - b.state.q[iq])
+                            - b.hold_kd[iv] * b.state.v[iv];
+                    }
+                }
             }
             for k in 0..b.forces.len() {
                 let f = &b.forces[k];
@@ -1358,9 +1460,6 @@ impl World {
                     b.inputs.f_ext_world[bi] += Force::new(x.cross(&force) + torque, force);
                 }
             }
-            let en = energy(&b.model, &b.aux);
-            b.energy.kinetic = en.kinetic;
-            b.energy.potential = en.potential;
         }
     }
 
