@@ -296,3 +296,64 @@ fn octopus_tentacles_collide_and_it_falls() {
     assert!(s["max_flesh_contacts"].as_u64().unwrap() > 0);
     assert!(top > 0.7 && end < 0.4, "{top} {end}");
 }
+
+/// The coated Panda pressing its hand into a box (urdf/panda_box.scene.toml): it comes to rest
+/// against the box, and the box's push balances the joint-1 torques. Statics about joint 1's
+/// axis (world z through the base): τ_cmd + k (q1_ref - q1) + Σ (x × f)·z = 0, with the
+/// contact forces and points the loop reports. Gravity has no moment about a vertical axis.
+#[test]
+fn panda_pushing_a_box_balances_its_torque() {
+    let mut w = World::from_scene(&repo("urdf/panda_box.scene.toml")).unwrap();
+    let samples: usize = w.bodies[0].model.flesh.cylinders;
+    assert!(samples >= 2000, "{samples} sample points");
+    while w.t < 1.5 {
+        w.step().unwrap();
+    }
+    assert!(!w.contacts.is_empty(), "the hand is off the box");
+    let b = &w.bodies[0];
+    let q1 = b.state.q[0];
+    let hold = b.hold_kp[0] * (b.hold_q[0] - q1);
+    let cmd = b.torque[0];
+    let contact: f64 = w.contacts.iter().map(|c| c.point.cross(&c.force).z).sum();
+    let v = b.state.v.amax();
+    println!(
+        "panda on the box: q1 {q1:.5} rad, command {cmd} N·m, hold {hold:.4} N·m, contacts \
+         {contact:.4} N·m ({} springs), |v| max {v:.1e}, {} steps, {} rollbacks",
+        w.contacts.len(),
+        w.stats.steps,
+        w.stats.rollbacks
+    );
+    assert!(v < 1e-3, "not at rest: {v}");
+    let residual = cmd + hold + contact;
+    assert!(
+        residual.abs() < 0.01 * cmd.abs(),
+        "joint 1 statics: {cmd} + {hold} + {contact} = {residual}"
+    );
+    assert!(
+        contact > 0.3 * cmd.abs(),
+        "the box carries the push: {contact}"
+    );
+}
+
+/// The energy the adaptive rule checks is the skeleton's, also with gravity compensation (whose
+/// RNEA runs at zero velocity in the same scratch: the kinetic energy was once read from there
+/// as zero, and every contact step of the Panda looked like an energy gain).
+#[test]
+fn checked_energy_is_the_skeletons_with_gravity_compensation() {
+    use soft_skin::dynamics::kinematics::{energy, forward_kinematics};
+    let mut w = World::from_scene(&repo("urdf/panda_push.scene.toml")).unwrap();
+    while w.t < 0.05 {
+        w.step().unwrap();
+    }
+    let b = &w.bodies[0];
+    let mut s = soft_skin::dynamics::Scratch::new(&b.model);
+    forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut s);
+    let e = energy(&b.model, &s);
+    println!(
+        "kinetic {:.6e} J (checked {:.6e})",
+        e.kinetic, b.energy.kinetic
+    );
+    assert!(e.kinetic > 1e-6, "the arm moves: {}", e.kinetic);
+    assert!((b.energy.kinetic - e.kinetic).abs() <= 1e-12 * e.kinetic);
+    assert!((b.energy.potential - e.potential).abs() <= 1e-12 * e.potential.abs());
+}

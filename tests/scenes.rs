@@ -141,6 +141,28 @@ fn bad_scene_files() {
         ),
         &["force[0].link", "no link 'wing'"],
     );
+    // The joint-space hold: gains ≥ 0 and finite, on 1-DOF joints that exist.
+    scene_error(
+        &GOOD.replace(
+            "position = [0, 0, 0.2]",
+            "position = [0, 0, 0.2]\nhold_stiffness = { j = -1.0 }",
+        ),
+        &["body[0] ('b').hold_stiffness.j", "finite gain"],
+    );
+    scene_error(
+        &GOOD.replace(
+            "position = [0, 0, 0.2]",
+            "position = [0, 0, 0.2]\nhold_damping = { elbow = nan }",
+        ),
+        &["hold_damping.elbow"],
+    );
+    scene_error(
+        &GOOD.replace(
+            "position = [0, 0, 0.2]",
+            "position = [0, 0, 0.2]\nhold_damping = { base_vx = 1.0 }",
+        ),
+        &["hold_damping", "no 1-DOF joint 'base_vx'"],
+    );
     // A degenerate mesh obstacle.
     let dir = tempfile::tempdir().unwrap();
     let mesh = dir.path().join("flat.obj");

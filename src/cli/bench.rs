@@ -26,6 +26,22 @@ pub enum BenchCommand {
     Flesh(FleshArgs),
     /// The full collision + skeleton step of a scene, and each of its stages.
     Step(StepArgs),
+    /// Time per step against the sample count (100 → 100 000) and the obstacle count
+    /// (1 → 1 000), with the fitted exponents.
+    Scaling(ScalingArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct ScalingArgs {
+    /// Largest sample count of the sweep (100, 1 000, … up to it).
+    #[arg(long, default_value_t = 100_000)]
+    pub max_samples: usize,
+    /// Largest obstacle count (1, 10, … up to it).
+    #[arg(long, default_value_t = 1_000)]
+    pub max_obstacles: usize,
+    /// Write the points as CSV (sweep,count,step_ns,contacts).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -38,6 +54,14 @@ pub struct StepArgs {
     /// Steps timed.
     #[arg(long, default_value_t = 2000)]
     pub steps: usize,
+    /// Also time MuJoCo's mj_step on the same scene (benches/mujoco_step.py, with the same
+    /// URDF, torques, obstacles and dt) in this run, and print the ratio.
+    #[arg(long)]
+    pub mujoco: bool,
+    /// The Python with `mujoco` installed (default: target/venv/bin/python, as .ci/run makes
+    /// it, else python3).
+    #[arg(long, value_name = "EXE")]
+    pub python: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -81,6 +105,7 @@ pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
         BenchCommand::Accuracy(a) => super::accuracy::run(a),
         BenchCommand::Flesh(a) => flesh(a),
         BenchCommand::Step(a) => step(a),
+        BenchCommand::Scaling(a) => scaling(a),
     }
 }
 
@@ -385,11 +410,12 @@ fn step(a: StepArgs) -> Result<(), CliError> {
     };
     let m: Vec<f64> = stages.iter_mut().map(median).collect();
     let samples: usize = world.bodies.iter().map(|b| b.model.flesh.cylinders).sum();
+    let step_ns = median(&mut whole);
     println!(
         "step_ns={:.0} samples={samples} contacts={:.1} rollbacks={rollbacks} kinematics_ns={:.0} \
          free_update_ns={:.0} broad_phase_ns={:.0} flesh_vs_obstacles_ns={:.0} \
          flesh_vs_flesh_ns={:.0} response_and_aba_ns={:.0}",
-        median(&mut whole),
+        step_ns,
         contacts as f64 / a.steps as f64,
         m[0],
         m[1],
@@ -398,5 +424,174 @@ fn step(a: StepArgs) -> Result<(), CliError> {
         m[4],
         m[5]
     );
+    if a.mujoco {
+        let mj = mujoco_step_ns(&a)?;
+        println!(
+            "mujoco_step_ns={mj:.0} ratio_soft_skin_over_mujoco={:.2}",
+            step_ns / mj
+        );
+    }
+    Ok(())
+}
+
+/// Runs benches/mujoco_step.py on the scene and returns its median mj_step time, ns.
+fn mujoco_step_ns(a: &StepArgs) -> Result<f64, CliError> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let python = a.python.clone().unwrap_or_else(|| {
+        let venv = root.join("target/venv/bin/python");
+        if venv.is_file() {
+            venv
+        } else {
+            PathBuf::from("python3")
+        }
+    });
+    let script = root.join("benches/mujoco_step.py");
+    let out = std::process::Command::new(&python)
+        .arg(&script)
+        .arg(&a.scene)
+        .args([
+            "--warmup",
+            &a.warmup.to_string(),
+            "--steps",
+            &a.steps.to_string(),
+        ])
+        .output()
+        .map_err(|e| {
+            super::runtime_error(anyhow::anyhow!(
+                "--mujoco: cannot run {}: {e} (pip install mujoco==3.3.2 into target/venv, as \
+                 .ci/run does, or pass --python)",
+                python.display()
+            ))
+        })?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    if !out.status.success() {
+        return Err(super::runtime_error(anyhow::anyhow!(
+            "--mujoco: {} failed: {}",
+            script.display(),
+            String::from_utf8_lossy(&out.stderr).trim()
+        )));
+    }
+    print!("{text}");
+    text.split_whitespace()
+        .find_map(|w| w.strip_prefix("mj_step_ns=")?.parse::<f64>().ok())
+        .ok_or_else(|| super::runtime_error(anyhow::anyhow!("--mujoco: no mj_step_ns in: {text}")))
+}
+
+/// The median cost of a step of the scene `text` (written to a temporary file next to a copy
+/// of the bundled block), after `warmup` steps, and the mean contact count.
+fn scene_step_cost(dir: &Path, text: &str, coating: &str, steps: usize) -> Result<(f64, f64)> {
+    use crate::sim::world::World;
+    std::fs::write(dir.join("scaling.coating.toml"), coating)?;
+    let path = dir.join("scaling.scene.toml");
+    std::fs::write(&path, text)?;
+    let mut world = World::from_scene(&path)?;
+    // Settle into contact first.
+    while world.t < 0.4 {
+        world.step()?;
+    }
+    let mut times = Vec::with_capacity(steps);
+    let mut contacts = 0usize;
+    for _ in 0..steps {
+        let t0 = thread_cpu_s();
+        world.step()?;
+        times.push((thread_cpu_s() - t0) * 1e9);
+        contacts += world.contacts.len() + world.flesh_contacts.len();
+    }
+    times.sort_by(f64::total_cmp);
+    Ok((times[times.len() / 2], contacts as f64 / steps as f64))
+}
+
+/// Least-squares slope of log(y) against log(x).
+pub fn loglog_slope(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    let (lx, ly): (Vec<f64>, Vec<f64>) = points.iter().map(|(x, y)| (x.ln(), y.ln())).unzip();
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = lx.iter().map(|x| (x - mx) * (x - mx)).sum();
+    sxy / sxx
+}
+
+fn scaling(a: ScalingArgs) -> Result<(), CliError> {
+    if a.max_samples < 100 || a.max_obstacles < 1 {
+        return Err(anyhow::anyhow!("--max-samples must be ≥ 100 and --max-obstacles ≥ 1").into());
+    }
+    let dir = tempfile::Builder::new()
+        .prefix("soft_skin_scaling")
+        .tempdir()
+        .map_err(anyhow::Error::from)?;
+    std::fs::write(
+        dir.path().join("block.urdf"),
+        include_str!("../../urdf/block.urdf"),
+    )
+    .map_err(anyhow::Error::from)?;
+    // The bundled 2 kg block, floating, settled for 0.4 s on the ground: it rests on a patch.
+    let block = |extra: &str| {
+        format!(
+            "dt = 0.001\nadaptive = false\n[[body]]\nname = \"block\"\nurdf = \"block.urdf\"\nfloating = true\n\
+             coating = \"scaling.coating.toml\"\nposition = [0, 0, 0.05]\n\
+             [[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n{extra}"
+        )
+    };
+    let mut rows = Vec::new();
+    let mut sweep = |name: &str, counts: Vec<usize>, make: &dyn Fn(usize) -> (String, String)| {
+        let mut pts = Vec::new();
+        for n in counts {
+            let (scene, coating) = make(n);
+            let steps = (2_000_000 / n.max(1)).clamp(20, 400);
+            let (ns, contacts) = scene_step_cost(dir.path(), &scene, &coating, steps)
+                .map_err(|e| super::runtime_error(e.context(format!("{name} = {n}"))))?;
+            println!("scaling {name}={n} step_ns={ns:.0} contacts={contacts:.1}");
+            rows.push(format!("{name},{n},{ns:.0},{contacts:.1}"));
+            pts.push((n as f64, ns));
+        }
+        println!("exponent_{name}={:.2}", loglog_slope(&pts));
+        Ok::<(), CliError>(())
+    };
+    let mut counts = Vec::new();
+    let mut n = 100;
+    while n <= a.max_samples {
+        counts.push(n);
+        n *= 10;
+    }
+    // rings × samples = n, about square.
+    sweep("samples", counts, &|n| {
+        let rings = ((n as f64).sqrt() * 0.8).round().max(2.0) as usize;
+        let per = n / rings;
+        (
+            block(""),
+            format!("[defaults]\nrings = {rings}\nsamples = {per}\n"),
+        )
+    })?;
+    let mut counts = Vec::new();
+    let mut n = 1;
+    while n <= a.max_obstacles {
+        counts.push(n);
+        n *= 10;
+    }
+    // Spheres on a 0.3 m grid around the block (the first under its edge, in contact).
+    sweep("obstacles", counts, &|n| {
+        let side = (n as f64).sqrt().ceil() as usize;
+        let mut extra = String::new();
+        for k in 0..n {
+            let (i, j) = ((k % side) as f64, (k / side) as f64);
+            extra += &format!(
+                "[[obstacle]]\nname = \"s{k}\"\ntype = \"sphere\"\nradius = 0.03\n\
+                 position = [{:.3}, {:.3}, 0.0]\n",
+                0.09 + 0.3 * i,
+                0.3 * j
+            );
+        }
+        (block(&extra), String::new())
+    })?;
+    if let Some(p) = &a.csv {
+        let mut text = String::from("sweep,count,step_ns,contacts\n");
+        for r in &rows {
+            text += r;
+            text.push('\n');
+        }
+        std::fs::write(p, text)
+            .with_context(|| format!("cannot write {}", p.display()))
+            .map_err(super::runtime_error)?;
+    }
     Ok(())
 }
