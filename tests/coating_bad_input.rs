@@ -73,6 +73,10 @@ fn missing_link_negative_values_kappa_and_zero_samples() {
         "[links.link2]\nstiffness = -5\n",
         &["links.link2.stiffness", "positive"],
     );
+    expect(
+        "[links.link2]\nthicken = [0.0, nan, 1.0]\n",
+        &["links.link2.thicken", "finite"],
+    );
     expect("[defaults]\nmass = -0.1\n", &["defaults.mass", "positive"]);
     expect(
         "[links.link2]\nkappa = 1.0\n",

@@ -236,11 +236,28 @@ fn flesh_between_links_makes_angle_constraints() {
     let d = dir.path();
     let thin = bend(d, "[defaults]\n", 3.0);
     let thick = bend(d, "[defaults]\nradius_scale = 2.0\n", 3.0);
-    // Not yet: an asymmetric coating (one-sided flesh) giving different limits each way; the
-    // coating has no one-sided thickness (issue 4 note).
-    println!("angle limits under 3 N·m: default flesh {thin:.3} rad, thick flesh {thick:.3} rad");
+    // One-sided flesh: twice as thick on the links' -x side, which leads when joint2 turns
+    // positively about +y (link2, hanging along -z, swings towards -x), unchanged on +x.
+    let one_sided = "[defaults]\nthicken = [-1.0, 0.0, 0.0]\n";
+    let towards_thick = bend(d, one_sided, 3.0);
+    let towards_thin = bend(d, one_sided, -3.0);
+    let thin_back = bend(d, "[defaults]\n", -3.0);
+    println!(
+        "angle limits under 3 N·m: default flesh {thin:.3} rad (other way {thin_back:.3}), thick \
+         flesh {thick:.3} rad; one-sided flesh {towards_thick:.3} rad towards its thick side, \
+         {towards_thin:.3} rad the other way"
+    );
     assert!(thin < 3.0, "the flesh did not stop the bend: {thin}");
     assert!(thick < thin, "{thick} vs {thin}");
+    // The default coating is symmetric: the same limit both ways.
+    assert!(
+        (thin - thin_back).abs() < 0.02 * thin,
+        "{thin} vs {thin_back}"
+    );
+    assert!(
+        towards_thick < towards_thin - 0.05,
+        "one-sided flesh: {towards_thick} vs {towards_thin}"
+    );
 }
 
 #[test]

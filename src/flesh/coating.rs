@@ -53,6 +53,11 @@ pub struct LinkSettings {
     pub zones: Option<BTreeMap<String, Vec<usize>>>,
     /// Scale of the sampled radii (default 1).
     pub radius_scale: Option<f64>,
+    /// One-sided flesh: a link-frame vector `v`; each sample's radius is scaled by
+    /// `1 + max(0, d·v)` (d its radial direction), so the flesh is `1 + |v|` times as thick
+    /// on the side `v` points to and unchanged on the other half (default none). Makes a
+    /// joint's angle limits differ in its two directions.
+    pub thicken: Option<[f64; 3]>,
 }
 
 impl LinkSettings {
@@ -74,7 +79,8 @@ impl LinkSettings {
             area_weight,
             zone_size,
             zones,
-            radius_scale
+            radius_scale,
+            thicken
         )
     }
 }
@@ -143,6 +149,11 @@ impl CoatingFile {
             positive("stiffness", s.stiffness)?;
             positive("mass", s.mass)?;
             positive("radius_scale", s.radius_scale)?;
+            if let Some(v) = s.thicken {
+                if v.iter().any(|x| !x.is_finite()) {
+                    return Err(err("thicken", format!("must be finite, got {v:?}")));
+                }
+            }
             for (f, v) in [("damping", s.damping), ("damping_ratio", s.damping_ratio)] {
                 if let Some(x) = v {
                     if !(x >= 0.0) || !x.is_finite() {
@@ -234,6 +245,8 @@ struct Tube {
     t_max: f64,
     reach: f64,
     radius_scale: f64,
+    /// See [`LinkSettings::thicken`] (zero: none).
+    thicken: Vec3,
     settings: LinkSettings,
     mass: f64,
     anchor: Vec3,
@@ -656,6 +669,7 @@ fn plan_tube(
         t_max,
         reach: 2.0 * reach + 1e-3,
         radius_scale: s.radius_scale.unwrap_or(1.0),
+        thicken: s.thicken.map(Vec3::from).unwrap_or_else(Vec3::zeros),
         planes: Vec::new(),
         centroid,
         coating_file: String::new(),
@@ -723,7 +737,8 @@ fn build_element(t: &Tube) -> Result<Element, CoatError> {
     let mut rest = Vec::with_capacity(n);
     for r in 0..rings {
         for k in 0..samples {
-            let p = t.clip(centers[r] + dirs[k] * (radii[r * samples + k] * t.radius_scale));
+            let side = 1.0 + dirs[k].dot(&t.thicken).max(0.0);
+            let p = t.clip(centers[r] + dirs[k] * (radii[r * samples + k] * t.radius_scale * side));
             let d = p - t.anchor;
             let l = d.norm();
             let tiny = 1e-4 * (t.t_max - t.t_min);

@@ -36,6 +36,14 @@ pub struct SceneFile {
     /// Restitution of kernel–kernel impulses and joint-limit stops, 0 … 1.
     #[serde(default)]
     pub restitution: f64,
+    /// The skeleton's integrator: `rk4` (default) or `euler` (semi-implicit, one ABA per step,
+    /// MuJoCo's default).
+    #[serde(default = "default_integrator")]
+    pub integrator: String,
+}
+
+fn default_integrator() -> String {
+    "rk4".into()
 }
 
 fn default_true() -> bool {
@@ -231,6 +239,9 @@ impl SceneFile {
                 "restitution",
                 format!("must be in [0, 1], got {}", s.restitution),
             ));
+        }
+        if let Err(m) = s.integrator.parse::<crate::dynamics::Integrator>() {
+            return Err(err("integrator", m));
         }
         if s.bodies.is_empty() {
             return Err(err("body", "the scene has no [[body]]".into()));

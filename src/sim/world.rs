@@ -521,7 +521,10 @@ impl World {
                 forces,
                 energy: BodyEnergy::default(),
                 in_contact: false,
-                stepper: Stepper::new(&model, Integrator::Rk4),
+                stepper: Stepper::new(
+                    &model,
+                    scene.integrator.parse::<Integrator>().unwrap_or_default(),
+                ),
                 free: FreeUpdate::new(&model.flesh),
                 aux: Scratch::new(&model),
                 impulses: Impulses::new(&model),
