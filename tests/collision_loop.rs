@@ -37,9 +37,6 @@ fn run_scene(scene: &Path, extra: &[&str]) -> (serde_json::Value, Table) {
 }
 
 #[test]
-#[ignore = "not met yet (issue 4): the contact set's jumps (a spring's rest segment crossing \
-            another facet, an end fan) still raise the energy by up to 1.6e-2 relative in one \
-            step; run with --ignored to measure"]
 fn energy_never_increases_in_a_damped_collision_rich_run() {
     // Three damped coated blocks dropped onto the ground and onto each other, no torques: the
     // total energy (skeleton + the springs in contact) may only fall, step after step.

@@ -131,12 +131,17 @@ pub struct FleshContact {
     /// World point where P was put (Mc), and the force body `p.0` receives there, N.
     pub point: Vec3,
     pub force: Vec3,
-    /// How far P's rest point was inside the other element's rest envelope, along P's axis, m
-    /// (`d`), and how much of it P's own spring took (`x_p`, the rest went to A, B, C).
+    /// How much of P's rest segment (anchor → rest point) lies inside the other element's rest
+    /// envelope, m (`d`; from the first entry to P when P is inside, less any stretch outside),
+    /// and how much of it P's own spring took (`x_p`, the rest went to A, B, C).
     pub depth: f64,
     pub x_p: f64,
     /// The facet's unit normal, turned towards P's body.
     pub normal: Vec3,
+    /// How the overlap d grows as the other element moves (world; Σ n / |cos| over the
+    /// facets the segment crosses, outward normals): the push on P's body is k d along it, the
+    /// gradient of ½ k d². Just n / cos when the segment only enters.
+    pub grad: Vec3,
 }
 
 /// A contact of one cylinder with an obstacle, this step.
@@ -1031,6 +1036,13 @@ impl World {
     /// so that the contact force is a function of where the two links are. Testing against the
     /// deformed envelopes fed each step's compression back into the next one and gained energy
     /// (+46 % over one collision of two blocks, not shrinking with the step; measured).
+    ///
+    /// Passive by construction, up to the integration error: the overlap `d` is the length of
+    /// P's segment inside the other envelope (continuous as the links move), P's share of it is
+    /// the same over the whole envelope, and the push is the gradient of ½ k d² (see
+    /// [`FleshContact::grad`]). Measured on a pile of three damped blocks with the adaptive
+    /// step off: every one-step rise below 1e-4 relative, 3.9e-4 J in all over the run (it was
+    /// 1.6e-2 and 1.3 J with the adaptive step on, before these three changes).
     pub fn flesh_vs_flesh(&mut self) {
         self.flesh_contacts.clear();
         let n = self.leaves.len();
@@ -1090,32 +1102,68 @@ impl World {
                 if !seg.intersects(&body.rest_box[e2]) {
                     continue;
                 }
-                let hit = body.rest_envelope[e2]
-                    .first_crossed_triangle(&a_2, &p_2)
-                    .and_then(|t| {
+                let env = &body.rest_envelope[e2];
+                let crossing = |from: f64| {
+                    let start = a_2 + (p_2 - a_2) * from;
+                    env.first_crossed_triangle(&start, &p_2).and_then(|t| {
                         let tri = body.envelope[e2][t as usize];
                         let [a, b, c] = tri.map(|v| el.rest_vertex(v));
                         crate::collision::segment_triangle(&a_2, &p_2, &a, &b, &c)
                             .map(|(f, w)| (f, w, tri))
-                    });
+                    })
+                };
+                // The overlap is the length of segment inside the envelope: from the entry to
+                // P, less the stretches outside when the segment leaves and comes back (through
+                // a chamfered corner, past a thin part). Continuous as the shapes move: a corner
+                // reaching the segment starts a contact at 0, not at its distance to P (which
+                // made contacts start centimetres deep: +1.6e-2 of a pile's energy in one step).
+                // Each crossing's outward unit normal over |cos| (e2's frame): their sum is how
+                // fast the inside length grows as e2 moves (the gradient the push follows).
+                let slope = |tri: [u32; 3]| {
+                    let [a, b, c] = tri.map(|v| el.rest_vertex(v));
+                    let n = (b - a).cross(&(c - a)).try_normalize(1e-300)?;
+                    let d = (p_2 - a_2).try_normalize(1e-300)?;
+                    Some(n / n.dot(&d).abs().max(COS_MIN))
+                };
+                let hit = crossing(0.0).map(|(f, w, tri)| {
+                    let mut inside = 1.0 - f;
+                    let mut grad = slope(tri).unwrap_or_else(Vec3::zeros);
+                    let mut at = f;
+                    // Out and in again, a few times at most (the envelopes are near convex).
+                    for _ in 0..3 {
+                        let Some((out, _, t_out)) = crossing(at + 1e-9).filter(|h| h.0 > at) else {
+                            break;
+                        };
+                        grad += slope(t_out).unwrap_or_else(Vec3::zeros);
+                        match crossing(out + 1e-9).filter(|h| h.0 > out) {
+                            Some((back, _, t_back)) => {
+                                inside -= back - out;
+                                grad += slope(t_back).unwrap_or_else(Vec3::zeros);
+                                at = back;
+                            }
+                            None => {
+                                inside -= 1.0 - out;
+                                break;
+                            }
+                        }
+                    }
+                    (1.0 - inside.max(0.0), w, tri, w2.rot * grad)
+                });
                 (hit, el.cylinders())
             };
             let (anchor, p) = (w1.transform_point(&anchor_l), w1.transform_point(&p_l));
-            let Some((f, bary, tri)) = hit else { continue };
+            let Some((f, bary, tri, grad)) = hit else {
+                continue;
+            };
             let k2 = self.bodies[b2].model.flesh.elements[e2].spring.stiffness;
-            // End points are rigid: no compliance.
+            // The end points (which have no spring) count as compliant as the facet's other
+            // corners for the split: the split is then the same over the whole envelope. With
+            // rigid end points it jumped when a segment moved from a side facet to an end fan
+            // (P's share of the overlap from ½ to all of it: +0.14 J in one step of a pile of
+            // blocks, measured). They are still not moved.
             let corners: [Option<usize>; 3] =
                 tri.map(|v| ((v as usize) < n2c).then_some(v as usize));
-            let denom = k1
-                + (0..3)
-                    .map(|j| {
-                        if corners[j].is_some() {
-                            bary[j] * k2
-                        } else {
-                            bary[j] * 1e12 * k2
-                        }
-                    })
-                    .sum::<f64>();
+            let denom = k1 + (0..3).map(|j| bary[j] * k2).sum::<f64>();
             let k = k1 / denom;
             // P moves to Mc along its own spring.
             let frac_mc = k + (1.0 - k) * f;
@@ -1221,6 +1269,7 @@ impl World {
                 depth: (1.0 - f) * rest,
                 x_p: rest - new_len,
                 normal,
+                grad,
             });
         }
         self.candidates = candidates;
@@ -1390,16 +1439,11 @@ impl World {
         // (in series with A, B, C's: the same force), equal and opposite on the other body.
         for k in 0..self.flesh_contacts.len() {
             let fc = self.flesh_contacts[k];
-            let (b1, e1, i) = fc.p;
+            let (b1, e1, _) = fc.p;
             let (b2, e2) = fc.q;
-            let (kp, cp, axis) = {
-                let b = &self.bodies[b1];
-                let e = &b.model.flesh.elements[e1];
-                (
-                    e.spring.stiffness,
-                    e.spring.damping,
-                    link_pose(b, e1).rot * e.axes[i],
-                )
+            let (kp, cp) = {
+                let e = &self.bodies[b1].model.flesh.elements[e1];
+                (e.spring.stiffness, e.spring.damping)
             };
             let v_rel = point_velocity(&self.bodies[b1], e1, &fc.point)
                 - point_velocity(&self.bodies[b2], e2, &fc.point);
@@ -1410,15 +1454,15 @@ impl World {
             } else {
                 0.0
             };
-            let push = normal_push(
-                kp * share,
-                cp * share,
-                fc.depth,
-                -axis.dot(&fc.normal),
-                -v_rel.dot(&fc.normal),
-            );
+            // The gradient of ½ k_s d² for both links' motion, plus damping of d's rate.
+            let g = fc.grad;
+            let s = (kp * share * fc.depth - cp * share * v_rel.dot(&g)).max(0.0);
+            let (push, n) = match g.try_normalize(1e-300) {
+                Some(n) => (s * g.norm(), n),
+                None => (0.0, fc.normal),
+            };
             let mu = self.bodies[b1].friction.max(self.bodies[b2].friction);
-            let f = fc.normal * push + friction_force(mu, push, &fc.normal, &v_rel);
+            let f = n * push + friction_force(mu, push, &n, &v_rel);
             apply_force(&mut self.bodies[b1], e1, &fc.point, &f);
             apply_force(&mut self.bodies[b2], e2, &fc.point, &(-f));
             self.flesh_contacts[k].force = f;
