@@ -9,4 +9,5 @@ pub mod collision;
 pub mod dynamics;
 pub mod flesh;
 pub mod model;
+pub mod ros;
 pub mod sim;

@@ -40,6 +40,27 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
         }
         None => None,
     };
+    // Recording: every `stride`-th output time.
+    let stride = (a.record_every / every).round();
+    if a.record.is_some() && !(stride >= 1.0 && (stride * every - a.record_every).abs() < 1e-9) {
+        return Err(anyhow::anyhow!(
+            "--record-every {} s must be a positive multiple of --output-every {} s",
+            a.record_every,
+            every
+        )
+        .into());
+    }
+    let stride = stride.max(1.0) as u64;
+    let mut rec = match &a.record {
+        Some(p) => {
+            let mut r = crate::ros::record::Recorder::create(p).map_err(anyhow::Error::from)?;
+            let o =
+                crate::ros::outputs::RecordedOutputs::new(&mut r).map_err(anyhow::Error::from)?;
+            Some((r, o))
+        }
+        None => None,
+    };
+    let mut rows_written = 0u64;
     let mut buf = ryu::Buffer::new();
     let start = world.totals();
     let mut e_max = start.energy;
@@ -52,28 +73,39 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let mut bar_shown = false;
-    let mut row = |world: &mut World, w: &mut Option<std::io::BufWriter<std::fs::File>>| {
-        let tot = world.totals();
-        e_max = e_max.max(tot.energy);
-        if let Some(w) = w.as_mut() {
-            write!(w, "{}", fmt_f64(world.t, &mut buf))?;
-            for b in &world.bodies {
-                for x in b.state.q.iter().chain(b.state.v.iter()) {
-                    write!(w, ",{}", fmt_f64(*x, &mut buf))?;
+    type Rec = Option<(
+        crate::ros::record::Recorder,
+        crate::ros::outputs::RecordedOutputs,
+    )>;
+    let mut row =
+        |world: &mut World, w: &mut Option<std::io::BufWriter<std::fs::File>>, rec: &mut Rec| {
+            let tot = world.totals();
+            e_max = e_max.max(tot.energy);
+            if let Some((r, o)) = rec.as_mut() {
+                if rows_written % stride == 0 {
+                    o.write(r, world)?;
                 }
             }
-            let fz: f64 = world.contacts.iter().map(|c| c.force.z).sum();
-            write!(
-                w,
-                ",{},{}",
-                world.contacts.len() + world.flesh_contacts.len(),
-                fmt_f64(fz, &mut buf)
-            )?;
-            writeln!(w, ",{}", fmt_f64(tot.energy, &mut buf))?;
-        }
-        Ok::<(), anyhow::Error>(())
-    };
-    row(&mut world, &mut out)?;
+            rows_written += 1;
+            if let Some(w) = w.as_mut() {
+                write!(w, "{}", fmt_f64(world.t, &mut buf))?;
+                for b in &world.bodies {
+                    for x in b.state.q.iter().chain(b.state.v.iter()) {
+                        write!(w, ",{}", fmt_f64(*x, &mut buf))?;
+                    }
+                }
+                let fz: f64 = world.contacts.iter().map(|c| c.force.z).sum();
+                write!(
+                    w,
+                    ",{},{}",
+                    world.contacts.len() + world.flesh_contacts.len(),
+                    fmt_f64(fz, &mut buf)
+                )?;
+                writeln!(w, ",{}", fmt_f64(tot.energy, &mut buf))?;
+            }
+            Ok::<(), anyhow::Error>(())
+        };
+    row(&mut world, &mut out, &mut rec)?;
     let mut next_row = 1u64;
     // Time ends on the duration and on every output time exactly: steps are shortened to land
     // there.
@@ -85,6 +117,10 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
         if let Err(e) = world.step_at_most(next_t - world.t) {
             if let Some(w) = out.as_mut() {
                 w.flush()?;
+            }
+            // The recording is closed properly: it ends with the last good state.
+            if let Some((r, _)) = rec.take() {
+                r.finish().map_err(anyhow::Error::from)?;
             }
             return Err(runtime_error(anyhow::anyhow!(
                 "{e} (try a smaller dt or dt_min)"
@@ -99,13 +135,16 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
         }
         if world.t >= next_t - snap {
             world.t = next_t;
-            row(&mut world, &mut out)?;
+            row(&mut world, &mut out, &mut rec)?;
             next_row += 1;
         }
     }
     bar.finish_and_clear();
     if let Some(w) = out.as_mut() {
         w.flush()?;
+    }
+    if let Some((r, _)) = rec.take() {
+        r.finish().map_err(anyhow::Error::from)?;
     }
     let wall = t0.elapsed().as_secs_f64();
     let end = world.totals();

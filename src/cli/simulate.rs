@@ -83,8 +83,16 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "DIR")]
     pub package_path: Vec<PathBuf>,
     /// Where to write the trajectory.
-    #[arg(long, value_name = "OUT.csv", required_unless_present = "scene")]
+    #[arg(long, value_name = "OUT.csv", required_unless_present_any = ["scene", "record"])]
     pub csv: Option<PathBuf>,
+    /// Record the run's outputs (/clock, /joint_states, /tf, /contacts, /contact_wrenches) to
+    /// an MCAP file in rosbag2's layout, logged at sim time (with --scene).
+    #[arg(long, value_name = "OUT.mcap", requires = "scene")]
+    pub record: Option<PathBuf>,
+    /// Record every this many seconds of sim time (a multiple of --output-every; 100 Hz, the
+    /// node's publish_rate_hz).
+    #[arg(long, default_value_t = 0.01, value_name = "S")]
+    pub record_every: f64,
 }
 
 /// A model and its initial state and inputs, from the command line.

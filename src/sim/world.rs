@@ -268,10 +268,17 @@ fn link_pose(b: &Body, e: usize) -> Pose {
 }
 
 fn frame_pose(b: &Body, f: usize) -> Pose {
-    let frame = &b.model.frames[f];
-    match frame.body {
-        Some(bi) => b.aux.pose_world[bi].compose(&frame.placement),
-        None => frame.placement,
+    b.frame_pose(f)
+}
+
+impl Body {
+    /// World pose of URDF frame `f` (a link) at the last detection: the state reached.
+    pub fn frame_pose(&self, f: usize) -> Pose {
+        let frame = &self.model.frames[f];
+        match frame.body {
+            Some(bi) => self.aux.pose_world[bi].compose(&frame.placement),
+            None => frame.placement,
+        }
     }
 }
 

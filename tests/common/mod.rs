@@ -36,3 +36,61 @@ pub fn assignments(pairs: &[(String, f64)]) -> String {
         .collect::<Vec<_>>()
         .join(",")
 }
+
+/// The Python peers the tests use (independent MCAP readers), pinned: tests/py/requirements.txt
+/// (which .ci/run installs the same way).
+pub const PY_REQUIREMENTS: &str = include_str!("../py/requirements.txt");
+
+/// A venv under target/pyenv with [`PY_REQUIREMENTS`], made on first use (by whichever test gets there
+/// first; the others wait). Panics, loudly, if it cannot be made: the tests never skip.
+pub fn python() -> PathBuf {
+    let dir = repo("target/pyenv");
+    let py = dir.join("bin/python");
+    let ready = dir.join("ready");
+    let lock = repo("target/pyenv.lock");
+    loop {
+        if ready.is_file() {
+            return py;
+        }
+        if std::fs::create_dir(&lock).is_ok() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    }
+    // We hold the lock: make the venv (again, if a run was cut short).
+    let run = |c: &mut Command| {
+        let o = c.output().expect("runs python3");
+        assert!(
+            o.status.success(),
+            "making the test venv failed ({c:?}): {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    if !ready.is_file() {
+        run(Command::new("python3")
+            .args(["-m", "venv", "--clear"])
+            .arg(&dir));
+        run(Command::new(&py)
+            .args(["-m", "pip", "install", "--quiet", "-r"])
+            .arg(repo("tests/py/requirements.txt")));
+        std::fs::write(&ready, PY_REQUIREMENTS).unwrap();
+    }
+    let _ = std::fs::remove_dir(&lock);
+    py
+}
+
+/// Runs `script` (under tests/py/) with the test venv's Python; its stdout, or a panic with
+/// its stderr.
+pub fn run_py(script: &str, args: &[&str]) -> String {
+    let o = Command::new(python())
+        .arg(repo("tests/py").join(script))
+        .args(args)
+        .output()
+        .expect("runs the venv's python");
+    assert!(
+        o.status.success(),
+        "{script} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}

@@ -1,0 +1,197 @@
+//! What the simulation publishes, as ROS 2 messages built from a [`World`]: joint states, the
+//! links' transforms, the contacts and the net contact wrench per link. The same builders serve
+//! the node, `simulate --record` and `replay`.
+
+use super::msg::*;
+use super::record::{Channel, Qos, RecordError, Recorder};
+use crate::dynamics::spatial::Vec3;
+use crate::sim::world::World;
+
+/// The world frame every pose is given in (REP 105's fixed frame of a simulation).
+pub const WORLD_FRAME: &str = "world";
+
+/// A link's frame name on /tf: the link's name, prefixed `<body>/` when the scene has several
+/// bodies (five skittles share their link names).
+pub fn link_frame(world: &World, body: usize, link: &str) -> String {
+    if world.bodies.len() > 1 {
+        format!("{}/{link}", world.bodies[body].name)
+    } else {
+        link.to_string()
+    }
+}
+
+fn header(t: f64) -> Header {
+    Header {
+        stamp: Time::from_secs(t),
+        frame_id: WORLD_FRAME.into(),
+    }
+}
+
+/// Every 1-DOF joint: position, velocity and the torque applied over the last step (names
+/// prefixed `<body>/` when there are several bodies).
+pub fn joint_states(world: &World) -> JointState {
+    let mut m = JointState {
+        header: header(world.t),
+        ..Default::default()
+    };
+    m.header.frame_id.clear();
+    for (bi, b) in world.bodies.iter().enumerate() {
+        for j in &b.model.bodies {
+            if j.nv() != 1 {
+                continue;
+            }
+            m.name.push(link_frame(world, bi, &j.joint));
+            m.position.push(b.state.q[j.idx_q]);
+            m.velocity.push(b.state.v[j.idx_v]);
+            m.effort.push(b.inputs.tau[j.idx_v]);
+        }
+    }
+    m
+}
+
+/// world → every link of every body (floating bases too).
+pub fn transforms(world: &World) -> TFMessage {
+    let mut m = TFMessage::default();
+    for (bi, b) in world.bodies.iter().enumerate() {
+        for (f, frame) in b.model.frames.iter().enumerate() {
+            let p = b.frame_pose(f);
+            m.transforms.push(TransformStamped {
+                header: header(world.t),
+                child_frame_id: link_frame(world, bi, &frame.name),
+                transform: Transform {
+                    translation: Vector3::from(&p.trans),
+                    rotation: Quaternion::from(&p.rot),
+                },
+            });
+        }
+    }
+    m
+}
+
+/// Every contact, as each coated side feels it (a flesh–flesh contact appears once per side).
+pub fn contacts(world: &World) -> ContactArray {
+    let mut m = ContactArray {
+        header: header(world.t),
+        contacts: Vec::new(),
+    };
+    let link_of = |b: usize, e: usize| world.bodies[b].model.flesh.elements[e].link.clone();
+    for c in &world.contacts {
+        m.contacts.push(Contact {
+            body: world.bodies[c.body].name.clone(),
+            link: link_of(c.body, c.element),
+            other_body: world.obstacle_names[c.obstacle].clone(),
+            other_link: String::new(),
+            position: Point::from(&c.point),
+            normal: Vector3::from(&c.normal),
+            depth: c.depth,
+            force: Vector3::from(&c.force),
+        });
+    }
+    for c in &world.flesh_contacts {
+        let (b1, e1, _) = c.p;
+        let (b2, e2) = c.q;
+        for (me, mine, other, theirs, sign) in [(b1, e1, b2, e2, 1.0), (b2, e2, b1, e1, -1.0)] {
+            m.contacts.push(Contact {
+                body: world.bodies[me].name.clone(),
+                link: link_of(me, mine),
+                other_body: world.bodies[other].name.clone(),
+                other_link: link_of(other, theirs),
+                position: Point::from(&c.point),
+                normal: Vector3::from(&(c.normal * sign)),
+                depth: c.depth,
+                force: Vector3::from(&(c.force * sign)),
+            });
+        }
+    }
+    m
+}
+
+/// The net contact wrench on each link in contact: force, and torque about the link frame's
+/// origin, world frame. Links in the order of the contacts that first touch them.
+pub fn contact_wrenches(world: &World) -> LinkWrenchArray {
+    let cs = contacts(world);
+    let mut m = LinkWrenchArray {
+        header: cs.header.clone(),
+        wrenches: Vec::new(),
+    };
+    for c in &cs.contacts {
+        let Some(bi) = world.bodies.iter().position(|b| b.name == c.body) else {
+            continue;
+        };
+        let b = &world.bodies[bi];
+        let Some(f) = b.model.frame_index(&c.link) else {
+            continue;
+        };
+        let origin = b.frame_pose(f).trans;
+        let x = Vec3::new(c.position.x, c.position.y, c.position.z) - origin;
+        let force = Vec3::new(c.force.x, c.force.y, c.force.z);
+        let torque = x.cross(&force);
+        let w = match m
+            .wrenches
+            .iter_mut()
+            .find(|w| w.body == c.body && w.link == c.link)
+        {
+            Some(w) => w,
+            None => {
+                m.wrenches.push(LinkWrench {
+                    body: c.body.clone(),
+                    link: c.link.clone(),
+                    wrench: Wrench::default(),
+                });
+                m.wrenches.last_mut().unwrap()
+            }
+        };
+        w.wrench.force.x += force.x;
+        w.wrench.force.y += force.y;
+        w.wrench.force.z += force.z;
+        w.wrench.torque.x += torque.x;
+        w.wrench.torque.y += torque.y;
+        w.wrench.torque.z += torque.z;
+    }
+    m
+}
+
+/// The simulation's output topics in a recording.
+pub struct RecordedOutputs {
+    clock: Channel,
+    joint_states: Channel,
+    tf: Channel,
+    contacts: Channel,
+    wrenches: Channel,
+}
+
+impl RecordedOutputs {
+    pub fn new(rec: &mut Recorder) -> Result<Self, RecordError> {
+        Ok(Self {
+            clock: rec.channel("/clock", "rosgraph_msgs/msg/Clock", Qos::CLOCK)?,
+            joint_states: rec.channel(
+                "/joint_states",
+                "sensor_msgs/msg/JointState",
+                Qos::DEFAULT,
+            )?,
+            tf: rec.channel("/tf", "tf2_msgs/msg/TFMessage", Qos::TF)?,
+            contacts: rec.channel("/contacts", "soft_skin_msgs/msg/ContactArray", Qos::DEFAULT)?,
+            wrenches: rec.channel(
+                "/contact_wrenches",
+                "soft_skin_msgs/msg/LinkWrenchArray",
+                Qos::DEFAULT,
+            )?,
+        })
+    }
+
+    /// Everything the world publishes now, logged at its sim time.
+    pub fn write(&self, rec: &mut Recorder, world: &World) -> Result<(), RecordError> {
+        let ns = Time::from_secs(world.t).nanos();
+        rec.write(
+            self.clock,
+            ns,
+            &Clock {
+                clock: Time::from_secs(world.t),
+            },
+        )?;
+        rec.write(self.joint_states, ns, &joint_states(world))?;
+        rec.write(self.tf, ns, &transforms(world))?;
+        rec.write(self.contacts, ns, &contacts(world))?;
+        rec.write(self.wrenches, ns, &contact_wrenches(world))
+    }
+}

@@ -1,0 +1,205 @@
+//! MCAP recordings in rosbag2's layout: profile `ros2`, schema `pkg/msg/Type` encoded
+//! `ros2msg` with its dependencies, messages `cdr`, channel metadata `offered_qos_profiles`,
+//! chunked and zstd-compressed, summary and indexes at the end. A recording cut short (a crash,
+//! SIGKILL) keeps every completed chunk readable: chunks are written as they fill.
+
+use super::msg::to_cdr;
+use super::schema::ros2msg;
+use mcap::records::MessageHeader;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+/// A topic's QoS as rosbag2 writes it (`offered_qos_profiles`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Qos {
+    pub reliable: bool,
+    pub transient_local: bool,
+    pub depth: u32,
+}
+
+impl Qos {
+    /// ROS 2's default: reliable, volatile, keep last 10.
+    pub const DEFAULT: Qos = Qos {
+        reliable: true,
+        transient_local: false,
+        depth: 10,
+    };
+    pub const TF: Qos = Qos {
+        reliable: true,
+        transient_local: false,
+        depth: 100,
+    };
+    pub const TF_STATIC: Qos = Qos {
+        reliable: true,
+        transient_local: true,
+        depth: 1,
+    };
+    pub const CLOCK: Qos = Qos {
+        reliable: false,
+        transient_local: false,
+        depth: 1,
+    };
+
+    /// rosbag2's YAML (enum values as rmw's: reliability 1 reliable / 2 best effort,
+    /// durability 1 transient local / 2 volatile, history 1 keep last).
+    pub fn yaml(&self) -> String {
+        let inf = "\n    sec: 2147483647\n    nsec: 4294967295";
+        format!(
+            "- history: 1\n  depth: {}\n  reliability: {}\n  durability: {}\n  deadline:{inf}\n  \
+             lifespan:{inf}\n  liveliness: 1\n  liveliness_lease_duration:{inf}\n  \
+             avoid_ros_namespace_conventions: false",
+            self.depth,
+            if self.reliable { 1 } else { 2 },
+            if self.transient_local { 1 } else { 2 }
+        )
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("{path}: cannot write the recording: {msg}")]
+    Io { path: String, msg: String },
+    #[error("no MCAP schema for message type '{0}'")]
+    UnknownType(String),
+    #[error("{path}: topic '{topic}': {msg}")]
+    Message {
+        path: String,
+        topic: String,
+        msg: String,
+    },
+}
+
+pub struct Recorder {
+    writer: mcap::Writer<BufWriter<File>>,
+    path: String,
+    /// Per channel: its topic and the next sequence number.
+    channels: Vec<(String, u32)>,
+    schemas: BTreeMap<String, u16>,
+    buf: Vec<u8>,
+}
+
+/// A channel of a [`Recorder`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Channel(usize, u16);
+
+impl Recorder {
+    pub fn create(path: &Path) -> Result<Recorder, RecordError> {
+        let p = path.display().to_string();
+        let io = |e: &dyn std::fmt::Display| RecordError::Io {
+            path: p.clone(),
+            msg: e.to_string(),
+        };
+        let file = File::create(path).map_err(|e| io(&e))?;
+        let mut writer = mcap::WriteOptions::new()
+            .profile("ros2")
+            .library(concat!("soft_skin ", env!("CARGO_PKG_VERSION")))
+            .compression(Some(mcap::Compression::Zstd))
+            // Small chunks: a recording cut short loses at most one chunk (~0.25 MiB).
+            .chunk_size(Some(256 * 1024))
+            .create(BufWriter::new(file))
+            .map_err(|e| io(&e))?;
+        let mut meta = BTreeMap::new();
+        meta.insert(
+            "serialized_metadata".to_string(),
+            "rosbag2_bagfile_information:\n  version: 8\n  storage_identifier: mcap\n".to_string(),
+        );
+        writer
+            .write_metadata(&mcap::records::Metadata {
+                name: "rosbag2".into(),
+                metadata: meta,
+            })
+            .map_err(|e| io(&e))?;
+        Ok(Recorder {
+            writer,
+            path: p,
+            channels: Vec::new(),
+            schemas: BTreeMap::new(),
+            buf: Vec::with_capacity(1 << 16),
+        })
+    }
+
+    /// A channel for `topic` of `msg_type` (`pkg/msg/Type`).
+    pub fn channel(
+        &mut self,
+        topic: &str,
+        msg_type: &str,
+        qos: Qos,
+    ) -> Result<Channel, RecordError> {
+        let io = |e: mcap::McapError| RecordError::Io {
+            path: self.path.clone(),
+            msg: e.to_string(),
+        };
+        let schema = match self.schemas.get(msg_type) {
+            Some(&id) => id,
+            None => {
+                let text =
+                    ros2msg(msg_type).ok_or_else(|| RecordError::UnknownType(msg_type.into()))?;
+                let id = self
+                    .writer
+                    .add_schema(msg_type, "ros2msg", text.as_bytes())
+                    .map_err(io)?;
+                self.schemas.insert(msg_type.to_string(), id);
+                id
+            }
+        };
+        let mut meta = BTreeMap::new();
+        meta.insert("offered_qos_profiles".to_string(), qos.yaml());
+        let id = self
+            .writer
+            .add_channel(schema, topic, "cdr", &meta)
+            .map_err(|e| RecordError::Io {
+                path: self.path.clone(),
+                msg: e.to_string(),
+            })?;
+        self.channels.push((topic.to_string(), 0));
+        Ok(Channel(self.channels.len() - 1, id))
+    }
+
+    /// Write `msg` on `ch`, logged at `log_ns` (receive or publish time; sim time in replay).
+    pub fn write<T: Serialize>(
+        &mut self,
+        ch: Channel,
+        log_ns: u64,
+        msg: &T,
+    ) -> Result<(), RecordError> {
+        let (topic, seq) = &mut self.channels[ch.0];
+        to_cdr(msg, &mut self.buf).map_err(|m| RecordError::Message {
+            path: self.path.clone(),
+            topic: topic.clone(),
+            msg: m,
+        })?;
+        *seq += 1;
+        let header = MessageHeader {
+            channel_id: ch.1,
+            sequence: *seq,
+            log_time: log_ns,
+            publish_time: log_ns,
+        };
+        self.writer
+            .write_to_known_channel(&header, &self.buf)
+            .map_err(|e| RecordError::Io {
+                path: self.path.clone(),
+                msg: e.to_string(),
+            })
+    }
+
+    /// Write the last chunk, the summary and the indexes.
+    pub fn finish(mut self) -> Result<(), RecordError> {
+        let path = self.path.clone();
+        self.writer.finish().map_err(|e| RecordError::Io {
+            path: path.clone(),
+            msg: e.to_string(),
+        })?;
+        use std::io::Write;
+        self.writer
+            .into_inner()
+            .flush()
+            .map_err(|e| RecordError::Io {
+                path,
+                msg: e.to_string(),
+            })
+    }
+}

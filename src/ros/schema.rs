@@ -1,0 +1,151 @@
+//! `.msg` definitions for MCAP schemas, rosbag2's way: the type's own text, then every
+//! dependency (depth-first, each once) after a line of 80 `=` and `MSG: pkg/Type`. Without the
+//! dependencies neither rosbags nor mcap_ros2 can decode (measured here).
+
+/// (full name `pkg/msg/Type`, its `.msg` text, the types its fields name, as `pkg/Type`).
+const DEFS: &[(&str, &str, &[&str])] = &[
+    (
+        "builtin_interfaces/msg/Time",
+        "int32 sec\nuint32 nanosec\n",
+        &[],
+    ),
+    (
+        "std_msgs/msg/Header",
+        "builtin_interfaces/Time stamp\nstring frame_id\n",
+        &["builtin_interfaces/Time"],
+    ),
+    (
+        "geometry_msgs/msg/Vector3",
+        "float64 x\nfloat64 y\nfloat64 z\n",
+        &[],
+    ),
+    (
+        "geometry_msgs/msg/Point",
+        "float64 x\nfloat64 y\nfloat64 z\n",
+        &[],
+    ),
+    (
+        "geometry_msgs/msg/Quaternion",
+        "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n",
+        &[],
+    ),
+    (
+        "geometry_msgs/msg/Pose",
+        "Point position\nQuaternion orientation\n",
+        &["geometry_msgs/Point", "geometry_msgs/Quaternion"],
+    ),
+    (
+        "geometry_msgs/msg/Transform",
+        "Vector3 translation\nQuaternion rotation\n",
+        &["geometry_msgs/Vector3", "geometry_msgs/Quaternion"],
+    ),
+    (
+        "geometry_msgs/msg/TransformStamped",
+        "std_msgs/Header header\nstring child_frame_id\nTransform transform\n",
+        &["std_msgs/Header", "geometry_msgs/Transform"],
+    ),
+    (
+        "geometry_msgs/msg/Wrench",
+        "Vector3 force\nVector3 torque\n",
+        &["geometry_msgs/Vector3"],
+    ),
+    (
+        "tf2_msgs/msg/TFMessage",
+        "geometry_msgs/TransformStamped[] transforms\n",
+        &["geometry_msgs/TransformStamped"],
+    ),
+    (
+        "rosgraph_msgs/msg/Clock",
+        "builtin_interfaces/Time clock\n",
+        &["builtin_interfaces/Time"],
+    ),
+    (
+        "sensor_msgs/msg/JointState",
+        "std_msgs/Header header\n\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n",
+        &["std_msgs/Header"],
+    ),
+    (
+        "std_msgs/msg/MultiArrayDimension",
+        "string label\nuint32 size\nuint32 stride\n",
+        &[],
+    ),
+    (
+        "std_msgs/msg/MultiArrayLayout",
+        "MultiArrayDimension[] dim\nuint32 data_offset\n",
+        &["std_msgs/MultiArrayDimension"],
+    ),
+    (
+        "std_msgs/msg/Float64MultiArray",
+        "MultiArrayLayout layout\nfloat64[] data\n",
+        &["std_msgs/MultiArrayLayout"],
+    ),
+    (
+        "soft_skin_msgs/msg/Contact",
+        include_str!("../../msg/soft_skin_msgs/msg/Contact.msg"),
+        &["geometry_msgs/Point", "geometry_msgs/Vector3"],
+    ),
+    (
+        "soft_skin_msgs/msg/ContactArray",
+        include_str!("../../msg/soft_skin_msgs/msg/ContactArray.msg"),
+        &["std_msgs/Header", "soft_skin_msgs/Contact"],
+    ),
+    (
+        "soft_skin_msgs/msg/LinkWrench",
+        include_str!("../../msg/soft_skin_msgs/msg/LinkWrench.msg"),
+        &["geometry_msgs/Wrench"],
+    ),
+    (
+        "soft_skin_msgs/msg/LinkWrenchArray",
+        include_str!("../../msg/soft_skin_msgs/msg/LinkWrenchArray.msg"),
+        &["std_msgs/Header", "soft_skin_msgs/LinkWrench"],
+    ),
+];
+
+fn find(name: &str) -> Option<&'static (&'static str, &'static str, &'static [&'static str])> {
+    // `pkg/Type` or `pkg/msg/Type`.
+    let full = match name.split('/').collect::<Vec<_>>()[..] {
+        [p, t] => format!("{p}/msg/{t}"),
+        _ => name.to_string(),
+    };
+    DEFS.iter().find(|d| d.0 == full)
+}
+
+/// The MCAP schema text (encoding `ros2msg`) of `pkg/msg/Type`, or `None` if unknown here.
+pub fn ros2msg(name: &str) -> Option<String> {
+    let (_, text, deps) = find(name)?;
+    let mut out = text.to_string();
+    let mut seen: Vec<&str> = Vec::new();
+    fn walk(deps: &[&'static str], seen: &mut Vec<&'static str>, out: &mut String) {
+        for &d in deps {
+            if seen.contains(&d) {
+                continue;
+            }
+            seen.push(d);
+            let (_, text, sub) = find(d).expect("every dependency is defined");
+            out.push_str(&"=".repeat(80));
+            out.push_str(&format!("\nMSG: {d}\n"));
+            out.push_str(text);
+            walk(sub, seen, out);
+        }
+    }
+    walk(deps, &mut seen, &mut out);
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn every_dependency_is_defined_and_listed_once() {
+        for (name, _, _) in super::DEFS {
+            let s = super::ros2msg(name).unwrap();
+            let mut msgs: Vec<&str> = s.lines().filter(|l| l.starts_with("MSG: ")).collect();
+            let n = msgs.len();
+            msgs.sort();
+            msgs.dedup();
+            assert_eq!(n, msgs.len(), "{name}");
+        }
+        let js = super::ros2msg("sensor_msgs/msg/JointState").unwrap();
+        assert!(js.contains("MSG: std_msgs/Header\n"));
+        assert!(js.contains("MSG: builtin_interfaces/Time\nint32 sec"));
+    }
+}

@@ -1,0 +1,142 @@
+//! MCAP recordings (`simulate --scene … --record`) read back by two independent readers:
+//! rosbags' AnyReader and mcap + mcap-ros2-support (Python, pinned, in a venv under target/).
+
+mod common;
+use common::*;
+use soft_skin::cli::csv::Table;
+use std::process::Command;
+
+#[test]
+fn a_recording_is_decoded_by_independent_readers_with_the_simulated_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mcap, csv) = (dir.path().join("run.mcap"), dir.path().join("run.csv"));
+    let o = soft_skin(&[
+        "simulate",
+        "--scene",
+        repo("urdf/panda_box.scene.toml").to_str().unwrap(),
+        "--duration",
+        "0.3",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--record",
+        mcap.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value =
+        serde_json::from_str(&run_py("read_mcap.py", &[mcap.to_str().unwrap()])).unwrap();
+    assert_eq!(j["profile"], "ros2");
+    let expect = [
+        ("/clock", "rosgraph_msgs/msg/Clock", "reliability: 2"),
+        (
+            "/joint_states",
+            "sensor_msgs/msg/JointState",
+            "reliability: 1",
+        ),
+        ("/tf", "tf2_msgs/msg/TFMessage", "depth: 100"),
+        (
+            "/contacts",
+            "soft_skin_msgs/msg/ContactArray",
+            "reliability: 1",
+        ),
+        (
+            "/contact_wrenches",
+            "soft_skin_msgs/msg/LinkWrenchArray",
+            "reliability: 1",
+        ),
+    ];
+    for (topic, ty, qos) in expect {
+        let c = &j["channels"][topic];
+        assert_eq!(c["type"], ty, "{topic}");
+        assert_eq!(c["encoding"], "cdr");
+        assert_eq!(c["schema_encoding"], "ros2msg");
+        assert!(
+            c["qos"].as_str().unwrap().contains(qos),
+            "{topic}: {}",
+            c["qos"]
+        );
+        // 0 … 0.3 s every 10 ms.
+        assert_eq!(c["count"], 31, "{topic}");
+    }
+    assert_eq!(j["mcap_ros2_count"], 155, "mcap_ros2 decoded every message");
+    assert_eq!(j["agree"], true, "the two readers decode the same values");
+
+    // The recorded joint states are the simulated ones, bit for bit, at sim-time log times.
+    let t = Table::read(&csv).unwrap();
+    let names: Vec<String> = (1..=7).map(|k| format!("panda_joint{k}")).collect();
+    let states = j["rosbags"]["/joint_states"].as_array().unwrap();
+    let contacts = j["rosbags"]["/contacts"].as_array().unwrap();
+    let mut pushing = 0;
+    for (k, s) in states.iter().enumerate() {
+        let row = &t.rows[k * 10];
+        let time = row[0];
+        let m = &s["msg"];
+        assert_eq!(s["log_time"].as_u64().unwrap(), (time * 1e9).round() as u64);
+        let stamp = &m["header"]["stamp"];
+        assert_eq!(
+            stamp["sec"].as_u64().unwrap() * 1_000_000_000 + stamp["nanosec"].as_u64().unwrap(),
+            (time * 1e9).round() as u64
+        );
+        for (i, n) in names.iter().enumerate() {
+            assert_eq!(m["name"][i], n.as_str());
+            let q = t.column(&format!("q_{n}")).unwrap();
+            assert_eq!(m["position"][i].as_f64().unwrap(), row[q], "{n} at {time}");
+        }
+        // The contacts' forces add up to the CSV's total normal force on the obstacles.
+        let fz: f64 = contacts[k]["msg"]["contacts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["force"]["z"].as_f64().unwrap())
+            .sum();
+        let col = t.column("contact_force_z").unwrap();
+        assert!((fz - row[col]).abs() <= 1e-12 * row[col].abs().max(1.0));
+        let on_box = contacts[k]["msg"]["contacts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|c| c["other_body"] == "box" && c["link"] == "panda_hand")
+            .count();
+        pushing += (on_box > 0) as usize;
+    }
+    assert!(
+        pushing > 20,
+        "the hand is on the box in {pushing} of 31 records"
+    );
+}
+
+#[test]
+fn a_recording_cut_short_by_sigkill_keeps_its_completed_chunks() {
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("killed.mcap");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_soft_skin"))
+        .args([
+            "simulate",
+            "--scene",
+            repo("urdf/panda_push.scene.toml").to_str().unwrap(),
+            "--duration",
+            "10000",
+            "--record",
+            mcap.to_str().unwrap(),
+            "--record-every",
+            "0.001",
+        ])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until a few chunks (256 KiB each) are on disk, then SIGKILL.
+    let t0 = std::time::Instant::now();
+    while std::fs::metadata(&mcap).map(|m| m.len()).unwrap_or(0) < 1_000_000 {
+        assert!(t0.elapsed().as_secs() < 60, "the recording does not grow");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let j: serde_json::Value = serde_json::from_str(&run_py(
+        "read_mcap.py",
+        &[mcap.to_str().unwrap(), "--stream"],
+    ))
+    .unwrap();
+    let n = j["stream_count"].as_u64().unwrap();
+    println!("killed recording: {n} messages readable");
+    assert!(n > 100, "{n}");
+}
