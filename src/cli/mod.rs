@@ -9,6 +9,7 @@ pub mod coat;
 mod compare;
 pub mod csv;
 mod names;
+mod replay;
 mod scene_run;
 mod simulate;
 
@@ -63,6 +64,9 @@ enum Command {
     Bench(bench::BenchCommand),
     /// Compare a trajectory CSV with a reference CSV (max error per column group).
     Compare(compare::CompareArgs),
+    /// Replay the torque commands of an MCAP recording through the simulation, offline and
+    /// deterministically, into another MCAP recording.
+    Replay(replay::ReplayArgs),
 }
 
 /// Parses arguments, runs, prints errors; returns the process exit status.
@@ -79,6 +83,7 @@ pub fn main() -> i32 {
         Command::Bench(b) => bench::run(b),
         Command::Coat(a) => coat::run(a),
         Command::Compare(a) => compare::run(a),
+        Command::Replay(a) => replay::run(a),
     };
     match result {
         Ok(()) => 0,

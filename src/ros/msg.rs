@@ -220,8 +220,9 @@ mod tests {
 
     #[test]
     fn joint_state_cdr_layout() {
-        // Hand-laid CDR: stamp (8), frame_id "w" (len 2 + "w\0", pad to 4), name ["a"],
-        // position [1.0] aligned to 8 after the header.
+        // Hand-laid CDR: stamp (8), frame_id "w" (len 2 + "w\0", padded to 4), name ["a"],
+        // position [1.0]: its count ends at offset 32 after the header, where the float64 sits
+        // aligned (alignment counts from after the 4-byte header).
         let m = JointState {
             header: Header {
                 stamp: Time { sec: 1, nanosec: 2 },
@@ -243,7 +244,6 @@ mod tests {
         want.extend_from_slice(&2u32.to_le_bytes());
         want.extend_from_slice(b"a\0\0\0");
         want.extend_from_slice(&1u32.to_le_bytes());
-        want.extend_from_slice(&[0, 0, 0, 0]); // pad to 8 (offset 28 → 32)
         want.extend_from_slice(&1.0f64.to_le_bytes());
         want.extend_from_slice(&0u32.to_le_bytes());
         want.extend_from_slice(&0u32.to_le_bytes());

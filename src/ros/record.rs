@@ -186,6 +186,24 @@ impl Recorder {
             })
     }
 
+    /// Write already-encoded CDR bytes on `ch` (a received message, as it came).
+    pub fn write_raw(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Result<(), RecordError> {
+        let (_, seq) = &mut self.channels[ch.0];
+        *seq += 1;
+        let header = MessageHeader {
+            channel_id: ch.1,
+            sequence: *seq,
+            log_time: log_ns,
+            publish_time: log_ns,
+        };
+        self.writer
+            .write_to_known_channel(&header, data)
+            .map_err(|e| RecordError::Io {
+                path: self.path.clone(),
+                msg: e.to_string(),
+            })
+    }
+
     /// Write the last chunk, the summary and the indexes.
     pub fn finish(mut self) -> Result<(), RecordError> {
         let path = self.path.clone();

@@ -323,6 +323,25 @@ fn normal_push(k: f64, c: f64, x: f64, cos: f64, approach: f64) -> f64 {
     (k * x / cos + c * approach / (cos * cos)).max(0.0)
 }
 
+/// The joint torques to hold over the next step: the commanded ones, plus g(q) with gravity
+/// compensation, plus the joint-space hold. (Gravity compensation's RNEA reuses the scratch.)
+fn joint_torques(b: &mut Body) {
+    b.inputs.tau.copy_from(&b.torque);
+    if b.gravity_compensation {
+        crate::dynamics::rnea::gravity_torques(&b.model, &b.state.q, &mut b.aux);
+        b.inputs.tau += &b.aux.tau;
+    }
+    if b.held {
+        for j in &b.model.bodies {
+            if j.nv() == 1 {
+                let (iq, iv) = (j.idx_q, j.idx_v);
+                b.inputs.tau[iv] +=
+                    b.hold_kp[iv] * (b.hold_q[iq] - b.state.q[iq]) - b.hold_kd[iv] * b.state.v[iv];
+            }
+        }
+    }
+}
+
 /// `dst = src` for two states of one model, without allocating.
 fn copy_state(dst: &mut State, src: &State) {
     dst.q.copy_from(&src.q);
@@ -678,7 +697,14 @@ impl World {
         self.save();
         let mut last_excess: Option<f64> = None;
         loop {
-            let dt = self.dt_now.min(max_dt);
+            // A `max_dt` that falls short of the step by rounding only (time landing on an
+            // output time after sums of steps) takes the whole step: the steps then do not
+            // depend on where the caller lands, so a replay repeats a run bit for bit.
+            let dt = if max_dt >= self.dt_now * (1.0 - 1e-9) {
+                self.dt_now
+            } else {
+                max_dt
+            };
             self.integrate(dt);
             self.t = self.saved_t + dt;
             self.move_obstacles();
@@ -1486,20 +1512,7 @@ impl World {
             let en = energy(&b.model, &b.aux);
             b.energy.kinetic = en.kinetic;
             b.energy.potential = en.potential;
-            b.inputs.tau.copy_from(&b.torque);
-            if b.gravity_compensation {
-                crate::dynamics::rnea::gravity_torques(&b.model, &b.state.q, &mut b.aux);
-                b.inputs.tau += &b.aux.tau;
-            }
-            if b.held {
-                for j in &b.model.bodies {
-                    if j.nv() == 1 {
-                        let (iq, iv) = (j.idx_q, j.idx_v);
-                        b.inputs.tau[iv] += b.hold_kp[iv] * (b.hold_q[iq] - b.state.q[iq])
-                            - b.hold_kd[iv] * b.state.v[iv];
-                    }
-                }
-            }
+            joint_torques(b);
             for k in 0..b.forces.len() {
                 let f = &b.forces[k];
                 if !(t >= f.start && t < f.end) {
@@ -1514,6 +1527,14 @@ impl World {
                     b.inputs.f_ext_world[bi] += Force::new(x.cross(&force) + torque, force);
                 }
             }
+        }
+    }
+
+    /// Recompute the joint torques to apply from now on (after `torque` changed: a command
+    /// arrived), without waiting for the next detection.
+    pub fn refresh_torques(&mut self) {
+        for b in &mut self.bodies {
+            joint_torques(b);
         }
     }
 

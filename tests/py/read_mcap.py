@@ -14,10 +14,12 @@ from pathlib import Path
 
 
 def todict(m):
+    if isinstance(m, float) and m != m:
+        return None  # NaN: JSON has none
     if isinstance(m, (int, float, str, bool)) or m is None:
         return m
     if hasattr(m, "tolist"):
-        return m.tolist()
+        return todict(m.tolist())
     if isinstance(m, (list, tuple)):
         return [todict(x) for x in m]
     if hasattr(m, "__slots__") or hasattr(m, "__dataclass_fields__") or hasattr(m, "__dict__"):

@@ -1,0 +1,227 @@
+//! `soft_skin replay`: commands written by an independent MCAP writer (mcap-ros2-support) drive
+//! the simulation as the same torques given by a scene do; the same input gives the same bytes;
+//! bad commands and bad files give clear messages, never a crash.
+
+mod common;
+use common::*;
+use serde_json::{json, Value};
+use std::path::Path;
+
+fn write_commands(dir: &Path, name: &str, spec: &Value) -> std::path::PathBuf {
+    let spec_path = dir.join(format!("{name}.json"));
+    std::fs::write(&spec_path, spec.to_string()).unwrap();
+    let out = dir.join(format!("{name}.mcap"));
+    // Small chunks (4 KiB), so that a cut file loses only its tail.
+    run_py(
+        "write_commands.py",
+        &[out.to_str().unwrap(), spec_path.to_str().unwrap(), "4096"],
+    );
+    out
+}
+
+fn read(mcap: &Path) -> Value {
+    serde_json::from_str(&run_py("read_mcap.py", &[mcap.to_str().unwrap()])).unwrap()
+}
+
+fn pendulum_scene(dir: &Path, name: &str, torque: &str) -> std::path::PathBuf {
+    let p = dir.join(name);
+    std::fs::write(
+        &p,
+        format!(
+            "dt = 0.001\nduration = 1.0\n[[body]]\nname = \"arm\"\nurdf = {:?}\ntorque = {{ {torque} }}\n",
+            repo("urdf/double_pendulum.urdf").display().to_string()
+        ),
+    )
+    .unwrap();
+    p
+}
+
+#[test]
+fn replayed_commands_act_as_the_same_torques_given_by_a_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // The reference: the scene's own constant torque on joint 1.
+    let with = pendulum_scene(d, "with.scene.toml", "joint1 = 0.5");
+    let a = d.join("a.mcap");
+    let o = soft_skin(&[
+        "simulate",
+        "--scene",
+        with.to_str().unwrap(),
+        "--record",
+        a.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The same torque as commands every 0.1 s (well within the 0.5 s timeout).
+    let spec: Vec<Value> = (0..=10)
+        .map(|k| json!({"t": k as f64 * 0.1, "topic": "/joint_commands", "name": ["joint1"], "effort": [0.5]}))
+        .collect();
+    let cmds = write_commands(d, "cmds", &Value::Array(spec));
+    let without = pendulum_scene(d, "without.scene.toml", "");
+    let (b1, b2) = (d.join("b1.mcap"), d.join("b2.mcap"));
+    for b in [&b1, &b2] {
+        let o = soft_skin(&[
+            "replay",
+            "--input",
+            cmds.to_str().unwrap(),
+            "--scene",
+            without.to_str().unwrap(),
+            "--output",
+            b.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            stdout(&o).contains("11 commands (11 applied, 0 rejected)"),
+            "{}",
+            stdout(&o)
+        );
+    }
+    // Deterministic: byte for byte.
+    assert_eq!(std::fs::read(&b1).unwrap(), std::fs::read(&b2).unwrap());
+    let (ja, jb) = (read(&a), read(&b1));
+    let (sa, sb) = (
+        ja["rosbags"]["/joint_states"].as_array().unwrap(),
+        jb["rosbags"]["/joint_states"].as_array().unwrap(),
+    );
+    assert_eq!(sa.len(), 101);
+    assert_eq!(sb.len(), 101);
+    for (x, y) in sa.iter().zip(sb) {
+        assert_eq!(x["log_time"], y["log_time"]);
+        assert_eq!(
+            x["msg"]["position"], y["msg"]["position"],
+            "at {}",
+            x["log_time"]
+        );
+        assert_eq!(x["msg"]["effort"], y["msg"]["effort"]);
+    }
+    let q_end = sb[100]["msg"]["position"][0].as_f64().unwrap();
+    assert!(q_end.abs() > 0.05, "the torque moved joint 1: {q_end}");
+    // The inputs are in the output too, re-logged at sim time.
+    assert_eq!(jb["channels"]["/joint_commands"]["count"], 11);
+    assert_eq!(
+        jb["rosbags"]["/joint_commands"][3]["log_time"]
+            .as_u64()
+            .unwrap(),
+        300_000_000
+    );
+}
+
+#[test]
+fn bad_commands_are_rejected_or_clamped_and_the_replay_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let spec = json!([
+        {"t": 0.0, "topic": "/joint_commands", "name": ["panda_joint1"], "effort": [200.0]},
+        {"t": 0.1, "topic": "/joint_commands", "name": ["elbow"], "effort": [1.0]},
+        {"t": 0.2, "topic": "/joint_commands", "name": ["panda_joint2"], "effort": [f64::NAN]},
+        {"t": 0.3, "topic": "/effort_controller/commands", "data": [1.0, 2.0]},
+        {"t": 0.4, "topic": "/joint_commands", "name": ["panda_joint1", "panda_joint2"], "effort": [1.0]},
+        {"t": 0.5, "topic": "/effort_controller/commands", "data": [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]}
+    ]);
+    // JSON has no NaN: write it by hand.
+    let text = spec.to_string().replace("null", "NaN");
+    let spec_path = d.join("bad.json");
+    std::fs::write(&spec_path, text).unwrap();
+    let cmds = d.join("bad.mcap");
+    run_py(
+        "write_commands.py",
+        &[cmds.to_str().unwrap(), spec_path.to_str().unwrap()],
+    );
+    let out = d.join("out.mcap");
+    let o = soft_skin(&[
+        "replay",
+        "--input",
+        cmds.to_str().unwrap(),
+        "--scene",
+        repo("urdf/panda_box.scene.toml").to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    for needle in [
+        "joint 'panda_joint1' effort 200 beyond its URDF limit 87: clamped",
+        "unknown joint 'elbow'",
+        "joint 'panda_joint2' has effort NaN: rejected",
+        "2 values for 9 joints: rejected",
+        "2 names but 1 efforts: rejected",
+    ] {
+        assert!(e.contains(needle), "expected {needle:?} in {e}");
+    }
+    assert!(
+        stdout(&o).contains("6 commands (2 applied, 4 rejected)"),
+        "{}",
+        stdout(&o)
+    );
+    // The output is whole and readable.
+    assert_eq!(read(&out)["channels"]["/joint_states"]["count"], 51);
+}
+
+#[test]
+fn broken_or_unsuitable_files_give_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let urdf = repo("urdf/double_pendulum.urdf");
+    let replay = |input: &Path, out: &Path| {
+        soft_skin(&[
+            "replay",
+            "--input",
+            input.to_str().unwrap(),
+            "--urdf",
+            urdf.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+        ])
+    };
+    // Many commands, then the file cut at 60 %: what is readable is replayed, and it says where
+    // it stopped.
+    let spec: Vec<Value> = (0..2000)
+        .map(|k| json!({"t": k as f64 * 0.001, "topic": "/effort_controller/commands", "data": [0.1, -0.1]}))
+        .collect();
+    let cmds = write_commands(d, "many", &Value::Array(spec));
+    let bytes = std::fs::read(&cmds).unwrap();
+    let cut = d.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
+    let out = d.join("cut_out.mcap");
+    let o = replay(&cut, &out);
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert!(e.contains("cut.mcap: stopped reading after"), "{e}");
+    let n: u64 = stdout(&o)
+        .split_whitespace()
+        .nth(1)
+        .and_then(|w| w.parse().ok())
+        .unwrap();
+    assert!(n > 100 && n < 2000, "replayed {n} of 2000");
+    assert!(
+        read(&out)["channels"]["/joint_states"]["count"]
+            .as_u64()
+            .unwrap()
+            > 1
+    );
+    // Garbage, and a file with no command topic: exit 2 with a message naming the file.
+    let junk = d.join("junk.mcap");
+    std::fs::write(&junk, b"definitely not an mcap file, just some bytes").unwrap();
+    let o = replay(&junk, &d.join("o1.mcap"));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("junk.mcap"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"));
+    let rec = d.join("outputs_only.mcap");
+    let o = soft_skin(&[
+        "simulate",
+        "--scene",
+        repo("urdf/block_drop.scene.toml").to_str().unwrap(),
+        "--duration",
+        "0.05",
+        "--record",
+        rec.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let o = replay(&rec, &d.join("o2.mcap"));
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("no /joint_commands") && e.contains("/joint_states"),
+        "{e}"
+    );
+}
