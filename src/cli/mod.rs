@@ -9,6 +9,7 @@ pub mod coat;
 mod compare;
 pub mod csv;
 mod names;
+mod node;
 mod replay;
 mod scene_run;
 mod simulate;
@@ -64,6 +65,9 @@ enum Command {
     Bench(bench::BenchCommand),
     /// Compare a trajectory CSV with a reference CSV (max error per column group).
     Compare(compare::CompareArgs),
+    /// Run the simulation as a ROS 2 node: torque commands in, joint states, transforms and
+    /// contacts out (ros2-client over RustDDS; no ROS installation needed).
+    Node(node::NodeArgs),
     /// Replay the torque commands of an MCAP recording through the simulation, offline and
     /// deterministically, into another MCAP recording.
     Replay(replay::ReplayArgs),
@@ -84,6 +88,7 @@ pub fn main() -> i32 {
         Command::Coat(a) => coat::run(a),
         Command::Compare(a) => compare::run(a),
         Command::Replay(a) => replay::run(a),
+        Command::Node(a) => node::run(a),
     };
     match result {
         Ok(()) => 0,

@@ -37,7 +37,8 @@ pub fn assignments(pairs: &[(String, f64)]) -> String {
         .join(",")
 }
 
-/// The Python peers the tests use (independent MCAP readers), pinned: tests/py/requirements.txt
+/// The Python peers the tests use (independent MCAP readers, Cyclone DDS), pinned:
+/// tests/py/requirements.txt
 /// (which .ci/run installs the same way).
 pub const PY_REQUIREMENTS: &str = include_str!("../py/requirements.txt");
 
@@ -48,8 +49,10 @@ pub fn python() -> PathBuf {
     let py = dir.join("bin/python");
     let ready = dir.join("ready");
     let lock = repo("target/pyenv.lock");
+    // Ready, with these very requirements (a changed pin remakes it).
+    let is_ready = || std::fs::read_to_string(&ready).is_ok_and(|r| r == PY_REQUIREMENTS);
     loop {
-        if ready.is_file() {
+        if is_ready() {
             return py;
         }
         if std::fs::create_dir(&lock).is_ok() {
@@ -66,7 +69,7 @@ pub fn python() -> PathBuf {
             String::from_utf8_lossy(&o.stderr)
         );
     };
-    if !ready.is_file() {
+    if !is_ready() {
         run(Command::new("python3")
             .args(["-m", "venv", "--clear"])
             .arg(&dir));

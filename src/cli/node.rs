@@ -1,0 +1,445 @@
+//! `soft_skin node`: the simulation as a ROS 2 node (ros2-client over RustDDS, no ROS install).
+//! A thin shell over the same world step as `simulate` and `replay`: commands in, states out.
+
+use super::{runtime_error, warn_all, CliError};
+use crate::ros::inputs::Commands;
+use crate::ros::msg::{Clock, Float64MultiArray, JointState, Time};
+use crate::ros::outputs::{self, RecordedOutputs};
+use crate::ros::record::{Qos, Recorder};
+use crate::sim::world::World;
+use anyhow::{anyhow, Context as _};
+use clap::Args;
+use ros2_client::qos::{Durability, History, Reliability, WhenFull};
+use ros2_client::{
+    Context, ContextOptions, MessageTypeName, Name, NodeName, NodeOptions, Publisher, QosProfile,
+};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+#[derive(Args, Debug)]
+pub struct NodeArgs {
+    /// The scene to simulate.
+    #[arg(long, value_name = "FILE", required_unless_present = "urdf")]
+    pub scene: Option<PathBuf>,
+    /// Or one fixed-base robot, coated, with no obstacles.
+    #[arg(long, value_name = "FILE", conflicts_with = "scene")]
+    pub urdf: Option<PathBuf>,
+    /// Record every subscribed and published topic to this MCAP file (rosbag2's layout).
+    #[arg(long, value_name = "OUT.mcap")]
+    pub record: Option<PathBuf>,
+    /// Stop after this much sim time (default: run until SIGINT/SIGTERM).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// DDS on the loopback interface only (tests; nothing leaves the machine).
+    #[arg(long)]
+    pub loopback: bool,
+    /// ROS-style arguments: `--ros-args -p name:=value -r __node:=name -r __ns:=/ns`.
+    #[arg(long = "ros-args", num_args = 0.., allow_hyphen_values = true, value_name = "ARGS")]
+    pub ros_args: Vec<String>,
+}
+
+/// The node's parameters (`-p name:=value`), with their defaults.
+#[derive(Clone, Debug)]
+pub struct Params {
+    pub rate_hz: f64,
+    pub publish_rate_hz: f64,
+    pub realtime_factor: f64,
+    pub command_timeout_s: f64,
+    pub use_sim_time: bool,
+    pub record_path: String,
+    pub node_name: String,
+    pub namespace: String,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            rate_hz: 1000.0,
+            publish_rate_hz: 100.0,
+            realtime_factor: 1.0,
+            command_timeout_s: 0.5,
+            use_sim_time: false,
+            record_path: String::new(),
+            node_name: "soft_skin".into(),
+            namespace: "/".into(),
+        }
+    }
+}
+
+/// Parses `--ros-args` (`-p name:=value`, `-r __node:=x`, `-r __ns:=/y`, `--param`,
+/// `--remap`); unknown parameters and malformed arguments are errors naming them.
+pub fn parse_ros_args(args: &[String]) -> Result<Params, String> {
+    let mut p = Params::default();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--ros-args" | "--" => {}
+            "-p" | "--param" | "-r" | "--remap" => {
+                let kv = it
+                    .next()
+                    .ok_or_else(|| format!("--ros-args: {a} needs NAME:=VALUE"))?;
+                let (k, v) = kv
+                    .split_once(":=")
+                    .ok_or_else(|| format!("--ros-args: '{kv}' is not NAME:=VALUE"))?;
+                let num = |v: &str| -> Result<f64, String> {
+                    v.parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| format!("parameter {k}: '{v}' is not a number"))
+                };
+                let positive = |x: f64| {
+                    if x > 0.0 {
+                        Ok(x)
+                    } else {
+                        Err(format!("parameter {k}: must be > 0, got {x}"))
+                    }
+                };
+                match (a.as_str(), k) {
+                    ("-r" | "--remap", "__node") => p.node_name = v.to_string(),
+                    ("-r" | "--remap", "__ns") => p.namespace = v.to_string(),
+                    ("-r" | "--remap", _) => {
+                        return Err(format!(
+                            "--ros-args: remapping '{k}' is not supported (only __node, __ns)"
+                        ))
+                    }
+                    (_, "rate_hz") => p.rate_hz = positive(num(v)?)?,
+                    (_, "publish_rate_hz") => p.publish_rate_hz = positive(num(v)?)?,
+                    (_, "realtime_factor") => {
+                        let x = num(v)?;
+                        if x < 0.0 {
+                            return Err(format!("parameter {k}: must be ≥ 0, got {x}"));
+                        }
+                        p.realtime_factor = x;
+                    }
+                    (_, "command_timeout_s") => p.command_timeout_s = positive(num(v)?)?,
+                    (_, "use_sim_time") => {
+                        p.use_sim_time = match v {
+                            "true" | "True" => true,
+                            "false" | "False" => false,
+                            _ => return Err(format!("parameter {k}: '{v}' is not true/false")),
+                        }
+                    }
+                    (_, "record_path") => p.record_path = v.to_string(),
+                    _ => {
+                        return Err(format!(
+                            "unknown parameter '{k}' (known: rate_hz, publish_rate_hz, \
+                             realtime_factor, command_timeout_s, use_sim_time, record_path)"
+                        ))
+                    }
+                }
+            }
+            other => return Err(format!("--ros-args: unexpected '{other}'")),
+        }
+    }
+    Ok(p)
+}
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_signal(_: libc::c_int) {
+    STOP.store(true, Ordering::SeqCst);
+}
+
+fn qos(q: Qos) -> QosProfile {
+    let r = if q.reliable {
+        Reliability::Reliable {
+            when_full: WhenFull::DEFAULT,
+        }
+    } else {
+        Reliability::BestEffort
+    };
+    QosProfile::publisher_default()
+        .reliability(r)
+        .durability(if q.transient_local {
+            Durability::TransientLocal
+        } else {
+            Durability::Volatile
+        })
+        .history(History::KeepLast {
+            depth: q.depth as usize,
+        })
+}
+
+pub fn run(a: NodeArgs) -> Result<(), CliError> {
+    let params = parse_ros_args(&a.ros_args).map_err(|e| anyhow!(e))?;
+    let tmp;
+    let scene = match (&a.scene, &a.urdf) {
+        (Some(s), _) => s.clone(),
+        (None, Some(u)) => {
+            tmp = tempfile::tempdir().map_err(anyhow::Error::from)?;
+            let p = tmp.path().join("node.scene.toml");
+            let urdf =
+                std::fs::canonicalize(u).with_context(|| format!("cannot read {}", u.display()))?;
+            std::fs::write(
+                &p,
+                format!(
+                    "dt = 0.001\n[[body]]\nname = \"robot\"\nurdf = {:?}\n",
+                    urdf.display().to_string()
+                ),
+            )
+            .map_err(anyhow::Error::from)?;
+            p
+        }
+        (None, None) => unreachable!("clap requires one"),
+    };
+    let mut world = World::from_scene(&scene)?;
+    warn_all(&world.warnings);
+    // The physics step from rate_hz when it was given, else the scene's.
+    if a.ros_args.iter().any(|s| s.starts_with("rate_hz:=")) {
+        world.dt = 1.0 / params.rate_hz;
+        world.dt_now = world.dt;
+    }
+    let record = a
+        .record
+        .clone()
+        .or_else(|| (!params.record_path.is_empty()).then(|| params.record_path.clone().into()));
+
+    // DDS: the domain from ROS_DOMAIN_ID (ros2-client's Context::new ignores it).
+    let domain: u16 = match std::env::var("ROS_DOMAIN_ID") {
+        Ok(s) if !s.is_empty() => s
+            .parse()
+            .ok()
+            .filter(|d| *d <= 232)
+            .ok_or_else(|| anyhow!("ROS_DOMAIN_ID '{s}' is not a domain id (0 … 232)"))?,
+        _ => 0,
+    };
+    let context = if a.loopback {
+        let dp = ros2_client::dds::rustdds::DomainParticipantBuilder::new(domain)
+            .with_only_networks([std::net::IpAddr::from([127, 0, 0, 1])])
+            .build()
+            .map_err(|e| runtime_error(anyhow!("DDS participant: {e:?}")))?;
+        Context::from_domain_participant(dp)
+    } else {
+        Context::with_options(ContextOptions::new().domain_id(domain))
+    }
+    .map_err(|e| runtime_error(anyhow!("ROS 2 context: {e:?}")))?;
+    let mut node = context
+        .new_node(
+            NodeName::new(&params.namespace, &params.node_name)
+                .map_err(|e| anyhow!("node name/namespace: {e:?}"))?,
+            NodeOptions::new().enable_rosout(true),
+        )
+        .map_err(|e| runtime_error(anyhow!("ROS 2 node: {e:?}")))?;
+    macro_rules! topic {
+        ($name:expr, $pkg:expr, $ty:expr, $q:expr) => {
+            node.create_topic(
+                &{
+                    let (ns, base) = match $name.rsplit_once('/') {
+                        Some((ns, base)) => (format!("/{ns}"), base),
+                        None => ("/".to_string(), $name),
+                    };
+                    Name::new(&ns, base).map_err(|e| anyhow!("topic {}: {e:?}", $name))?
+                },
+                MessageTypeName::new($pkg, $ty),
+                &qos($q),
+            )
+            .map_err(|e| runtime_error(anyhow!("topic {}: {e:?}", $name)))?
+        };
+    }
+    let t_clock = topic!("clock", "rosgraph_msgs", "Clock", Qos::CLOCK);
+    let t_js = topic!("joint_states", "sensor_msgs", "JointState", Qos::DEFAULT);
+    let t_tf = topic!("tf", "tf2_msgs", "TFMessage", Qos::TF);
+    let t_contacts = topic!("contacts", "soft_skin_msgs", "ContactArray", Qos::DEFAULT);
+    let t_wrenches = topic!(
+        "contact_wrenches",
+        "soft_skin_msgs",
+        "LinkWrenchArray",
+        Qos::DEFAULT
+    );
+    let t_cmd = topic!("joint_commands", "sensor_msgs", "JointState", Qos::DEFAULT);
+    let t_eff = topic!(
+        "effort_controller/commands",
+        "std_msgs",
+        "Float64MultiArray",
+        Qos::DEFAULT
+    );
+    let pe = |e| runtime_error(anyhow!("publisher: {e:?}"));
+    let p_clock: Publisher<Clock> = node.create_publisher(&t_clock, None).map_err(pe)?;
+    let p_js: Publisher<JointState> = node.create_publisher(&t_js, None).map_err(pe)?;
+    let p_tf = node.create_publisher(&t_tf, None).map_err(pe)?;
+    let p_contacts = node.create_publisher(&t_contacts, None).map_err(pe)?;
+    let p_wrenches = node.create_publisher(&t_wrenches, None).map_err(pe)?;
+    let se = |e| runtime_error(anyhow!("subscription: {e:?}"));
+    let s_cmd = node
+        .create_subscription::<JointState>(&t_cmd, Some(qos(Qos::DEFAULT)))
+        .map_err(se)?;
+    let s_eff = node
+        .create_subscription::<Float64MultiArray>(&t_eff, Some(qos(Qos::DEFAULT)))
+        .map_err(se)?;
+
+    let mut rec = match &record {
+        Some(p) => {
+            let mut r = Recorder::create(p).map_err(anyhow::Error::from)?;
+            let o = RecordedOutputs::new(&mut r).map_err(anyhow::Error::from)?;
+            let c = [
+                r.channel(
+                    "/joint_commands",
+                    "sensor_msgs/msg/JointState",
+                    Qos::DEFAULT,
+                )
+                .map_err(anyhow::Error::from)?,
+                r.channel(
+                    "/effort_controller/commands",
+                    "std_msgs/msg/Float64MultiArray",
+                    Qos::DEFAULT,
+                )
+                .map_err(anyhow::Error::from)?,
+            ];
+            Some((r, o, c))
+        }
+        None => None,
+    };
+    unsafe {
+        libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
+        libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
+    }
+    let mut cmds = Commands::new(&world, params.command_timeout_s);
+    let mut warned = 0usize;
+    let mut warn = |m: String| {
+        if warned < 20 || warned % 1000 == 0 {
+            eprintln!("warning: {m}");
+        }
+        warned += 1;
+    };
+    let every = 1.0 / params.publish_rate_hz;
+    let mut next_pub = 0u64;
+    let t0 = Instant::now();
+    let duration = a.duration.unwrap_or(f64::INFINITY);
+    let snap = 1e-6 * world.dt;
+    eprintln!(
+        "soft_skin node {}{} on domain {domain}: {} bodies, {} obstacles, step {} s, publishing \
+         at {} Hz, real-time factor {}",
+        params.namespace.trim_end_matches('/'),
+        format!("/{}", params.node_name),
+        world.bodies.len(),
+        world.obstacles.len(),
+        world.dt,
+        params.publish_rate_hz,
+        params.realtime_factor
+    );
+    let mut buf = Vec::new();
+    while !STOP.load(Ordering::SeqCst) {
+        // Commands received since the last step.
+        loop {
+            match s_cmd.take() {
+                Ok(Some((m, _))) => {
+                    if let Some((r, _, c)) = rec.as_mut() {
+                        let _ = crate::ros::msg::to_cdr(&m, &mut buf);
+                        r.write_raw(c[0], Time::from_secs(world.t).nanos(), &buf)
+                            .map_err(anyhow::Error::from)?;
+                    }
+                    if let Err(e) = cmds.joint_state(world.t, &m, &mut warn) {
+                        warn(e);
+                    }
+                }
+                Ok(None) => break,
+                Err(e) => {
+                    warn(format!("/joint_commands: unreadable message: {e:?}"));
+                    break;
+                }
+            }
+        }
+        loop {
+            match s_eff.take() {
+                Ok(Some((m, _))) => {
+                    if let Some((r, _, c)) = rec.as_mut() {
+                        let _ = crate::ros::msg::to_cdr(&m, &mut buf);
+                        r.write_raw(c[1], Time::from_secs(world.t).nanos(), &buf)
+                            .map_err(anyhow::Error::from)?;
+                    }
+                    if let Err(e) = cmds.effort_array(world.t, &m, &mut warn) {
+                        warn(e);
+                    }
+                }
+                Ok(None) => break,
+                Err(e) => {
+                    warn(format!(
+                        "/effort_controller/commands: unreadable message: {e:?}"
+                    ));
+                    break;
+                }
+            }
+        }
+        cmds.apply(&mut world);
+        if next_pub as f64 * every <= world.t + snap {
+            next_pub += 1;
+            let clock = Clock {
+                clock: Time::from_secs(world.t),
+            };
+            let _ = p_clock.publish(clock);
+            let _ = p_js.publish(outputs::joint_states(&world));
+            let _ = p_tf.publish(outputs::transforms(&world));
+            let _ = p_contacts.publish(outputs::contacts(&world));
+            let _ = p_wrenches.publish(outputs::contact_wrenches(&world));
+            if let Some((r, o, _)) = rec.as_mut() {
+                o.write(r, &world).map_err(anyhow::Error::from)?;
+            }
+        }
+        if world.t >= duration - snap {
+            break;
+        }
+        if let Err(e) = world.step() {
+            if let Some((r, _, _)) = rec.take() {
+                r.finish().map_err(anyhow::Error::from)?;
+            }
+            return Err(runtime_error(anyhow!("{e}")));
+        }
+        // Pace to the wall clock (real-time factor 0: as fast as possible).
+        if params.realtime_factor > 0.0 {
+            let due = t0 + Duration::from_secs_f64(world.t / params.realtime_factor);
+            let now = Instant::now();
+            if due > now {
+                std::thread::sleep(due - now);
+            }
+        }
+    }
+    if let Some((r, _, _)) = rec.take() {
+        r.finish().map_err(anyhow::Error::from)?;
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    println!(
+        "node stopped at t = {:.3} s: {} steps, {} rollbacks, max {} contacts, {:.3} s wall, \
+         real-time factor {:.2}",
+        world.t,
+        world.stats.steps,
+        world.stats.rollbacks,
+        world.stats.max_contacts,
+        wall,
+        world.t / wall.max(1e-9)
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_ros_args;
+
+    fn args(s: &str) -> Vec<String> {
+        s.split_whitespace().map(String::from).collect()
+    }
+
+    #[test]
+    fn ros_args() {
+        let p = parse_ros_args(&args(
+            "--ros-args -p rate_hz:=500 -p realtime_factor:=0 -r __node:=sim -r __ns:=/robot",
+        ))
+        .unwrap();
+        assert_eq!(p.rate_hz, 500.0);
+        assert_eq!(p.realtime_factor, 0.0);
+        assert_eq!(p.node_name, "sim");
+        assert_eq!(p.namespace, "/robot");
+        for bad in [
+            "-p rate_hz:=-1",
+            "-p rate_hz:=fast",
+            "-p colour:=red",
+            "-p rate_hz",
+            "-p rate_hz=5",
+            "-r /a:=/b",
+            "stray",
+            "-p use_sim_time:=maybe",
+        ] {
+            assert!(parse_ros_args(&args(bad)).is_err(), "{bad}");
+        }
+    }
+}

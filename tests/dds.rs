@@ -1,0 +1,104 @@
+//! The node against a real, independent DDS implementation: Eclipse Cyclone DDS (the
+//! `cyclonedds` Python package, pinned, in the test venv) speaking ROS 2's DDS topic and type
+//! names. A torque commanded on /joint_commands moves that joint in /joint_states; SIGINT stops
+//! the node cleanly with its recording finished.
+//!
+//! Discovery on this machine: `lo` has no MULTICAST flag, so the node runs with `--loopback`
+//! (RustDDS on 127.0.0.1 only) and Cyclone with unicast discovery on `lo` (peer 127.0.0.1).
+
+mod common;
+use common::*;
+use std::process::{Command, Stdio};
+
+const CYCLONE_LOOPBACK: &str = "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>\
+<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto\
+</ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>";
+
+fn commanded_motion(
+    domain: &str,
+    effort: f64,
+) -> (
+    serde_json::Value,
+    String,
+    std::path::PathBuf,
+    tempfile::TempDir,
+) {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("node.mcap");
+    let node = Command::new(env!("CARGO_BIN_EXE_soft_skin"))
+        .args([
+            "node",
+            "--urdf",
+            repo("urdf/double_pendulum.urdf").to_str().unwrap(),
+            "--loopback",
+            "--record",
+            rec.to_str().unwrap(),
+            "--ros-args",
+            "-p",
+            "realtime_factor:=1",
+        ])
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let py = python();
+    let peer = Command::new(py)
+        .arg(repo("tests/py/dds_peer.py"))
+        .args([
+            "--joint",
+            "joint1",
+            "--effort",
+            &effort.to_string(),
+            "--after",
+            "1.0",
+        ])
+        .env("ROS_DOMAIN_ID", domain)
+        .env("CYCLONEDDS_URI", CYCLONE_LOOPBACK)
+        .output()
+        .unwrap();
+    // SIGINT: the node stops cleanly and finishes its recording.
+    unsafe {
+        libc::kill(node.id() as i32, libc::SIGINT);
+    }
+    let out = node.wait_with_output().unwrap();
+    let node_err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        peer.status.success(),
+        "the Cyclone peer failed: {}\nnode: {node_err}",
+        String::from_utf8_lossy(&peer.stderr)
+    );
+    assert_eq!(out.status.code(), Some(0), "node: {node_err}");
+    let node_out = String::from_utf8_lossy(&out.stdout).into_owned();
+    let j = serde_json::from_str(String::from_utf8_lossy(&peer.stdout).trim()).unwrap();
+    (j, node_out, rec, dir)
+}
+
+#[test]
+fn a_cyclone_dds_peer_commands_a_joint_and_sees_it_move() {
+    let (plus, node_out, rec, _d) = commanded_motion("41", 2.0);
+    println!("Cyclone peer, +2 N·m on joint1: {plus}");
+    assert!(node_out.contains("node stopped at"), "{node_out}");
+    assert_eq!(plus["names"], serde_json::json!(["joint1", "joint2"]));
+    assert_eq!(
+        plus["effort_seen"], 2.0,
+        "the node reports the commanded torque"
+    );
+    assert_eq!(plus["before"], 0.0);
+    let after = plus["after"].as_f64().unwrap();
+    assert!(after > 0.1, "+2 N·m for 1 s moved joint1 to {after}");
+    // The recording holds what the node received and published.
+    let j: serde_json::Value =
+        serde_json::from_str(&run_py("read_mcap.py", &[rec.to_str().unwrap()])).unwrap();
+    assert!(j["channels"]["/joint_commands"]["count"].as_u64().unwrap() >= 5);
+    assert!(j["channels"]["/joint_states"]["count"].as_u64().unwrap() >= 100);
+    assert_eq!(j["agree"], true);
+}
+
+#[test]
+fn the_opposite_torque_moves_it_the_other_way() {
+    let (minus, _, _, _d) = commanded_motion("42", -2.0);
+    println!("Cyclone peer, -2 N·m on joint1: {minus}");
+    assert_eq!(minus["effort_seen"], -2.0);
+    assert!(minus["after"].as_f64().unwrap() < -0.1, "{minus}");
+}
