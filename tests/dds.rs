@@ -93,6 +93,40 @@ fn a_cyclone_dds_peer_commands_a_joint_and_sees_it_move() {
     assert!(j["channels"]["/joint_commands"]["count"].as_u64().unwrap() >= 5);
     assert!(j["channels"]["/joint_states"]["count"].as_u64().unwrap() >= 100);
     assert_eq!(j["agree"], true);
+    // Live and replay agree: the node's own recording, replayed offline, gives the states the
+    // node published, bit for bit.
+    let out = rec.with_file_name("replayed.mcap");
+    let o = soft_skin(&[
+        "replay",
+        "--input",
+        rec.to_str().unwrap(),
+        "--urdf",
+        repo("urdf/double_pendulum.urdf").to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value =
+        serde_json::from_str(&run_py("read_mcap.py", &[out.to_str().unwrap()])).unwrap();
+    let live = j["rosbags"]["/joint_states"].as_array().unwrap();
+    let replayed = r["rosbags"]["/joint_states"].as_array().unwrap();
+    // The replay ends at the last command; compare what both have.
+    let n = replayed.len().min(live.len());
+    assert!(n > 50, "{n} states to compare");
+    for (a, b) in live.iter().zip(replayed).take(n) {
+        assert_eq!(a["log_time"], b["log_time"]);
+        assert_eq!(
+            a["msg"]["position"], b["msg"]["position"],
+            "at {}",
+            a["log_time"]
+        );
+        assert_eq!(
+            a["msg"]["effort"], b["msg"]["effort"],
+            "at {}",
+            a["log_time"]
+        );
+    }
+    println!("live vs replay: {n} joint states identical");
 }
 
 #[test]

@@ -57,7 +57,45 @@ fn a_recording_is_decoded_by_independent_readers_with_the_simulated_values() {
         // 0 … 0.3 s every 10 ms.
         assert_eq!(c["count"], 31, "{topic}");
     }
-    assert_eq!(j["mcap_ros2_count"], 155, "mcap_ros2 decoded every message");
+    // Fixed joints once on /tf_static, transient local.
+    let st = &j["channels"]["/tf_static"];
+    assert_eq!(st["count"], 1);
+    assert!(
+        st["qos"].as_str().unwrap().contains("durability: 1"),
+        "{}",
+        st["qos"]
+    );
+    let fixed = j["rosbags"]["/tf_static"][0]["msg"]["transforms"]
+        .as_array()
+        .unwrap();
+    let pairs: Vec<(String, String)> = fixed
+        .iter()
+        .map(|t| {
+            (
+                t["header"]["frame_id"].as_str().unwrap().to_string(),
+                t["child_frame_id"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    for want in [
+        ("world", "panda_link0"),
+        ("panda_link7", "panda_link8"),
+        ("panda_link8", "panda_hand"),
+    ] {
+        assert!(
+            pairs.contains(&(want.0.to_string(), want.1.to_string())),
+            "{want:?} not in {pairs:?}"
+        );
+    }
+    // /tf: each movable link from its parent; the joint's own rotation, in its transform.
+    let tf0 = j["rosbags"]["/tf"][0]["msg"]["transforms"]
+        .as_array()
+        .unwrap();
+    assert!(tf0
+        .iter()
+        .any(|t| t["header"]["frame_id"] == "panda_link0" && t["child_frame_id"] == "panda_link1"));
+    assert!(!tf0.iter().any(|t| t["child_frame_id"] == "panda_hand"));
+    assert_eq!(j["mcap_ros2_count"], 156, "mcap_ros2 decoded every message");
     assert_eq!(j["agree"], true, "the two readers decode the same values");
 
     // The recorded joint states are the simulated ones, bit for bit, at sim-time log times.

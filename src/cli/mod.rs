@@ -8,6 +8,7 @@ pub mod bench;
 pub mod coat;
 mod compare;
 pub mod csv;
+mod demo;
 mod names;
 mod node;
 mod replay;
@@ -56,6 +57,9 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// The main job on bundled defaults: the node with the coated Panda pushing obstacles,
+    /// topics live, recorded to demo.mcap.
+    Demo(demo::DemoArgs),
     /// Simulate a URDF's rigid-body dynamics offline and write a CSV trajectory.
     Simulate(simulate::SimulateArgs),
     /// Coat a URDF's links with deformable flesh and report (or write the skin mesh).
@@ -89,6 +93,7 @@ pub fn main() -> i32 {
         Command::Compare(a) => compare::run(a),
         Command::Replay(a) => replay::run(a),
         Command::Node(a) => node::run(a),
+        Command::Demo(a) => demo::run(a),
     };
     match result {
         Ok(()) => 0,

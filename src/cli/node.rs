@@ -240,6 +240,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     let t_clock = topic!("clock", "rosgraph_msgs", "Clock", Qos::CLOCK);
     let t_js = topic!("joint_states", "sensor_msgs", "JointState", Qos::DEFAULT);
     let t_tf = topic!("tf", "tf2_msgs", "TFMessage", Qos::TF);
+    let t_tf_static = topic!("tf_static", "tf2_msgs", "TFMessage", Qos::TF_STATIC);
     let t_contacts = topic!("contacts", "soft_skin_msgs", "ContactArray", Qos::DEFAULT);
     let t_wrenches = topic!(
         "contact_wrenches",
@@ -258,6 +259,9 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     let p_clock: Publisher<Clock> = node.create_publisher(&t_clock, None).map_err(pe)?;
     let p_js: Publisher<JointState> = node.create_publisher(&t_js, None).map_err(pe)?;
     let p_tf = node.create_publisher(&t_tf, None).map_err(pe)?;
+    let p_tf_static = node.create_publisher(&t_tf_static, None).map_err(pe)?;
+    // Fixed joints once, for late joiners too (transient local).
+    let _ = p_tf_static.publish(outputs::static_transforms(&world));
     let p_contacts = node.create_publisher(&t_contacts, None).map_err(pe)?;
     let p_wrenches = node.create_publisher(&t_wrenches, None).map_err(pe)?;
     let se = |e| runtime_error(anyhow!("subscription: {e:?}"));

@@ -49,23 +49,59 @@ pub fn joint_states(world: &World) -> JointState {
     m
 }
 
-/// world → every link of every body (floating bases too).
-pub fn transforms(world: &World) -> TFMessage {
+/// Whether URDF frame `f` of body `b` hangs on a fixed joint (or is a root fixed to the world):
+/// its transform from its parent never changes, so it goes on /tf_static.
+fn is_static(world: &World, b: usize, f: usize) -> bool {
+    let frames = &world.bodies[b].model.frames;
+    match frames[f].parent {
+        Some(p) => frames[p].body == frames[f].body,
+        None => frames[f].body.is_none(),
+    }
+}
+
+/// Each link's transform from its parent link (from `world` for a root), as a tree: the moving
+/// ones (`static_ == false`: movable joints, floating roots) for /tf, the fixed ones for
+/// /tf_static.
+pub fn transforms_of(world: &World, static_: bool) -> TFMessage {
     let mut m = TFMessage::default();
     for (bi, b) in world.bodies.iter().enumerate() {
         for (f, frame) in b.model.frames.iter().enumerate() {
-            let p = b.frame_pose(f);
+            if is_static(world, bi, f) != static_ {
+                continue;
+            }
+            let pose = b.frame_pose(f);
+            let (parent, rel) = match frame.parent {
+                Some(p) => (
+                    link_frame(world, bi, &b.model.frames[p].name),
+                    b.frame_pose(p).inverse().compose(&pose),
+                ),
+                None => (WORLD_FRAME.to_string(), pose),
+            };
             m.transforms.push(TransformStamped {
-                header: header(world.t),
+                header: Header {
+                    stamp: Time::from_secs(world.t),
+                    frame_id: parent,
+                },
                 child_frame_id: link_frame(world, bi, &frame.name),
                 transform: Transform {
-                    translation: Vector3::from(&p.trans),
-                    rotation: Quaternion::from(&p.rot),
+                    translation: Vector3::from(&rel.trans),
+                    rotation: Quaternion::from(&rel.rot),
                 },
             });
         }
     }
     m
+}
+
+/// /tf: the links on movable joints and the floating roots.
+pub fn transforms(world: &World) -> TFMessage {
+    transforms_of(world, false)
+}
+
+/// /tf_static: the links on fixed joints and the roots fixed to the world (published once,
+/// transient local).
+pub fn static_transforms(world: &World) -> TFMessage {
+    transforms_of(world, true)
 }
 
 /// Every contact, as each coated side feels it (a flesh–flesh contact appears once per side).
@@ -153,6 +189,8 @@ pub fn contact_wrenches(world: &World) -> LinkWrenchArray {
 
 /// The simulation's output topics in a recording.
 pub struct RecordedOutputs {
+    tf_static: Channel,
+    static_written: std::cell::Cell<bool>,
     clock: Channel,
     joint_states: Channel,
     tf: Channel,
@@ -163,6 +201,8 @@ pub struct RecordedOutputs {
 impl RecordedOutputs {
     pub fn new(rec: &mut Recorder) -> Result<Self, RecordError> {
         Ok(Self {
+            tf_static: rec.channel("/tf_static", "tf2_msgs/msg/TFMessage", Qos::TF_STATIC)?,
+            static_written: std::cell::Cell::new(false),
             clock: rec.channel("/clock", "rosgraph_msgs/msg/Clock", Qos::CLOCK)?,
             joint_states: rec.channel(
                 "/joint_states",
@@ -182,6 +222,9 @@ impl RecordedOutputs {
     /// Everything the world publishes now, logged at its sim time.
     pub fn write(&self, rec: &mut Recorder, world: &World) -> Result<(), RecordError> {
         let ns = Time::from_secs(world.t).nanos();
+        if !self.static_written.replace(true) {
+            rec.write(self.tf_static, ns, &static_transforms(world))?;
+        }
         rec.write(
             self.clock,
             ns,
