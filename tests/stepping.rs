@@ -9,15 +9,32 @@ use soft_skin::model::{load_urdf, BaseMode, LoadOptions, Model};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Counts allocations made by this thread's test body (tests here run one at a time on the
-/// counter, guarded by COUNTING).
+/// Counts allocations made by the counting thread only (while its COUNTING is on): the test
+/// harness's own thread allocates as other tests finish, and once made this count flaky
+/// (seen in a full run).
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-static COUNTING: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static COUNTING_HERE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Turns counting on (`fetch_add`) or off (`fetch_sub`) for the calling thread.
+struct ThreadSwitch;
+static COUNTING: ThreadSwitch = ThreadSwitch;
+
+impl ThreadSwitch {
+    fn fetch_add(&self, _: usize, _: Ordering) {
+        COUNTING_HERE.with(|c| c.set(true));
+    }
+    fn fetch_sub(&self, _: usize, _: Ordering) {
+        COUNTING_HERE.with(|c| c.set(false));
+    }
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) > 0 {
+        if COUNTING_HERE.try_with(|c| c.get()).unwrap_or(false) {
             ALLOCS.fetch_add(1, Ordering::Relaxed);
         }
         unsafe { System.alloc(l) }
