@@ -29,6 +29,22 @@ pub enum BenchCommand {
     /// Time per step against the sample count (100 → 100 000) and the obstacle count
     /// (1 → 1 000), with the fitted exponents.
     Scaling(ScalingArgs),
+    /// ROS 2 loopback latency: torque command → the first joint state showing it, with the
+    /// node at 1 kHz (median, p99), and whether the node held its physics rate.
+    Latency(LatencyArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct LatencyArgs {
+    /// The robot the node simulates.
+    #[arg(long, value_name = "FILE", default_value = "urdf/pendulum.urdf")]
+    pub urdf: PathBuf,
+    /// Commands sent (one every 10 ms).
+    #[arg(long, default_value_t = 300)]
+    pub commands: usize,
+    /// DDS domain for the measurement (kept apart from other traffic).
+    #[arg(long, default_value_t = 77)]
+    pub domain: u16,
 }
 
 #[derive(Args, Debug)]
@@ -106,6 +122,7 @@ pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
         BenchCommand::Flesh(a) => flesh(a),
         BenchCommand::Step(a) => step(a),
         BenchCommand::Scaling(a) => scaling(a),
+        BenchCommand::Latency(a) => super::node::latency(a),
     }
 }
 
