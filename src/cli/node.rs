@@ -545,7 +545,7 @@ pub fn latency(a: super::bench::LatencyArgs) -> Result<(), CliError> {
                 if sent.elapsed() > Duration::from_millis(200) {
                     break None;
                 }
-                std::hint::spin_loop();
+                std::thread::sleep(Duration::from_micros(50));
             };
             match got {
                 Some(d) => lat.push(d.as_secs_f64() * 1e3),
