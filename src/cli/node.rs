@@ -518,7 +518,9 @@ pub fn latency(a: super::bench::LatencyArgs) -> Result<(), CliError> {
                 }
             }
             if t0.elapsed() > Duration::from_secs(20) {
-                return Err(runtime_error(anyhow!("no /joint_states from the node in 20 s")));
+                return Err(runtime_error(anyhow!(
+                    "no /joint_states from the node in 20 s"
+                )));
             }
             std::thread::sleep(Duration::from_millis(1));
         };
