@@ -104,6 +104,34 @@ pub fn main() -> i32 {
     }
 }
 
+/// The world of `--scene FILE`, or of `--urdf FILE` alone: one fixed-base robot named
+/// "robot", coated, 1 ms steps, no obstacles (clap makes sure one of the two is given).
+pub(crate) fn world_from(
+    scene: Option<&std::path::Path>,
+    urdf: Option<&std::path::Path>,
+) -> Result<crate::sim::world::World, CliError> {
+    use anyhow::Context;
+    match (scene, urdf) {
+        (Some(s), _) => Ok(crate::sim::world::World::from_scene(s)?),
+        (None, Some(u)) => {
+            let dir = tempfile::tempdir().map_err(anyhow::Error::from)?;
+            let p = dir.path().join("robot.scene.toml");
+            let urdf =
+                std::fs::canonicalize(u).with_context(|| format!("cannot read {}", u.display()))?;
+            std::fs::write(
+                &p,
+                format!(
+                    "dt = 0.001\n[[body]]\nname = \"robot\"\nurdf = {:?}\n",
+                    urdf.display().to_string()
+                ),
+            )
+            .map_err(anyhow::Error::from)?;
+            Ok(crate::sim::world::World::from_scene(&p)?)
+        }
+        (None, None) => Err(anyhow::anyhow!("give --scene FILE or --urdf FILE").into()),
+    }
+}
+
 /// Print warnings the way every subcommand does.
 pub(crate) fn warn_all(warnings: &[String]) {
     for w in warnings {

@@ -6,8 +6,7 @@ use crate::ros::inputs::Commands;
 use crate::ros::msg::{Clock, Float64MultiArray, JointState, Time};
 use crate::ros::outputs::{self, RecordedOutputs};
 use crate::ros::record::{Qos, Recorder};
-use crate::sim::world::World;
-use anyhow::{anyhow, Context as _};
+use anyhow::anyhow;
 use clap::Args;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{
@@ -163,27 +162,7 @@ fn qos(q: Qos) -> QosProfile {
 
 pub fn run(a: NodeArgs) -> Result<(), CliError> {
     let params = parse_ros_args(&a.ros_args).map_err(|e| anyhow!(e))?;
-    let tmp;
-    let scene = match (&a.scene, &a.urdf) {
-        (Some(s), _) => s.clone(),
-        (None, Some(u)) => {
-            tmp = tempfile::tempdir().map_err(anyhow::Error::from)?;
-            let p = tmp.path().join("node.scene.toml");
-            let urdf =
-                std::fs::canonicalize(u).with_context(|| format!("cannot read {}", u.display()))?;
-            std::fs::write(
-                &p,
-                format!(
-                    "dt = 0.001\n[[body]]\nname = \"robot\"\nurdf = {:?}\n",
-                    urdf.display().to_string()
-                ),
-            )
-            .map_err(anyhow::Error::from)?;
-            p
-        }
-        (None, None) => unreachable!("clap requires one"),
-    };
-    let mut world = World::from_scene(&scene)?;
+    let mut world = super::world_from(a.scene.as_deref(), a.urdf.as_deref())?;
     warn_all(&world.warnings);
     // The physics step from rate_hz when it was given, else the scene's.
     if a.ros_args.iter().any(|s| s.starts_with("rate_hz:=")) {

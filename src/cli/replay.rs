@@ -7,7 +7,6 @@ use crate::ros::inputs::Commands;
 use crate::ros::msg::{from_cdr, Float64MultiArray, JointState};
 use crate::ros::outputs::RecordedOutputs;
 use crate::ros::record::{Qos, Recorder};
-use crate::sim::world::World;
 use anyhow::{anyhow, Context};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -135,28 +134,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     let mut warnings = Vec::new();
     let inputs = read_inputs(&a.input, &mut warnings)?;
     warn_all(&warnings);
-    // The world: a scene, or one robot on its own.
-    let tmp;
-    let scene = match (&a.scene, &a.urdf) {
-        (Some(s), _) => s.clone(),
-        (None, Some(u)) => {
-            tmp = tempfile::tempdir().map_err(anyhow::Error::from)?;
-            let p = tmp.path().join("replay.scene.toml");
-            let urdf =
-                std::fs::canonicalize(u).with_context(|| format!("cannot read {}", u.display()))?;
-            std::fs::write(
-                &p,
-                format!(
-                    "dt = 0.001\n[[body]]\nname = \"robot\"\nurdf = {:?}\n",
-                    urdf.display().to_string()
-                ),
-            )
-            .map_err(anyhow::Error::from)?;
-            p
-        }
-        (None, None) => unreachable!("clap requires one"),
-    };
-    let mut world = World::from_scene(&scene)?;
+    let mut world = super::world_from(a.scene.as_deref(), a.urdf.as_deref())?;
     warn_all(&world.warnings);
     let last = inputs.last().map(|i| i.t).unwrap_or(0.0);
     let duration = a.duration.unwrap_or(last);
