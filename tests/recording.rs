@@ -95,7 +95,34 @@ fn a_recording_is_decoded_by_independent_readers_with_the_simulated_values() {
         .iter()
         .any(|t| t["header"]["frame_id"] == "panda_link0" && t["child_frame_id"] == "panda_link1"));
     assert!(!tf0.iter().any(|t| t["child_frame_id"] == "panda_hand"));
-    assert_eq!(j["mcap_ros2_count"], 156, "mcap_ros2 decoded every message");
+    // The skin at 10 Hz: one TRIANGLE_LIST marker per coated link, in the link's frame.
+    assert_eq!(
+        j["channels"]["/skin"]["type"],
+        "visualization_msgs/msg/MarkerArray"
+    );
+    let skins = j["rosbags"]["/skin"].as_array().unwrap();
+    assert_eq!(skins.len(), 4, "0, 0.1, 0.2, 0.3 s");
+    let markers = skins[3]["msg"]["markers"].as_array().unwrap();
+    let frames: Vec<&str> = markers
+        .iter()
+        .map(|m| m["header"]["frame_id"].as_str().unwrap())
+        .collect();
+    assert_eq!(frames.len(), 9, "{frames:?}");
+    assert!(frames.contains(&"panda_hand") && frames.contains(&"panda_link0"));
+    for m in markers {
+        assert_eq!(m["type"], 11);
+        let pts = m["points"].as_array().unwrap();
+        assert!(!pts.is_empty() && pts.len() % 3 == 0);
+        // Link-frame points: within the arm's reach of the link's origin.
+        for p in pts {
+            let r = (p["x"].as_f64().unwrap().powi(2)
+                + p["y"].as_f64().unwrap().powi(2)
+                + p["z"].as_f64().unwrap().powi(2))
+            .sqrt();
+            assert!(r < 0.4, "{r}");
+        }
+    }
+    assert_eq!(j["mcap_ros2_count"], 160, "mcap_ros2 decoded every message");
     assert_eq!(j["agree"], true, "the two readers decode the same values");
 
     // The recorded joint states are the simulated ones, bit for bit, at sim-time log times.

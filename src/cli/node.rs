@@ -43,6 +43,7 @@ pub struct NodeArgs {
 pub struct Params {
     pub rate_hz: f64,
     pub publish_rate_hz: f64,
+    pub skin_rate_hz: f64,
     pub realtime_factor: f64,
     pub command_timeout_s: f64,
     pub use_sim_time: bool,
@@ -56,6 +57,7 @@ impl Default for Params {
         Params {
             rate_hz: 1000.0,
             publish_rate_hz: 100.0,
+            skin_rate_hz: 10.0,
             realtime_factor: 1.0,
             command_timeout_s: 0.5,
             use_sim_time: false,
@@ -104,6 +106,7 @@ pub fn parse_ros_args(args: &[String]) -> Result<Params, String> {
                     }
                     (_, "rate_hz") => p.rate_hz = positive(num(v)?)?,
                     (_, "publish_rate_hz") => p.publish_rate_hz = positive(num(v)?)?,
+                    (_, "skin_rate_hz") => p.skin_rate_hz = positive(num(v)?)?,
                     (_, "realtime_factor") => {
                         let x = num(v)?;
                         if x < 0.0 {
@@ -123,7 +126,7 @@ pub fn parse_ros_args(args: &[String]) -> Result<Params, String> {
                     _ => {
                         return Err(format!(
                             "unknown parameter '{k}' (known: rate_hz, publish_rate_hz, \
-                             realtime_factor, command_timeout_s, use_sim_time, record_path)"
+                             skin_rate_hz, realtime_factor, command_timeout_s, use_sim_time, record_path)"
                         ))
                     }
                 }
@@ -251,10 +254,11 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         .create_subscription::<Float64MultiArray>(&t_eff, Some(qos(Qos::DEFAULT)))
         .map_err(se)?;
 
-    let mut rec = match &record {
+    let rec = match &record {
         Some(p) => {
             let mut r = Recorder::create(p).map_err(anyhow::Error::from)?;
-            let o = RecordedOutputs::new(&mut r).map_err(anyhow::Error::from)?;
+            // The skin is recorded by the skin thread, not here.
+            let o = RecordedOutputs::with_skin_every(&mut r, 0).map_err(anyhow::Error::from)?;
             let c = [
                 r.channel(
                     "/joint_commands",
@@ -273,6 +277,35 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         }
         None => None,
     };
+    let skin_ch = rec.as_ref().map(|(_, o, _)| o.skin_channel());
+    // One recorder, written by the physics loop and the skin thread.
+    let rec = std::sync::Arc::new(std::sync::Mutex::new(rec));
+    // The skin: tessellated and published at skin_rate_hz on its own thread, from snapshots of
+    // the flesh lengths; a snapshot is dropped when the thread is still busy, so the physics
+    // loop never waits for it.
+    let (skin_tx, skin_rx) = std::sync::mpsc::sync_channel::<(f64, Vec<Vec<f64>>)>(1);
+    let skin_thread = {
+        let src = outputs::SkinSource::new(&world);
+        let rec = rec.clone();
+        let t_skin = topic!("skin", "visualization_msgs", "MarkerArray", Qos::DEFAULT);
+        let p_skin: Publisher<crate::ros::msg::MarkerArray> =
+            node.create_publisher(&t_skin, None).map_err(pe)?;
+        std::thread::spawn(move || {
+            let mut mesh = crate::flesh::skin::SkinMesh::default();
+            while let Ok((t, lengths)) = skin_rx.recv() {
+                let l: Vec<&[f64]> = lengths.iter().map(|v| &v[..]).collect();
+                let m = src.markers(t, &l, Default::default(), &mut mesh);
+                if let (Some(ch), Ok(mut g)) = (skin_ch, rec.lock()) {
+                    if let Some((r, _, _)) = g.as_mut() {
+                        let _ = r.write(ch, Time::from_secs(t).nanos(), &m);
+                    }
+                }
+                let _ = p_skin.publish(m);
+            }
+        })
+    };
+    let skin_every = 1.0 / params.skin_rate_hz;
+    let mut next_skin = 0u64;
     unsafe {
         libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
         libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
@@ -307,7 +340,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         loop {
             match s_cmd.take() {
                 Ok(Some((m, _))) => {
-                    if let Some((r, _, c)) = rec.as_mut() {
+                    if let Some((r, _, c)) = rec.lock().unwrap().as_mut() {
                         let _ = crate::ros::msg::to_cdr(&m, &mut buf);
                         r.write_raw(c[0], Time::from_secs(world.t).nanos(), &buf)
                             .map_err(anyhow::Error::from)?;
@@ -326,7 +359,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         loop {
             match s_eff.take() {
                 Ok(Some((m, _))) => {
-                    if let Some((r, _, c)) = rec.as_mut() {
+                    if let Some((r, _, c)) = rec.lock().unwrap().as_mut() {
                         let _ = crate::ros::msg::to_cdr(&m, &mut buf);
                         r.write_raw(c[1], Time::from_secs(world.t).nanos(), &buf)
                             .map_err(anyhow::Error::from)?;
@@ -355,15 +388,26 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
             let _ = p_tf.publish(outputs::transforms(&world));
             let _ = p_contacts.publish(outputs::contacts(&world));
             let _ = p_wrenches.publish(outputs::contact_wrenches(&world));
-            if let Some((r, o, _)) = rec.as_mut() {
+            if let Some((r, o, _)) = rec.lock().unwrap().as_mut() {
                 o.write(r, &world).map_err(anyhow::Error::from)?;
             }
+        }
+        if next_skin as f64 * skin_every <= world.t + snap {
+            next_skin += 1;
+            let lengths = world
+                .bodies
+                .iter()
+                .map(|b| b.state.flesh.length.clone())
+                .collect();
+            let _ = skin_tx.try_send((world.t, lengths));
         }
         if world.t >= duration - snap {
             break;
         }
         if let Err(e) = world.step() {
-            if let Some((r, _, _)) = rec.take() {
+            drop(skin_tx);
+            let _ = skin_thread.join();
+            if let Some((r, _, _)) = rec.lock().unwrap().take() {
                 r.finish().map_err(anyhow::Error::from)?;
             }
             return Err(runtime_error(anyhow!("{e}")));
@@ -377,7 +421,10 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
             }
         }
     }
-    if let Some((r, _, _)) = rec.take() {
+    // The skin thread ends with the channel; then the recording is finished.
+    drop(skin_tx);
+    let _ = skin_thread.join();
+    if let Some((r, _, _)) = rec.lock().unwrap().take() {
         r.finish().map_err(anyhow::Error::from)?;
     }
     let wall = t0.elapsed().as_secs_f64();

@@ -187,8 +187,103 @@ pub fn contact_wrenches(world: &World) -> LinkWrenchArray {
     m
 }
 
+/// What the skin markers need of a world, apart from it (the node builds them on another
+/// thread): per body its name and elements, and each element's /tf frame name.
+#[derive(Clone)]
+pub struct SkinSource {
+    bodies: Vec<(String, Vec<crate::flesh::element::Element>, Vec<String>)>,
+}
+
+impl SkinSource {
+    pub fn new(world: &World) -> SkinSource {
+        SkinSource {
+            bodies: world
+                .bodies
+                .iter()
+                .enumerate()
+                .map(|(bi, b)| {
+                    let els = b.model.flesh.elements.clone();
+                    let frames = els.iter().map(|e| link_frame(world, bi, &e.link)).collect();
+                    (b.name.clone(), els, frames)
+                })
+                .collect(),
+        }
+    }
+
+    /// The deformed skin at time `t` with each body's flesh lengths: one TRIANGLE_LIST marker
+    /// per coated link, in the link's frame (RViz and Foxglove place it by /tf and draw it as
+    /// is). `mesh` is scratch.
+    pub fn markers(
+        &self,
+        t: f64,
+        lengths: &[&[f64]],
+        res: crate::flesh::skin::SkinResolution,
+        mesh: &mut crate::flesh::skin::SkinMesh,
+    ) -> MarkerArray {
+        let mut m = MarkerArray::default();
+        for ((name, els, frames), len) in self.bodies.iter().zip(lengths) {
+            for (ei, e) in els.iter().enumerate() {
+                mesh.clear();
+                crate::flesh::skin::Surface {
+                    element: e,
+                    lengths: &len[e.offset..e.offset + e.cylinders()],
+                }
+                .tessellate(res, mesh);
+                let mut points = Vec::with_capacity(3 * mesh.triangles.len());
+                for tri in &mesh.triangles {
+                    for &v in tri {
+                        points.push(Point::from(&mesh.vertices[v as usize]));
+                    }
+                }
+                m.markers.push(Marker {
+                    header: Header {
+                        stamp: Time::from_secs(t),
+                        frame_id: frames[ei].clone(),
+                    },
+                    ns: name.clone(),
+                    id: ei as i32,
+                    r#type: Marker::TRIANGLE_LIST,
+                    scale: Vector3 {
+                        x: 1.0,
+                        y: 1.0,
+                        z: 1.0,
+                    },
+                    color: ColorRGBA {
+                        r: 0.93,
+                        g: 0.72,
+                        b: 0.6,
+                        a: 1.0,
+                    },
+                    points,
+                    ..Default::default()
+                });
+            }
+        }
+        m
+    }
+}
+
+/// The world's deformed skin now (see [`SkinSource::markers`]).
+pub fn skin(
+    world: &World,
+    res: crate::flesh::skin::SkinResolution,
+    mesh: &mut crate::flesh::skin::SkinMesh,
+) -> MarkerArray {
+    let lengths: Vec<&[f64]> = world
+        .bodies
+        .iter()
+        .map(|b| &b.state.flesh.length[..])
+        .collect();
+    SkinSource::new(world).markers(world.t, &lengths, res, mesh)
+}
+
 /// The simulation's output topics in a recording.
 pub struct RecordedOutputs {
+    skin: Channel,
+    /// The skin every `skin_stride`-th record (10 Hz at the default 100 Hz), and the count.
+    skin_stride: u64,
+    written: std::cell::Cell<u64>,
+    skin_mesh: std::cell::RefCell<crate::flesh::skin::SkinMesh>,
     tf_static: Channel,
     static_written: std::cell::Cell<bool>,
     clock: Channel,
@@ -200,7 +295,16 @@ pub struct RecordedOutputs {
 
 impl RecordedOutputs {
     pub fn new(rec: &mut Recorder) -> Result<Self, RecordError> {
+        Self::with_skin_every(rec, 10)
+    }
+
+    /// With the skin recorded every `skin_stride`-th time (0: never).
+    pub fn with_skin_every(rec: &mut Recorder, skin_stride: u64) -> Result<Self, RecordError> {
         Ok(Self {
+            skin: rec.channel("/skin", "visualization_msgs/msg/MarkerArray", Qos::DEFAULT)?,
+            skin_stride,
+            written: std::cell::Cell::new(0),
+            skin_mesh: Default::default(),
             tf_static: rec.channel("/tf_static", "tf2_msgs/msg/TFMessage", Qos::TF_STATIC)?,
             static_written: std::cell::Cell::new(false),
             clock: rec.channel("/clock", "rosgraph_msgs/msg/Clock", Qos::CLOCK)?,
@@ -219,6 +323,11 @@ impl RecordedOutputs {
         })
     }
 
+    /// The /skin channel (for a writer on another thread).
+    pub fn skin_channel(&self) -> Channel {
+        self.skin
+    }
+
     /// Everything the world publishes now, logged at its sim time.
     pub fn write(&self, rec: &mut Recorder, world: &World) -> Result<(), RecordError> {
         let ns = Time::from_secs(world.t).nanos();
@@ -235,6 +344,12 @@ impl RecordedOutputs {
         rec.write(self.joint_states, ns, &joint_states(world))?;
         rec.write(self.tf, ns, &transforms(world))?;
         rec.write(self.contacts, ns, &contacts(world))?;
+        let k = self.written.get();
+        self.written.set(k + 1);
+        if self.skin_stride > 0 && k % self.skin_stride == 0 {
+            let m = skin(world, Default::default(), &mut self.skin_mesh.borrow_mut());
+            rec.write(self.skin, ns, &m)?;
+        }
         rec.write(self.wrenches, ns, &contact_wrenches(world))
     }
 }

@@ -80,6 +80,60 @@ const DEFS: &[(&str, &str, &[&str])] = &[
         &["std_msgs/MultiArrayLayout"],
     ),
     (
+        "builtin_interfaces/msg/Duration",
+        "int32 sec\nuint32 nanosec\n",
+        &[],
+    ),
+    (
+        "std_msgs/msg/ColorRGBA",
+        "float32 r\nfloat32 g\nfloat32 b\nfloat32 a\n",
+        &[],
+    ),
+    (
+        "sensor_msgs/msg/CompressedImage",
+        "std_msgs/Header header\nstring format\nuint8[] data\n",
+        &["std_msgs/Header"],
+    ),
+    (
+        "visualization_msgs/msg/UVCoordinate",
+        "float32 u\nfloat32 v\n",
+        &[],
+    ),
+    (
+        "visualization_msgs/msg/MeshFile",
+        "string filename\nuint8[] data\n",
+        &[],
+    ),
+    (
+        "visualization_msgs/msg/Marker",
+        "int32 ARROW=0\nint32 CUBE=1\nint32 SPHERE=2\nint32 CYLINDER=3\nint32 LINE_STRIP=4\n\
+         int32 LINE_LIST=5\nint32 CUBE_LIST=6\nint32 SPHERE_LIST=7\nint32 POINTS=8\n\
+         int32 TEXT_VIEW_FACING=9\nint32 MESH_RESOURCE=10\nint32 TRIANGLE_LIST=11\n\
+         int32 ARROW_STRIP=12\nint32 ADD=0\nint32 MODIFY=0\nint32 DELETE=2\nint32 DELETEALL=3\n\
+         std_msgs/Header header\nstring ns\nint32 id\nint32 type\nint32 action\n\
+         geometry_msgs/Pose pose\ngeometry_msgs/Vector3 scale\nstd_msgs/ColorRGBA color\n\
+         builtin_interfaces/Duration lifetime\nbool frame_locked\ngeometry_msgs/Point[] points\n\
+         std_msgs/ColorRGBA[] colors\nstring texture_resource\nsensor_msgs/CompressedImage texture\n\
+         UVCoordinate[] uv_coordinates\nstring text\nstring mesh_resource\nMeshFile mesh_file\n\
+         bool mesh_use_embedded_materials\n",
+        &[
+            "std_msgs/Header",
+            "geometry_msgs/Pose",
+            "geometry_msgs/Vector3",
+            "std_msgs/ColorRGBA",
+            "builtin_interfaces/Duration",
+            "geometry_msgs/Point",
+            "sensor_msgs/CompressedImage",
+            "visualization_msgs/UVCoordinate",
+            "visualization_msgs/MeshFile",
+        ],
+    ),
+    (
+        "visualization_msgs/msg/MarkerArray",
+        "Marker[] markers\n",
+        &["visualization_msgs/Marker"],
+    ),
+    (
         "soft_skin_msgs/msg/Contact",
         include_str!("../../msg/soft_skin_msgs/msg/Contact.msg"),
         &["geometry_msgs/Point", "geometry_msgs/Vector3"],
