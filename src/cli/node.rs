@@ -137,6 +137,39 @@ pub fn parse_ros_args(args: &[String]) -> Result<Params, String> {
     Ok(p)
 }
 
+/// Every message waiting on `sub`, into `out`; an unreadable one (garbage, a truncated CDR
+/// payload) is a warning naming the topic, and the rest of the queue waits for the next step.
+fn take_all<M: 'static + serde::de::DeserializeOwned>(
+    sub: &ros2_client::Subscription<M>,
+    topic: &str,
+    out: &mut Vec<M>,
+    warn: &mut dyn FnMut(String),
+) {
+    loop {
+        match sub.take() {
+            Ok(Some((m, _))) => out.push(m),
+            Ok(None) => break,
+            Err(e) => {
+                warn(format!("{topic}: unreadable message: {e:?}"));
+                break;
+            }
+        }
+    }
+}
+
+/// A received command into the recording, as received, at `ns`.
+fn record_input<M: serde::Serialize>(
+    r: &mut Recorder,
+    ch: crate::ros::record::Channel,
+    ns: u64,
+    m: &M,
+    buf: &mut Vec<u8>,
+) -> Result<(), CliError> {
+    crate::ros::msg::to_cdr(m, buf).map_err(|e| anyhow!(e))?;
+    r.write_raw(ch, ns, buf).map_err(anyhow::Error::from)?;
+    Ok(())
+}
+
 static STOP: AtomicBool = AtomicBool::new(false);
 
 extern "C" fn on_signal(_: libc::c_int) {
@@ -335,62 +368,47 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         params.realtime_factor
     );
     let mut buf = Vec::new();
+    let (mut js_in, mut eff_in) = (Vec::new(), Vec::new());
     while !STOP.load(Ordering::SeqCst) {
-        // Commands received since the last step.
-        loop {
-            match s_cmd.take() {
-                Ok(Some((m, _))) => {
-                    if let Some((r, _, c)) = rec.lock().unwrap().as_mut() {
-                        let _ = crate::ros::msg::to_cdr(&m, &mut buf);
-                        r.write_raw(c[0], Time::from_secs(world.t).nanos(), &buf)
-                            .map_err(anyhow::Error::from)?;
-                    }
-                    if let Err(e) = cmds.joint_state(world.t, &m, &mut warn) {
-                        warn(e);
-                    }
-                }
-                Ok(None) => break,
-                Err(e) => {
-                    warn(format!("/joint_commands: unreadable message: {e:?}"));
-                    break;
-                }
+        // Commands received since the last step: recorded as received, then applied.
+        take_all(&s_cmd, "/joint_commands", &mut js_in, &mut warn);
+        take_all(
+            &s_eff,
+            "/effort_controller/commands",
+            &mut eff_in,
+            &mut warn,
+        );
+        let now_ns = Time::from_secs(world.t).nanos();
+        for m in js_in.drain(..) {
+            if let Some((r, _, c)) = rec.lock().unwrap().as_mut() {
+                record_input(r, c[0], now_ns, &m, &mut buf)?;
+            }
+            if let Err(e) = cmds.joint_state(world.t, &m, &mut warn) {
+                warn(e);
             }
         }
-        loop {
-            match s_eff.take() {
-                Ok(Some((m, _))) => {
-                    if let Some((r, _, c)) = rec.lock().unwrap().as_mut() {
-                        let _ = crate::ros::msg::to_cdr(&m, &mut buf);
-                        r.write_raw(c[1], Time::from_secs(world.t).nanos(), &buf)
-                            .map_err(anyhow::Error::from)?;
-                    }
-                    if let Err(e) = cmds.effort_array(world.t, &m, &mut warn) {
-                        warn(e);
-                    }
-                }
-                Ok(None) => break,
-                Err(e) => {
-                    warn(format!(
-                        "/effort_controller/commands: unreadable message: {e:?}"
-                    ));
-                    break;
-                }
+        for m in eff_in.drain(..) {
+            if let Some((r, _, c)) = rec.lock().unwrap().as_mut() {
+                record_input(r, c[1], now_ns, &m, &mut buf)?;
+            }
+            if let Err(e) = cmds.effort_array(world.t, &m, &mut warn) {
+                warn(e);
             }
         }
         cmds.apply(&mut world);
         if next_pub as f64 * every <= world.t + snap {
             next_pub += 1;
-            let clock = Clock {
-                clock: Time::from_secs(world.t),
-            };
-            let _ = p_clock.publish(clock);
-            let _ = p_js.publish(outputs::joint_states(&world));
-            let _ = p_tf.publish(outputs::transforms(&world));
-            let _ = p_contacts.publish(outputs::contacts(&world));
-            let _ = p_wrenches.publish(outputs::contact_wrenches(&world));
+            // Built once: recorded by reference, then handed to the publishers.
+            let snap = outputs::Snapshot::of(&world);
             if let Some((r, o, _)) = rec.lock().unwrap().as_mut() {
-                o.write(r, &world).map_err(anyhow::Error::from)?;
+                o.write_snapshot(r, &world, &snap)
+                    .map_err(anyhow::Error::from)?;
             }
+            let _ = p_clock.publish(snap.clock);
+            let _ = p_js.publish(snap.joint_states);
+            let _ = p_tf.publish(snap.tf);
+            let _ = p_contacts.publish(snap.contacts);
+            let _ = p_wrenches.publish(snap.wrenches);
         }
         if next_skin as f64 * skin_every <= world.t + snap {
             next_skin += 1;

@@ -145,7 +145,11 @@ pub fn contacts(world: &World) -> ContactArray {
 /// The net contact wrench on each link in contact: force, and torque about the link frame's
 /// origin, world frame. Links in the order of the contacts that first touch them.
 pub fn contact_wrenches(world: &World) -> LinkWrenchArray {
-    let cs = contacts(world);
+    wrenches_of(world, &contacts(world))
+}
+
+/// The net wrench per link of the contacts `cs` (this step's, from [`contacts`]).
+pub fn wrenches_of(world: &World, cs: &ContactArray) -> LinkWrenchArray {
     let mut m = LinkWrenchArray {
         header: cs.header.clone(),
         wrenches: Vec::new(),
@@ -263,18 +267,28 @@ impl SkinSource {
     }
 }
 
-/// The world's deformed skin now (see [`SkinSource::markers`]).
-pub fn skin(
-    world: &World,
-    res: crate::flesh::skin::SkinResolution,
-    mesh: &mut crate::flesh::skin::SkinMesh,
-) -> MarkerArray {
-    let lengths: Vec<&[f64]> = world
-        .bodies
-        .iter()
-        .map(|b| &b.state.flesh.length[..])
-        .collect();
-    SkinSource::new(world).markers(world.t, &lengths, res, mesh)
+/// Everything the world publishes at one time, built once for the publishers and the recorder.
+pub struct Snapshot {
+    pub clock: Clock,
+    pub joint_states: JointState,
+    pub tf: TFMessage,
+    pub contacts: ContactArray,
+    pub wrenches: LinkWrenchArray,
+}
+
+impl Snapshot {
+    pub fn of(world: &World) -> Snapshot {
+        let contacts = contacts(world);
+        Snapshot {
+            clock: Clock {
+                clock: Time::from_secs(world.t),
+            },
+            joint_states: joint_states(world),
+            tf: transforms(world),
+            wrenches: wrenches_of(world, &contacts),
+            contacts,
+        }
+    }
 }
 
 /// The simulation's output topics in a recording.
@@ -284,6 +298,8 @@ pub struct RecordedOutputs {
     skin_stride: u64,
     written: std::cell::Cell<u64>,
     skin_mesh: std::cell::RefCell<crate::flesh::skin::SkinMesh>,
+    /// Made at the first skin written (the elements, once).
+    skin_src: std::cell::OnceCell<SkinSource>,
     tf_static: Channel,
     static_written: std::cell::Cell<bool>,
     clock: Channel,
@@ -305,6 +321,7 @@ impl RecordedOutputs {
             skin_stride,
             written: std::cell::Cell::new(0),
             skin_mesh: Default::default(),
+            skin_src: std::cell::OnceCell::new(),
             tf_static: rec.channel("/tf_static", "tf2_msgs/msg/TFMessage", Qos::TF_STATIC)?,
             static_written: std::cell::Cell::new(false),
             clock: rec.channel("/clock", "rosgraph_msgs/msg/Clock", Qos::CLOCK)?,
@@ -330,26 +347,43 @@ impl RecordedOutputs {
 
     /// Everything the world publishes now, logged at its sim time.
     pub fn write(&self, rec: &mut Recorder, world: &World) -> Result<(), RecordError> {
+        self.write_snapshot(rec, world, &Snapshot::of(world))
+    }
+
+    /// `snap` (the world's outputs now, already built), logged at the world's sim time.
+    pub fn write_snapshot(
+        &self,
+        rec: &mut Recorder,
+        world: &World,
+        snap: &Snapshot,
+    ) -> Result<(), RecordError> {
         let ns = Time::from_secs(world.t).nanos();
         if !self.static_written.replace(true) {
             rec.write(self.tf_static, ns, &static_transforms(world))?;
         }
-        rec.write(
-            self.clock,
-            ns,
-            &Clock {
-                clock: Time::from_secs(world.t),
-            },
-        )?;
-        rec.write(self.joint_states, ns, &joint_states(world))?;
-        rec.write(self.tf, ns, &transforms(world))?;
-        rec.write(self.contacts, ns, &contacts(world))?;
+        rec.write(self.clock, ns, &snap.clock)?;
+        rec.write(self.joint_states, ns, &snap.joint_states)?;
+        rec.write(self.tf, ns, &snap.tf)?;
+        rec.write(self.contacts, ns, &snap.contacts)?;
         let k = self.written.get();
         self.written.set(k + 1);
         if self.skin_stride > 0 && k % self.skin_stride == 0 {
-            let m = skin(world, Default::default(), &mut self.skin_mesh.borrow_mut());
+            let lengths: Vec<&[f64]> = world
+                .bodies
+                .iter()
+                .map(|b| &b.state.flesh.length[..])
+                .collect();
+            let m = self
+                .skin_src
+                .get_or_init(|| SkinSource::new(world))
+                .markers(
+                    world.t,
+                    &lengths,
+                    Default::default(),
+                    &mut self.skin_mesh.borrow_mut(),
+                );
             rec.write(self.skin, ns, &m)?;
         }
-        rec.write(self.wrenches, ns, &contact_wrenches(world))
+        rec.write(self.wrenches, ns, &snap.wrenches)
     }
 }
