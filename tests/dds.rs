@@ -136,3 +136,125 @@ fn the_opposite_torque_moves_it_the_other_way() {
     assert_eq!(minus["effort_seen"], -2.0);
     assert!(minus["after"].as_f64().unwrap() < -0.1, "{minus}");
 }
+
+/// Everything else a ROS 2 peer sees: the writers' QoS, garbage and truncated payloads (the
+/// node warns and keeps going), an obstacle placed on the arm (contacts on that link, force
+/// pushing it away), /tf and /skin values, a MOVE, and commands still obeyed afterwards.
+#[test]
+fn a_cyclone_peer_sees_qos_tf_skin_and_contacts_from_its_obstacle() {
+    let domain = "43";
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("node.mcap");
+    let node = Command::new(env!("CARGO_BIN_EXE_soft_skin"))
+        .args([
+            "node",
+            "--urdf",
+            repo("urdf/double_pendulum.urdf").to_str().unwrap(),
+            "--loopback",
+            "--record",
+            rec.to_str().unwrap(),
+        ])
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // A 2 cm slab beside link2, halfway down, 5 mm into its 2 cm skin from +x (across two
+    // rings of the skin's samples).
+    let peer = Command::new(python())
+        .arg(repo("tests/py/dds_scene_peer.py"))
+        .args([
+            "--link", "link2", "--at", "0.025", "0", "-0.25", "--box", "0.02", "0.2", "0.2",
+            "--joint", "joint1",
+        ])
+        .env("ROS_DOMAIN_ID", domain)
+        .env("CYCLONEDDS_URI", CYCLONE_LOOPBACK)
+        .output()
+        .unwrap();
+    unsafe {
+        libc::kill(node.id() as i32, libc::SIGINT);
+    }
+    let out = node.wait_with_output().unwrap();
+    let node_err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        peer.status.success(),
+        "the Cyclone peer failed: {}\nnode: {node_err}",
+        String::from_utf8_lossy(&peer.stderr)
+    );
+    assert_eq!(out.status.code(), Some(0), "node: {node_err}");
+    let j: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&peer.stdout).trim()).unwrap();
+    println!("Cyclone peer saw: {j:#}");
+
+    // QoS as ROS 2 users expect, read from DDS discovery.
+    let q = &j["qos"];
+    // (DDS discovery does not carry the history depth.)
+    let expect = |topic: &str, rel: &str, dur: &str| {
+        let t = &q[topic];
+        assert_eq!(t["reliability"], rel, "{topic}: {t}");
+        assert_eq!(t["durability"], dur, "{topic}: {t}");
+    };
+    expect("joint_states", "Reliable", "Volatile");
+    expect("tf", "Reliable", "Volatile");
+    expect("tf_static", "Reliable", "TransientLocal");
+    expect("clock", "BestEffort", "Volatile");
+    expect("contacts", "Reliable", "Volatile");
+    expect("contact_wrenches", "Reliable", "Volatile");
+    expect("skin", "Reliable", "Volatile");
+    assert_eq!(
+        q["joint_states"]["type"],
+        "sensor_msgs::msg::dds_::JointState_"
+    );
+
+    // Garbage and truncated payloads: warned about, by topic.
+    assert!(
+        node_err.contains("/joint_commands: unreadable message"),
+        "node: {node_err}"
+    );
+
+    // The slab touches link2 only, and pushes it towards −x.
+    let c = &j["contacts"];
+    assert_eq!(c["links"], serde_json::json!(["link2"]), "{c}");
+    assert_eq!(c["others"], serde_json::json!(["probe"]), "{c}");
+    assert_eq!(c["frame"], "world");
+    assert!(c["force"][0].as_f64().unwrap() < 0.0, "{c}");
+
+    // /tf: the tree of the pendulum, link2 hanging 0.5 m below link1's origin.
+    let tf = &j["tf"];
+    assert_eq!(tf["link1"]["parent"], "base_link");
+    assert_eq!(tf["link2"]["parent"], "link1");
+    let l2 = tf["link2"]["translation"].as_array().unwrap();
+    let l2: Vec<f64> = l2.iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!(
+        (l2[0].abs() + l2[1].abs() + (l2[2] + 0.5).abs()) < 1e-12,
+        "{l2:?}"
+    );
+    let l1 = tf["link1"]["translation"].as_array().unwrap();
+    assert!((l1[2].as_f64().unwrap() - 1.2).abs() < 1e-12, "{l1:?}");
+
+    // /skin: a triangle list per coated link, in the link's frame.
+    let skin = j["skin"].as_array().unwrap();
+    let frames: Vec<&str> = skin.iter().map(|m| m["frame"].as_str().unwrap()).collect();
+    assert_eq!(frames, ["link1", "link2"], "{skin:?}");
+    for m in skin {
+        assert_eq!(m["type"], 11);
+        let n = m["points"].as_u64().unwrap();
+        assert!(n > 0 && n % 3 == 0, "{m}");
+    }
+
+    // After all that the node still obeys: it applies +2 N·m on joint1 (the slab's kick set
+    // the pendulum swinging, so its position says little here; the other tests check motion).
+    assert_eq!(j["moved_away"], true);
+    let cmd = &j["command"];
+    assert_eq!(cmd["effort_seen"], 2.0, "{cmd}");
+
+    // The recording holds the collision objects, decoded by both independent readers.
+    let r: serde_json::Value =
+        serde_json::from_str(&run_py("read_mcap.py", &[rec.to_str().unwrap()])).unwrap();
+    assert_eq!(
+        r["channels"]["/collision_object"]["count"], 2,
+        "{}",
+        r["channels"]
+    );
+    assert_eq!(r["agree"], true);
+}

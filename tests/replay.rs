@@ -70,7 +70,7 @@ fn replayed_commands_act_as_the_same_torques_given_by_a_scene() {
         ]);
         assert!(o.status.success(), "{}", stderr(&o));
         assert!(
-            stdout(&o).contains("11 commands (11 applied, 0 rejected)"),
+            stdout(&o).contains("11 inputs (11 applied, 0 rejected)"),
             "{}",
             stdout(&o)
         );
@@ -149,7 +149,7 @@ fn bad_commands_are_rejected_or_clamped_and_the_replay_goes_on() {
         assert!(e.contains(needle), "expected {needle:?} in {e}");
     }
     assert!(
-        stdout(&o).contains("6 commands (2 applied, 4 rejected)"),
+        stdout(&o).contains("6 inputs (2 applied, 4 rejected)"),
         "{}",
         stdout(&o)
     );
@@ -224,4 +224,85 @@ fn broken_or_unsuitable_files_give_clear_errors() {
         e.contains("no /joint_commands") && e.contains("/joint_states"),
         "{e}"
     );
+}
+
+/// /collision_object from an independent writer: an ADD on link2 gives contacts on link2 only
+/// until a MOVE takes the object away; a malformed object is rejected by id; the single command
+/// at t = 0 decays to zero torque after the 0.5 s timeout; the replay repeats byte for byte.
+#[test]
+fn collision_objects_and_the_command_timeout_in_a_replay() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let spec = json!([
+        {"t": 0.0, "topic": "/joint_commands", "name": ["joint1"], "effort": [0.5]},
+        // A 2 cm slab beside link2, 5 mm into its skin (link2's frame at arrival).
+        {"t": 0.2, "topic": "/collision_object", "id": "probe", "frame": "link2", "operation": 0,
+         "boxes": [[0.02, 0.2, 0.2, 0.025, 0.0, -0.25]]},
+        {"t": 0.25, "topic": "/collision_object", "id": "bad", "frame": "world", "operation": 0,
+         "boxes": [[0.02, -0.2, 0.2, 3.0, 0.0, 0.0]]},
+        {"t": 0.4, "topic": "/collision_object", "id": "probe", "frame": "world", "operation": 3,
+         "pose": [5.0, 5.0, 5.0]},
+        {"t": 0.45, "topic": "/collision_object", "id": "probe", "frame": "world", "operation": 3,
+         "pose": [5.01, 5.0, 5.0]},
+        {"t": 0.6, "topic": "/collision_object", "id": "probe", "frame": "", "operation": 1}
+    ]);
+    let input = write_commands(d, "objects", &spec);
+    let urdf = repo("urdf/double_pendulum.urdf");
+    let replay = |out: &Path| {
+        soft_skin(&[
+            "replay",
+            "--input",
+            input.to_str().unwrap(),
+            "--urdf",
+            urdf.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+            "--duration",
+            "0.8",
+        ])
+    };
+    let (a, b) = (d.join("a.mcap"), d.join("b.mcap"));
+    let o = replay(&a);
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert!(
+        e.contains("/collision_object 'bad': primitive 0: dimensions must be positive"),
+        "{e}"
+    );
+    assert!(
+        stdout(&o).contains("6 inputs (5 applied, 1 rejected)"),
+        "{}",
+        stdout(&o)
+    );
+    assert!(replay(&b).status.success());
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+
+    let j = read(&a);
+    assert_eq!(j["agree"], true);
+    assert_eq!(j["channels"]["/collision_object"]["count"], 5);
+    let t_of = |m: &Value| m["log_time"].as_u64().unwrap() as f64 * 1e-9;
+    let mut touching = 0;
+    for m in j["rosbags"]["/contacts"].as_array().unwrap() {
+        let t = t_of(m);
+        let cs = m["msg"]["contacts"].as_array().unwrap();
+        if t < 0.2 - 1e-9 || t > 0.4 + 1e-9 {
+            assert!(cs.is_empty(), "contacts at {t} s: {cs:?}");
+        }
+        for c in cs {
+            assert_eq!(c["link"], "link2", "at {t}: {c}");
+            assert_eq!(c["other_body"], "probe", "at {t}: {c}");
+            touching += 1;
+        }
+    }
+    assert!(touching > 0, "the slab never touched link2");
+    // The command holds for its 0.5 s, then decays to zero.
+    for m in j["rosbags"]["/joint_states"].as_array().unwrap() {
+        let t = t_of(m);
+        let effort = m["msg"]["effort"][0].as_f64().unwrap();
+        if t <= 0.5 - 1e-9 {
+            assert_eq!(effort, 0.5, "at {t} s");
+        } else if t > 0.5 + 1e-9 {
+            assert_eq!(effort, 0.0, "at {t} s");
+        }
+    }
 }

@@ -3,7 +3,8 @@
 
 use super::{runtime_error, warn_all, CliError};
 use crate::ros::inputs::Commands;
-use crate::ros::msg::{Clock, Float64MultiArray, JointState, Time};
+use crate::ros::msg::{Clock, CollisionObject, Float64MultiArray, JointState, Time};
+use crate::ros::objects::CollisionObjects;
 use crate::ros::outputs::{self, RecordedOutputs};
 use crate::ros::record::{Qos, Recorder};
 use anyhow::anyhow;
@@ -270,21 +271,42 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         "Float64MultiArray",
         Qos::DEFAULT
     );
+    let t_obj = topic!(
+        "collision_object",
+        "moveit_msgs",
+        "CollisionObject",
+        Qos::DEFAULT
+    );
     let pe = |e| runtime_error(anyhow!("publisher: {e:?}"));
-    let p_clock: Publisher<Clock> = node.create_publisher(&t_clock, None).map_err(pe)?;
-    let p_js: Publisher<JointState> = node.create_publisher(&t_js, None).map_err(pe)?;
-    let p_tf = node.create_publisher(&t_tf, None).map_err(pe)?;
-    let p_tf_static = node.create_publisher(&t_tf_static, None).map_err(pe)?;
+    let p_clock: Publisher<Clock> = node
+        .create_publisher(&t_clock, Some(qos(Qos::CLOCK)))
+        .map_err(pe)?;
+    let p_js: Publisher<JointState> = node
+        .create_publisher(&t_js, Some(qos(Qos::DEFAULT)))
+        .map_err(pe)?;
+    let p_tf = node
+        .create_publisher(&t_tf, Some(qos(Qos::TF)))
+        .map_err(pe)?;
+    let p_tf_static = node
+        .create_publisher(&t_tf_static, Some(qos(Qos::TF_STATIC)))
+        .map_err(pe)?;
     // Fixed joints once, for late joiners too (transient local).
     let _ = p_tf_static.publish(outputs::static_transforms(&world));
-    let p_contacts = node.create_publisher(&t_contacts, None).map_err(pe)?;
-    let p_wrenches = node.create_publisher(&t_wrenches, None).map_err(pe)?;
+    let p_contacts = node
+        .create_publisher(&t_contacts, Some(qos(Qos::DEFAULT)))
+        .map_err(pe)?;
+    let p_wrenches = node
+        .create_publisher(&t_wrenches, Some(qos(Qos::DEFAULT)))
+        .map_err(pe)?;
     let se = |e| runtime_error(anyhow!("subscription: {e:?}"));
     let s_cmd = node
         .create_subscription::<JointState>(&t_cmd, Some(qos(Qos::DEFAULT)))
         .map_err(se)?;
     let s_eff = node
         .create_subscription::<Float64MultiArray>(&t_eff, Some(qos(Qos::DEFAULT)))
+        .map_err(se)?;
+    let s_obj = node
+        .create_subscription::<CollisionObject>(&t_obj, Some(qos(Qos::DEFAULT)))
         .map_err(se)?;
 
     let rec = match &record {
@@ -305,6 +327,12 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
                     Qos::DEFAULT,
                 )
                 .map_err(anyhow::Error::from)?,
+                r.channel(
+                    "/collision_object",
+                    "moveit_msgs/msg/CollisionObject",
+                    Qos::DEFAULT,
+                )
+                .map_err(anyhow::Error::from)?,
             ];
             Some((r, o, c))
         }
@@ -321,8 +349,9 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         let src = outputs::SkinSource::new(&world);
         let rec = rec.clone();
         let t_skin = topic!("skin", "visualization_msgs", "MarkerArray", Qos::DEFAULT);
-        let p_skin: Publisher<crate::ros::msg::MarkerArray> =
-            node.create_publisher(&t_skin, None).map_err(pe)?;
+        let p_skin: Publisher<crate::ros::msg::MarkerArray> = node
+            .create_publisher(&t_skin, Some(qos(Qos::DEFAULT)))
+            .map_err(pe)?;
         std::thread::spawn(move || {
             let mut mesh = crate::flesh::skin::SkinMesh::default();
             while let Ok((t, lengths)) = skin_rx.recv() {
@@ -368,7 +397,8 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         params.realtime_factor
     );
     let mut buf = Vec::new();
-    let (mut js_in, mut eff_in) = (Vec::new(), Vec::new());
+    let (mut js_in, mut eff_in, mut obj_in) = (Vec::new(), Vec::new(), Vec::new());
+    let mut objects = CollisionObjects::default();
     while !STOP.load(Ordering::SeqCst) {
         // Commands received since the last step: recorded as received, then applied.
         take_all(&s_cmd, "/joint_commands", &mut js_in, &mut warn);
@@ -378,6 +408,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
             &mut eff_in,
             &mut warn,
         );
+        take_all(&s_obj, "/collision_object", &mut obj_in, &mut warn);
         let now_ns = Time::from_secs(world.t).nanos();
         for m in js_in.drain(..) {
             if let Some((r, _, c)) = rec.lock().unwrap().as_mut() {
@@ -392,6 +423,14 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
                 record_input(r, c[1], now_ns, &m, &mut buf)?;
             }
             if let Err(e) = cmds.effort_array(world.t, &m, &mut warn) {
+                warn(e);
+            }
+        }
+        for m in obj_in.drain(..) {
+            if let Some((r, _, c)) = rec.lock().unwrap().as_mut() {
+                record_input(r, c[2], now_ns, &m, &mut buf)?;
+            }
+            if let Err(e) = objects.apply(&mut world, &m, &mut warn) {
                 warn(e);
             }
         }

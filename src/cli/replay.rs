@@ -1,10 +1,11 @@
-//! `soft_skin replay`: the torque commands of an MCAP file (from rosbag2, Foxglove or this
+//! `soft_skin replay`: the torque commands and collision objects of an MCAP file (from rosbag2, Foxglove or this
 //! program), fed to the simulation at their log times, no DDS involved; the outputs and the
 //! inputs written to another MCAP file. Deterministic: the same input gives the same bytes.
 
 use super::{runtime_error, warn_all, CliError};
 use crate::ros::inputs::Commands;
-use crate::ros::msg::{from_cdr, Float64MultiArray, JointState};
+use crate::ros::msg::{from_cdr, CollisionObject, Float64MultiArray, JointState};
+use crate::ros::objects::CollisionObjects;
 use crate::ros::outputs::RecordedOutputs;
 use crate::ros::record::{Qos, Recorder};
 use anyhow::{anyhow, Context};
@@ -36,8 +37,9 @@ pub struct ReplayArgs {
     pub command_timeout: f64,
 }
 
-/// One command read from the input: sim time (s, from the file's first message), log time
-/// (ns, as in the file), topic index (0 joint commands, 1 effort array) and payload.
+/// One input read from the file: sim time (s, from the file's first message), log time
+/// (ns, as in the file), topic index (0 joint commands, 1 effort array, 2 collision object)
+/// and payload.
 struct Input {
     t: f64,
     log_ns: u64,
@@ -45,12 +47,13 @@ struct Input {
     data: Vec<u8>,
 }
 
-const TOPICS: [(&str, &str); 2] = [
+const TOPICS: [(&str, &str); 3] = [
     ("/joint_commands", "sensor_msgs/msg/JointState"),
     (
         "/effort_controller/commands",
         "std_msgs/msg/Float64MultiArray",
     ),
+    ("/collision_object", "moveit_msgs/msg/CollisionObject"),
 ];
 
 /// The commands of `path`, in log-time order; a truncated or corrupt tail ends the list with a
@@ -103,8 +106,9 @@ fn read_inputs(path: &Path, warnings: &mut Vec<String>) -> Result<Vec<Input>, Cl
     }
     if raw.is_empty() {
         return Err(anyhow!(
-            "{}: no /joint_commands (sensor_msgs/msg/JointState) or /effort_controller/commands \
-             (std_msgs/msg/Float64MultiArray) messages; topics in it: {}",
+            "{}: no /joint_commands (sensor_msgs/msg/JointState), /effort_controller/commands \
+             (std_msgs/msg/Float64MultiArray) or /collision_object (moveit_msgs/msg/CollisionObject) \
+             messages; topics in it: {}",
             path.display(),
             if topics_seen.is_empty() {
                 "none".to_string()
@@ -144,12 +148,14 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     let mut cmds = Commands::new(&world, a.command_timeout);
     let mut rec = Recorder::create(&a.output).map_err(anyhow::Error::from)?;
     let outputs = RecordedOutputs::new(&mut rec).map_err(anyhow::Error::from)?;
-    let in_channels = [
-        rec.channel(TOPICS[0].0, TOPICS[0].1, Qos::DEFAULT)
-            .map_err(anyhow::Error::from)?,
-        rec.channel(TOPICS[1].0, TOPICS[1].1, Qos::DEFAULT)
-            .map_err(anyhow::Error::from)?,
-    ];
+    let mut in_channels = Vec::new();
+    for (topic, ty) in TOPICS {
+        in_channels.push(
+            rec.channel(topic, ty, Qos::DEFAULT)
+                .map_err(anyhow::Error::from)?,
+        );
+    }
+    let mut objects = CollisionObjects::default();
     let bar = indicatif::ProgressBar::hidden();
     bar.set_length(inputs.len() as u64);
     let t_wall = std::time::Instant::now();
@@ -175,8 +181,10 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
             let r = match i.topic {
                 0 => from_cdr::<JointState>(&i.data)
                     .and_then(|m| cmds.joint_state(world.t, &m, &mut warn)),
-                _ => from_cdr::<Float64MultiArray>(&i.data)
+                1 => from_cdr::<Float64MultiArray>(&i.data)
                     .and_then(|m| cmds.effort_array(world.t, &m, &mut warn)),
+                _ => from_cdr::<CollisionObject>(&i.data)
+                    .and_then(|m| objects.apply(&mut world, &m, &mut warn)),
             };
             match r {
                 Ok(()) => applied += 1,
@@ -218,7 +226,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     bar.finish_and_clear();
     rec.finish().map_err(anyhow::Error::from)?;
     println!(
-        "replayed {} commands ({applied} applied, {rejected} rejected) over {:.3} s in {:.3} s: \
+        "replayed {} inputs ({applied} applied, {rejected} rejected) over {:.3} s in {:.3} s: \
          {} steps, {} rollbacks; wrote {}",
         inputs.len(),
         world.t,

@@ -222,6 +222,11 @@ pub enum Solid {
         radius: f64,
         length: f64,
     },
+    /// Along z, its bounding box centred, the tip at +z (shape_msgs' CONE).
+    Cone {
+        radius: f64,
+        length: f64,
+    },
     /// The solid half-space below the plane through the origin with this outward normal.
     HalfSpace {
         normal: Vec3,
@@ -259,6 +264,13 @@ impl Solid {
                 push(Vec3::new(0.0, 0.0, 0.5 * length + extra));
                 push(Vec3::new(0.0, 0.0, -0.5 * length - extra));
             }
+            Solid::Cone { radius, length } => {
+                for k in 0..16 {
+                    let a = k as f64 * std::f64::consts::TAU / 16.0;
+                    push(Vec3::new(radius * a.cos(), radius * a.sin(), -0.5 * length));
+                }
+                push(Vec3::new(0.0, 0.0, 0.5 * length));
+            }
             Solid::Sphere { radius } => {
                 for d in [Vec3::x(), Vec3::y(), Vec3::z()] {
                     push(d * *radius);
@@ -279,6 +291,7 @@ impl Solid {
             Solid::Capsule { radius, length } => {
                 PI * radius * radius * (length + 4.0 / 3.0 * radius)
             }
+            Solid::Cone { radius, length } => PI * radius * radius * length / 3.0,
             Solid::Sphere { radius } => 4.0 / 3.0 * PI * radius.powi(3),
             Solid::HalfSpace { .. } => f64::INFINITY,
             Solid::Mesh { .. } => 0.0,
@@ -291,6 +304,7 @@ impl Solid {
             Solid::Box { size } => size.iter().all(|x| *x > 0.0),
             Solid::Cylinder { radius, length } => *radius > 0.0 && *length >= 0.0,
             Solid::Capsule { radius, length } => *radius > 0.0 && *length >= 0.0,
+            Solid::Cone { radius, length } => *radius > 0.0 && *length > 0.0,
             Solid::Sphere { radius } => *radius > 0.0,
             Solid::HalfSpace { normal } => normal.norm() > 0.0,
             Solid::Mesh { triangles, .. } => !triangles.is_empty(),
@@ -310,6 +324,10 @@ fn parry_shape(solid: &Solid, pose: &Pose) -> Result<(SharedShape, PPose), Strin
             SharedShape::cylinder(0.5 * length, *radius)
         }
         Solid::Capsule { radius, length } => SharedShape::capsule_z(0.5 * length, *radius),
+        Solid::Cone { radius, length } => {
+            at = cylinder_pose(pose);
+            SharedShape::cone(0.5 * length, *radius)
+        }
         Solid::HalfSpace { normal } => {
             let n = normal
                 .try_normalize(1e-12)
@@ -358,7 +376,7 @@ impl Obstacle {
         let mut o = Self {
             shape: s,
             pose: pp,
-            turned: matches!(shape, Solid::Cylinder { .. }),
+            turned: matches!(shape, Solid::Cylinder { .. } | Solid::Cone { .. }),
             aabb: (!matches!(shape, Solid::HalfSpace { .. })).then_some(Aabb {
                 min: Vec3::zeros(),
                 max: Vec3::zeros(),
@@ -495,4 +513,28 @@ pub fn segment_triangle(
     }
     let t = inv * e2.dot(&q);
     (t > 0.0 && t < 1.0).then_some((t, [1.0 - u - v, u, v]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::spatial::Mat3;
+
+    /// shape_msgs' cone: tip at +z, base at −z, bounding box centred.
+    #[test]
+    fn cone_points_up() {
+        let cone = Solid::Cone {
+            radius: 0.1,
+            length: 0.4,
+        };
+        let o = Obstacle::new(&cone, &Pose::new(Mat3::identity(), Vec3::zeros())).unwrap();
+        let b = o.aabb.unwrap();
+        assert!((b.min - Vec3::new(-0.1, -0.1, -0.2)).norm() < 1e-9, "{b:?}");
+        assert!((b.max - Vec3::new(0.1, 0.1, 0.2)).norm() < 1e-9, "{b:?}");
+        // A horizontal segment near the base at x = ±0.09 meets it; near the tip it does not.
+        let cross = |z: f64| o.segment_entry(&Vec3::new(-0.5, 0.0, z), &Vec3::new(-0.09, 0.0, z));
+        assert!(cross(-0.19).is_some());
+        assert!(cross(0.19).is_none());
+        assert!((cone.volume() - std::f64::consts::PI * 0.01 * 0.4 / 3.0).abs() < 1e-12);
+    }
 }

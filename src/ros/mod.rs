@@ -3,6 +3,7 @@
 
 pub mod inputs;
 pub mod msg;
+pub mod objects;
 pub mod outputs;
 pub mod record;
 pub mod schema;

@@ -245,6 +245,85 @@ pub struct MarkerArray {
     pub markers: Vec<Marker>,
 }
 
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Point32 {
+    pub x: f32,
+    pub y: f32,
+    pub z: f32,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Polygon {
+    pub points: Vec<Point32>,
+}
+
+/// shape_msgs/SolidPrimitive (Jazzy, and Humble from common_interfaces 4.2.2: one `polygon`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SolidPrimitive {
+    /// BOX 1, SPHERE 2, CYLINDER 3, CONE 4, PRISM 5.
+    pub r#type: u8,
+    /// BOX: x, y, z sides; SPHERE: radius; CYLINDER, CONE: height, radius.
+    pub dimensions: Vec<f64>,
+    pub polygon: Polygon,
+}
+
+impl SolidPrimitive {
+    pub const BOX: u8 = 1;
+    pub const SPHERE: u8 = 2;
+    pub const CYLINDER: u8 = 3;
+    pub const CONE: u8 = 4;
+    pub const PRISM: u8 = 5;
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MeshTriangle {
+    pub vertex_indices: [u32; 3],
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Mesh {
+    pub triangles: Vec<MeshTriangle>,
+    pub vertices: Vec<Point>,
+}
+
+/// `a x + b y + c z + d = 0`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Plane {
+    pub coef: [f64; 4],
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ObjectType {
+    pub key: String,
+    pub db: String,
+}
+
+/// moveit_msgs/CollisionObject (MoveIt 2, Humble and Jazzy).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CollisionObject {
+    pub header: Header,
+    pub pose: Pose,
+    pub id: String,
+    pub r#type: ObjectType,
+    pub primitives: Vec<SolidPrimitive>,
+    pub primitive_poses: Vec<Pose>,
+    pub meshes: Vec<Mesh>,
+    pub mesh_poses: Vec<Pose>,
+    pub planes: Vec<Plane>,
+    pub plane_poses: Vec<Pose>,
+    pub subframe_names: Vec<String>,
+    pub subframe_poses: Vec<Pose>,
+    /// ADD 0, REMOVE 1, APPEND 2, MOVE 3.
+    pub operation: u8,
+}
+
+impl CollisionObject {
+    pub const ADD: u8 = 0;
+    pub const REMOVE: u8 = 1;
+    pub const APPEND: u8 = 2;
+    pub const MOVE: u8 = 3;
+}
+
 /// CDR of a message as ROS 2 puts it on the wire and rosbag2 in a recording: the 4-byte
 /// encapsulation header (CDR, little endian), then the body, aligned from after the header.
 pub fn to_cdr<T: Serialize>(msg: &T, out: &mut Vec<u8>) -> Result<(), String> {

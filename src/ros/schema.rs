@@ -134,6 +134,59 @@ const DEFS: &[(&str, &str, &[&str])] = &[
         &["visualization_msgs/Marker"],
     ),
     (
+        "geometry_msgs/msg/Point32",
+        "float32 x\nfloat32 y\nfloat32 z\n",
+        &[],
+    ),
+    (
+        "geometry_msgs/msg/Polygon",
+        "Point32[] points\n",
+        &["geometry_msgs/Point32"],
+    ),
+    (
+        "shape_msgs/msg/SolidPrimitive",
+        "uint8 BOX=1\nuint8 SPHERE=2\nuint8 CYLINDER=3\nuint8 CONE=4\nuint8 PRISM=5\n\
+         uint8 type\nfloat64[<=3] dimensions\n\
+         uint8 BOX_X=0\nuint8 BOX_Y=1\nuint8 BOX_Z=2\nuint8 SPHERE_RADIUS=0\n\
+         uint8 CYLINDER_HEIGHT=0\nuint8 CYLINDER_RADIUS=1\nuint8 CONE_HEIGHT=0\n\
+         uint8 CONE_RADIUS=1\nuint8 PRISM_HEIGHT=0\ngeometry_msgs/Polygon polygon\n",
+        &["geometry_msgs/Polygon"],
+    ),
+    (
+        "shape_msgs/msg/MeshTriangle",
+        "uint32[3] vertex_indices\n",
+        &[],
+    ),
+    (
+        "shape_msgs/msg/Mesh",
+        "MeshTriangle[] triangles\ngeometry_msgs/Point[] vertices\n",
+        &["shape_msgs/MeshTriangle", "geometry_msgs/Point"],
+    ),
+    ("shape_msgs/msg/Plane", "float64[4] coef\n", &[]),
+    (
+        "object_recognition_msgs/msg/ObjectType",
+        "string key\nstring db\n",
+        &[],
+    ),
+    (
+        "moveit_msgs/msg/CollisionObject",
+        "std_msgs/Header header\ngeometry_msgs/Pose pose\nstring id\n\
+         object_recognition_msgs/ObjectType type\nshape_msgs/SolidPrimitive[] primitives\n\
+         geometry_msgs/Pose[] primitive_poses\nshape_msgs/Mesh[] meshes\n\
+         geometry_msgs/Pose[] mesh_poses\nshape_msgs/Plane[] planes\n\
+         geometry_msgs/Pose[] plane_poses\nstring[] subframe_names\n\
+         geometry_msgs/Pose[] subframe_poses\nbyte ADD=0\nbyte REMOVE=1\nbyte APPEND=2\n\
+         byte MOVE=3\nbyte operation\n",
+        &[
+            "std_msgs/Header",
+            "geometry_msgs/Pose",
+            "object_recognition_msgs/ObjectType",
+            "shape_msgs/SolidPrimitive",
+            "shape_msgs/Mesh",
+            "shape_msgs/Plane",
+        ],
+    ),
+    (
         "soft_skin_msgs/msg/Contact",
         include_str!("../../msg/soft_skin_msgs/msg/Contact.msg"),
         &["geometry_msgs/Point", "geometry_msgs/Vector3"],

@@ -393,6 +393,10 @@ impl SceneFile {
                 radius: positive("radius", o.radius)?,
                 length: positive("length", o.length)?,
             },
+            "cone" => Solid::Cone {
+                radius: positive("radius", o.radius)?,
+                length: positive("length", o.length)?,
+            },
             "mesh" => {
                 let f = o
                     .file
@@ -419,7 +423,7 @@ impl SceneFile {
                 return Err(err(
                     "type",
                     format!(
-                    "unknown obstacle type '{other}' (plane, sphere, box, cylinder, capsule, mesh)"
+                    "unknown obstacle type '{other}' (plane, sphere, box, cylinder, capsule, cone, mesh)"
                 ),
                 ))
             }

@@ -161,7 +161,10 @@ pub struct Contact {
     pub normal: Vec3,
 }
 
-/// A scripted obstacle path: `position(t) = p0 + velocity·t + amplitude·sin(2π f t)`.
+/// An obstacle's path: `position(t) = p0 + velocity·(clamp(t, t0, until) − t0) +
+/// amplitude·sin(2π f t)`. A scene's scripted obstacles start at t0 = 0 and never stop; an
+/// obstacle driven by `/collision_object` MOVEs glides from its last pose at the velocity
+/// estimated from the last two, for as long as they were apart, then holds.
 #[derive(Clone, Copy, Debug)]
 pub struct ObstaclePath {
     pub pose0: Pose,
@@ -169,22 +172,42 @@ pub struct ObstaclePath {
     pub amplitude: Vec3,
     pub frequency: f64,
     pub friction: f64,
+    pub t0: f64,
+    pub until: f64,
 }
 
 impl ObstaclePath {
+    /// Resting at `pose` for ever.
+    pub fn fixed(pose: Pose, friction: f64) -> Self {
+        ObstaclePath {
+            pose0: pose,
+            velocity: Vec3::zeros(),
+            amplitude: Vec3::zeros(),
+            frequency: 0.0,
+            friction,
+            t0: 0.0,
+            until: f64::INFINITY,
+        }
+    }
     pub fn moves(&self) -> bool {
         self.velocity != Vec3::zeros() || (self.amplitude != Vec3::zeros() && self.frequency > 0.0)
     }
     pub fn pose(&self, t: f64) -> Pose {
         let w = 2.0 * std::f64::consts::PI * self.frequency;
+        let glide = t.clamp(self.t0, self.until) - self.t0;
         Pose::new(
             self.pose0.rot,
-            self.pose0.trans + self.velocity * t + self.amplitude * (w * t).sin(),
+            self.pose0.trans + self.velocity * glide + self.amplitude * (w * t).sin(),
         )
     }
     pub fn velocity(&self, t: f64) -> Vec3 {
         let w = 2.0 * std::f64::consts::PI * self.frequency;
-        self.velocity + self.amplitude * (w * (w * t).cos())
+        let v = if t >= self.t0 && t < self.until {
+            self.velocity
+        } else {
+            Vec3::zeros()
+        };
+        v + self.amplitude * (w * (w * t).cos())
     }
 }
 
@@ -618,11 +641,10 @@ impl World {
                 msg: e,
             })?);
             paths.push(ObstaclePath {
-                pose0: pose,
                 velocity: Vec3::from(o.velocity),
                 amplitude: Vec3::from(o.amplitude),
                 frequency: o.frequency,
-                friction: o.friction,
+                ..ObstaclePath::fixed(pose, o.friction)
             });
         }
         let mut leaves: Vec<(usize, usize)> = Vec::new();
@@ -848,6 +870,51 @@ impl World {
         self.obstacle_power = self.saved_obstacle_power;
         self.contacts.clone_from(&self.saved_contacts);
         self.flesh_contacts.clone_from(&self.saved_flesh_contacts);
+    }
+
+    /// A new obstacle at rest at `pose` (between steps; then [`Self::obstacles_changed`]).
+    pub fn add_obstacle(&mut self, name: &str, obstacle: Obstacle, pose: &Pose, friction: f64) {
+        self.obstacles.push(obstacle);
+        self.obstacle_names.push(name.to_string());
+        self.paths.push(ObstaclePath::fixed(*pose, friction));
+    }
+
+    /// Removes the obstacles `remove` says (indices of the others shift down, in order).
+    pub fn remove_obstacles(&mut self, remove: &[bool]) {
+        let mut k = 0;
+        self.obstacles.retain(|_| {
+            k += 1;
+            !remove[k - 1]
+        });
+        k = 0;
+        self.obstacle_names.retain(|_| {
+            k += 1;
+            !remove[k - 1]
+        });
+        k = 0;
+        self.paths.retain(|_| {
+            k += 1;
+            !remove[k - 1]
+        });
+    }
+
+    /// After obstacles were added, removed or moved between steps: the broad phase's leaves
+    /// again, and the contacts, forces and energies at the current state, so that the next
+    /// step's energy check starts from what the change made (it is work done from outside).
+    pub fn obstacles_changed(&mut self) {
+        self.bounded = (0..self.obstacles.len())
+            .filter(|&k| self.obstacles[k].aabb.is_some())
+            .collect();
+        let n = self.leaves.len() + self.bounded.len();
+        self.boxes.resize(
+            n,
+            Aabb {
+                min: Vec3::zeros(),
+                max: Vec3::zeros(),
+            },
+        );
+        self.move_obstacles();
+        self.detect(0.0);
     }
 
     pub fn move_obstacles(&mut self) {

@@ -1,0 +1,400 @@
+"""A ROS 2 peer on real DDS (Eclipse Cyclone DDS) that exercises the node's whole interface with
+ROS 2's DDS names (`rt/<topic>`, `pkg::msg::dds_::Type_`), and reports one JSON line:
+
+1. the QoS of the node's writers, as DDS discovery shows them (DCPSPublication);
+2. garbage and truncated payloads on /joint_commands (from a second participant whose type has
+   the same name but another layout): the node must warn and keep running;
+3. a box added on /collision_object in link `--link`'s frame, pressing into its flesh: the
+   links and objects named in /contacts, and the net force;
+4. /tf (every transform once) and one /skin MarkerArray, summarised;
+5. a MOVE of the box far away: /contacts empties;
+6. a torque on `--joint` after all that: the joint moves (the node still works).
+
+Usage: python dds_scene_peer.py --link NAME --at X Y Z --box SX SY SZ --joint NAME [--timeout S]
+"""
+
+import argparse
+import json
+import os
+import sys
+import time
+from dataclasses import dataclass
+
+from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication
+from cyclonedds.core import Policy, Qos
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.idl import IdlStruct
+from cyclonedds.idl.types import array, float32, float64, int32, sequence, uint8, uint32
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+
+
+def ros(pkg, name):
+    return f"{pkg}::msg::dds_::{name}_"
+
+
+@dataclass
+class Time(IdlStruct, typename=ros("builtin_interfaces", "Time")):
+    sec: int32
+    nanosec: uint32
+
+
+@dataclass
+class Header(IdlStruct, typename=ros("std_msgs", "Header")):
+    stamp: Time
+    frame_id: str
+
+
+@dataclass
+class Vector3(IdlStruct, typename=ros("geometry_msgs", "Vector3")):
+    x: float64
+    y: float64
+    z: float64
+
+
+@dataclass
+class Point(IdlStruct, typename=ros("geometry_msgs", "Point")):
+    x: float64
+    y: float64
+    z: float64
+
+
+@dataclass
+class Quaternion(IdlStruct, typename=ros("geometry_msgs", "Quaternion")):
+    x: float64
+    y: float64
+    z: float64
+    w: float64
+
+
+@dataclass
+class Pose(IdlStruct, typename=ros("geometry_msgs", "Pose")):
+    position: Point
+    orientation: Quaternion
+
+
+@dataclass
+class Transform(IdlStruct, typename=ros("geometry_msgs", "Transform")):
+    translation: Vector3
+    rotation: Quaternion
+
+
+@dataclass
+class TransformStamped(IdlStruct, typename=ros("geometry_msgs", "TransformStamped")):
+    header: Header
+    child_frame_id: str
+    transform: Transform
+
+
+@dataclass
+class TFMessage(IdlStruct, typename=ros("tf2_msgs", "TFMessage")):
+    transforms: sequence[TransformStamped]
+
+
+@dataclass
+class JointState(IdlStruct, typename=ros("sensor_msgs", "JointState")):
+    header: Header
+    name: sequence[str]
+    position: sequence[float64]
+    velocity: sequence[float64]
+    effort: sequence[float64]
+
+
+# The same type name, other layouts: what a buggy or hostile publisher might send.
+@dataclass
+class GarbageJointState(IdlStruct, typename=ros("sensor_msgs", "JointState")):
+    data: sequence[uint8]
+
+
+@dataclass
+class TruncatedJointState(IdlStruct, typename=ros("sensor_msgs", "JointState")):
+    sec: int32
+
+
+@dataclass
+class ObjectType(IdlStruct, typename="object_recognition_msgs::msg::dds_::ObjectType_"):
+    key: str
+    db: str
+
+
+@dataclass
+class Point32(IdlStruct, typename=ros("geometry_msgs", "Point32")):
+    x: float32
+    y: float32
+    z: float32
+
+
+@dataclass
+class Polygon(IdlStruct, typename=ros("geometry_msgs", "Polygon")):
+    points: sequence[Point32]
+
+
+@dataclass
+class SolidPrimitive(IdlStruct, typename=ros("shape_msgs", "SolidPrimitive")):
+    type: uint8
+    dimensions: sequence[float64, 3]
+    polygon: Polygon
+
+
+@dataclass
+class MeshTriangle(IdlStruct, typename=ros("shape_msgs", "MeshTriangle")):
+    vertex_indices: array[uint32, 3]
+
+
+@dataclass
+class Mesh(IdlStruct, typename=ros("shape_msgs", "Mesh")):
+    triangles: sequence[MeshTriangle]
+    vertices: sequence[Point]
+
+
+@dataclass
+class Plane(IdlStruct, typename=ros("shape_msgs", "Plane")):
+    coef: array[float64, 4]
+
+
+@dataclass
+class CollisionObject(IdlStruct, typename=ros("moveit_msgs", "CollisionObject")):
+    header: Header
+    pose: Pose
+    id: str
+    type: ObjectType
+    primitives: sequence[SolidPrimitive]
+    primitive_poses: sequence[Pose]
+    meshes: sequence[Mesh]
+    mesh_poses: sequence[Pose]
+    planes: sequence[Plane]
+    plane_poses: sequence[Pose]
+    subframe_names: sequence[str]
+    subframe_poses: sequence[Pose]
+    operation: uint8
+
+
+@dataclass
+class Contact(IdlStruct, typename=ros("soft_skin_msgs", "Contact")):
+    body: str
+    link: str
+    other_body: str
+    other_link: str
+    position: Point
+    normal: Vector3
+    depth: float64
+    force: Vector3
+
+
+@dataclass
+class ContactArray(IdlStruct, typename=ros("soft_skin_msgs", "ContactArray")):
+    header: Header
+    contacts: sequence[Contact]
+
+
+@dataclass
+class ColorRGBA(IdlStruct, typename=ros("std_msgs", "ColorRGBA")):
+    r: float32
+    g: float32
+    b: float32
+    a: float32
+
+
+@dataclass
+class CompressedImage(IdlStruct, typename=ros("sensor_msgs", "CompressedImage")):
+    header: Header
+    format: str
+    data: sequence[uint8]
+
+
+@dataclass
+class UVCoordinate(IdlStruct, typename=ros("visualization_msgs", "UVCoordinate")):
+    u: float32
+    v: float32
+
+
+@dataclass
+class MeshFile(IdlStruct, typename=ros("visualization_msgs", "MeshFile")):
+    filename: str
+    data: sequence[uint8]
+
+
+@dataclass
+class Duration(IdlStruct, typename=ros("builtin_interfaces", "Duration")):
+    sec: int32
+    nanosec: uint32
+
+
+@dataclass
+class Marker(IdlStruct, typename=ros("visualization_msgs", "Marker")):
+    header: Header
+    ns: str
+    id: int32
+    type: int32
+    action: int32
+    pose: Pose
+    scale: Vector3
+    color: ColorRGBA
+    lifetime: Duration
+    frame_locked: bool
+    points: sequence[Point]
+    colors: sequence[ColorRGBA]
+    texture_resource: str
+    texture: CompressedImage
+    uv_coordinates: sequence[UVCoordinate]
+    text: str
+    mesh_resource: str
+    mesh_file: MeshFile
+    mesh_use_embedded_materials: bool
+
+
+@dataclass
+class MarkerArray(IdlStruct, typename=ros("visualization_msgs", "MarkerArray")):
+    markers: sequence[Marker]
+
+
+def identity(x=0.0, y=0.0, z=0.0):
+    return Pose(Point(x, y, z), Quaternion(0.0, 0.0, 0.0, 1.0))
+
+
+def box_object(frame, op, at, size, pose=None):
+    empty = []
+    return CollisionObject(
+        Header(Time(0, 0), frame),
+        pose or identity(),
+        "probe",
+        ObjectType("", ""),
+        [SolidPrimitive(1, list(size), Polygon([]))] if op == 0 else empty,
+        [identity(*at)] if op == 0 else empty,
+        [], [], [], [], [], [],
+        op,
+    )
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--link", required=True)
+    ap.add_argument("--at", type=float, nargs=3, required=True)
+    ap.add_argument("--box", type=float, nargs=3, required=True)
+    ap.add_argument("--joint", required=True)
+    ap.add_argument("--timeout", type=float, default=30.0)
+    a = ap.parse_args()
+    domain = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+    qos = Qos(Policy.Reliability.Reliable(0), Policy.History.KeepLast(10))
+    dp = DomainParticipant(domain)
+    pubs = BuiltinDataReader(dp, BuiltinTopicDcpsPublication)
+    states = DataReader(dp, Topic(dp, "rt/joint_states", JointState), qos=qos)
+    tf = DataReader(
+        dp, Topic(dp, "rt/tf", TFMessage),
+        qos=Qos(Policy.Reliability.Reliable(0), Policy.History.KeepLast(100)),
+    )
+    contacts = DataReader(dp, Topic(dp, "rt/contacts", ContactArray), qos=qos)
+    skin = DataReader(dp, Topic(dp, "rt/skin", MarkerArray), qos=qos)
+    objects = DataWriter(dp, Topic(dp, "rt/collision_object", CollisionObject), qos=qos)
+    commands = DataWriter(dp, Topic(dp, "rt/joint_commands", JointState), qos=qos)
+    # The bad publishers live in their own participant (one participant, one type per topic).
+    bad = DomainParticipant(domain)
+    garbage = DataWriter(bad, Topic(bad, "rt/joint_commands", GarbageJointState), qos=qos)
+    truncated = DataWriter(bad, Topic(bad, "rt/joint_commands", TruncatedJointState), qos=qos)
+    deadline = time.time() + a.timeout
+    out = {}
+
+    def wait(what, cond):
+        while True:
+            got = cond()
+            if got is not None:
+                return got
+            if time.time() > deadline:
+                sys.exit(f"dds_scene_peer: timed out waiting for {what}; so far: {json.dumps(out)}")
+            time.sleep(0.01)
+
+    def last(reader):
+        got = None
+        for s in reader.take(N=1000):
+            got = s
+        return got
+
+    first = wait("/joint_states", lambda: last(states))
+    i = list(first.name).index(a.joint)
+    # Let every endpoint match (volatile topics drop what is sent before).
+    time.sleep(1.0)
+
+    # 1. QoS of the node's writers as discovery reports them.
+    seen = {}
+    # (History is not part of DDS discovery data: depth cannot be seen from here.)
+    for p in pubs.take(N=1000):
+        if not p.topic_name.startswith("rt/") or p.participant_key == dp.guid:
+            continue
+        q = p.qos.asdict()
+        seen[p.topic_name[len("rt/"):]] = {
+            "type": p.type_name,
+            "reliability": q.get("Reliability", {}).get("kind"),
+            "durability": q.get("Durability", {}).get("kind"),
+        }
+    out["qos"] = seen
+
+    # 2. Bad payloads.
+    for k in range(3):
+        garbage.write(GarbageJointState(list(range(7 + k))))
+        truncated.write(TruncatedJointState(12345))
+    time.sleep(0.3)
+
+    # 3. The probe on the link: contacts on that link.
+    objects.write(box_object(a.link, 0, a.at, a.box))
+
+    def touching():
+        # Any message with contacts: the probe may push the link away at once.
+        for m in contacts.take(N=1000):
+            if m.contacts:
+                return m
+        return None
+
+    m = wait("contacts with the probe", touching)
+    out["contacts"] = {
+        "n": len(m.contacts),
+        "links": sorted({c.link for c in m.contacts}),
+        "others": sorted({c.other_body for c in m.contacts}),
+        "force": [sum(c.force.x for c in m.contacts), sum(c.force.y for c in m.contacts),
+                  sum(c.force.z for c in m.contacts)],
+        "frame": m.header.frame_id,
+    }
+
+    # 4. /tf and /skin.
+    t = wait("/tf", lambda: last(tf))
+    out["tf"] = {
+        tr.child_frame_id: {
+            "parent": tr.header.frame_id,
+            "translation": [tr.transform.translation.x, tr.transform.translation.y,
+                            tr.transform.translation.z],
+        }
+        for tr in t.transforms
+    }
+    s = wait("/skin", lambda: last(skin))
+    out["skin"] = [
+        {"ns": mk.ns, "frame": mk.header.frame_id, "type": mk.type, "points": len(mk.points)}
+        for mk in s.markers
+    ]
+
+    # 5. MOVE the probe far away: no more contacts.
+    objects.write(box_object("world", 3, a.at, a.box, pose=identity(5.0, 5.0, 5.0)))
+
+    def clear():
+        m = last(contacts)
+        return m if m is not None and not m.contacts else None
+
+    wait("/contacts to empty after the MOVE", clear)
+    out["moved_away"] = True
+
+    # 6. The node still obeys commands.
+    before = last(states) or first
+    t0 = time.time()
+    latest = before
+    while time.time() - t0 < 0.6:
+        commands.write(JointState(Header(Time(0, 0), ""), [a.joint], [], [], [2.0]))
+        time.sleep(0.1)
+        latest = last(states) or latest
+    out["command"] = {
+        "before": before.position[i],
+        "after": latest.position[i],
+        "effort_seen": latest.effort[i],
+    }
+    print(json.dumps(out))
+
+
+main()
