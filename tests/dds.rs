@@ -258,3 +258,94 @@ fn a_cyclone_peer_sees_qos_tf_skin_and_contacts_from_its_obstacle() {
     );
     assert_eq!(r["agree"], true);
 }
+
+/// `ros2 param list/get/set` as a Cyclone DDS client does it (rcl_interfaces services): the
+/// node's parameters are listed with their values; bad values, wrong types, read-only and
+/// unknown parameters are refused with a reason; a new gravity and publish rate take effect.
+#[test]
+fn parameters_are_listed_read_and_set_through_the_parameter_services() {
+    let domain = "44";
+    let node = Command::new(env!("CARGO_BIN_EXE_soft_skin"))
+        .args([
+            "node",
+            "--urdf",
+            repo("urdf/double_pendulum.urdf").to_str().unwrap(),
+            "--loopback",
+        ])
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let peer = Command::new(python())
+        .arg(repo("tests/py/dds_param_peer.py"))
+        .env("ROS_DOMAIN_ID", domain)
+        .env("CYCLONEDDS_URI", CYCLONE_LOOPBACK)
+        .output()
+        .unwrap();
+    unsafe {
+        libc::kill(node.id() as i32, libc::SIGINT);
+    }
+    let out = node.wait_with_output().unwrap();
+    let node_err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        peer.status.success(),
+        "the parameter client failed: {}\nnode: {node_err}",
+        String::from_utf8_lossy(&peer.stderr)
+    );
+    assert_eq!(out.status.code(), Some(0), "node: {node_err}");
+    let j: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&peer.stdout).trim()).unwrap();
+    println!("parameter client saw: {j:#}");
+    let list: Vec<&str> = j["list"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    for p in [
+        "rate_hz",
+        "publish_rate_hz",
+        "skin_rate_hz",
+        "realtime_factor",
+        "command_timeout_s",
+        "gravity",
+        "record_path",
+        "use_sim_time",
+    ] {
+        assert!(list.contains(&p), "{p} not in {list:?}");
+    }
+    let get = &j["get"];
+    assert_eq!(get["rate_hz"], 1000.0);
+    assert_eq!(get["publish_rate_hz"], 100.0);
+    assert_eq!(get["gravity"], serde_json::json!([0.0, 0.0, -9.81]));
+    assert_eq!(get["use_sim_time"], false);
+    assert_eq!(get["realtime_factor"], 1.0);
+    let set = j["set"].as_array().unwrap();
+    let ok: Vec<bool> = set.iter().map(|r| r["ok"].as_bool().unwrap()).collect();
+    assert_eq!(ok, [false, false, false, false, true, true], "{set:?}");
+    let reason = |k: usize| set[k]["reason"].as_str().unwrap().to_string();
+    assert!(
+        reason(0).contains("rate_hz must be a finite number > 0"),
+        "{}",
+        reason(0)
+    );
+    assert!(reason(1).contains("Cannot change type"), "{}", reason(1));
+    assert!(reason(2).contains("read at start only"), "{}", reason(2));
+    assert!(reason(3).contains("undeclared"), "{}", reason(3));
+    let after = &j["after"];
+    assert_eq!(after["gravity"], serde_json::json!([9.81, 0.0, 0.0]));
+    assert_eq!(after["publish_rate_hz"], 50.0);
+    assert_eq!(
+        after["rate_hz"], 1000.0,
+        "the refused values left it as it was"
+    );
+    // Sideways gravity swings the hanging pendulum towards +x: joint1 goes negative; states
+    // come every 20 ms of sim time now.
+    let s = &j["states"];
+    assert!(s["last"].as_f64().unwrap() < -0.05, "{s}");
+    assert!(
+        (s["median_gap"].as_f64().unwrap() - 0.02).abs() < 1e-6,
+        "{s}"
+    );
+}

@@ -11,7 +11,8 @@ use anyhow::anyhow;
 use clap::Args;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{
-    Context, ContextOptions, MessageTypeName, Name, NodeName, NodeOptions, Publisher, QosProfile,
+    Context, ContextOptions, MessageTypeName, Name, NodeName, NodeOptions, ParameterValue,
+    Publisher, QosProfile,
 };
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -49,6 +50,8 @@ pub struct Params {
     pub command_timeout_s: f64,
     pub use_sim_time: bool,
     pub record_path: String,
+    /// Given with `-p gravity:=[x, y, z]`; else the scene's.
+    pub gravity: Option<[f64; 3]>,
     pub node_name: String,
     pub namespace: String,
 }
@@ -63,6 +66,7 @@ impl Default for Params {
             command_timeout_s: 0.5,
             use_sim_time: false,
             record_path: String::new(),
+            gravity: None,
             node_name: "soft_skin".into(),
             namespace: "/".into(),
         }
@@ -124,10 +128,24 @@ pub fn parse_ros_args(args: &[String]) -> Result<Params, String> {
                         }
                     }
                     (_, "record_path") => p.record_path = v.to_string(),
+                    (_, "gravity") => {
+                        let xs: Vec<f64> = v
+                            .trim()
+                            .strip_prefix('[')
+                            .and_then(|v| v.strip_suffix(']'))
+                            .ok_or_else(|| format!("parameter {k}: '{v}' is not [x, y, z]"))?
+                            .split(',')
+                            .map(|x| num(x.trim()))
+                            .collect::<Result<_, _>>()?;
+                        let g: [f64; 3] = xs.try_into().map_err(|xs: Vec<f64>| {
+                            format!("parameter {k}: needs 3 values [x, y, z], got {}", xs.len())
+                        })?;
+                        p.gravity = Some(g);
+                    }
                     _ => {
                         return Err(format!(
-                            "unknown parameter '{k}' (known: rate_hz, publish_rate_hz, \
-                             skin_rate_hz, realtime_factor, command_timeout_s, use_sim_time, record_path)"
+                            "unknown parameter '{k}' (known: {})",
+                            PARAMETERS.join(", ")
                         ))
                     }
                 }
@@ -136,6 +154,100 @@ pub fn parse_ros_args(args: &[String]) -> Result<Params, String> {
         }
     }
     Ok(p)
+}
+
+/// The node's parameters, as `ros2 param list` shows them (plus the built-in use_sim_time).
+pub const PARAMETERS: [&str; 8] = [
+    "rate_hz",
+    "publish_rate_hz",
+    "skin_rate_hz",
+    "realtime_factor",
+    "command_timeout_s",
+    "gravity",
+    "record_path",
+    "use_sim_time",
+];
+
+/// Whether `ros2 param set` may give `name` this value (the type is checked by ros2-client:
+/// a parameter keeps its declared type, so `rate_hz` takes 500.0, not 500).
+fn check_parameter(name: &str, value: &ParameterValue, record_path: &str) -> Result<(), String> {
+    match (name, value) {
+        ("record_path", ParameterValue::String(p)) if p == record_path => Ok(()),
+        (
+            "rate_hz" | "publish_rate_hz" | "skin_rate_hz" | "command_timeout_s",
+            ParameterValue::Double(x),
+        ) => {
+            if x.is_finite() && *x > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{name} must be a finite number > 0, got {x}"))
+            }
+        }
+        ("realtime_factor", ParameterValue::Double(x)) => {
+            if x.is_finite() && *x >= 0.0 {
+                Ok(())
+            } else {
+                Err(format!(
+                    "realtime_factor must be ≥ 0 (0: as fast as possible), got {x}"
+                ))
+            }
+        }
+        ("gravity", ParameterValue::DoubleArray(g)) => {
+            if g.len() == 3 && g.iter().all(|x| x.is_finite()) {
+                Ok(())
+            } else {
+                Err(format!(
+                    "gravity must be 3 finite numbers [x, y, z] in m/s², got {g:?}"
+                ))
+            }
+        }
+        ("record_path", _) => {
+            Err("record_path is read at start only (give it with -p record_path:=FILE)".into())
+        }
+        _ => Err(format!("parameter {name} cannot take {value:?}")),
+    }
+}
+
+/// A parameter change from the parameter services, applied by the physics loop between steps.
+fn apply_parameter(
+    name: &str,
+    value: &ParameterValue,
+    world: &mut crate::sim::world::World,
+    cmds: &mut Commands,
+    rates: &mut Rates,
+) {
+    match (name, value) {
+        ("rate_hz", ParameterValue::Double(x)) => world.set_dt(1.0 / x),
+        ("publish_rate_hz", ParameterValue::Double(x)) => {
+            rates.publish_every = 1.0 / x;
+            rates.next_pub = (world.t / rates.publish_every).ceil() as u64;
+        }
+        ("skin_rate_hz", ParameterValue::Double(x)) => {
+            rates.skin_every = 1.0 / x;
+            rates.next_skin = (world.t / rates.skin_every).ceil() as u64;
+        }
+        ("realtime_factor", ParameterValue::Double(x)) => {
+            // Paced from here on: no catching up on (or waiting out) the time before.
+            rates.realtime_factor = *x;
+            rates.pace_from = (Instant::now(), world.t);
+        }
+        ("command_timeout_s", ParameterValue::Double(x)) => cmds.timeout = *x,
+        ("gravity", ParameterValue::DoubleArray(g)) if g.len() == 3 => {
+            world.set_gravity(crate::dynamics::spatial::Vec3::new(g[0], g[1], g[2]))
+        }
+        _ => {}
+    }
+}
+
+/// When to publish, and how to pace: what the rate parameters say now.
+struct Rates {
+    publish_every: f64,
+    next_pub: u64,
+    skin_every: f64,
+    next_skin: u64,
+    realtime_factor: f64,
+    /// Wall clock and sim time the pacing counts from.
+    pace_from: (Instant, f64),
 }
 
 /// Every message waiting on `sub`, into `out`; an unreadable one (garbage, a truncated CDR
@@ -203,9 +315,16 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     warn_all(&world.warnings);
     // The physics step from rate_hz when it was given, else the scene's.
     if a.ros_args.iter().any(|s| s.starts_with("rate_hz:=")) {
-        world.dt = 1.0 / params.rate_hz;
-        world.dt_now = world.dt;
+        world.set_dt(1.0 / params.rate_hz);
     }
+    if let Some(g) = params.gravity {
+        world.set_gravity(crate::dynamics::spatial::Vec3::from(g));
+    }
+    let gravity = world
+        .bodies
+        .first()
+        .map(|b| b.model.gravity)
+        .unwrap_or_default();
     let record = a
         .record
         .clone()
@@ -230,13 +349,53 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         Context::with_options(ContextOptions::new().domain_id(domain))
     }
     .map_err(|e| runtime_error(anyhow!("ROS 2 context: {e:?}")))?;
+    let (param_tx, param_rx) = std::sync::mpsc::channel::<(String, ParameterValue)>();
+    let record_str = record
+        .as_ref()
+        .map(|p| p.display().to_string())
+        .unwrap_or_default();
     let mut node = context
         .new_node(
             NodeName::new(&params.namespace, &params.node_name)
                 .map_err(|e| anyhow!("node name/namespace: {e:?}"))?,
-            NodeOptions::new().enable_rosout(true),
+            NodeOptions::new()
+                .enable_rosout(true)
+                .declare_parameter("rate_hz", ParameterValue::Double(1.0 / world.dt))
+                .declare_parameter(
+                    "publish_rate_hz",
+                    ParameterValue::Double(params.publish_rate_hz),
+                )
+                .declare_parameter("skin_rate_hz", ParameterValue::Double(params.skin_rate_hz))
+                .declare_parameter(
+                    "realtime_factor",
+                    ParameterValue::Double(params.realtime_factor),
+                )
+                .declare_parameter(
+                    "command_timeout_s",
+                    ParameterValue::Double(params.command_timeout_s),
+                )
+                .declare_parameter(
+                    "gravity",
+                    ParameterValue::DoubleArray(vec![gravity.x, gravity.y, gravity.z]),
+                )
+                .declare_parameter("record_path", ParameterValue::String(record_str.clone()))
+                .parameter_validator(Box::new(move |n, v| check_parameter(n, v, &record_str)))
+                .parameter_set_action(Box::new(move |name, value| {
+                    // The physics loop applies it between steps.
+                    param_tx
+                        .send((name.to_string(), value.clone()))
+                        .map_err(|_| "the node is stopping".to_string())
+                })),
         )
         .map_err(|e| runtime_error(anyhow!("ROS 2 node: {e:?}")))?;
+    let _ = node.set_parameter("use_sim_time", ParameterValue::Boolean(params.use_sim_time));
+    // The parameter services (ros2 param list/get/set) run on the node's spinner.
+    let spinner = node
+        .spinner()
+        .map_err(|e| runtime_error(anyhow!("ROS 2 node spinner: {e:?}")))?;
+    std::thread::spawn(move || {
+        let _ = futures::executor::block_on(spinner.spin());
+    });
     macro_rules! topic {
         ($name:expr, $pkg:expr, $ty:expr, $q:expr) => {
             node.create_topic(
@@ -366,8 +525,6 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
             }
         })
     };
-    let skin_every = 1.0 / params.skin_rate_hz;
-    let mut next_skin = 0u64;
     unsafe {
         libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
         libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
@@ -380,9 +537,17 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         }
         warned += 1;
     };
-    let every = 1.0 / params.publish_rate_hz;
-    let mut next_pub = 0u64;
     let t0 = Instant::now();
+    let mut rates = Rates {
+        publish_every: 1.0 / params.publish_rate_hz,
+        next_pub: 0,
+        skin_every: 1.0 / params.skin_rate_hz,
+        next_skin: 0,
+        realtime_factor: params.realtime_factor,
+        pace_from: (t0, 0.0),
+    };
+    // Steps that ended more than one step behind the wall clock (real-time pacing only).
+    let mut late = 0u64;
     let duration = a.duration.unwrap_or(f64::INFINITY);
     let snap = 1e-6 * world.dt;
     eprintln!(
@@ -400,6 +565,10 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     let (mut js_in, mut eff_in, mut obj_in) = (Vec::new(), Vec::new(), Vec::new());
     let mut objects = CollisionObjects::default();
     while !STOP.load(Ordering::SeqCst) {
+        while let Ok((name, value)) = param_rx.try_recv() {
+            eprintln!("parameter {name} = {value:?}");
+            apply_parameter(&name, &value, &mut world, &mut cmds, &mut rates);
+        }
         // Commands received since the last step: recorded as received, then applied.
         take_all(&s_cmd, "/joint_commands", &mut js_in, &mut warn);
         take_all(
@@ -435,8 +604,8 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
             }
         }
         cmds.apply(&mut world);
-        if next_pub as f64 * every <= world.t + snap {
-            next_pub += 1;
+        if rates.next_pub as f64 * rates.publish_every <= world.t + snap {
+            rates.next_pub += 1;
             // Built once: recorded by reference, then handed to the publishers.
             let snap = outputs::Snapshot::of(&world);
             if let Some((r, o, _)) = rec.lock().unwrap().as_mut() {
@@ -449,8 +618,8 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
             let _ = p_contacts.publish(snap.contacts);
             let _ = p_wrenches.publish(snap.wrenches);
         }
-        if next_skin as f64 * skin_every <= world.t + snap {
-            next_skin += 1;
+        if rates.next_skin as f64 * rates.skin_every <= world.t + snap {
+            rates.next_skin += 1;
             let lengths = world
                 .bodies
                 .iter()
@@ -470,11 +639,14 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
             return Err(runtime_error(anyhow!("{e}")));
         }
         // Pace to the wall clock (real-time factor 0: as fast as possible).
-        if params.realtime_factor > 0.0 {
-            let due = t0 + Duration::from_secs_f64(world.t / params.realtime_factor);
+        if rates.realtime_factor > 0.0 {
+            let (wall0, sim0) = rates.pace_from;
+            let due = wall0 + Duration::from_secs_f64((world.t - sim0) / rates.realtime_factor);
             let now = Instant::now();
             if due > now {
                 std::thread::sleep(due - now);
+            } else if (now - due).as_secs_f64() > world.dt / rates.realtime_factor {
+                late += 1;
             }
         }
     }
@@ -486,8 +658,8 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     }
     let wall = t0.elapsed().as_secs_f64();
     println!(
-        "node stopped at t = {:.3} s: {} steps, {} rollbacks, max {} contacts, {:.3} s wall, \
-         real-time factor {:.2}",
+        "node stopped at t = {:.3} s: {} steps ({late} late by more than a step), {} rollbacks, \
+         max {} contacts, {:.3} s wall, real-time factor {:.2}",
         world.t,
         world.stats.steps,
         world.stats.rollbacks,
@@ -516,7 +688,12 @@ mod tests {
         assert_eq!(p.realtime_factor, 0.0);
         assert_eq!(p.node_name, "sim");
         assert_eq!(p.namespace, "/robot");
+        let g = parse_ros_args(&args("-p gravity:=[0.5,0,-1.62]")).unwrap();
+        assert_eq!(g.gravity, Some([0.5, 0.0, -1.62]));
         for bad in [
+            "-p gravity:=[0,0]",
+            "-p gravity:=-9.81",
+            "-p gravity:=[0,0,x]",
             "-p rate_hz:=-1",
             "-p rate_hz:=fast",
             "-p colour:=red",

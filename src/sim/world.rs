@@ -1599,6 +1599,23 @@ impl World {
 
     /// Recompute the joint torques to apply from now on (after `torque` changed: a command
     /// arrived), without waiting for the next detection.
+    /// New gravity for every body, m/s² (between steps): the energies and torques (gravity
+    /// compensation) again at the current state, so that the energy check starts from them.
+    pub fn set_gravity(&mut self, g: Vec3) {
+        for b in &mut self.bodies {
+            b.model.gravity = g;
+        }
+        self.detect(0.0);
+        self.refresh_torques();
+    }
+
+    /// A new nominal step, s (between steps); the smallest step keeps its ratio to it.
+    pub fn set_dt(&mut self, dt: f64) {
+        self.dt_min *= dt / self.dt;
+        self.dt = dt;
+        self.dt_now = dt;
+    }
+
     pub fn refresh_torques(&mut self) {
         for b in &mut self.bodies {
             joint_torques(b);
