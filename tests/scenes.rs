@@ -102,7 +102,7 @@ fn bad_scene_files() {
         &["obstacle[1] ('w').size"],
     );
     scene_error(
-        &(GOOD.to_string() + "[[obstacle]]\nname = \"x\"\ntype = \"cone\"\n"),
+        &(GOOD.to_string() + "[[obstacle]]\nname = \"x\"\ntype = \"torus\"\n"),
         &["obstacle[1] ('x').type", "unknown obstacle type"],
     );
     scene_error(

@@ -6,7 +6,7 @@ use crate::ros::inputs::Commands;
 use crate::ros::msg::{Clock, CollisionObject, Float64MultiArray, JointState, Time};
 use crate::ros::objects::CollisionObjects;
 use crate::ros::outputs::{self, RecordedOutputs};
-use crate::ros::record::{Qos, Recorder};
+use crate::ros::record::{Qos, RecordSender, Recorder, RecorderThread, Sink};
 use anyhow::anyhow;
 use clap::Args;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
@@ -272,7 +272,7 @@ fn take_all<M: 'static + serde::de::DeserializeOwned>(
 
 /// A received command into the recording, as received, at `ns`.
 fn record_input<M: serde::Serialize>(
-    r: &mut Recorder,
+    r: &mut impl Sink,
     ch: crate::ros::record::Channel,
     ns: u64,
     m: &M,
@@ -389,6 +389,8 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         )
         .map_err(|e| runtime_error(anyhow!("ROS 2 node: {e:?}")))?;
     let _ = node.set_parameter("use_sim_time", ParameterValue::Boolean(params.use_sim_time));
+    // ros2-client runs the set action for the declared values too: those are in force already.
+    while param_rx.try_recv().is_ok() {}
     // The parameter services (ros2 param list/get/set) run on the node's spinner.
     let spinner = node
         .spinner()
@@ -468,7 +470,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         .create_subscription::<CollisionObject>(&t_obj, Some(qos(Qos::DEFAULT)))
         .map_err(se)?;
 
-    let rec = match &record {
+    let mut rec = match &record {
         Some(p) => {
             let mut r = Recorder::create(p).map_err(anyhow::Error::from)?;
             // The skin is recorded by the skin thread, not here.
@@ -493,33 +495,49 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
                 )
                 .map_err(anyhow::Error::from)?,
             ];
-            Some((r, o, c))
+            // Written on its own thread: the physics loop only hands it encoded messages.
+            let th = RecorderThread::start(r);
+            let tx = th.sender();
+            Some((th, o, c, tx))
         }
         None => None,
     };
-    let skin_ch = rec.as_ref().map(|(_, o, _)| o.skin_channel());
-    // One recorder, written by the physics loop and the skin thread.
-    let rec = std::sync::Arc::new(std::sync::Mutex::new(rec));
+    let skin_rec: Option<(RecordSender, crate::ros::record::Channel)> = rec
+        .as_ref()
+        .map(|(th, o, _, _)| (th.sender(), o.skin_channel()));
     // The skin: tessellated and published at skin_rate_hz on its own thread, from snapshots of
     // the flesh lengths; a snapshot is dropped when the thread is still busy, so the physics
-    // loop never waits for it.
-    let (skin_tx, skin_rx) = std::sync::mpsc::sync_channel::<(f64, Vec<Vec<f64>>)>(1);
+    // loop never waits for it. The snapshots' buffers go round (two sets, sent back when
+    // drawn): nothing is allocated for them once running.
+    type Lengths = Vec<Vec<f64>>;
+    let (skin_tx, skin_rx) = std::sync::mpsc::sync_channel::<(f64, Lengths)>(1);
+    let (back_tx, back_rx) = std::sync::mpsc::sync_channel::<Lengths>(2);
+    let lengths_set = || -> Lengths {
+        world
+            .bodies
+            .iter()
+            .map(|b| b.state.flesh.length.clone())
+            .collect()
+    };
+    let mut spare: Option<Lengths> = Some(lengths_set());
+    let _ = back_tx.try_send(lengths_set());
     let skin_thread = {
         let src = outputs::SkinSource::new(&world);
-        let rec = rec.clone();
+        let mut skin_rec = skin_rec;
         let t_skin = topic!("skin", "visualization_msgs", "MarkerArray", Qos::DEFAULT);
         let p_skin: Publisher<crate::ros::msg::MarkerArray> = node
             .create_publisher(&t_skin, Some(qos(Qos::DEFAULT)))
             .map_err(pe)?;
         std::thread::spawn(move || {
+            crate::ros::record::background_priority();
             let mut mesh = crate::flesh::skin::SkinMesh::default();
             while let Ok((t, lengths)) = skin_rx.recv() {
                 let l: Vec<&[f64]> = lengths.iter().map(|v| &v[..]).collect();
                 let m = src.markers(t, &l, Default::default(), &mut mesh);
-                if let (Some(ch), Ok(mut g)) = (skin_ch, rec.lock()) {
-                    if let Some((r, _, _)) = g.as_mut() {
-                        let _ = r.write(ch, Time::from_secs(t).nanos(), &m);
-                    }
+                drop(l);
+                let _ = back_tx.try_send(lengths);
+                if let Some((r, ch)) = skin_rec.as_mut() {
+                    let _ = r.write(*ch, Time::from_secs(t).nanos(), &m);
                 }
                 let _ = p_skin.publish(m);
             }
@@ -546,8 +564,10 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         realtime_factor: params.realtime_factor,
         pace_from: (t0, 0.0),
     };
-    // Steps that ended more than one step behind the wall clock (real-time pacing only).
+    // Steps that ended more than one step behind the wall clock (real-time pacing only), and
+    // the most behind, s.
     let mut late = 0u64;
+    let mut worst_lag = 0.0f64;
     let duration = a.duration.unwrap_or(f64::INFINITY);
     let snap = 1e-6 * world.dt;
     eprintln!(
@@ -580,7 +600,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         take_all(&s_obj, "/collision_object", &mut obj_in, &mut warn);
         let now_ns = Time::from_secs(world.t).nanos();
         for m in js_in.drain(..) {
-            if let Some((r, _, c)) = rec.lock().unwrap().as_mut() {
+            if let Some((_, _, c, r)) = rec.as_mut() {
                 record_input(r, c[0], now_ns, &m, &mut buf)?;
             }
             if let Err(e) = cmds.joint_state(world.t, &m, &mut warn) {
@@ -588,7 +608,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
             }
         }
         for m in eff_in.drain(..) {
-            if let Some((r, _, c)) = rec.lock().unwrap().as_mut() {
+            if let Some((_, _, c, r)) = rec.as_mut() {
                 record_input(r, c[1], now_ns, &m, &mut buf)?;
             }
             if let Err(e) = cmds.effort_array(world.t, &m, &mut warn) {
@@ -596,7 +616,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
             }
         }
         for m in obj_in.drain(..) {
-            if let Some((r, _, c)) = rec.lock().unwrap().as_mut() {
+            if let Some((_, _, c, r)) = rec.as_mut() {
                 record_input(r, c[2], now_ns, &m, &mut buf)?;
             }
             if let Err(e) = objects.apply(&mut world, &m, &mut warn) {
@@ -608,7 +628,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
             rates.next_pub += 1;
             // Built once: recorded by reference, then handed to the publishers.
             let snap = outputs::Snapshot::of(&world);
-            if let Some((r, o, _)) = rec.lock().unwrap().as_mut() {
+            if let Some((_, o, _, r)) = rec.as_mut() {
                 o.write_snapshot(r, &world, &snap)
                     .map_err(anyhow::Error::from)?;
             }
@@ -620,12 +640,19 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         }
         if rates.next_skin as f64 * rates.skin_every <= world.t + snap {
             rates.next_skin += 1;
-            let lengths = world
-                .bodies
-                .iter()
-                .map(|b| b.state.flesh.length.clone())
-                .collect();
-            let _ = skin_tx.try_send((world.t, lengths));
+            if spare.is_none() {
+                spare = back_rx.try_recv().ok();
+            }
+            if let Some(mut set) = spare.take() {
+                for (dst, b) in set.iter_mut().zip(&world.bodies) {
+                    dst.copy_from_slice(&b.state.flesh.length);
+                }
+                if let Err(std::sync::mpsc::TrySendError::Full((_, set))) =
+                    skin_tx.try_send((world.t, set))
+                {
+                    spare = Some(set);
+                }
+            }
         }
         if world.t >= duration - snap {
             break;
@@ -633,8 +660,8 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         if let Err(e) = world.step() {
             drop(skin_tx);
             let _ = skin_thread.join();
-            if let Some((r, _, _)) = rec.lock().unwrap().take() {
-                r.finish().map_err(anyhow::Error::from)?;
+            if let Some((th, ..)) = rec.take() {
+                th.finish().map_err(anyhow::Error::from)?;
             }
             return Err(runtime_error(anyhow!("{e}")));
         }
@@ -645,23 +672,28 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
             let now = Instant::now();
             if due > now {
                 std::thread::sleep(due - now);
-            } else if (now - due).as_secs_f64() > world.dt / rates.realtime_factor {
-                late += 1;
+            } else {
+                let lag = (now - due).as_secs_f64();
+                worst_lag = worst_lag.max(lag);
+                if lag > world.dt / rates.realtime_factor {
+                    late += 1;
+                }
             }
         }
     }
     // The skin thread ends with the channel; then the recording is finished.
     drop(skin_tx);
     let _ = skin_thread.join();
-    if let Some((r, _, _)) = rec.lock().unwrap().take() {
-        r.finish().map_err(anyhow::Error::from)?;
+    if let Some((th, ..)) = rec.take() {
+        th.finish().map_err(anyhow::Error::from)?;
     }
     let wall = t0.elapsed().as_secs_f64();
     println!(
-        "node stopped at t = {:.3} s: {} steps ({late} late by more than a step), {} rollbacks, \
-         max {} contacts, {:.3} s wall, real-time factor {:.2}",
+        "node stopped at t = {:.3} s: {} steps ({late} late by more than a step, at worst {:.2} ms), \
+         {} rollbacks, max {} contacts, {:.3} s wall, real-time factor {:.2}",
         world.t,
         world.stats.steps,
+        worst_lag * 1e3,
         world.stats.rollbacks,
         world.stats.max_contacts,
         wall,
@@ -717,9 +749,17 @@ pub fn latency(a: super::bench::LatencyArgs) -> Result<(), CliError> {
         return Err(anyhow!("--commands must be ≥ 1").into());
     }
     let exe = std::env::current_exe().map_err(anyhow::Error::from)?;
-    let child = Command::new(exe)
-        .args(["node", "--urdf"])
-        .arg(&a.urdf)
+    let scratch = tempfile::tempdir().map_err(anyhow::Error::from)?;
+    let mut cmd = Command::new(exe);
+    cmd.arg("node");
+    match &a.scene {
+        Some(s) => cmd.arg("--scene").arg(s),
+        None => cmd.arg("--urdf").arg(&a.urdf),
+    };
+    if a.record {
+        cmd.arg("--record").arg(scratch.path().join("latency.mcap"));
+    }
+    let child = cmd
         .args([
             "--loopback",
             "--ros-args",
@@ -786,23 +826,42 @@ pub fn latency(a: super::bench::LatencyArgs) -> Result<(), CliError> {
         };
         // Let the node's subscription match ours (volatile topics drop earlier samples).
         std::thread::sleep(Duration::from_millis(500));
+        // Commands alternate ±0.5 N·m on the first joint; a joint state shows one when its
+        // effort moved by the step between them (±1 N·m, within 0.25): the scene's own torques
+        // (gravity compensation, a hold) drift far less than that within a few ms.
+        let effort_of = |m: &JointState| m.effort.first().copied();
+        let send = |x: f64| {
+            let _ = pubr.publish(JointState {
+                name: vec![name.clone()],
+                effort: vec![x],
+                ..Default::default()
+            });
+        };
+        send(-0.5);
+        std::thread::sleep(Duration::from_millis(200));
+        let mut last = None;
         let mut lat = Vec::with_capacity(a.commands);
         let mut lost = 0;
         for k in 0..a.commands {
-            let effort = if k % 2 == 0 { 1e-3 } else { -1e-3 } * (1 + k % 7) as f64;
-            while let Ok(Some(_)) = sub.take() {}
+            let effort = if k % 2 == 0 { 0.5 } else { -0.5 };
+            while let Ok(Some((m, _))) = sub.take() {
+                last = effort_of(&m).or(last);
+            }
+            let Some(before) = last else {
+                lost += 1;
+                continue;
+            };
             let sent = Instant::now();
-            let _ = pubr.publish(JointState {
-                name: vec![name.clone()],
-                effort: vec![effort],
-                ..Default::default()
-            });
+            send(effort);
+            let step = 2.0 * effort;
             let got = loop {
-                match sub.take() {
-                    Ok(Some((m, _))) if m.effort.first() == Some(&effort) => {
-                        break Some(sent.elapsed())
+                if let Ok(Some((m, _))) = sub.take() {
+                    if let Some(e) = effort_of(&m) {
+                        last = Some(e);
+                        if (e - before - step).abs() < 0.25 {
+                            break Some(sent.elapsed());
+                        }
                     }
-                    _ => {}
                 }
                 if sent.elapsed() > Duration::from_millis(200) {
                     break None;

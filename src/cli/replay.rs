@@ -7,7 +7,7 @@ use crate::ros::inputs::Commands;
 use crate::ros::msg::{from_cdr, CollisionObject, Float64MultiArray, JointState};
 use crate::ros::objects::CollisionObjects;
 use crate::ros::outputs::RecordedOutputs;
-use crate::ros::record::{Qos, Recorder};
+use crate::ros::record::{Qos, Recorder, Sink};
 use anyhow::{anyhow, Context};
 use clap::Args;
 use std::path::{Path, PathBuf};

@@ -3,7 +3,7 @@
 //! the node, `simulate --record` and `replay`.
 
 use super::msg::*;
-use super::record::{Channel, Qos, RecordError, Recorder};
+use super::record::{Channel, Qos, RecordError, Recorder, Sink};
 use crate::dynamics::spatial::Vec3;
 use crate::sim::world::World;
 
@@ -346,14 +346,14 @@ impl RecordedOutputs {
     }
 
     /// Everything the world publishes now, logged at its sim time.
-    pub fn write(&self, rec: &mut Recorder, world: &World) -> Result<(), RecordError> {
+    pub fn write(&self, rec: &mut impl Sink, world: &World) -> Result<(), RecordError> {
         self.write_snapshot(rec, world, &Snapshot::of(world))
     }
 
     /// `snap` (the world's outputs now, already built), logged at the world's sim time.
     pub fn write_snapshot(
         &self,
-        rec: &mut Recorder,
+        rec: &mut impl Sink,
         world: &World,
         snap: &Snapshot,
     ) -> Result<(), RecordError> {

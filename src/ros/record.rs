@@ -96,7 +96,13 @@ impl Recorder {
         let mut writer = mcap::WriteOptions::new()
             .profile("ros2")
             .library(concat!("soft_skin ", env!("CARGO_PKG_VERSION")))
+            // zstd's fastest level, compressed on the writing thread (no worker pool: on two
+            // cores it competed with physics). Measured by `bench outputs` on the Panda: level
+            // 1 single-threaded cost 87 µs per physics step of CPU in all, level 3 with two
+            // workers 132 µs, for a file 2 % smaller; lz4 83 µs but a file 49 % bigger.
             .compression(Some(mcap::Compression::Zstd))
+            .compression_level(1)
+            .compression_threads(0)
             // Small chunks: a recording cut short loses at most one chunk (~0.25 MiB).
             .chunk_size(Some(256 * 1024))
             .create(BufWriter::new(file))
@@ -159,7 +165,7 @@ impl Recorder {
     }
 
     /// Write `msg` on `ch`, logged at `log_ns` (receive or publish time; sim time in replay).
-    pub fn write<T: Serialize>(
+    fn write_msg<T: Serialize>(
         &mut self,
         ch: Channel,
         log_ns: u64,
@@ -187,7 +193,7 @@ impl Recorder {
     }
 
     /// Write already-encoded CDR bytes on `ch` (a received message, as it came).
-    pub fn write_raw(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Result<(), RecordError> {
+    fn write_bytes(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Result<(), RecordError> {
         let (_, seq) = &mut self.channels[ch.0];
         *seq += 1;
         let header = MessageHeader {
@@ -219,5 +225,131 @@ impl Recorder {
                 path,
                 msg: e.to_string(),
             })
+    }
+}
+
+/// Where messages are recorded: a [`Recorder`] itself, or a [`RecordSender`] to one that writes
+/// on its own thread.
+pub trait Sink {
+    /// `msg` on `ch`, logged at `log_ns` (receive or publish time; sim time in replay).
+    fn write<T: Serialize>(&mut self, ch: Channel, log_ns: u64, msg: &T)
+        -> Result<(), RecordError>;
+    /// Already-encoded CDR bytes on `ch` (a received message, as it came).
+    fn write_raw(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Result<(), RecordError>;
+}
+
+impl Sink for Recorder {
+    fn write<T: Serialize>(
+        &mut self,
+        ch: Channel,
+        log_ns: u64,
+        msg: &T,
+    ) -> Result<(), RecordError> {
+        self.write_msg(ch, log_ns, msg)
+    }
+    fn write_raw(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Result<(), RecordError> {
+        self.write_bytes(ch, log_ns, data)
+    }
+}
+
+enum Job {
+    Write(Channel, u64, Vec<u8>),
+    Finish,
+}
+
+/// A [`Recorder`] on its own thread: the node's physics loop and skin thread hand it encoded
+/// messages and never wait for compression or the disk (a skin message of the coated Panda
+/// takes milliseconds to compress).
+pub struct RecorderThread {
+    tx: std::sync::mpsc::SyncSender<Job>,
+    thread: std::thread::JoinHandle<Result<(), RecordError>>,
+    path: String,
+}
+
+/// A handle that records through a [`RecorderThread`] (cloneable, for other threads).
+#[derive(Clone)]
+pub struct RecordSender {
+    tx: std::sync::mpsc::SyncSender<Job>,
+    path: String,
+}
+
+impl RecorderThread {
+    /// Starts writing `rec` (its channels already made) on a new thread.
+    pub fn start(mut rec: Recorder) -> RecorderThread {
+        let path = rec.path.clone();
+        // Room for seconds of outputs; a writer that falls that far behind slows the sender.
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Job>(4096);
+        let thread = std::thread::spawn(move || {
+            background_priority();
+            while let Ok(job) = rx.recv() {
+                match job {
+                    Job::Write(ch, ns, data) => rec.write_bytes(ch, ns, &data)?,
+                    Job::Finish => break,
+                }
+            }
+            rec.finish()
+        });
+        RecorderThread { tx, thread, path }
+    }
+
+    pub fn sender(&self) -> RecordSender {
+        RecordSender {
+            tx: self.tx.clone(),
+            path: self.path.clone(),
+        }
+    }
+
+    /// Writes what was queued, then the summary and indexes; the first error the writer met.
+    pub fn finish(self) -> Result<(), RecordError> {
+        let _ = self.tx.send(Job::Finish);
+        self.thread.join().unwrap_or_else(|_| {
+            Err(RecordError::Io {
+                path: self.path.clone(),
+                msg: "the recording thread panicked".into(),
+            })
+        })
+    }
+}
+
+impl Sink for RecordSender {
+    fn write<T: Serialize>(
+        &mut self,
+        ch: Channel,
+        log_ns: u64,
+        msg: &T,
+    ) -> Result<(), RecordError> {
+        let mut buf = Vec::new();
+        to_cdr(msg, &mut buf).map_err(|m| RecordError::Message {
+            path: self.path.clone(),
+            topic: format!("channel {}", ch.1),
+            msg: m,
+        })?;
+        self.send(ch, log_ns, buf)
+    }
+    fn write_raw(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Result<(), RecordError> {
+        self.send(ch, log_ns, data.to_vec())
+    }
+}
+
+impl RecordSender {
+    fn send(&self, ch: Channel, log_ns: u64, data: Vec<u8>) -> Result<(), RecordError> {
+        self.tx
+            .send(Job::Write(ch, log_ns, data))
+            .map_err(|_| RecordError::Io {
+                path: self.path.clone(),
+                msg: "the recording stopped (see the error before)".into(),
+            })
+    }
+}
+
+/// Puts the calling thread in Linux's SCHED_IDLE class: the recorder and the skin thread then
+/// give way at once to the physics loop when it wakes (with nice levels alone a waking thread
+/// still waited out the scheduler's granularity: measured here, ~1 % of the Panda demo's steps
+/// ended > 1 ms late, at worst 3–19 ms). Unprivileged; failure leaves the thread as it was.
+pub fn background_priority() {
+    // SAFETY: a plain syscall on the calling thread (pid 0), with a zeroed parameter.
+    unsafe {
+        let param: libc::sched_param = std::mem::zeroed();
+        libc::sched_setscheduler(0, libc::SCHED_IDLE, &param);
     }
 }
