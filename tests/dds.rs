@@ -257,6 +257,49 @@ fn a_cyclone_peer_sees_qos_tf_skin_and_contacts_from_its_obstacle() {
         r["channels"]
     );
     assert_eq!(r["agree"], true);
+    // Live and replay agree with obstacles too: the recording's commands and collision
+    // objects, replayed offline, give the states and contacts the node published, bit for bit.
+    let out = rec.with_file_name("replayed.mcap");
+    let o = soft_skin(&[
+        "replay",
+        "--input",
+        rec.to_str().unwrap(),
+        "--urdf",
+        repo("urdf/double_pendulum.urdf").to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let p: serde_json::Value =
+        serde_json::from_str(&run_py("read_mcap.py", &[out.to_str().unwrap()])).unwrap();
+    let n = {
+        let live = r["rosbags"]["/joint_states"].as_array().unwrap();
+        let replayed = p["rosbags"]["/joint_states"].as_array().unwrap();
+        let n = replayed.len().min(live.len());
+        assert!(n > 50, "{n} states to compare");
+        for (a, b) in live.iter().zip(replayed).take(n) {
+            assert_eq!(a["log_time"], b["log_time"]);
+            assert_eq!(
+                a["msg"]["position"], b["msg"]["position"],
+                "at {}",
+                a["log_time"]
+            );
+        }
+        n
+    };
+    let contacts = |j: &serde_json::Value| j["rosbags"]["/contacts"].as_array().unwrap().clone();
+    let (cl, cr) = (contacts(&r), contacts(&p));
+    let m = cl.len().min(cr.len());
+    assert!(
+        cl[..m]
+            .iter()
+            .any(|c| !c["msg"]["contacts"].as_array().unwrap().is_empty()),
+        "no contacts to compare"
+    );
+    for (a, b) in cl.iter().zip(&cr).take(m) {
+        assert_eq!(a["msg"], b["msg"], "contacts at {}", a["log_time"]);
+    }
+    println!("live vs replay with obstacles: {n} joint states and {m} contact messages identical");
 }
 
 /// `ros2 param list/get/set` as a Cyclone DDS client does it (rcl_interfaces services): the
