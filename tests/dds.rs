@@ -14,6 +14,56 @@ const CYCLONE_LOOPBACK: &str = "<General><Interfaces><NetworkInterface name=\"lo
 <AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto\
 </ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>";
 
+/// What one run of the node beside a Cyclone peer gave: the peer's JSON line, the node's
+/// stdout and stderr.
+struct PeerRun {
+    peer: serde_json::Value,
+    node_out: String,
+    node_err: String,
+}
+
+/// The node on the double pendulum (`--loopback`, plus `node_args`) in domain `domain`, the
+/// Cyclone peer `script` with `peer_args` beside it; then SIGINT: the node must stop cleanly
+/// (its recording finished) and the peer must have succeeded.
+fn node_with_peer(domain: &str, node_args: &[&str], script: &str, peer_args: &[&str]) -> PeerRun {
+    let node = Command::new(env!("CARGO_BIN_EXE_soft_skin"))
+        .args([
+            "node",
+            "--urdf",
+            repo("urdf/double_pendulum.urdf").to_str().unwrap(),
+            "--loopback",
+        ])
+        .args(node_args)
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let peer = Command::new(python())
+        .arg(repo(&format!("tests/py/{script}")))
+        .args(peer_args)
+        .env("ROS_DOMAIN_ID", domain)
+        .env("CYCLONEDDS_URI", CYCLONE_LOOPBACK)
+        .output()
+        .unwrap();
+    unsafe {
+        libc::kill(node.id() as i32, libc::SIGINT);
+    }
+    let out = node.wait_with_output().unwrap();
+    let node_err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        peer.status.success(),
+        "{script} failed: {}\nnode: {node_err}",
+        String::from_utf8_lossy(&peer.stderr)
+    );
+    assert_eq!(out.status.code(), Some(0), "node: {node_err}");
+    PeerRun {
+        peer: serde_json::from_str(String::from_utf8_lossy(&peer.stdout).trim()).unwrap(),
+        node_out: String::from_utf8_lossy(&out.stdout).into_owned(),
+        node_err,
+    }
+}
+
 fn commanded_motion(
     domain: &str,
     effort: f64,
@@ -25,53 +75,20 @@ fn commanded_motion(
 ) {
     let dir = tempfile::tempdir().unwrap();
     let rec = dir.path().join("node.mcap");
-    let node = Command::new(env!("CARGO_BIN_EXE_soft_skin"))
-        .args([
-            "node",
-            "--urdf",
-            repo("urdf/double_pendulum.urdf").to_str().unwrap(),
-            "--loopback",
+    let effort = effort.to_string();
+    let r = node_with_peer(
+        domain,
+        &[
             "--record",
             rec.to_str().unwrap(),
             "--ros-args",
             "-p",
             "realtime_factor:=1",
-        ])
-        .env("ROS_DOMAIN_ID", domain)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let py = python();
-    let peer = Command::new(py)
-        .arg(repo("tests/py/dds_peer.py"))
-        .args([
-            "--joint",
-            "joint1",
-            "--effort",
-            &effort.to_string(),
-            "--after",
-            "1.0",
-        ])
-        .env("ROS_DOMAIN_ID", domain)
-        .env("CYCLONEDDS_URI", CYCLONE_LOOPBACK)
-        .output()
-        .unwrap();
-    // SIGINT: the node stops cleanly and finishes its recording.
-    unsafe {
-        libc::kill(node.id() as i32, libc::SIGINT);
-    }
-    let out = node.wait_with_output().unwrap();
-    let node_err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(
-        peer.status.success(),
-        "the Cyclone peer failed: {}\nnode: {node_err}",
-        String::from_utf8_lossy(&peer.stderr)
+        ],
+        "dds_peer.py",
+        &["--joint", "joint1", "--effort", &effort, "--after", "1.0"],
     );
-    assert_eq!(out.status.code(), Some(0), "node: {node_err}");
-    let node_out = String::from_utf8_lossy(&out.stdout).into_owned();
-    let j = serde_json::from_str(String::from_utf8_lossy(&peer.stdout).trim()).unwrap();
-    (j, node_out, rec, dir)
+    (r.peer, r.node_out, rec, dir)
 }
 
 #[test]
@@ -142,48 +159,21 @@ fn the_opposite_torque_moves_it_the_other_way() {
 /// pushing it away), /tf and /skin values, a MOVE, and commands still obeyed afterwards.
 #[test]
 fn a_cyclone_peer_sees_qos_tf_skin_and_contacts_from_its_obstacle() {
-    let domain = "43";
     let dir = tempfile::tempdir().unwrap();
     let rec = dir.path().join("node.mcap");
-    let node = Command::new(env!("CARGO_BIN_EXE_soft_skin"))
-        .args([
-            "node",
-            "--urdf",
-            repo("urdf/double_pendulum.urdf").to_str().unwrap(),
-            "--loopback",
-            "--record",
-            rec.to_str().unwrap(),
-        ])
-        .env("ROS_DOMAIN_ID", domain)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
     // A 2 cm slab beside link2, halfway down, 5 mm into its 2 cm skin from +x (across two
     // rings of the skin's samples).
-    let peer = Command::new(python())
-        .arg(repo("tests/py/dds_scene_peer.py"))
-        .args([
+    let run = node_with_peer(
+        "43",
+        &["--record", rec.to_str().unwrap()],
+        "dds_scene_peer.py",
+        &[
             "--link", "link2", "--at", "0.025", "0", "-0.25", "--box", "0.02", "0.2", "0.2",
             "--joint", "joint1",
-        ])
-        .env("ROS_DOMAIN_ID", domain)
-        .env("CYCLONEDDS_URI", CYCLONE_LOOPBACK)
-        .output()
-        .unwrap();
-    unsafe {
-        libc::kill(node.id() as i32, libc::SIGINT);
-    }
-    let out = node.wait_with_output().unwrap();
-    let node_err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(
-        peer.status.success(),
-        "the Cyclone peer failed: {}\nnode: {node_err}",
-        String::from_utf8_lossy(&peer.stderr)
+        ],
     );
-    assert_eq!(out.status.code(), Some(0), "node: {node_err}");
-    let j: serde_json::Value =
-        serde_json::from_str(String::from_utf8_lossy(&peer.stdout).trim()).unwrap();
+    println!("{}", run.node_out.trim());
+    let (j, node_err) = (run.peer, run.node_err);
     println!("Cyclone peer saw: {j:#}");
 
     // QoS as ROS 2 users expect, read from DDS discovery.
@@ -307,38 +297,7 @@ fn a_cyclone_peer_sees_qos_tf_skin_and_contacts_from_its_obstacle() {
 /// unknown parameters are refused with a reason; a new gravity and publish rate take effect.
 #[test]
 fn parameters_are_listed_read_and_set_through_the_parameter_services() {
-    let domain = "44";
-    let node = Command::new(env!("CARGO_BIN_EXE_soft_skin"))
-        .args([
-            "node",
-            "--urdf",
-            repo("urdf/double_pendulum.urdf").to_str().unwrap(),
-            "--loopback",
-        ])
-        .env("ROS_DOMAIN_ID", domain)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let peer = Command::new(python())
-        .arg(repo("tests/py/dds_param_peer.py"))
-        .env("ROS_DOMAIN_ID", domain)
-        .env("CYCLONEDDS_URI", CYCLONE_LOOPBACK)
-        .output()
-        .unwrap();
-    unsafe {
-        libc::kill(node.id() as i32, libc::SIGINT);
-    }
-    let out = node.wait_with_output().unwrap();
-    let node_err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(
-        peer.status.success(),
-        "the parameter client failed: {}\nnode: {node_err}",
-        String::from_utf8_lossy(&peer.stderr)
-    );
-    assert_eq!(out.status.code(), Some(0), "node: {node_err}");
-    let j: serde_json::Value =
-        serde_json::from_str(String::from_utf8_lossy(&peer.stdout).trim()).unwrap();
+    let j = node_with_peer("44", &[], "dds_param_peer.py", &[]).peer;
     println!("parameter client saw: {j:#}");
     let list: Vec<&str> = j["list"]
         .as_array()

@@ -306,3 +306,65 @@ fn collision_objects_and_the_command_timeout_in_a_replay() {
         }
     }
 }
+
+/// The node's own timeline and replay's are the same even when the adaptive step halves (the
+/// blocks collide: rollbacks, steps of 31 µs … 0.5 ms): the node, unpaced, records a run; its
+/// recording (no inputs: the scene on its own, with --duration) replays into the same /tf and
+/// /contacts, bit for bit.
+#[test]
+fn the_node_and_replay_agree_through_rollbacks() {
+    let dir = tempfile::tempdir().unwrap();
+    let (live, again) = (dir.path().join("live.mcap"), dir.path().join("again.mcap"));
+    let scene = repo("urdf/blocks_collide.scene.toml");
+    let o = soft_skin(&[
+        "node",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--loopback",
+        "--duration",
+        "1.0",
+        "--record",
+        live.to_str().unwrap(),
+        "--ros-args",
+        "-p",
+        "realtime_factor:=0",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = stdout(&o);
+    let rollbacks: u64 = summary
+        .split(", ")
+        .find_map(|p| p.strip_suffix(" rollbacks"))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{summary}"));
+    assert!(rollbacks > 0, "the test needs rollbacks: {summary}");
+    let o = soft_skin(&[
+        "replay",
+        "--input",
+        live.to_str().unwrap(),
+        "--scene",
+        scene.to_str().unwrap(),
+        "--duration",
+        "1.0",
+        "--output",
+        again.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the scene runs on its own"),
+        "{}",
+        stderr(&o)
+    );
+    let (a, b) = (read(&live), read(&again));
+    for topic in ["/tf", "/contacts"] {
+        let (x, y) = (
+            a["rosbags"][topic].as_array().unwrap(),
+            b["rosbags"][topic].as_array().unwrap(),
+        );
+        assert_eq!(x.len(), 101, "{topic}");
+        assert_eq!(x.len(), y.len(), "{topic}");
+        for (m, n) in x.iter().zip(y) {
+            assert!(m == n, "{topic} differs: live {m}\nreplay {n}");
+        }
+    }
+    println!("node vs replay through {rollbacks} rollbacks: 101 /tf and /contacts identical");
+}

@@ -569,7 +569,6 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     let mut late = 0u64;
     let mut worst_lag = 0.0f64;
     let duration = a.duration.unwrap_or(f64::INFINITY);
-    let snap = 1e-6 * world.dt;
     eprintln!(
         "soft_skin node {}{} on domain {domain}: {} bodies, {} obstacles, step {} s, publishing \
          at {} Hz, real-time factor {}",
@@ -585,6 +584,8 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     let (mut js_in, mut eff_in, mut obj_in) = (Vec::new(), Vec::new(), Vec::new());
     let mut objects = CollisionObjects::default();
     while !STOP.load(Ordering::SeqCst) {
+        // Times closer than this are one (sums of steps round).
+        let snap = 1e-6 * world.dt;
         while let Ok((name, value)) = param_rx.try_recv() {
             eprintln!("parameter {name} = {value:?}");
             apply_parameter(&name, &value, &mut world, &mut cmds, &mut rates);
@@ -627,16 +628,16 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         if rates.next_pub as f64 * rates.publish_every <= world.t + snap {
             rates.next_pub += 1;
             // Built once: recorded by reference, then handed to the publishers.
-            let snap = outputs::Snapshot::of(&world);
+            let out = outputs::Snapshot::of(&world);
             if let Some((_, o, _, r)) = rec.as_mut() {
-                o.write_snapshot(r, &world, &snap)
+                o.write_snapshot(r, &world, &out)
                     .map_err(anyhow::Error::from)?;
             }
-            let _ = p_clock.publish(snap.clock);
-            let _ = p_js.publish(snap.joint_states);
-            let _ = p_tf.publish(snap.tf);
-            let _ = p_contacts.publish(snap.contacts);
-            let _ = p_wrenches.publish(snap.wrenches);
+            let _ = p_clock.publish(out.clock);
+            let _ = p_js.publish(out.joint_states);
+            let _ = p_tf.publish(out.tf);
+            let _ = p_contacts.publish(out.contacts);
+            let _ = p_wrenches.publish(out.wrenches);
         }
         if rates.next_skin as f64 * rates.skin_every <= world.t + snap {
             rates.next_skin += 1;
@@ -657,7 +658,14 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         if world.t >= duration - snap {
             break;
         }
-        if let Err(e) = world.step() {
+        // Steps land on the next publish time, the time set exactly to it (as replay does: a
+        // recording of this run replays bit for bit).
+        let t_out = (rates.next_pub as f64 * rates.publish_every).min(duration);
+        let stepped = world.step_at_most((t_out - world.t).max(snap));
+        if world.t >= t_out - snap {
+            world.t = t_out;
+        }
+        if let Err(e) = stepped {
             drop(skin_tx);
             let _ = skin_thread.join();
             if let Some((th, ..)) = rec.take() {

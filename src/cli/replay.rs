@@ -58,7 +58,11 @@ const TOPICS: [(&str, &str); 3] = [
 
 /// The commands of `path`, in log-time order; a truncated or corrupt tail ends the list with a
 /// warning saying where.
-fn read_inputs(path: &Path, warnings: &mut Vec<String>) -> Result<Vec<Input>, CliError> {
+fn read_inputs(
+    path: &Path,
+    warnings: &mut Vec<String>,
+    may_be_empty: bool,
+) -> Result<Vec<Input>, CliError> {
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
     let stream = mcap::MessageStream::new(&bytes)
         .map_err(|e| anyhow!("{}: not an MCAP file: {e}", path.display()))?;
@@ -104,6 +108,13 @@ fn read_inputs(path: &Path, warnings: &mut Vec<String>) -> Result<Vec<Input>, Cl
         }
         raw.push((m.log_time, i, m.data.into_owned()));
     }
+    if raw.is_empty() && may_be_empty {
+        warnings.push(format!(
+            "{}: no commands or collision objects: the scene runs on its own",
+            path.display()
+        ));
+        return Ok(Vec::new());
+    }
     if raw.is_empty() {
         return Err(anyhow!(
             "{}: no /joint_commands (sensor_msgs/msg/JointState), /effort_controller/commands \
@@ -136,7 +147,8 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         return Err(anyhow!("--command-timeout and --record-every must be > 0 s").into());
     }
     let mut warnings = Vec::new();
-    let inputs = read_inputs(&a.input, &mut warnings)?;
+    // With --duration a recording without inputs replays too (the scene on its own).
+    let inputs = read_inputs(&a.input, &mut warnings, a.duration.is_some())?;
     warn_all(&warnings);
     let mut world = super::world_from(a.scene.as_deref(), a.urdf.as_deref())?;
     warn_all(&world.warnings);
@@ -214,13 +226,17 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
             break;
         }
         let t_in = inputs.get(next_in).map(|i| i.t).unwrap_or(f64::INFINITY);
-        let target = (next_rec as f64 * a.record_every).min(t_in).min(duration);
+        // Steps land on output times (and on input times); the time is set exactly to an output
+        // time it lands on, as the node does, but never to an input's (ns-rounded) log time:
+        // a node's recording then replays bit for bit.
+        let t_out = (next_rec as f64 * a.record_every).min(duration);
+        let target = t_out.min(t_in);
         if let Err(e) = world.step_at_most((target - world.t).max(snap)) {
             rec.finish().map_err(anyhow::Error::from)?;
             return Err(runtime_error(anyhow!("{e} (the output ends before it)")));
         }
-        if world.t >= target - snap {
-            world.t = target;
+        if world.t >= t_out - snap {
+            world.t = t_out;
         }
     }
     bar.finish_and_clear();

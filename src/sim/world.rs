@@ -720,9 +720,10 @@ impl World {
         let mut last_excess: Option<f64> = None;
         loop {
             // A `max_dt` that falls short of the step by rounding only (time landing on an
-            // output time after sums of steps) takes the whole step: the steps then do not
-            // depend on where the caller lands, so a replay repeats a run bit for bit.
-            let dt = if max_dt >= self.dt_now * (1.0 - 1e-9) {
+            // output time after sums of steps, or on an input's log time rounded to the ns)
+            // takes the whole step: the steps then do not depend on where the caller lands, so
+            // a replay repeats a run bit for bit.
+            let dt = if max_dt >= self.dt_now - (1e-6 * self.dt_now).max(1e-9) {
                 self.dt_now
             } else {
                 max_dt

@@ -11,103 +11,14 @@ import json
 import os
 import sys
 import time
-from dataclasses import dataclass
 
 from cyclonedds.core import Policy, Qos
 from cyclonedds.domain import DomainParticipant
-from cyclonedds.idl import IdlStruct
-from cyclonedds.idl.types import float64, int32, int64, sequence, uint8, uint32, uint64
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 
-
-def srv(name):
-    return f"rcl_interfaces::srv::dds_::{name}_"
-
-
-@dataclass
-class Time(IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
-    sec: int32
-    nanosec: uint32
-
-
-@dataclass
-class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
-    stamp: Time
-    frame_id: str
-
-
-@dataclass
-class JointState(IdlStruct, typename="sensor_msgs::msg::dds_::JointState_"):
-    header: Header
-    name: sequence[str]
-    position: sequence[float64]
-    velocity: sequence[float64]
-    effort: sequence[float64]
-
-
-@dataclass
-class ParameterValue(IdlStruct, typename="rcl_interfaces::msg::dds_::ParameterValue_"):
-    type: uint8
-    bool_value: bool
-    integer_value: int64
-    double_value: float64
-    string_value: str
-    byte_array_value: sequence[uint8]
-    bool_array_value: sequence[bool]
-    integer_array_value: sequence[int64]
-    double_array_value: sequence[float64]
-    string_array_value: sequence[str]
-
-
-@dataclass
-class Parameter(IdlStruct, typename="rcl_interfaces::msg::dds_::Parameter_"):
-    name: str
-    value: ParameterValue
-
-
-@dataclass
-class ListParametersResult(IdlStruct, typename="rcl_interfaces::msg::dds_::ListParametersResult_"):
-    names: sequence[str]
-    prefixes: sequence[str]
-
-
-@dataclass
-class SetParametersResult(IdlStruct, typename="rcl_interfaces::msg::dds_::SetParametersResult_"):
-    successful: bool
-    reason: str
-
-
-@dataclass
-class ListRequest(IdlStruct, typename=srv("ListParameters_Request")):
-    prefixes: sequence[str]
-    depth: uint64
-
-
-@dataclass
-class ListResponse(IdlStruct, typename=srv("ListParameters_Response")):
-    result: ListParametersResult
-
-
-@dataclass
-class GetRequest(IdlStruct, typename=srv("GetParameters_Request")):
-    names: sequence[str]
-
-
-@dataclass
-class GetResponse(IdlStruct, typename=srv("GetParameters_Response")):
-    values: sequence[ParameterValue]
-
-
-@dataclass
-class SetRequest(IdlStruct, typename=srv("SetParameters_Request")):
-    parameters: sequence[Parameter]
-
-
-@dataclass
-class SetResponse(IdlStruct, typename=srv("SetParameters_Response")):
-    results: sequence[SetParametersResult]
+from ros_types import *  # noqa: F401,F403 (the ROS 2 types, with their DDS names)
 
 
 def value(v):
