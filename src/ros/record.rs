@@ -58,6 +58,14 @@ impl Qos {
     }
 }
 
+/// A write failure of the recording at `path`.
+fn io_error(path: &str, e: impl std::fmt::Display) -> RecordError {
+    RecordError::Io {
+        path: path.to_string(),
+        msg: e.to_string(),
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
     #[error("{path}: cannot write the recording: {msg}")]
@@ -88,10 +96,7 @@ pub struct Channel(usize, u16);
 impl Recorder {
     pub fn create(path: &Path) -> Result<Recorder, RecordError> {
         let p = path.display().to_string();
-        let io = |e: &dyn std::fmt::Display| RecordError::Io {
-            path: p.clone(),
-            msg: e.to_string(),
-        };
+        let io = |e: &dyn std::fmt::Display| io_error(&p, e);
         let file = File::create(path).map_err(|e| io(&e))?;
         let mut writer = mcap::WriteOptions::new()
             .profile("ros2")
@@ -134,10 +139,7 @@ impl Recorder {
         msg_type: &str,
         qos: Qos,
     ) -> Result<Channel, RecordError> {
-        let io = |e: mcap::McapError| RecordError::Io {
-            path: self.path.clone(),
-            msg: e.to_string(),
-        };
+        let io = |e: mcap::McapError| io_error(&self.path, e);
         let schema = match self.schemas.get(msg_type) {
             Some(&id) => id,
             None => {
@@ -156,10 +158,7 @@ impl Recorder {
         let id = self
             .writer
             .add_channel(schema, topic, "cdr", &meta)
-            .map_err(|e| RecordError::Io {
-                path: self.path.clone(),
-                msg: e.to_string(),
-            })?;
+            .map_err(|e| io_error(&self.path, e))?;
         self.channels.push((topic.to_string(), 0));
         Ok(Channel(self.channels.len() - 1, id))
     }
@@ -186,10 +185,7 @@ impl Recorder {
         };
         self.writer
             .write_to_known_channel(&header, &self.buf)
-            .map_err(|e| RecordError::Io {
-                path: self.path.clone(),
-                msg: e.to_string(),
-            })
+            .map_err(|e| io_error(&self.path, e))
     }
 
     /// Write already-encoded CDR bytes on `ch` (a received message, as it came).
@@ -204,27 +200,18 @@ impl Recorder {
         };
         self.writer
             .write_to_known_channel(&header, data)
-            .map_err(|e| RecordError::Io {
-                path: self.path.clone(),
-                msg: e.to_string(),
-            })
+            .map_err(|e| io_error(&self.path, e))
     }
 
     /// Write the last chunk, the summary and the indexes.
     pub fn finish(mut self) -> Result<(), RecordError> {
         let path = self.path.clone();
-        self.writer.finish().map_err(|e| RecordError::Io {
-            path: path.clone(),
-            msg: e.to_string(),
-        })?;
+        self.writer.finish().map_err(|e| io_error(&path, e))?;
         use std::io::Write;
         self.writer
             .into_inner()
             .flush()
-            .map_err(|e| RecordError::Io {
-                path,
-                msg: e.to_string(),
-            })
+            .map_err(|e| io_error(&path, e))
     }
 }
 
@@ -302,12 +289,9 @@ impl RecorderThread {
     /// Writes what was queued, then the summary and indexes; the first error the writer met.
     pub fn finish(self) -> Result<(), RecordError> {
         let _ = self.tx.send(Job::Finish);
-        self.thread.join().unwrap_or_else(|_| {
-            Err(RecordError::Io {
-                path: self.path.clone(),
-                msg: "the recording thread panicked".into(),
-            })
-        })
+        self.thread
+            .join()
+            .unwrap_or_else(|_| Err(io_error(&self.path, "the recording thread panicked")))
     }
 }
 
@@ -335,10 +319,7 @@ impl RecordSender {
     fn send(&self, ch: Channel, log_ns: u64, data: Vec<u8>) -> Result<(), RecordError> {
         self.tx
             .send(Job::Write(ch, log_ns, data))
-            .map_err(|_| RecordError::Io {
-                path: self.path.clone(),
-                msg: "the recording stopped (see the error before)".into(),
-            })
+            .map_err(|_| io_error(&self.path, "the recording stopped (see the error before)"))
     }
 }
 
