@@ -5,12 +5,14 @@
 
 mod accuracy;
 pub mod bench;
+pub mod chart;
 pub mod coat;
 mod compare;
 pub mod csv;
 mod demo;
 mod names;
 mod node;
+mod plot;
 mod replay;
 mod scene_run;
 mod simulate;
@@ -67,6 +69,9 @@ enum Command {
     /// Benchmarks that print their figures.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// Speed against accuracy: sweep integrators and steps (skeleton, flesh) and chart error
+    /// against cost, with the Pareto front and the defaults (CSV + SVG).
+    Chart(chart::ChartArgs),
     /// Compare a trajectory CSV with a reference CSV (max error per column group).
     Compare(compare::CompareArgs),
     /// Run the simulation as a ROS 2 node: torque commands in, joint states, transforms and
@@ -94,6 +99,7 @@ pub fn main() -> i32 {
         Command::Replay(a) => replay::run(a),
         Command::Node(a) => node::run(a),
         Command::Demo(a) => demo::run(a),
+        Command::Chart(a) => chart::run(a),
     };
     match result {
         Ok(()) => 0,

@@ -1,0 +1,542 @@
+//! `soft_skin chart`: speed against accuracy, for the user's own robot or scene. Sweeps the
+//! knobs that trade one for the other and writes, per sweep, a CSV and an SVG chart (error
+//! against cost, log–log, the Pareto front and the default settings marked), plus a table:
+//! - skeleton: integrator × step → joint-angle error against a converged reference (RK4 at a
+//!   step 8× below the smallest swept), against CPU seconds per simulated second;
+//! - flesh: the closed-form cylinders against explicit Euler, semi-implicit Euler and RK4 on the
+//!   same spring → length error against the exact solution, against ns per spring and step.
+
+use super::plot::{self, Series};
+use super::CliError;
+use crate::dynamics::{Integrator, State};
+use crate::flesh::spring::{Propagator, SpringParams};
+use crate::sim::{self, RunConfig};
+use anyhow::{anyhow, Context};
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct ChartArgs {
+    /// A scene: its first body, initial pose and torques.
+    #[arg(long, value_name = "FILE", required_unless_present = "urdf")]
+    pub scene: Option<PathBuf>,
+    /// Or one fixed-base robot, coated with the default coating.
+    #[arg(long, value_name = "FILE", conflicts_with = "scene")]
+    pub urdf: Option<PathBuf>,
+    /// Where the CSV and SVG files go (made if missing).
+    #[arg(long, value_name = "DIR", default_value = "chart")]
+    pub out: PathBuf,
+    /// Skeleton step sizes, s (each must divide the 10 ms sampling period).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "1e-2,5e-3,2e-3,1e-3,5e-4,2.5e-4"
+    )]
+    pub dt: Vec<f64>,
+    /// Simulated time of each skeleton run, s.
+    #[arg(long, default_value_t = 1.0)]
+    pub duration: f64,
+    /// Added to every 1-DOF joint's initial position (rad or m), so that a robot resting in
+    /// equilibrium moves.
+    #[arg(long, default_value_t = 0.3)]
+    pub offset: f64,
+    /// Flesh step sizes, s (each must divide the 10 ms sampling period).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "1e-2,5e-3,2e-3,1e-3,5e-4,2e-4,1e-4"
+    )]
+    pub flesh_dt: Vec<f64>,
+}
+
+/// Sampling period of every error measurement: the runs are compared at its multiples.
+const SAMPLE: f64 = 0.01;
+
+/// A sweep's values: positive, finite, each dividing the sampling period.
+fn check_steps(name: &str, v: &[f64]) -> Result<(), CliError> {
+    if v.is_empty() {
+        return Err(anyhow!("--{name}: no step sizes given").into());
+    }
+    for &dt in v {
+        let n = SAMPLE / dt;
+        if !(dt > 0.0 && dt.is_finite()) || (n - n.round()).abs() > 1e-9 {
+            return Err(anyhow!(
+                "--{name}: {dt} s is not a positive step dividing the {SAMPLE} s sampling period"
+            )
+            .into());
+        }
+    }
+    Ok(())
+}
+
+/// One point of a sweep.
+#[derive(Clone, Debug)]
+pub struct Point {
+    pub method: &'static str,
+    pub dt: f64,
+    /// Cost (CPU s per simulated s, or ns per spring-step) and error (rad, or m); an error of
+    /// infinity: the run blew up.
+    pub cost: f64,
+    pub error: f64,
+}
+
+/// Indices of the points no other point beats on both cost and error (finite errors only).
+pub fn pareto(points: &[Point]) -> Vec<usize> {
+    let ok: Vec<usize> = (0..points.len())
+        .filter(|&i| points[i].error.is_finite())
+        .collect();
+    let mut front: Vec<usize> = ok
+        .iter()
+        .copied()
+        .filter(|&i| {
+            !ok.iter().any(|&j| {
+                j != i
+                    && points[j].cost <= points[i].cost
+                    && points[j].error <= points[i].error
+                    && (points[j].cost < points[i].cost || points[j].error < points[i].error)
+            })
+        })
+        .collect();
+    front.sort_by(|&a, &b| points[a].cost.total_cmp(&points[b].cost));
+    front
+}
+
+/// Thread CPU time, s.
+fn cpu_s() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes into the timespec we own.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// Joint positions every SAMPLE s of one skeleton run, and its CPU time.
+fn skeleton_run(
+    body: &crate::sim::world::Body,
+    integrator: Integrator,
+    dt: f64,
+    a: &ChartArgs,
+) -> (Vec<Vec<f64>>, f64) {
+    let duration = a.duration;
+    let mut state: State = body.state.clone();
+    state.t = 0.0;
+    for j in &body.model.bodies {
+        if j.nv() == 1 {
+            state.q[j.idx_q] += a.offset;
+        }
+    }
+    let mut inputs = body.inputs.clone();
+    inputs.tau.copy_from(&body.torque);
+    let steps = (duration / dt).round() as u64;
+    let cfg = RunConfig {
+        integrator,
+        dt,
+        steps,
+        output_every: (SAMPLE / dt).round() as u64,
+        gravity_compensation: body.gravity_compensation,
+    };
+    let mut rows = Vec::new();
+    let t0 = cpu_s();
+    let r = sim::run(&body.model, &mut state, &inputs, &cfg, |s, _| {
+        rows.push(s.q.iter().copied().collect());
+        Ok(())
+    });
+    let cpu = cpu_s() - t0;
+    if r.is_err() {
+        // Diverged: what was written stands; the error is infinite.
+        rows.push(vec![f64::INFINITY; body.state.q.len()]);
+    }
+    (rows, cpu)
+}
+
+fn max_diff(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    if a.len() != b.len() {
+        return f64::INFINITY;
+    }
+    let mut e: f64 = 0.0;
+    for (x, y) in a.iter().zip(b) {
+        for (p, q) in x.iter().zip(y) {
+            let d = (p - q).abs();
+            if !d.is_finite() {
+                return f64::INFINITY;
+            }
+            e = e.max(d);
+        }
+    }
+    e
+}
+
+/// The skeleton sweep, and the reference's own error estimate (it against RK4 at half its step).
+fn skeleton(a: &ChartArgs, body: &crate::sim::world::Body) -> (Vec<Point>, f64) {
+    let smallest = a.dt.iter().copied().fold(f64::INFINITY, f64::min);
+    let (reference, _) = skeleton_run(body, Integrator::Rk4, smallest / 8.0, a);
+    let (finer, _) = skeleton_run(body, Integrator::Rk4, smallest / 16.0, a);
+    let ref_error = max_diff(&reference, &finer);
+    let bar = indicatif::ProgressBar::new(2 * a.dt.len() as u64);
+    let mut points = Vec::new();
+    for integrator in [Integrator::SemiImplicitEuler, Integrator::Rk4] {
+        for &dt in &a.dt {
+            let (rows, cpu) = skeleton_run(body, integrator, dt, a);
+            points.push(Point {
+                method: integrator.name(),
+                dt,
+                cost: cpu / a.duration,
+                error: max_diff(&rows, &reference),
+            });
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    (points, ref_error)
+}
+
+/// The spring methods compared: one step of `m x'' + c x' + k x = 0` from (x, v).
+#[derive(Clone, Copy)]
+enum SpringMethod {
+    ClosedForm,
+    ExplicitEuler,
+    SemiImplicitEuler,
+    Rk4,
+}
+
+impl SpringMethod {
+    fn name(&self) -> &'static str {
+        match self {
+            Self::ClosedForm => "closed form",
+            Self::ExplicitEuler => "explicit Euler",
+            Self::SemiImplicitEuler => "semi-implicit Euler",
+            Self::Rk4 => "RK4",
+        }
+    }
+}
+
+/// Advance `x`, `v` (many springs, the same parameters) by `steps` steps of `dt`.
+fn spring_steps(
+    m: SpringMethod,
+    p: &SpringParams,
+    dt: f64,
+    steps: usize,
+    x: &mut [f64],
+    v: &mut [f64],
+) {
+    let (k, c) = (p.stiffness / p.mass, p.damping / p.mass);
+    let acc = |x: f64, v: f64| -k * x - c * v;
+    match m {
+        SpringMethod::ClosedForm => {
+            let prop = Propagator::new(p, dt);
+            for _ in 0..steps {
+                for (x, v) in x.iter_mut().zip(v.iter_mut()) {
+                    (*x, *v) = prop.apply(*x, *v, 0.0);
+                }
+            }
+        }
+        SpringMethod::ExplicitEuler => {
+            for _ in 0..steps {
+                for (x, v) in x.iter_mut().zip(v.iter_mut()) {
+                    let a = acc(*x, *v);
+                    *x += dt * *v;
+                    *v += dt * a;
+                }
+            }
+        }
+        SpringMethod::SemiImplicitEuler => {
+            for _ in 0..steps {
+                for (x, v) in x.iter_mut().zip(v.iter_mut()) {
+                    *v += dt * acc(*x, *v);
+                    *x += dt * *v;
+                }
+            }
+        }
+        SpringMethod::Rk4 => {
+            for _ in 0..steps {
+                for (x, v) in x.iter_mut().zip(v.iter_mut()) {
+                    let (x0, v0) = (*x, *v);
+                    let (k1x, k1v) = (v0, acc(x0, v0));
+                    let (k2x, k2v) = (
+                        v0 + 0.5 * dt * k1v,
+                        acc(x0 + 0.5 * dt * k1x, v0 + 0.5 * dt * k1v),
+                    );
+                    let (k3x, k3v) = (
+                        v0 + 0.5 * dt * k2v,
+                        acc(x0 + 0.5 * dt * k2x, v0 + 0.5 * dt * k2v),
+                    );
+                    let (k4x, k4v) = (v0 + dt * k3v, acc(x0 + dt * k3x, v0 + dt * k3v));
+                    *x = x0 + dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+                    *v = v0 + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+                }
+            }
+        }
+    }
+}
+
+/// The flesh sweep on spring `p`: from a deflection of 1 mm at rest, 0.1 s; the error is the
+/// largest |x − x_exact| at the samples (x_exact from the closed form over the whole time).
+fn flesh(a: &ChartArgs, p: &SpringParams) -> Vec<Point> {
+    const X0: f64 = 1e-3;
+    const T: f64 = 0.1;
+    let samples = (T / SAMPLE).round() as usize;
+    let exact: Vec<f64> = (1..=samples)
+        .map(|i| Propagator::new(p, i as f64 * SAMPLE).apply(X0, 0.0, 0.0).0)
+        .collect();
+    let methods = [
+        SpringMethod::ClosedForm,
+        SpringMethod::ExplicitEuler,
+        SpringMethod::SemiImplicitEuler,
+        SpringMethod::Rk4,
+    ];
+    let bar = indicatif::ProgressBar::new((methods.len() * a.flesh_dt.len()) as u64);
+    let mut points = Vec::new();
+    for m in methods {
+        for &dt in &a.flesh_dt {
+            let per = (SAMPLE / dt).round() as usize;
+            let (mut x, mut v) = ([X0], [0.0]);
+            let mut error: f64 = 0.0;
+            for e in &exact {
+                spring_steps(m, p, dt, per, &mut x, &mut v);
+                // A damped spring never exceeds its first deflection: beyond 10× it, the
+                // method has blown up (the error is then only a measure of how fast).
+                error = if x[0].abs() > 10.0 * X0 || !x[0].is_finite() {
+                    f64::INFINITY
+                } else {
+                    error.max((x[0] - e).abs())
+                };
+            }
+            // Cost: 1 024 springs × 20 blocks of 100 steps, restarted from 1 mm at each block
+            // (a spring left to decay for long passes through subnormal numbers, ~20× slower,
+            // which would time the CPU's slow path, not the method); median of 5 repeats.
+            let (n, blocks, steps) = (1024, 20, 100);
+            let (mut xs, mut vs) = (vec![X0; n], vec![0.0; n]);
+            spring_steps(m, p, dt, steps, &mut xs, &mut vs);
+            let mut times: Vec<f64> = (0..5)
+                .map(|_| {
+                    let t0 = cpu_s();
+                    for _ in 0..blocks {
+                        xs.fill(X0);
+                        vs.fill(0.0);
+                        spring_steps(m, p, dt, steps, &mut xs, &mut vs);
+                        std::hint::black_box(&xs);
+                    }
+                    cpu_s() - t0
+                })
+                .collect();
+            times.sort_by(f64::total_cmp);
+            let ns = times[2] * 1e9 / (n * blocks * steps) as f64;
+            points.push(Point {
+                method: m.name(),
+                dt,
+                cost: ns,
+                // Exact to the last bit shows as 1e-300 on a log axis.
+                error: error.max(1e-300),
+            });
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    points
+}
+
+fn csv(points: &[Point], front: &[usize], cost: &str, error: &str) -> String {
+    let mut s = format!("method,dt_s,{cost},{error},pareto\n");
+    for (i, p) in points.iter().enumerate() {
+        s.push_str(&format!(
+            "{},{},{},{},{}\n",
+            p.method,
+            p.dt,
+            p.cost,
+            p.error,
+            front.contains(&i)
+        ));
+    }
+    s
+}
+
+fn table(title: &str, points: &[Point], front: &[usize], cost: &str, error: &str) {
+    println!("{title}");
+    println!(
+        "  {:<20} {:>10} {:>14} {:>14}  pareto",
+        "method", "dt_s", cost, error
+    );
+    for (i, p) in points.iter().enumerate() {
+        println!(
+            "  {:<20} {:>10.3e} {:>14.3e} {:>14.3e}  {}",
+            p.method,
+            p.dt,
+            p.cost,
+            p.error,
+            if front.contains(&i) { "*" } else { "" }
+        );
+    }
+}
+
+pub fn run(a: ChartArgs) -> Result<(), CliError> {
+    check_steps("dt", &a.dt)?;
+    check_steps("flesh-dt", &a.flesh_dt)?;
+    if !a.offset.is_finite() {
+        return Err(anyhow!("--offset must be finite, got {}", a.offset).into());
+    }
+    if !(a.duration >= SAMPLE) || !a.duration.is_finite() {
+        return Err(anyhow!("--duration must be at least {SAMPLE} s, got {}", a.duration).into());
+    }
+    let world = super::world_from(a.scene.as_deref(), a.urdf.as_deref())?;
+    super::warn_all(&world.warnings);
+    let body = world
+        .bodies
+        .first()
+        .ok_or_else(|| anyhow!("the scene has no body"))?;
+    let spring = body
+        .model
+        .flesh
+        .elements
+        .first()
+        .map(|e| e.spring)
+        .ok_or_else(|| anyhow!("body '{}' has no coated link: no flesh to chart", body.name))?;
+    // The output directory first: a run that cannot write fails before the work.
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create the output directory {}", a.out.display()))?;
+    let probe = tempfile::NamedTempFile::new_in(&a.out)
+        .with_context(|| format!("cannot write in {}", a.out.display()))?;
+    drop(probe);
+
+    let (sk, ref_error) = skeleton(&a, body);
+    let sk_front = pareto(&sk);
+    let fl = flesh(&a, &spring);
+    let fl_front = pareto(&fl);
+    let sk_default = sk
+        .iter()
+        .position(|p| p.method == "rk4" && (p.dt - world.dt).abs() < 1e-12);
+    let fl_default = fl
+        .iter()
+        .position(|p| p.method == "closed form" && (p.dt - world.dt).abs() < 1e-12);
+
+    let sk_cost = "cpu_s_per_sim_s";
+    let sk_err = "max_joint_error_rad";
+    let fl_cost = "ns_per_spring_step";
+    let fl_err = "max_length_error_m";
+    let sk_chart = plot::Chart {
+        title: format!(
+            "{}: skeleton, {} s from its initial pose + {} per joint",
+            body.name, a.duration, a.offset
+        ),
+        x_label: "CPU s per simulated s".into(),
+        y_label: "max joint error, rad".into(),
+        series: Series::by_method(&sk),
+        front: sk_front
+            .iter()
+            .map(|&i| (sk[i].cost, sk[i].error))
+            .collect(),
+        default: sk_default.map(|i| (sk[i].cost, sk[i].error)),
+    };
+    let fl_chart = plot::Chart {
+        title: format!(
+            "flesh spring (k {:.0} N/m, c {:.2} N·s/m, m {:.3} kg), 1 mm, 0.1 s",
+            spring.stiffness, spring.damping, spring.mass
+        ),
+        x_label: "ns per spring and step".into(),
+        y_label: "max length error, m".into(),
+        series: Series::by_method(&fl),
+        front: fl_front
+            .iter()
+            .map(|&i| (fl[i].cost, fl[i].error))
+            .collect(),
+        default: fl_default.map(|i| (fl[i].cost, fl[i].error)),
+    };
+    let svg = |c: &plot::Chart| plot::svg(c).map_err(|e| anyhow!(e));
+    let files: Vec<(String, String)> = vec![
+        ("skeleton.csv".into(), csv(&sk, &sk_front, sk_cost, sk_err)),
+        ("skeleton.svg".into(), svg(&sk_chart)?),
+        ("flesh.csv".into(), csv(&fl, &fl_front, fl_cost, fl_err)),
+        ("flesh.svg".into(), svg(&fl_chart)?),
+    ];
+    let drawn = vec![
+        ("skeleton.png".to_string(), plot::png(&sk_chart, &a.out)?),
+        ("flesh.png".to_string(), plot::png(&fl_chart, &a.out)?),
+    ];
+    // Everything is computed: now the files, each written whole or not at all.
+    let names: Vec<String> = files
+        .iter()
+        .map(|f| f.0.clone())
+        .chain(drawn.iter().map(|f| f.0.clone()))
+        .collect();
+    plot::write_all(&a.out, &files, drawn)?;
+
+    table(
+        &format!(
+            "skeleton ({}, {} s; reference RK4 at {:.3e} s, its own error ≈ {:.1e} rad):",
+            body.name,
+            a.duration,
+            a.dt.iter().copied().fold(f64::INFINITY, f64::min) / 8.0,
+            ref_error
+        ),
+        &sk,
+        &sk_front,
+        sk_cost,
+        sk_err,
+    );
+    table(
+        &format!(
+            "flesh (one spring of '{}': ζ = {:.2}, ω = {:.0} rad/s):",
+            body.model.flesh.elements[0].link,
+            spring.damping_ratio(),
+            spring.natural_frequency()
+        ),
+        &fl,
+        &fl_front,
+        fl_cost,
+        fl_err,
+    );
+    println!("wrote {} ({})", a.out.display(), names.join(", "));
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pt(cost: f64, error: f64) -> Point {
+        Point {
+            method: "m",
+            dt: 1.0,
+            cost,
+            error,
+        }
+    }
+
+    #[test]
+    fn the_pareto_front_keeps_what_nothing_beats() {
+        let p = [
+            pt(1.0, 1.0),
+            pt(2.0, 0.5),
+            pt(2.0, 2.0),
+            pt(3.0, 0.1),
+            pt(0.5, f64::INFINITY),
+            pt(4.0, 0.1),
+        ];
+        assert_eq!(pareto(&p), vec![0, 1, 3]);
+    }
+
+    /// The closed form is exact at any step; explicit Euler blows up above its critical step
+    /// and converges at first order below it; RK4 converges at fourth order.
+    #[test]
+    fn spring_methods_behave_as_their_orders_say() {
+        let p = SpringParams {
+            stiffness: 1e4,
+            damping: 2.0,
+            mass: 0.01,
+        };
+        let run = |m: SpringMethod, dt: f64| {
+            let (mut x, mut v) = ([1e-3], [0.0]);
+            spring_steps(m, &p, dt, (0.1 / dt).round() as usize, &mut x, &mut v);
+            let exact = Propagator::new(&p, 0.1).apply(1e-3, 0.0, 0.0).0;
+            (x[0] - exact).abs()
+        };
+        assert!(run(SpringMethod::ClosedForm, 1e-2) < 1e-15);
+        assert!(
+            !(run(SpringMethod::ExplicitEuler, 1e-2) < 1.0),
+            "should blow up"
+        );
+        let (e1, e2) = (run(SpringMethod::Rk4, 1e-4), run(SpringMethod::Rk4, 5e-5));
+        assert!(e1 / e2 > 12.0 && e1 / e2 < 20.0, "RK4 ratio {}", e1 / e2);
+    }
+}

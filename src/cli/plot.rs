@@ -1,0 +1,261 @@
+//! Error-against-cost charts as SVG (plotters, pure Rust; text laid out with the bundled DejaVu
+//! Sans Mono through ab_glyph, so no system font is needed), and writing a set of output files
+//! whole or not at all.
+
+use super::chart::Point;
+use super::CliError;
+use anyhow::{anyhow, Context};
+use plotters::prelude::*;
+use std::path::Path;
+
+/// The bundled font (DejaVu Sans Mono; its licence is `fonts/DejaVu-LICENSE.txt`).
+static FONT: &[u8] = include_bytes!("fonts/DejaVuSansMono.ttf");
+const FAMILY: &str = "soft_skin-mono";
+
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The bytes are a valid TrueType font (checked by the test below).
+        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT);
+    });
+}
+
+/// One method's points, in sweep order.
+pub struct Series {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+    /// Runs that blew up (infinite error), at this cost.
+    pub failed: Vec<f64>,
+}
+
+impl Series {
+    /// The points grouped by method, in order of first appearance.
+    pub fn by_method(points: &[Point]) -> Vec<Series> {
+        let mut out: Vec<Series> = Vec::new();
+        for p in points {
+            let i = match out.iter().position(|s| s.name == p.method) {
+                Some(i) => i,
+                None => {
+                    out.push(Series {
+                        name: p.method.to_string(),
+                        points: Vec::new(),
+                        failed: Vec::new(),
+                    });
+                    out.len() - 1
+                }
+            };
+            if p.error.is_finite() {
+                out[i].points.push((p.cost, p.error));
+            } else {
+                out[i].failed.push(p.cost);
+            }
+        }
+        out
+    }
+}
+
+pub struct Chart {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub series: Vec<Series>,
+    /// The Pareto front, by increasing cost.
+    pub front: Vec<(f64, f64)>,
+    pub default: Option<(f64, f64)>,
+}
+
+/// Decade bounds around every value (log axes).
+fn decades(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for x in v.filter(|x| x.is_finite() && *x > 0.0) {
+        lo = lo.min(x);
+        hi = hi.max(x);
+    }
+    if !lo.is_finite() {
+        return (1e-3, 1.0);
+    }
+    let lo = 10f64.powf(lo.log10().floor());
+    let hi = 10f64.powf(hi.log10().ceil());
+    (lo, if hi > lo { hi } else { lo * 10.0 })
+}
+
+const COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
+
+/// The chart as an SVG document: log–log, one line with markers per method, the Pareto front
+/// dashed, the default settings ringed, runs that blew up as crosses along the top.
+pub fn svg(c: &Chart) -> Result<String, String> {
+    let mut out = String::new();
+    draw(
+        SVGBackend::with_string(&mut out, (900, 600)).into_drawing_area(),
+        c,
+    )?;
+    Ok(out)
+}
+
+/// The same chart as a PNG, into a temporary file in `dir` (renamed into place by
+/// [`write_all`]).
+pub fn png(c: &Chart, dir: &Path) -> Result<tempfile::NamedTempFile, CliError> {
+    let f = tempfile::Builder::new()
+        .suffix(".png")
+        .tempfile_in(dir)
+        .with_context(|| format!("cannot write in {}", dir.display()))?;
+    draw(
+        BitMapBackend::new(f.path(), (900, 600)).into_drawing_area(),
+        c,
+    )
+    .map_err(|e| anyhow!("cannot draw {}: {e}", f.path().display()))?;
+    Ok(f)
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    c: &Chart,
+) -> Result<(), String> {
+    register_font();
+    {
+        let e = |e: &dyn std::fmt::Display| e.to_string();
+        root.fill(&WHITE).map_err(|x| e(&x))?;
+        let xs = c
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0).chain(s.failed.iter().copied()));
+        let ys = c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+        let (x0, x1) = decades(xs);
+        let (y0, y1) = decades(ys);
+        let font = |size: u32| (FAMILY, size).into_font();
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&c.title, font(18))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(80)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(|x| e(&x))?;
+        chart
+            .configure_mesh()
+            .x_desc(&c.x_label)
+            .y_desc(&c.y_label)
+            .label_style(font(13))
+            .axis_desc_style(font(14))
+            .x_label_formatter(&|x| format!("{x:.0e}"))
+            .y_label_formatter(&|y| format!("{y:.0e}"))
+            .draw()
+            .map_err(|x| e(&x))?;
+        for (k, s) in c.series.iter().enumerate() {
+            let col = COLOURS[k % COLOURS.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    s.points.iter().copied(),
+                    col.stroke_width(2),
+                ))
+                .map_err(|x| e(&x))?
+                .label(&s.name)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
+                });
+            chart
+                .draw_series(s.points.iter().map(|&p| Circle::new(p, 4, col.filled())))
+                .map_err(|x| e(&x))?;
+            chart
+                .draw_series(
+                    s.failed
+                        .iter()
+                        .map(|&x| Cross::new((x, y1), 6, col.stroke_width(2))),
+                )
+                .map_err(|x| e(&x))?;
+        }
+        if c.front.len() > 1 {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    c.front.iter().copied(),
+                    8,
+                    5,
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(|x| e(&x))?
+                .label("Pareto front")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+        }
+        if let Some(d) = c.default {
+            chart
+                .draw_series(std::iter::once(Circle::new(d, 10, BLACK.stroke_width(2))))
+                .map_err(|x| e(&x))?
+                .label("default")
+                .legend(|(x, y)| Circle::new((x + 10, y), 6, BLACK.stroke_width(2)));
+        }
+        if c.series.iter().any(|s| !s.failed.is_empty()) {
+            chart
+                .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                .map_err(|x| e(&x))?
+                .label("× blew up (at its cost)")
+                .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK));
+        }
+        chart
+            .configure_series_labels()
+            .label_font(font(13))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::LowerLeft)
+            .draw()
+            .map_err(|x| e(&x))?;
+        root.present().map_err(|x| e(&x))?;
+    }
+    Ok(())
+}
+
+/// Writes every `(name, contents)` into `dir`: each goes to a temporary file there first, and
+/// all are renamed into place only once all are written, so that a failure leaves none behind.
+pub fn write_all(
+    dir: &Path,
+    files: &[(String, String)],
+    drawn: Vec<(String, tempfile::NamedTempFile)>,
+) -> Result<(), CliError> {
+    let mut staged: Vec<(tempfile::NamedTempFile, std::path::PathBuf)> =
+        drawn.into_iter().map(|(n, f)| (f, dir.join(n))).collect();
+    for (name, text) in files {
+        let mut f = tempfile::NamedTempFile::new_in(dir)
+            .with_context(|| format!("cannot write in {}", dir.display()))?;
+        use std::io::Write;
+        f.write_all(text.as_bytes())
+            .with_context(|| format!("cannot write {}", dir.join(name).display()))?;
+        staged.push((f, dir.join(name)));
+    }
+    for (f, path) in staged {
+        f.persist(&path)
+            .map_err(|e| anyhow!("cannot write {}: {}", path.display(), e.error))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_bundled_font_loads_and_a_chart_has_its_parts() {
+        assert!(plotters::style::register_font("check", FontStyle::Normal, FONT).is_ok());
+        let c = Chart {
+            title: "t".into(),
+            x_label: "cost".into(),
+            y_label: "error".into(),
+            series: vec![Series {
+                name: "rk4".into(),
+                points: vec![(1e-3, 1e-6), (1e-2, 1e-9)],
+                failed: vec![1e-4],
+            }],
+            front: vec![(1e-3, 1e-6), (1e-2, 1e-9)],
+            default: Some((1e-3, 1e-6)),
+        };
+        let s = svg(&c).unwrap();
+        assert!(s.starts_with("<svg"));
+        for part in ["rk4", "Pareto front", "default", "blew up", "cost", "error"] {
+            assert!(s.contains(part), "{part}");
+        }
+    }
+}

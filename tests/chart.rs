@@ -1,0 +1,146 @@
+//! `soft_skin chart` on the double pendulum: the CSVs obey what the methods' theory says (the
+//! convergence orders of Euler and RK4, the exactness of the closed-form flesh, explicit
+//! Euler's critical step 2ζ/ω), the charts are written, and bad sweeps or an unwritable
+//! output directory are clear errors that leave nothing behind.
+
+mod common;
+use common::*;
+
+/// (method, dt, cost, error) rows of a chart CSV.
+fn rows(csv: &str) -> Vec<(String, f64, f64, f64)> {
+    csv.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (
+                f[0].to_string(),
+                f[1].parse().unwrap(),
+                f[2].parse().unwrap(),
+                f[3].parse().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn the_charts_follow_the_methods_theory() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("charts");
+    let o = soft_skin(&[
+        "chart",
+        "--urdf",
+        repo("urdf/double_pendulum.urdf").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--dt",
+        "2e-3,1e-3,5e-4",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    println!("{}", stdout(&o));
+    for f in [
+        "skeleton.csv",
+        "skeleton.svg",
+        "skeleton.png",
+        "flesh.csv",
+        "flesh.svg",
+        "flesh.png",
+    ] {
+        let len = std::fs::metadata(out.join(f)).unwrap().len();
+        assert!(len > 300, "{f}: {len} bytes");
+    }
+    let svg = std::fs::read_to_string(out.join("skeleton.svg")).unwrap();
+    assert!(svg.contains("Pareto front") && svg.contains("default"));
+
+    // Skeleton: halving the step divides RK4's error by ~16 and Euler's by ~2.
+    let sk = rows(&std::fs::read_to_string(out.join("skeleton.csv")).unwrap());
+    let err = |m: &str, dt: f64| {
+        sk.iter()
+            .find(|r| r.0 == m && (r.1 - dt).abs() < 1e-12)
+            .unwrap()
+            .3
+    };
+    for (m, lo, hi) in [("rk4", 10.0, 20.0), ("euler", 1.7, 2.3)] {
+        for dt in [2e-3, 1e-3] {
+            let r = err(m, dt) / err(m, dt / 2.0);
+            assert!(r > lo && r < hi, "{m} at {dt}: ratio {r}");
+        }
+    }
+    // Flesh: the closed form is exact at every step (to rounding); explicit Euler is stable
+    // exactly below 2ζ/ω (ζ = 0.5, ω = 886 rad/s here: 1.13 ms); RK4 converges at 4th order.
+    let fl = rows(&std::fs::read_to_string(out.join("flesh.csv")).unwrap());
+    // The spring's ζ and ω as the table prints them ("ζ = 0.50, ω = 886 rad/s").
+    let table = stdout(&o);
+    let num_after = |key: &str| -> f64 {
+        let rest = &table[table.find(key).unwrap() + key.len()..];
+        rest.split(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let (zeta, omega) = (num_after("ζ = "), num_after("ω = "));
+    // Explicit Euler's amplification |1 + dt λ|² = 1 − 2ζω dt + ω² dt²: below 1 iff
+    // dt < 2ζ/ω.
+    let critical = 2.0 * zeta / omega;
+    for r in &fl {
+        match r.0.as_str() {
+            "closed form" => assert!(r.3 < 1e-15, "{r:?}"),
+            "explicit Euler" => {
+                assert_eq!(
+                    r.3.is_infinite(),
+                    r.1 > critical,
+                    "{r:?} (critical {critical})"
+                );
+            }
+            _ => {}
+        }
+        assert!(r.2 > 0.0 && r.2 < 1e3, "cost {r:?}");
+    }
+    let rk = |dt: f64| {
+        fl.iter()
+            .find(|r| r.0 == "RK4" && (r.1 - dt).abs() < 1e-12)
+            .unwrap()
+            .3
+    };
+    let r = rk(1e-3) / rk(5e-4);
+    assert!(r > 12.0 && r < 1e3, "RK4 flesh ratio {r}");
+}
+
+#[test]
+fn bad_sweeps_and_unwritable_outputs_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = repo("urdf/double_pendulum.urdf");
+    let out = dir.path().join("charts");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "chart",
+            "--urdf",
+            urdf.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        soft_skin(&args)
+    };
+    for (args, needle) in [
+        (vec!["--dt", "0"], "is not a positive step"),
+        (vec!["--dt=-1e-3"], "is not a positive step"),
+        (vec!["--dt", "3e-3"], "dividing the 0.01 s sampling period"),
+        (vec!["--flesh-dt", "inf"], "is not a positive step"),
+        (vec!["--dt", ""], "invalid value"),
+        (vec!["--duration", "0"], "--duration must be at least"),
+        (vec!["--offset", "nan"], "--offset must be finite"),
+    ] {
+        let o = run(&args);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains(needle), "{args:?}: expected {needle:?} in {e}");
+        assert!(!out.exists(), "{args:?} left {}", out.display());
+    }
+    // An output "directory" that is a file: exit 2, and the file untouched.
+    std::fs::write(&out, "not a directory").unwrap();
+    let o = run(&[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("charts"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "not a directory");
+}
