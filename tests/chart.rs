@@ -44,6 +44,12 @@ fn the_charts_follow_the_methods_theory() {
         "flesh.csv",
         "flesh.svg",
         "flesh.png",
+        "contact_force.csv",
+        "contact_force.svg",
+        "contact_force.png",
+        "contact_penetration.csv",
+        "contact_penetration.svg",
+        "contact_penetration.png",
     ] {
         let len = std::fs::metadata(out.join(f)).unwrap().len();
         assert!(len > 300, "{f}: {len} bytes");
@@ -104,6 +110,18 @@ fn the_charts_follow_the_methods_theory() {
     };
     let r = rk(1e-3) / rk(5e-4);
     assert!(r > 12.0 && r < 1e3, "RK4 flesh ratio {r}");
+    // Contact: at each resolution the peak-force error shrinks from the 2 ms step to the
+    // 0.25 ms one (the step's part of the error; what stays is the resolution's).
+    let cf = rows(&std::fs::read_to_string(out.join("contact_force.csv")).unwrap());
+    for res in ["4x8", "6x12", "12x24"] {
+        let e = |dt: f64| {
+            cf.iter()
+                .find(|r| r.0 == res && (r.1 - dt).abs() < 1e-12)
+                .unwrap()
+                .3
+        };
+        assert!(e(2.5e-4) < e(2e-3), "{res}: {} vs {}", e(2.5e-4), e(2e-3));
+    }
 }
 
 #[test]
@@ -130,6 +148,12 @@ fn bad_sweeps_and_unwritable_outputs_are_clear_errors() {
         (vec!["--dt", ""], "invalid value"),
         (vec!["--duration", "0"], "--duration must be at least"),
         (vec!["--offset", "nan"], "--offset must be finite"),
+        (vec!["--resolution", "6by12"], "is not RINGSxSAMPLES"),
+        (vec!["--resolution", "1x12"], "is not RINGSxSAMPLES"),
+        (
+            vec!["--contact-dt", "3e-3"],
+            "dividing the 0.002 s sampling period",
+        ),
     ] {
         let o = run(&args);
         let e = stderr(&o);

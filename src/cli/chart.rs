@@ -4,7 +4,10 @@
 //! - skeleton: integrator × step → joint-angle error against a converged reference (RK4 at a
 //!   step 8× below the smallest swept), against CPU seconds per simulated second;
 //! - flesh: the closed-form cylinders against explicit Euler, semi-implicit Euler and RK4 on the
-//!   same spring → length error against the exact solution, against ns per spring and step.
+//!   same spring → length error against the exact solution, against ns per spring and step;
+//! - contact: step × skin resolution on a canonical contact (the bundled 2 kg block dropped
+//!   2 cm onto the ground, 0.3 s) → error of the net ground force and of the largest
+//!   penetration (peak) against a run at 0.125 ms and 16×32, against CPU seconds per simulated second.
 
 use super::plot::{self, Series};
 use super::CliError;
@@ -40,6 +43,13 @@ pub struct ChartArgs {
     /// equilibrium moves.
     #[arg(long, default_value_t = 0.3)]
     pub offset: f64,
+    /// Contact sweep: step sizes, s (each must divide 2 ms), for the bundled 2 kg block dropped
+    /// 2 cm onto the ground.
+    #[arg(long, value_delimiter = ',', default_value = "2e-3,1e-3,5e-4,2.5e-4")]
+    pub contact_dt: Vec<f64>,
+    /// Contact sweep: skin resolutions, rings×samples.
+    #[arg(long, value_delimiter = ',', default_value = "4x8,6x12,8x16,12x24")]
+    pub resolution: Vec<String>,
     /// Flesh step sizes, s (each must divide the 10 ms sampling period).
     #[arg(
         long,
@@ -51,22 +61,142 @@ pub struct ChartArgs {
 
 /// Sampling period of every error measurement: the runs are compared at its multiples.
 const SAMPLE: f64 = 0.01;
+/// The contact sweep's sampling period (its runs are short and fast).
+const CONTACT_SAMPLE: f64 = 0.002;
+/// The contact reference: this step, this resolution.
+const CONTACT_REF_DT: f64 = 1.25e-4;
+const CONTACT_REF_RES: (usize, usize) = (16, 32);
 
 /// A sweep's values: positive, finite, each dividing the sampling period.
-fn check_steps(name: &str, v: &[f64]) -> Result<(), CliError> {
+fn check_steps(name: &str, v: &[f64], period: f64) -> Result<(), CliError> {
     if v.is_empty() {
         return Err(anyhow!("--{name}: no step sizes given").into());
     }
     for &dt in v {
-        let n = SAMPLE / dt;
+        let n = period / dt;
         if !(dt > 0.0 && dt.is_finite()) || (n - n.round()).abs() > 1e-9 {
             return Err(anyhow!(
-                "--{name}: {dt} s is not a positive step dividing the {SAMPLE} s sampling period"
+                "--{name}: {dt} s is not a positive step dividing the {period} s sampling period"
             )
             .into());
         }
     }
     Ok(())
+}
+
+/// `RxS` → (rings, samples), each at least 2 and 3, at most 64 and 128.
+fn parse_resolution(v: &[String]) -> Result<Vec<(usize, usize)>, CliError> {
+    if v.is_empty() {
+        return Err(anyhow!("--resolution: none given").into());
+    }
+    v.iter()
+        .map(|r| {
+            let bad = || anyhow!("--resolution: '{r}' is not RINGSxSAMPLES (2…64 x 3…128)");
+            let (a, b) = r.split_once('x').ok_or_else(bad)?;
+            let (a, b): (usize, usize) = (
+                a.trim().parse().map_err(|_| bad())?,
+                b.trim().parse().map_err(|_| bad())?,
+            );
+            if !(2..=64).contains(&a) || !(3..=128).contains(&b) {
+                return Err(bad().into());
+            }
+            Ok((a, b))
+        })
+        .collect()
+}
+
+/// The block drop at one step and resolution: the largest net ground force in each 2 ms, the
+/// largest penetration, and CPU s per simulated s.
+fn contact_run(
+    dir: &std::path::Path,
+    dt: f64,
+    (rings, samples): (usize, usize),
+) -> Result<(Vec<f64>, f64, f64), CliError> {
+    let coating = dir.join(format!("r{rings}x{samples}.coating.toml"));
+    std::fs::write(
+        &coating,
+        format!("[defaults]\nrings = {rings}\nsamples = {samples}\n"),
+    )
+    .map_err(anyhow::Error::from)?;
+    let scene = dir.join(format!("drop_{rings}x{samples}_{dt}.scene.toml"));
+    std::fs::write(
+        &scene,
+        format!(
+            "dt = {dt}\nadaptive = false\nduration = 0.3\n[[body]]\nname = \"block\"\n\
+             urdf = \"block.urdf\"\nfloating = true\ncoating = {:?}\nposition = [0, 0, 0.09]\n\
+             [[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n",
+            coating.display().to_string()
+        ),
+    )
+    .map_err(anyhow::Error::from)?;
+    let mut w = crate::sim::world::World::from_scene(&scene)?;
+    let per = (CONTACT_SAMPLE / dt).round() as usize;
+    let n = (w.duration / CONTACT_SAMPLE).round() as usize;
+    let mut force = Vec::with_capacity(n);
+    let t0 = cpu_s();
+    for _ in 0..n {
+        // The largest net force over the sample's steps (an impact's peak lasts a few ms).
+        let mut f = f64::NEG_INFINITY;
+        for _ in 0..per {
+            if w.step().is_err() {
+                return Ok((vec![f64::INFINITY; n], f64::INFINITY, f64::INFINITY));
+            }
+            f = f.max(w.contacts.iter().map(|c| c.force.z).sum::<f64>());
+        }
+        force.push(f);
+    }
+    let cpu = cpu_s() - t0;
+    Ok((force, w.stats.max_penetration, cpu / w.duration))
+}
+
+/// The contact sweep: per (step, resolution), the error of the peak net ground force (N) and
+/// of the largest penetration (m) against the reference run.
+fn contact(
+    a: &ChartArgs,
+    res: &[(usize, usize)],
+) -> Result<(Vec<Point>, Vec<Point>, f64, f64), CliError> {
+    let dir = tempfile::tempdir().map_err(anyhow::Error::from)?;
+    std::fs::write(
+        dir.path().join("block.urdf"),
+        include_str!("../../urdf/block.urdf"),
+    )
+    .map_err(anyhow::Error::from)?;
+    let (f_ref, p_ref, _) = contact_run(dir.path(), CONTACT_REF_DT, CONTACT_REF_RES)?;
+    let bar = indicatif::ProgressBar::new((res.len() * a.contact_dt.len()) as u64);
+    let (mut forces, mut depths) = (Vec::new(), Vec::new());
+    for &r in res {
+        let method: &'static str = Box::leak(format!("{}x{}", r.0, r.1).into_boxed_str());
+        for &dt in &a.contact_dt {
+            let (f, p, cost) = contact_run(dir.path(), dt, r)?;
+            // The peak of the impact, not the force's history: a bounce a little early or late
+            // would make a pointwise difference measure the timing, not the force.
+            let peak = |f: &[f64]| f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let rms = (peak(&f) - peak(&f_ref)).abs();
+            let bad = |e: f64| {
+                if e.is_finite() {
+                    e.max(1e-300)
+                } else {
+                    f64::INFINITY
+                }
+            };
+            forces.push(Point {
+                method,
+                dt,
+                cost,
+                error: bad(rms),
+            });
+            depths.push(Point {
+                method,
+                dt,
+                cost,
+                error: bad((p - p_ref).abs()),
+            });
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    let peak = f_ref.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Ok((forces, depths, peak, p_ref))
 }
 
 /// One point of a sweep.
@@ -371,8 +501,10 @@ fn table(title: &str, points: &[Point], front: &[usize], cost: &str, error: &str
 }
 
 pub fn run(a: ChartArgs) -> Result<(), CliError> {
-    check_steps("dt", &a.dt)?;
-    check_steps("flesh-dt", &a.flesh_dt)?;
+    check_steps("dt", &a.dt, SAMPLE)?;
+    check_steps("flesh-dt", &a.flesh_dt, SAMPLE)?;
+    check_steps("contact-dt", &a.contact_dt, CONTACT_SAMPLE)?;
+    let res = parse_resolution(&a.resolution)?;
     if !a.offset.is_finite() {
         return Err(anyhow!("--offset must be finite, got {}", a.offset).into());
     }
@@ -403,6 +535,12 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
     let sk_front = pareto(&sk);
     let fl = flesh(&a, &spring);
     let fl_front = pareto(&fl);
+    let (cf, cp, ref_peak, ref_pen) = contact(&a, &res)?;
+    let (cf_front, cp_front) = (pareto(&cf), pareto(&cp));
+    // The default: the default coating (6 rings × 12 samples) at 1 ms, when swept.
+    let c_default = cf
+        .iter()
+        .position(|p| p.method == "6x12" && (p.dt - 1e-3).abs() < 1e-12);
     let sk_default = sk
         .iter()
         .position(|p| p.method == "rk4" && (p.dt - world.dt).abs() < 1e-12);
@@ -442,16 +580,46 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
             .collect(),
         default: fl_default.map(|i| (fl[i].cost, fl[i].error)),
     };
+    let contact_chart = |pts: &[Point], front: &[usize], what: &str, unit: &str| plot::Chart {
+        title: format!(
+            "contact: 2 kg block dropped 2 cm, {what} against 16x32 at {CONTACT_REF_DT} s"
+        ),
+        x_label: "CPU s per simulated s (lines: one resolution, steps 2 ms → 0.25 ms)".into(),
+        y_label: format!("{what} error, {unit}"),
+        series: Series::by_method(pts),
+        front: front.iter().map(|&i| (pts[i].cost, pts[i].error)).collect(),
+        default: c_default.map(|i| (pts[i].cost, pts[i].error)),
+    };
+    let cf_chart = contact_chart(&cf, &cf_front, "peak ground force", "N");
+    let cp_chart = contact_chart(&cp, &cp_front, "largest penetration", "m");
     let svg = |c: &plot::Chart| plot::svg(c).map_err(|e| anyhow!(e));
     let files: Vec<(String, String)> = vec![
         ("skeleton.csv".into(), csv(&sk, &sk_front, sk_cost, sk_err)),
         ("skeleton.svg".into(), svg(&sk_chart)?),
         ("flesh.csv".into(), csv(&fl, &fl_front, fl_cost, fl_err)),
         ("flesh.svg".into(), svg(&fl_chart)?),
+        (
+            "contact_force.csv".into(),
+            csv(&cf, &cf_front, sk_cost, "peak_force_error_n"),
+        ),
+        ("contact_force.svg".into(), svg(&cf_chart)?),
+        (
+            "contact_penetration.csv".into(),
+            csv(&cp, &cp_front, sk_cost, "penetration_error_m"),
+        ),
+        ("contact_penetration.svg".into(), svg(&cp_chart)?),
     ];
     let drawn = vec![
         ("skeleton.png".to_string(), plot::png(&sk_chart, &a.out)?),
         ("flesh.png".to_string(), plot::png(&fl_chart, &a.out)?),
+        (
+            "contact_force.png".to_string(),
+            plot::png(&cf_chart, &a.out)?,
+        ),
+        (
+            "contact_penetration.png".to_string(),
+            plot::png(&cp_chart, &a.out)?,
+        ),
     ];
     // Everything is computed: now the files, each written whole or not at all.
     let names: Vec<String> = files
@@ -485,6 +653,26 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
         &fl_front,
         fl_cost,
         fl_err,
+    );
+    table(
+        &format!(
+            "contact, peak ground force (2 kg block dropped 2 cm; method = rings x samples; \
+             reference peak {ref_peak:.1} N):"
+        ),
+        &cf,
+        &cf_front,
+        sk_cost,
+        "peak_force_n",
+    );
+    table(
+        &format!(
+            "contact, largest penetration (reference {:.2} mm):",
+            ref_pen * 1e3
+        ),
+        &cp,
+        &cp_front,
+        sk_cost,
+        "penetration_m",
     );
     println!("wrote {} ({})", a.out.display(), names.join(", "));
     Ok(())
