@@ -568,7 +568,7 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
     };
     let fl_chart = plot::Chart {
         title: format!(
-            "flesh spring (k {:.0} N/m, c {:.2} N·s/m, m {:.3} kg), 1 mm, 0.1 s",
+            "flesh spring (k {:.0} N/m, c {:.3} N·s/m, m {:.2e} kg), 1 mm, 0.1 s",
             spring.stiffness, spring.damping, spring.mass
         ),
         x_label: "ns per spring and step".into(),
