@@ -293,7 +293,7 @@ fn for_each_cdr(
 }
 
 /// Thread CPU time, s (what the Pinocchio anchor measures: descheduled time left out).
-fn thread_cpu_s() -> f64 {
+pub(crate) fn thread_cpu_s() -> f64 {
     let mut ts = libc::timespec {
         tv_sec: 0,
         tv_nsec: 0,

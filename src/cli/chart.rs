@@ -231,16 +231,7 @@ pub fn pareto(points: &[Point]) -> Vec<usize> {
     front
 }
 
-/// Thread CPU time, s.
-fn cpu_s() -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes into the timespec we own.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
-}
+use super::bench::thread_cpu_s as cpu_s;
 
 /// Joint positions every SAMPLE s of one skeleton run, and its CPU time.
 fn skeleton_run(
