@@ -168,3 +168,61 @@ fn bad_sweeps_and_unwritable_outputs_are_clear_errors() {
     assert!(stderr(&o).contains("charts"), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "not a directory");
 }
+
+/// `bench scaling --chart`: the three sweeps (samples, obstacles, bodies) on one chart, SVG and
+/// PNG; a chart path that cannot be written fails before the sweep, leaving nothing.
+#[test]
+fn the_scaling_chart_is_drawn_with_its_exponents() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("scaling.svg");
+    let small = [
+        "bench",
+        "scaling",
+        "--max-samples",
+        "1000",
+        "--max-obstacles",
+        "10",
+        "--max-bodies",
+        "5",
+        "--chart",
+    ];
+    let mut args = small.to_vec();
+    args.push(svg.to_str().unwrap());
+    let o = soft_skin(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    for k in [
+        "exponent_samples=",
+        "exponent_obstacles=",
+        "exponent_bodies=",
+    ] {
+        assert!(out.contains(k), "{out}");
+    }
+    // More skittles, more time: the bodies exponent is positive.
+    let e: f64 = out
+        .split("exponent_bodies=")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|x| x.parse().ok())
+        .unwrap();
+    assert!(e > 0.5 && e < 1.5, "bodies exponent {e}");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains("bodies (exponent"),
+        "{}",
+        &text[..200.min(text.len())]
+    );
+    assert!(std::fs::metadata(svg.with_extension("png")).unwrap().len() > 1000);
+
+    let missing = dir.path().join("no/such/dir/scaling.svg");
+    let mut args = small.to_vec();
+    args.push(missing.to_str().unwrap());
+    let o = soft_skin(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cannot write in"), "{}", stderr(&o));
+    assert!(
+        !stdout(&o).contains("scaling samples"),
+        "the sweep ran: {}",
+        stdout(&o)
+    );
+}

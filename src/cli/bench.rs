@@ -80,9 +80,15 @@ pub struct ScalingArgs {
     /// Largest obstacle count (1, 10, … up to it).
     #[arg(long, default_value_t = 1_000)]
     pub max_obstacles: usize,
+    /// Largest body count (1, 2, 5, 10, 20, 50 … up to it): skittles standing on the ground.
+    #[arg(long, default_value_t = 50)]
+    pub max_bodies: usize,
     /// Write the points as CSV (sweep,count,step_ns,contacts).
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
+    /// Draw the three sweeps on one chart: this SVG, and a PNG beside it.
+    #[arg(long, value_name = "FILE.svg")]
+    pub chart: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -706,8 +712,20 @@ pub fn loglog_slope(points: &[(f64, f64)]) -> f64 {
 }
 
 fn scaling(a: ScalingArgs) -> Result<(), CliError> {
-    if a.max_samples < 100 || a.max_obstacles < 1 {
-        return Err(anyhow::anyhow!("--max-samples must be ≥ 100 and --max-obstacles ≥ 1").into());
+    if a.max_samples < 100 || a.max_obstacles < 1 || a.max_bodies < 1 {
+        return Err(anyhow::anyhow!(
+            "--max-samples must be ≥ 100, --max-obstacles and --max-bodies ≥ 1"
+        )
+        .into());
+    }
+    // Where the chart goes must take files before the sweep runs.
+    if let Some(p) = &a.chart {
+        let d = p
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        tempfile::NamedTempFile::new_in(d)
+            .with_context(|| format!("--chart {}: cannot write in {}", p.display(), d.display()))?;
     }
     let dir = tempfile::Builder::new()
         .prefix("soft_skin_scaling")
@@ -716,6 +734,11 @@ fn scaling(a: ScalingArgs) -> Result<(), CliError> {
     std::fs::write(
         dir.path().join("block.urdf"),
         include_str!("../../urdf/block.urdf"),
+    )
+    .map_err(anyhow::Error::from)?;
+    std::fs::write(
+        dir.path().join("skittle.urdf"),
+        include_str!("../../urdf/skittle.urdf"),
     )
     .map_err(anyhow::Error::from)?;
     // The bundled 2 kg block, floating, settled for 0.4 s on the ground: it rests on a patch.
@@ -727,6 +750,7 @@ fn scaling(a: ScalingArgs) -> Result<(), CliError> {
         )
     };
     let mut rows = Vec::new();
+    let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     let mut sweep = |name: &str, counts: Vec<usize>, make: &dyn Fn(usize) -> (String, String)| {
         let mut pts = Vec::new();
         for n in counts {
@@ -738,7 +762,9 @@ fn scaling(a: ScalingArgs) -> Result<(), CliError> {
             rows.push(format!("{name},{n},{ns:.0},{contacts:.1}"));
             pts.push((n as f64, ns));
         }
-        println!("exponent_{name}={:.2}", loglog_slope(&pts));
+        let slope = loglog_slope(&pts);
+        println!("exponent_{name}={slope:.2}");
+        series.push((format!("{name} (exponent {slope:.2})"), pts));
         Ok::<(), CliError>(())
     };
     let mut counts = Vec::new();
@@ -777,6 +803,63 @@ fn scaling(a: ScalingArgs) -> Result<(), CliError> {
         }
         (block(&extra), String::new())
     })?;
+    // Skittles (the paper's, four elements each) standing on the ground, 0.3 m apart.
+    let counts: Vec<usize> = [1, 2, 5, 10, 20, 50, 100, 200, 500]
+        .into_iter()
+        .filter(|&n| n <= a.max_bodies)
+        .collect();
+    sweep("bodies", counts, &|n| {
+        let side = (n as f64).sqrt().ceil() as usize;
+        let mut text = String::from(
+            "dt = 0.001\nadaptive = false\n[[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n",
+        );
+        for k in 0..n {
+            let (i, j) = ((k % side) as f64, (k / side) as f64);
+            text += &format!(
+                "[[body]]\nname = \"s{k}\"\nurdf = \"skittle.urdf\"\nfloating = true\n\
+                 position = [{:.3}, {:.3}, 0.0]\n",
+                0.3 * i,
+                0.3 * j
+            );
+        }
+        (text, String::new())
+    })?;
+    drop(sweep);
+    if let Some(p) = &a.chart {
+        let chart = super::plot::Chart {
+            title: "time per step against scene size (fitted log-log exponents)".into(),
+            x_label: "samples / obstacles / bodies".into(),
+            y_label: "ns per step (median)".into(),
+            series: series
+                .into_iter()
+                .map(|(name, points)| super::plot::Series {
+                    name,
+                    points,
+                    failed: Vec::new(),
+                })
+                .collect(),
+            front: Vec::new(),
+            default: None,
+        };
+        let dir = p
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let name = |ext: &str| {
+            p.with_extension(ext)
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        };
+        let svg = super::plot::svg(&chart).map_err(|e| anyhow::anyhow!(e))?;
+        let png = super::plot::png(&chart, dir)?;
+        super::plot::write_all(dir, &[(name("svg"), svg)], vec![(name("png"), png)])?;
+        println!(
+            "wrote {} and {}",
+            p.display(),
+            p.with_extension("png").display()
+        );
+    }
     if let Some(p) = &a.csv {
         let mut text = String::from("sweep,count,step_ns,contacts\n");
         for r in &rows {
