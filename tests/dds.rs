@@ -64,6 +64,22 @@ fn node_with_peer(domain: &str, node_args: &[&str], script: &str, peer_args: &[&
     }
 }
 
+/// The node's recording `rec` replayed offline (double pendulum), as both MCAP readers decode it.
+fn replayed(rec: &std::path::Path) -> serde_json::Value {
+    let out = rec.with_file_name("replayed.mcap");
+    let o = soft_skin(&[
+        "replay",
+        "--input",
+        rec.to_str().unwrap(),
+        "--urdf",
+        repo("urdf/double_pendulum.urdf").to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_str(&run_py("read_mcap.py", &[out.to_str().unwrap()])).unwrap()
+}
+
 fn commanded_motion(
     domain: &str,
     effort: f64,
@@ -112,19 +128,7 @@ fn a_cyclone_dds_peer_commands_a_joint_and_sees_it_move() {
     assert_eq!(j["agree"], true);
     // Live and replay agree: the node's own recording, replayed offline, gives the states the
     // node published, bit for bit.
-    let out = rec.with_file_name("replayed.mcap");
-    let o = soft_skin(&[
-        "replay",
-        "--input",
-        rec.to_str().unwrap(),
-        "--urdf",
-        repo("urdf/double_pendulum.urdf").to_str().unwrap(),
-        "--output",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let r: serde_json::Value =
-        serde_json::from_str(&run_py("read_mcap.py", &[out.to_str().unwrap()])).unwrap();
+    let r = replayed(&rec);
     let live = j["rosbags"]["/joint_states"].as_array().unwrap();
     let replayed = r["rosbags"]["/joint_states"].as_array().unwrap();
     // The replay ends at the last command; compare what both have.
@@ -249,19 +253,7 @@ fn a_cyclone_peer_sees_qos_tf_skin_and_contacts_from_its_obstacle() {
     assert_eq!(r["agree"], true);
     // Live and replay agree with obstacles too: the recording's commands and collision
     // objects, replayed offline, give the states and contacts the node published, bit for bit.
-    let out = rec.with_file_name("replayed.mcap");
-    let o = soft_skin(&[
-        "replay",
-        "--input",
-        rec.to_str().unwrap(),
-        "--urdf",
-        repo("urdf/double_pendulum.urdf").to_str().unwrap(),
-        "--output",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let p: serde_json::Value =
-        serde_json::from_str(&run_py("read_mcap.py", &[out.to_str().unwrap()])).unwrap();
+    let p = replayed(&rec);
     let n = {
         let live = r["rosbags"]["/joint_states"].as_array().unwrap();
         let replayed = p["rosbags"]["/joint_states"].as_array().unwrap();
