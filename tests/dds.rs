@@ -80,6 +80,27 @@ fn replayed(rec: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&run_py("read_mcap.py", &[out.to_str().unwrap()])).unwrap()
 }
 
+/// How many /joint_states the live recording `live` and its replay share, after checking that
+/// they are the same, bit for bit (log time, position, effort). The replay ends at the last
+/// input; what both have is compared.
+fn same_joint_states(live: &serde_json::Value, replay: &serde_json::Value) -> usize {
+    let live = live["rosbags"]["/joint_states"].as_array().unwrap();
+    let replay = replay["rosbags"]["/joint_states"].as_array().unwrap();
+    let n = replay.len().min(live.len());
+    assert!(n > 50, "{n} states to compare");
+    for (a, b) in live.iter().zip(replay).take(n) {
+        assert_eq!(a["log_time"], b["log_time"]);
+        for field in ["position", "effort"] {
+            assert_eq!(
+                a["msg"][field], b["msg"][field],
+                "{field} at {}",
+                a["log_time"]
+            );
+        }
+    }
+    n
+}
+
 fn commanded_motion(
     domain: &str,
     effort: f64,
@@ -129,24 +150,7 @@ fn a_cyclone_dds_peer_commands_a_joint_and_sees_it_move() {
     // Live and replay agree: the node's own recording, replayed offline, gives the states the
     // node published, bit for bit.
     let r = replayed(&rec);
-    let live = j["rosbags"]["/joint_states"].as_array().unwrap();
-    let replayed = r["rosbags"]["/joint_states"].as_array().unwrap();
-    // The replay ends at the last command; compare what both have.
-    let n = replayed.len().min(live.len());
-    assert!(n > 50, "{n} states to compare");
-    for (a, b) in live.iter().zip(replayed).take(n) {
-        assert_eq!(a["log_time"], b["log_time"]);
-        assert_eq!(
-            a["msg"]["position"], b["msg"]["position"],
-            "at {}",
-            a["log_time"]
-        );
-        assert_eq!(
-            a["msg"]["effort"], b["msg"]["effort"],
-            "at {}",
-            a["log_time"]
-        );
-    }
+    let n = same_joint_states(&j, &r);
     println!("live vs replay: {n} joint states identical");
 }
 
@@ -254,21 +258,7 @@ fn a_cyclone_peer_sees_qos_tf_skin_and_contacts_from_its_obstacle() {
     // Live and replay agree with obstacles too: the recording's commands and collision
     // objects, replayed offline, give the states and contacts the node published, bit for bit.
     let p = replayed(&rec);
-    let n = {
-        let live = r["rosbags"]["/joint_states"].as_array().unwrap();
-        let replayed = p["rosbags"]["/joint_states"].as_array().unwrap();
-        let n = replayed.len().min(live.len());
-        assert!(n > 50, "{n} states to compare");
-        for (a, b) in live.iter().zip(replayed).take(n) {
-            assert_eq!(a["log_time"], b["log_time"]);
-            assert_eq!(
-                a["msg"]["position"], b["msg"]["position"],
-                "at {}",
-                a["log_time"]
-            );
-        }
-        n
-    };
+    let n = same_joint_states(&r, &p);
     let contacts = |j: &serde_json::Value| j["rosbags"]["/contacts"].as_array().unwrap().clone();
     let (cl, cr) = (contacts(&r), contacts(&p));
     let m = cl.len().min(cr.len());

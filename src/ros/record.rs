@@ -170,22 +170,17 @@ impl Recorder {
         log_ns: u64,
         msg: &T,
     ) -> Result<(), RecordError> {
-        let (topic, seq) = &mut self.channels[ch.0];
-        to_cdr(msg, &mut self.buf).map_err(|m| RecordError::Message {
-            path: self.path.clone(),
-            topic: topic.clone(),
-            msg: m,
-        })?;
-        *seq += 1;
-        let header = MessageHeader {
-            channel_id: ch.1,
-            sequence: *seq,
-            log_time: log_ns,
-            publish_time: log_ns,
-        };
-        self.writer
-            .write_to_known_channel(&header, &self.buf)
-            .map_err(|e| io_error(&self.path, e))
+        // The scratch buffer is lent out while write_bytes borrows self (no allocation).
+        let mut buf = std::mem::take(&mut self.buf);
+        let r = to_cdr(msg, &mut buf)
+            .map_err(|m| RecordError::Message {
+                path: self.path.clone(),
+                topic: self.channels[ch.0].0.clone(),
+                msg: m,
+            })
+            .and_then(|()| self.write_bytes(ch, log_ns, &buf));
+        self.buf = buf;
+        r
     }
 
     /// Write already-encoded CDR bytes on `ch` (a received message, as it came).
