@@ -12,7 +12,7 @@
 use super::plot::{self, Series};
 use super::CliError;
 use crate::dynamics::{Integrator, State};
-use crate::flesh::spring::{Propagator, SpringParams};
+use crate::flesh::spring::{explicit_step, FleshIntegrator, Propagator, SpringParams};
 use crate::sim::{self, RunConfig};
 use anyhow::{anyhow, Context};
 use clap::Args;
@@ -313,81 +313,38 @@ fn skeleton(a: &ChartArgs, body: &crate::sim::world::Body) -> (Vec<Point>, f64) 
     (points, ref_error)
 }
 
-/// The spring methods compared: one step of `m x'' + c x' + k x = 0` from (x, v).
-#[derive(Clone, Copy)]
-enum SpringMethod {
-    ClosedForm,
-    ExplicitEuler,
-    SemiImplicitEuler,
-    Rk4,
-}
-
-impl SpringMethod {
-    fn name(&self) -> &'static str {
-        match self {
-            Self::ClosedForm => "closed form",
-            Self::ExplicitEuler => "explicit Euler",
-            Self::SemiImplicitEuler => "semi-implicit Euler",
-            Self::Rk4 => "RK4",
-        }
+/// The spring methods compared, as the chart labels them.
+fn label(m: FleshIntegrator) -> &'static str {
+    match m {
+        FleshIntegrator::ClosedForm => "closed form",
+        FleshIntegrator::ExplicitEuler => "explicit Euler",
+        FleshIntegrator::SemiImplicitEuler => "semi-implicit Euler",
+        FleshIntegrator::Rk4 => "RK4",
     }
 }
 
 /// Advance `x`, `v` (many springs, the same parameters) by `steps` steps of `dt`.
 fn spring_steps(
-    m: SpringMethod,
+    m: FleshIntegrator,
     p: &SpringParams,
     dt: f64,
     steps: usize,
     x: &mut [f64],
     v: &mut [f64],
 ) {
+    if m == FleshIntegrator::ClosedForm {
+        let prop = Propagator::new(p, dt);
+        for _ in 0..steps {
+            for (x, v) in x.iter_mut().zip(v.iter_mut()) {
+                (*x, *v) = prop.apply(*x, *v, 0.0);
+            }
+        }
+        return;
+    }
     let (k, c) = (p.stiffness / p.mass, p.damping / p.mass);
-    let acc = |x: f64, v: f64| -k * x - c * v;
-    match m {
-        SpringMethod::ClosedForm => {
-            let prop = Propagator::new(p, dt);
-            for _ in 0..steps {
-                for (x, v) in x.iter_mut().zip(v.iter_mut()) {
-                    (*x, *v) = prop.apply(*x, *v, 0.0);
-                }
-            }
-        }
-        SpringMethod::ExplicitEuler => {
-            for _ in 0..steps {
-                for (x, v) in x.iter_mut().zip(v.iter_mut()) {
-                    let a = acc(*x, *v);
-                    *x += dt * *v;
-                    *v += dt * a;
-                }
-            }
-        }
-        SpringMethod::SemiImplicitEuler => {
-            for _ in 0..steps {
-                for (x, v) in x.iter_mut().zip(v.iter_mut()) {
-                    *v += dt * acc(*x, *v);
-                    *x += dt * *v;
-                }
-            }
-        }
-        SpringMethod::Rk4 => {
-            for _ in 0..steps {
-                for (x, v) in x.iter_mut().zip(v.iter_mut()) {
-                    let (x0, v0) = (*x, *v);
-                    let (k1x, k1v) = (v0, acc(x0, v0));
-                    let (k2x, k2v) = (
-                        v0 + 0.5 * dt * k1v,
-                        acc(x0 + 0.5 * dt * k1x, v0 + 0.5 * dt * k1v),
-                    );
-                    let (k3x, k3v) = (
-                        v0 + 0.5 * dt * k2v,
-                        acc(x0 + 0.5 * dt * k2x, v0 + 0.5 * dt * k2v),
-                    );
-                    let (k4x, k4v) = (v0 + dt * k3v, acc(x0 + dt * k3x, v0 + dt * k3v));
-                    *x = x0 + dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
-                    *v = v0 + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
-                }
-            }
+    for _ in 0..steps {
+        for (x, v) in x.iter_mut().zip(v.iter_mut()) {
+            (*x, *v) = explicit_step(m, k, c, 0.0, dt, *x, *v);
         }
     }
 }
@@ -401,12 +358,7 @@ fn flesh(a: &ChartArgs, p: &SpringParams) -> Vec<Point> {
     let exact: Vec<f64> = (1..=samples)
         .map(|i| Propagator::new(p, i as f64 * SAMPLE).apply(X0, 0.0, 0.0).0)
         .collect();
-    let methods = [
-        SpringMethod::ClosedForm,
-        SpringMethod::ExplicitEuler,
-        SpringMethod::SemiImplicitEuler,
-        SpringMethod::Rk4,
-    ];
+    let methods = FleshIntegrator::ALL;
     let bar = indicatif::ProgressBar::new((methods.len() * a.flesh_dt.len()) as u64);
     let mut points = Vec::new();
     for m in methods {
@@ -445,7 +397,7 @@ fn flesh(a: &ChartArgs, p: &SpringParams) -> Vec<Point> {
             times.sort_by(f64::total_cmp);
             let ns = times[2] * 1e9 / (n * blocks * steps) as f64;
             points.push(Point {
-                method: m.name(),
+                method: label(m),
                 dt,
                 cost: ns,
                 // Exact to the last bit shows as 1e-300 on a log axis.
@@ -704,18 +656,21 @@ mod tests {
             damping: 2.0,
             mass: 0.01,
         };
-        let run = |m: SpringMethod, dt: f64| {
+        let run = |m: FleshIntegrator, dt: f64| {
             let (mut x, mut v) = ([1e-3], [0.0]);
             spring_steps(m, &p, dt, (0.1 / dt).round() as usize, &mut x, &mut v);
             let exact = Propagator::new(&p, 0.1).apply(1e-3, 0.0, 0.0).0;
             (x[0] - exact).abs()
         };
-        assert!(run(SpringMethod::ClosedForm, 1e-2) < 1e-15);
+        assert!(run(FleshIntegrator::ClosedForm, 1e-2) < 1e-15);
         assert!(
-            !(run(SpringMethod::ExplicitEuler, 1e-2) < 1.0),
+            !(run(FleshIntegrator::ExplicitEuler, 1e-2) < 1.0),
             "should blow up"
         );
-        let (e1, e2) = (run(SpringMethod::Rk4, 1e-4), run(SpringMethod::Rk4, 5e-5));
+        let (e1, e2) = (
+            run(FleshIntegrator::Rk4, 1e-4),
+            run(FleshIntegrator::Rk4, 5e-5),
+        );
         assert!(e1 / e2 > 12.0 && e1 / e2 < 20.0, "RK4 ratio {}", e1 / e2);
     }
 }

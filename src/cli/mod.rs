@@ -16,6 +16,7 @@ mod plot;
 mod replay;
 mod scene_run;
 mod simulate;
+mod stability;
 
 pub use compare::{compare_csv, compare_tables, Comparison};
 
@@ -72,6 +73,9 @@ enum Command {
     /// Speed against accuracy: sweep integrators and steps (skeleton, flesh) and chart error
     /// against cost, with the Pareto front and the defaults (CSV + SVG).
     Chart(chart::ChartArgs),
+    /// Where methods fail: a map over flesh stiffness × step × impact speed of bounded runs
+    /// and blow-ups (energy growth, NaN, tunnelling) per integration method (CSV + heat map).
+    Stability(stability::StabilityArgs),
     /// Compare a trajectory CSV with a reference CSV (max error per column group).
     Compare(compare::CompareArgs),
     /// Run the simulation as a ROS 2 node: torque commands in, joint states, transforms and
@@ -100,6 +104,7 @@ pub fn main() -> i32 {
         Command::Node(a) => node::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Chart(a) => chart::run(a),
+        Command::Stability(a) => stability::run(a),
     };
     match result {
         Ok(()) => 0,

@@ -209,6 +209,163 @@ fn draw<DB: DrawingBackend>(
     Ok(())
 }
 
+/// A grid of heat-map panels (rows × columns), each a log–log grid of cells coloured by
+/// category, with an optional curve per row drawn over the row's panels.
+pub struct HeatMap {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub xs: Vec<f64>,
+    pub ys: Vec<f64>,
+    pub rows: Vec<String>,
+    pub cols: Vec<String>,
+    /// Category per cell, indexed `((row × cols + col) × xs + x) × ys + y`.
+    pub cells: Vec<u8>,
+    /// Category names and colours.
+    pub legend: Vec<(String, (u8, u8, u8))>,
+    pub curve_label: String,
+    pub curves: Vec<Option<Vec<(f64, f64)>>>,
+}
+
+/// Cell edges of a log grid: geometric midpoints, and half a step beyond each end (a decade
+/// either side of a single value).
+fn log_edges(v: &[f64]) -> Vec<f64> {
+    if v.len() == 1 {
+        return vec![v[0] / 10f64.sqrt(), v[0] * 10f64.sqrt()];
+    }
+    let mut e = vec![v[0] * (v[0] / v[1]).sqrt()];
+    e.extend(v.windows(2).map(|w| (w[0] * w[1]).sqrt()));
+    let n = v.len();
+    e.push(v[n - 1] * (v[n - 1] / v[n - 2]).sqrt());
+    e
+}
+
+const PANEL: (u32, u32) = (340, 260);
+const HEAD: u32 = 70;
+
+fn heat_map_size(h: &HeatMap) -> (u32, u32) {
+    (
+        PANEL.0 * h.cols.len().max(1) as u32,
+        HEAD + PANEL.1 * h.rows.len().max(1) as u32,
+    )
+}
+
+pub fn heat_map_svg(h: &HeatMap) -> Result<String, String> {
+    let mut out = String::new();
+    draw_heat_map(
+        SVGBackend::with_string(&mut out, heat_map_size(h)).into_drawing_area(),
+        h,
+    )?;
+    Ok(out)
+}
+
+/// The heat map as a PNG in a temporary file in `dir` (renamed into place by [`write_all`]).
+pub fn heat_map_png(h: &HeatMap, dir: &Path) -> Result<tempfile::NamedTempFile, CliError> {
+    let f = tempfile::Builder::new()
+        .suffix(".png")
+        .tempfile_in(dir)
+        .with_context(|| format!("cannot write in {}", dir.display()))?;
+    draw_heat_map(
+        BitMapBackend::new(f.path(), heat_map_size(h)).into_drawing_area(),
+        h,
+    )
+    .map_err(|e| anyhow!("cannot draw {}: {e}", f.path().display()))?;
+    Ok(f)
+}
+
+fn draw_heat_map<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    h: &HeatMap,
+) -> Result<(), String> {
+    register_font();
+    let e = |e: &dyn std::fmt::Display| e.to_string();
+    let font = |size: u32| (FAMILY, size).into_font();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let (head, body) = root.split_vertically(HEAD);
+    head.draw_text(&h.title, &font(18).into_text_style(&head), (15, 8))
+        .map_err(|x| e(&x))?;
+    let mut x = 15;
+    for (name, (r, g, b)) in &h.legend {
+        head.draw(&Rectangle::new(
+            [(x, 40), (x + 16, 56)],
+            RGBColor(*r, *g, *b).filled(),
+        ))
+        .map_err(|x| e(&x))?;
+        head.draw_text(name, &font(14).into_text_style(&head), (x + 22, 40))
+            .map_err(|x| e(&x))?;
+        x += 30 + 9 * name.chars().count() as i32;
+    }
+    if h.curves.iter().any(|c| c.is_some()) {
+        head.draw(&PathElement::new(
+            vec![(x, 48), (x + 24, 48)],
+            BLACK.stroke_width(2),
+        ))
+        .map_err(|x| e(&x))?;
+        head.draw_text(
+            &h.curve_label,
+            &font(14).into_text_style(&head),
+            (x + 30, 40),
+        )
+        .map_err(|x| e(&x))?;
+    }
+    let (xe, ye) = (log_edges(&h.xs), log_edges(&h.ys));
+    let (nx, ny, nc) = (h.xs.len(), h.ys.len(), h.cols.len());
+    let panels = body.split_evenly((h.rows.len().max(1), nc.max(1)));
+    for (r, row) in h.rows.iter().enumerate() {
+        for (c, col) in h.cols.iter().enumerate() {
+            let area = &panels[r * nc + c];
+            let mut chart = ChartBuilder::on(area)
+                .caption(format!("{row} · {col}"), font(13))
+                .margin(6)
+                .x_label_area_size(34)
+                .y_label_area_size(52)
+                .build_cartesian_2d((xe[0]..xe[nx]).log_scale(), (ye[0]..ye[ny]).log_scale())
+                .map_err(|x| e(&x))?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_desc(&h.x_label)
+                .y_desc(&h.y_label)
+                .label_style(font(11))
+                .axis_desc_style(font(11))
+                .x_labels(4)
+                .y_labels(4)
+                .x_label_formatter(&|x| format!("{x:.0e}"))
+                .y_label_formatter(&|y| format!("{y:.0e}"))
+                .draw()
+                .map_err(|x| e(&x))?;
+            let base = (r * nc + c) * nx * ny;
+            let (xe, ye) = (&xe, &ye);
+            chart
+                .draw_series((0..nx).flat_map(|i| {
+                    (0..ny).map(move |j| {
+                        let k = h.cells.get(base + i * ny + j).copied().unwrap_or(0) as usize;
+                        let (cr, cg, cb) = h.legend.get(k).map_or((128, 128, 128), |l| l.1);
+                        Rectangle::new(
+                            [(xe[i], ye[j]), (xe[i + 1], ye[j + 1])],
+                            RGBColor(cr, cg, cb).filled(),
+                        )
+                    })
+                }))
+                .map_err(|x| e(&x))?;
+            if let Some(Some(curve)) = h.curves.get(r) {
+                chart
+                    .draw_series(LineSeries::new(
+                        curve
+                            .iter()
+                            .copied()
+                            .filter(|p| p.1 > 0.0 && p.1.is_finite())
+                            .map(|(x, y)| (x, y.clamp(ye[0], ye[ny]))),
+                        BLACK.stroke_width(2),
+                    ))
+                    .map_err(|x| e(&x))?;
+            }
+        }
+    }
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}
+
 /// Writes every `(name, contents)` into `dir`: each goes to a temporary file there first, and
 /// all are renamed into place only once all are written, so that a failure leaves none behind.
 pub fn write_all(

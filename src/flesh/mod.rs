@@ -13,7 +13,7 @@ pub mod spring;
 
 pub use element::{CoatSource, Element, PropagationMode};
 pub use skin::{SkinMesh, SkinResolution, Surface, Tessellator};
-pub use spring::{Propagator, SpringParams};
+pub use spring::{FleshIntegrator, Propagator, SpringParams};
 
 /// Every element of a model.
 #[derive(Clone, Debug, Default)]
@@ -53,6 +53,7 @@ impl Flesh {
 pub struct FreeUpdate {
     dt: f64,
     props: Vec<Propagator>,
+    method: FleshIntegrator,
 }
 
 impl FreeUpdate {
@@ -60,12 +61,37 @@ impl FreeUpdate {
         Self {
             dt: f64::NAN,
             props: flesh.elements.iter().map(|e| e.propagator(1.0)).collect(),
+            method: FleshIntegrator::ClosedForm,
+        }
+    }
+
+    pub fn with_method(flesh: &Flesh, method: FleshIntegrator) -> Self {
+        Self {
+            method,
+            ..Self::new(flesh)
         }
     }
 
     /// Step 2 of the paper's iteration: every cylinder follows its exact free motion over `dt`
-    /// under the radial force `force` (N, one per cylinder, + outward; empty: none).
+    /// under the radial force `force` (N, one per cylinder, + outward; empty: none); or
+    /// `method`'s fixed-step approximation of it.
     pub fn advance(&mut self, flesh: &Flesh, state: &mut FleshState, force: &[f64], dt: f64) {
+        if self.method != FleshIntegrator::ClosedForm {
+            for e in &flesh.elements {
+                let r = e.offset..e.offset + e.cylinders();
+                let f = force.get(r.clone()).unwrap_or(&[]);
+                spring::advance_all_explicit(
+                    self.method,
+                    &e.spring,
+                    dt,
+                    &e.rest,
+                    &mut state.length[r.clone()],
+                    &mut state.rate[r],
+                    f,
+                );
+            }
+            return;
+        }
         if dt != self.dt {
             for (p, e) in self.props.iter_mut().zip(&flesh.elements) {
                 *p = e.propagator(dt);

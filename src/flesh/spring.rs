@@ -97,6 +97,157 @@ impl Propagator {
     }
 }
 
+/// How the free motion of the cylinders is advanced over a step. The closed form (default) is
+/// exact at any step; the others are the classic fixed-step schemes, kept to show where they
+/// fail (`soft_skin stability`, `soft_skin chart`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FleshIntegrator {
+    #[default]
+    ClosedForm,
+    /// x += dt v, v += dt a(x, v): stable only for dt < 2ζ/ω.
+    ExplicitEuler,
+    /// v += dt a(x, v), then x += dt v: stable for dt < 2/ω (undamped).
+    SemiImplicitEuler,
+    /// Classic fourth-order Runge–Kutta: stable for dt < 2√2/ω (undamped).
+    Rk4,
+}
+
+impl FleshIntegrator {
+    pub const ALL: [FleshIntegrator; 4] = [
+        Self::ClosedForm,
+        Self::ExplicitEuler,
+        Self::SemiImplicitEuler,
+        Self::Rk4,
+    ];
+
+    /// The name in scene files and on the command line.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::ClosedForm => "closed-form",
+            Self::ExplicitEuler => "explicit-euler",
+            Self::SemiImplicitEuler => "semi-implicit-euler",
+            Self::Rk4 => "rk4",
+        }
+    }
+}
+
+impl std::str::FromStr for FleshIntegrator {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| {
+                format!(
+                    "unknown flesh integrator '{s}' (expected closed-form, explicit-euler, \
+                     semi-implicit-euler or rk4)"
+                )
+            })
+    }
+}
+
+/// One step of `dt` of a fixed-step scheme (not the closed form) on `x'' = a_f - k x - c x'`
+/// (`k`, `c` per unit mass, `a_f` the force per unit mass): the new (x, x').
+#[inline(always)]
+pub fn explicit_step(
+    m: FleshIntegrator,
+    k: f64,
+    c: f64,
+    a_f: f64,
+    dt: f64,
+    x: f64,
+    v: f64,
+) -> (f64, f64) {
+    let acc = |x: f64, v: f64| a_f - k * x - c * v;
+    match m {
+        FleshIntegrator::ClosedForm => unreachable!("the closed form has its propagator"),
+        FleshIntegrator::ExplicitEuler => (x + dt * v, v + dt * acc(x, v)),
+        FleshIntegrator::SemiImplicitEuler => {
+            let v1 = v + dt * acc(x, v);
+            (x + dt * v1, v1)
+        }
+        FleshIntegrator::Rk4 => {
+            let (k1x, k1v) = (v, acc(x, v));
+            let (k2x, k2v) = (
+                v + 0.5 * dt * k1v,
+                acc(x + 0.5 * dt * k1x, v + 0.5 * dt * k1v),
+            );
+            let (k3x, k3v) = (
+                v + 0.5 * dt * k2v,
+                acc(x + 0.5 * dt * k2x, v + 0.5 * dt * k2v),
+            );
+            let (k4x, k4v) = (v + dt * k3v, acc(x + dt * k3x, v + dt * k3v));
+            (
+                x + dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x),
+                v + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
+            )
+        }
+    }
+}
+
+/// The largest step at which `m` keeps the free spring `p` bounded: where the spectral radius
+/// of its one-step map reaches 1 (`None` for the closed form, stable at any step; 0 when no
+/// step is stable, as explicit Euler undamped).
+pub fn critical_step(m: FleshIntegrator, p: &SpringParams) -> Option<f64> {
+    if m == FleshIntegrator::ClosedForm {
+        return None;
+    }
+    let (k, c) = (p.stiffness / p.mass, p.damping / p.mass);
+    let w = k.sqrt();
+    let radius = |dt: f64| {
+        // The one-step map's columns: the images of (1, 0) and (0, 1).
+        let (a, b) = explicit_step(m, k, c, 0.0, dt, 1.0, 0.0);
+        let (cc, d) = explicit_step(m, k, c, 0.0, dt, 0.0, 1.0);
+        let (half_tr, det) = (0.5 * (a + d), a * d - cc * b);
+        let disc = half_tr * half_tr - det;
+        if disc >= 0.0 {
+            (half_tr.abs() + disc.sqrt()).max((half_tr.abs() - disc.sqrt()).abs())
+        } else {
+            det.sqrt()
+        }
+    };
+    let mut lo = 1e-3 / w;
+    if radius(lo) > 1.0 {
+        return Some(0.0);
+    }
+    let mut hi = lo;
+    while radius(hi) <= 1.0 {
+        lo = hi;
+        hi *= 1.05;
+        if hi > 1e3 / w {
+            return Some(f64::INFINITY);
+        }
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if radius(mid) <= 1.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(lo)
+}
+
+/// [`advance_all`] by a fixed-step scheme, for springs `p`.
+pub fn advance_all_explicit(
+    m: FleshIntegrator,
+    p: &SpringParams,
+    dt: f64,
+    rest: &[f64],
+    length: &mut [f64],
+    rate: &mut [f64],
+    force: &[f64],
+) {
+    let (k, c) = (p.stiffness / p.mass, p.damping / p.mass);
+    for (i, ((l, r), l0)) in length.iter_mut().zip(rate.iter_mut()).zip(rest).enumerate() {
+        let a_f = force.get(i).map_or(0.0, |f| f / p.mass);
+        let (x, v) = explicit_step(m, k, c, a_f, dt, *l - l0, *r);
+        *l = l0 + x;
+        *r = v;
+    }
+}
+
 /// Advance a whole set of springs sharing one propagator (an element's cylinders) in place.
 /// `force` may be empty (no external force). Straight loops over slices, so it vectorises.
 pub fn advance_all(
@@ -235,5 +386,43 @@ mod tests {
         let paper = (l1 - l0) * (-gamma * t).exp() * (p.natural_frequency() * t).cos();
         // Equal up to the light-damping approximation (ζ = 3e-4).
         assert!((x - paper).abs() < 1e-3 * (l1 - l0).abs(), "{x} vs {paper}");
+    }
+
+    /// The critical steps against their closed forms: explicit Euler 2ζ/ω, semi-implicit
+    /// Euler 2(√(1+ζ²) − ζ)/ω, RK4 2√2/ω undamped; explicit Euler undamped: none.
+    #[test]
+    fn critical_steps_match_their_closed_forms() {
+        let p = params(0.5);
+        let w = p.natural_frequency();
+        let rel = |a: f64, b: f64| ((a - b) / b).abs();
+        let ee = critical_step(FleshIntegrator::ExplicitEuler, &p).unwrap();
+        assert!(rel(ee, 1.0 / w) < 1e-9, "{ee}");
+        let se = critical_step(FleshIntegrator::SemiImplicitEuler, &p).unwrap();
+        assert!(rel(se, 2.0 * (1.25f64.sqrt() - 0.5) / w) < 1e-9, "{se}");
+        let rk = critical_step(FleshIntegrator::Rk4, &params(0.0)).unwrap();
+        assert!(rel(rk, 8f64.sqrt() / w) < 1e-9, "{}", rk * w);
+        assert_eq!(
+            critical_step(FleshIntegrator::ExplicitEuler, &params(0.0)),
+            Some(0.0)
+        );
+        assert_eq!(critical_step(FleshIntegrator::ClosedForm, &p), None);
+        // Below the critical step a scheme decays, above it it grows.
+        for m in [
+            FleshIntegrator::ExplicitEuler,
+            FleshIntegrator::SemiImplicitEuler,
+            FleshIntegrator::Rk4,
+        ] {
+            let h = critical_step(m, &p).unwrap();
+            let (k, c) = (p.stiffness / p.mass, p.damping / p.mass);
+            let run = |dt: f64| {
+                let (mut x, mut v) = (1.0, 0.0);
+                for _ in 0..2000 {
+                    (x, v) = explicit_step(m, k, c, 0.0, dt, x, v);
+                }
+                x.abs() + v.abs() / w
+            };
+            assert!(run(0.9 * h) < 1.0, "{m:?} below");
+            assert!(!(run(1.1 * h) <= 1.0), "{m:?} above"); // (grown past f64: NaN)
+        }
     }
 }

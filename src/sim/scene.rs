@@ -40,6 +40,15 @@ pub struct SceneFile {
     /// MuJoCo's default).
     #[serde(default = "default_integrator")]
     pub integrator: String,
+    /// The flesh cylinders' free motion: `closed-form` (default, exact at any step),
+    /// `explicit-euler`, `semi-implicit-euler` or `rk4` (fixed-step schemes, for comparison:
+    /// they blow up above their critical steps; see `soft_skin stability`).
+    #[serde(default = "default_flesh_integrator")]
+    pub flesh_integrator: String,
+}
+
+fn default_flesh_integrator() -> String {
+    "closed-form".into()
 }
 
 fn default_integrator() -> String {
@@ -239,6 +248,9 @@ impl SceneFile {
                 "restitution",
                 format!("must be in [0, 1], got {}", s.restitution),
             ));
+        }
+        if let Err(m) = s.flesh_integrator.parse::<crate::flesh::FleshIntegrator>() {
+            return Err(err("flesh_integrator", m));
         }
         if let Err(m) = s.integrator.parse::<crate::dynamics::Integrator>() {
             return Err(err("integrator", m));

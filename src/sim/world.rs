@@ -118,6 +118,12 @@ pub struct Body {
     prev_len: Vec<f64>,
     /// Per element, the link-frame box of its points up to 1.25 × rest length and its ends.
     local_box: Vec<Aabb>,
+    /// Per element: how far from its link's origin its box reaches, and its shortest rest
+    /// spring, m (for the per-step motion bound against tunnelling).
+    reach: Vec<f64>,
+    shortest: Vec<f64>,
+    /// Per element, its link's world pose when the step began.
+    start_pose: Vec<Pose>,
     saved: Saved,
 }
 
@@ -541,7 +547,7 @@ impl World {
                     })
                 })
                 .collect::<Result<Vec<_>, _>>()?;
-            let local_box = model
+            let local_box: Vec<Aabb> = model
                 .flesh
                 .elements
                 .iter()
@@ -579,7 +585,10 @@ impl World {
                     &model,
                     scene.integrator.parse::<Integrator>().unwrap_or_default(),
                 ),
-                free: FreeUpdate::new(&model.flesh),
+                free: FreeUpdate::with_method(
+                    &model.flesh,
+                    scene.flesh_integrator.parse().unwrap_or_default(),
+                ),
                 aux: Scratch::new(&model),
                 impulses: Impulses::new(&model),
                 locked: vec![false; n],
@@ -613,6 +622,17 @@ impl World {
                     })
                     .collect(),
                 prev_len: state.flesh.length.clone(),
+                reach: local_box
+                    .iter()
+                    .map(|b| b.min.abs().sup(&b.max.abs()).norm())
+                    .collect(),
+                shortest: model
+                    .flesh
+                    .elements
+                    .iter()
+                    .map(|e| e.rest.iter().copied().fold(f64::INFINITY, f64::min))
+                    .collect(),
+                start_pose: vec![Pose::IDENTITY; model.flesh.elements.len()],
                 local_box,
                 work: vec![
                     0.0;
@@ -745,6 +765,21 @@ impl World {
             } else {
                 0.0
             };
+            // A step that carried some element near something farther than half its flesh is
+            // taken again at half size whatever the energy says: the contact test looks at where
+            // the step ends, and a surface carried through a thin obstacle (or all the way
+            // through the ground) leaves no contact to see.
+            if bad.is_none()
+                && self.adaptive
+                && dt > self.dt_min * (1.0 + 1e-9)
+                && self.may_tunnel()
+            {
+                self.restore();
+                self.stats.rollbacks += 1;
+                self.dt_now = (dt * 0.5).max(self.dt_min);
+                self.calm = 0;
+                continue;
+            }
             let grew = excess > 0.0;
             // Halving cures what the step size causes (the excess then falls like a power of
             // dt); a growth that does not fall is a jump of the contact set, which no step
@@ -838,6 +873,39 @@ impl World {
         excess
     }
 
+    /// Whether an element moved, over the step just taken, by more than half its thinnest
+    /// flesh (rest length above the kernel) while near an obstacle or another body: its
+    /// box, grown by that motion, meets one. The motion bound: the link origin's travel plus
+    /// the rotation angle times the element's reach.
+    fn may_tunnel(&self) -> bool {
+        let n = self.leaves.len();
+        for (k, &(bi, ei)) in self.leaves.iter().enumerate() {
+            let b = &self.bodies[bi];
+            let (p0, p1) = (b.start_pose[ei], link_pose(b, ei));
+            let turn =
+                nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();
+            let travel = (p1.trans - p0.trans).norm() + turn * b.reach[ei];
+            let flesh = b.shortest[ei] * (1.0 - self.kernel);
+            if !(travel > 0.5 * flesh) {
+                continue;
+            }
+            let grown = Aabb {
+                min: self.boxes[k].min.add_scalar(-travel),
+                max: self.boxes[k].max.add_scalar(travel),
+            };
+            let near_obstacle = self.obstacles.iter().any(|ob| match ob.aabb {
+                Some(bx) => bx.intersects(&grown),
+                None => !ob.box_clear_of_plane(&grown),
+            });
+            let near_body =
+                (0..n).any(|j| self.leaves[j].0 != bi && self.boxes[j].intersects(&grown));
+            if near_obstacle || near_body {
+                return true;
+            }
+        }
+        false
+    }
+
     fn save(&mut self) {
         for b in &mut self.bodies {
             let s = &mut b.saved;
@@ -848,6 +916,9 @@ impl World {
             s.in_contact = b.in_contact;
             for f in &mut b.forces {
                 f.at_step_start = f.at_start;
+            }
+            for e in 0..b.start_pose.len() {
+                b.start_pose[e] = link_pose(b, e);
             }
         }
         self.saved_t = self.t;
@@ -1401,7 +1472,10 @@ impl World {
                 let b = &self.bodies[cj.body];
                 let e = &b.model.flesh.elements[cj.element];
                 let l = b.state.flesh.length[e.offset + cj.cylinder];
-                let crush = kf * e.rest[cj.cylinder] - l;
+                // How far the kernel point went into the obstacle, along its normal (a
+                // spring crushed at a slant has its kernel point less deep).
+                let axis = link_pose(b, cj.element).rot * e.axes[cj.cylinder];
+                let crush = (kf * e.rest[cj.cylinder] - l) * (-axis.dot(&cj.normal)).max(0.0);
                 if crush > 0.0 && best.is_none_or(|(d, _)| crush > d) {
                     best = Some((crush, j));
                 }
@@ -1413,14 +1487,16 @@ impl World {
                 let b = &mut self.bodies[cj.body];
                 let e = &b.model.flesh.elements[cj.element];
                 let w = link_pose(b, cj.element);
-                let axis = w.rot * e.axes[cj.cylinder];
                 let kp = w.transform_point(&e.point(cj.cylinder, kf * e.rest[cj.cylinder]));
                 let frame = b.model.frames[e.frame].body;
-                let approach = (point_velocity(b, cj.element, &kp) - v_obs).dot(&axis);
+                // The kernel meets the obstacle's surface: the impulse is along its normal
+                // (along the spring, a slanted spring's impulse left most of the approach:
+                // measured, a block at 20 m/s crushed through its kernel into the ground).
+                let approach = -(point_velocity(b, cj.element, &kp) - v_obs).dot(&cj.normal);
                 if let (Some(bi), true) = (frame, approach > 0.0) {
                     let e_rest = self.restitution;
                     let (model, state, imp) = (&b.model, &mut b.state, &mut b.impulses);
-                    let (dv, delta) = imp.point_response(model, &state.q, bi, &kp, &(-axis));
+                    let (dv, delta) = imp.point_response(model, &state.q, bi, &kp, &cj.normal);
                     if delta > 0.0 {
                         let j = (1.0 + e_rest) * approach / delta;
                         state.v.axpy(j, dv, 1.0);

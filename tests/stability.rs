@@ -1,0 +1,192 @@
+//! `soft_skin stability`: the map says what the methods' theory says. The fixed-step flesh
+//! schemes blow up above their free spring's critical step (checked against its closed forms
+//! in the unit tests), the engine as shipped (closed-form flesh + the rollback rule) stays
+//! bounded at the same points, a fixed step tunnels where the rollback rule does not; and bad
+//! ranges or an unwritable output directory are clear errors that leave nothing behind.
+
+mod common;
+use common::*;
+
+/// One row of stability.csv.
+#[derive(Debug)]
+struct Row {
+    method: String,
+    k: f64,
+    dt: f64,
+    speed: f64,
+    outcome: String,
+    critical: Option<f64>,
+}
+
+fn rows(csv: &str) -> Vec<Row> {
+    let mut lines = csv.lines();
+    assert!(lines
+        .next()
+        .unwrap()
+        .starts_with("method,stiffness_n_per_m,dt_s,speed_m_per_s,outcome"));
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            assert_eq!(f.len(), 12, "{l}");
+            Row {
+                method: f[0].into(),
+                k: f[1].parse().unwrap(),
+                dt: f[2].parse().unwrap(),
+                speed: f[3].parse().unwrap(),
+                outcome: f[4].into(),
+                critical: f[10].parse().ok(),
+            }
+        })
+        .collect()
+}
+
+fn cell<'a>(r: &'a [Row], method: &str, k: f64, dt: f64, speed: f64) -> &'a Row {
+    let close = |a: f64, b: f64| ((a - b) / b).abs() < 1e-9;
+    r.iter()
+        .find(|c| c.method == method && close(c.k, k) && close(c.dt, dt) && close(c.speed, speed))
+        .unwrap_or_else(|| panic!("no cell {method} {k} {dt} {speed}"))
+}
+
+#[test]
+fn explicit_schemes_fail_above_their_critical_step_and_the_engine_stays_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map");
+    let o = soft_skin(&[
+        "stability",
+        "--stiffness",
+        "1e4,1e6",
+        "--dt",
+        "1e-5:1e-2:4",
+        "--speed",
+        "1,20",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    println!("{}", stdout(&o));
+    for f in ["stability.csv", "stability.svg", "stability.png"] {
+        let len = std::fs::metadata(out.join(f)).unwrap().len();
+        assert!(len > 300, "{f}: {len} bytes");
+    }
+    let svg = std::fs::read_to_string(out.join("stability.svg")).unwrap();
+    for part in [
+        "closed-form+rollback",
+        "explicit-euler",
+        "energy grew",
+        "critical step",
+    ] {
+        assert!(svg.contains(part), "{part}");
+    }
+    let r = rows(&std::fs::read_to_string(out.join("stability.csv")).unwrap());
+    assert_eq!(r.len(), 5 * 2 * 4 * 2);
+
+    // Every fixed-step scheme fails wherever the step is at least twice its critical step.
+    let mut above = 0;
+    for m in ["explicit-euler", "semi-implicit-euler", "rk4"] {
+        for c in r.iter().filter(|c| c.method == m) {
+            let crit = c.critical.expect("a fixed-step scheme has a critical step");
+            if c.dt >= 2.0 * crit {
+                above += 1;
+                assert_ne!(c.outcome, "bounded", "{c:?} is above its critical step");
+            }
+        }
+    }
+    assert!(above >= 10, "only {above} cells above a critical step");
+    // The critical step of explicit Euler, 2ζ/ω, falls as 1/√k.
+    let ee = |k: f64| cell(&r, "explicit-euler", k, 1e-5, 1.0).critical.unwrap();
+    assert!((ee(1e4) / ee(1e6) - 10.0).abs() < 1e-9);
+    // Well below it, explicit Euler is bounded: the failures are the step's, not the scene's.
+    assert_eq!(
+        cell(&r, "explicit-euler", 1e4, 1e-5, 1.0).outcome,
+        "bounded"
+    );
+
+    // The engine as shipped is bounded at every point of this map, among them points where
+    // every fixed-step scheme blows up: stiff flesh at 1 and 10 ms, slow and fast impacts.
+    for c in r.iter().filter(|c| c.method == "closed-form+rollback") {
+        assert_eq!(c.outcome, "bounded", "{c:?}");
+    }
+    for (k, dt, v) in [(1e6, 1e-3, 1.0), (1e6, 1e-2, 20.0), (1e4, 1e-2, 1.0)] {
+        for m in [
+            "closed-form",
+            "explicit-euler",
+            "semi-implicit-euler",
+            "rk4",
+        ] {
+            assert_ne!(
+                cell(&r, m, k, dt, v).outcome,
+                "bounded",
+                "{m} at {k} {dt} {v}"
+            );
+        }
+    }
+}
+
+/// At 20 m/s onto soft flesh with a 10 ms step, one fixed step carries the block through the
+/// ground; the rollback rule's motion bound takes it in smaller steps and the kernel stops it.
+#[test]
+fn a_fixed_step_tunnels_where_the_rollback_rule_does_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map");
+    let o = soft_skin(&[
+        "stability",
+        "--stiffness",
+        "1e2",
+        "--dt",
+        "1e-2",
+        "--speed",
+        "20",
+        "--method",
+        "closed-form,closed-form+rollback",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = rows(&std::fs::read_to_string(out.join("stability.csv")).unwrap());
+    assert_eq!(
+        cell(&r, "closed-form", 1e2, 1e-2, 20.0).outcome,
+        "tunnelled"
+    );
+    assert_eq!(
+        cell(&r, "closed-form+rollback", 1e2, 1e-2, 20.0).outcome,
+        "bounded"
+    );
+}
+
+#[test]
+fn bad_ranges_and_unwritable_outputs_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map");
+    let run = |extra: &[&str], out: &std::path::Path| {
+        let mut args = vec!["stability", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        soft_skin(&args)
+    };
+    for (args, needle) in [
+        (vec!["--dt="], "empty"),
+        (vec!["--dt", "1e-3:1e-2:0"], "empty: COUNT is 0"),
+        (vec!["--stiffness", "1e7:1e2:6"], "reversed"),
+        (vec!["--speed", "20,1"], "reversed"),
+        (vec!["--stiffness", "0:1e3:3"], "not positive"),
+        (vec!["--speed=-1,2"], "not positive"),
+        (vec!["--dt", "1e-3:1e-2"], "MIN:MAX:COUNT"),
+        (vec!["--dt", "1"], "above 0.1 s"),
+        (vec!["--method", "leapfrog"], "unknown flesh integrator"),
+        (vec!["--duration", "0"], "--duration"),
+        (vec!["--kernel", "1"], "--kernel"),
+    ] {
+        let o = run(&args, &out);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains(needle), "{args:?}: expected {needle:?} in {e}");
+        assert!(!out.exists(), "{args:?} left {}", out.display());
+    }
+    // An output "directory" that is a file, or below one: exit 2, the file untouched.
+    std::fs::write(&out, "not a directory").unwrap();
+    for o in [run(&[], &out), run(&[], &out.join("sub"))] {
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("map"), "{}", stderr(&o));
+    }
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "not a directory");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
