@@ -124,6 +124,10 @@ fn bad_scene_files() {
         &["restitution"],
     );
     scene_error(
+        &GOOD.replace("dt = 0.001", "dt = 0.001\nflesh_integrator = \"leapfrog\""),
+        &["flesh_integrator", "unknown flesh integrator 'leapfrog'"],
+    );
+    scene_error(
         &GOOD.replace("type = \"plane\"", "type = \"plane\"\nfriction = -0.5"),
         &["obstacle[0] ('ground').friction"],
     );

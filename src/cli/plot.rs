@@ -384,6 +384,14 @@ pub fn write_all(
         staged.push((f, dir.join(name)));
     }
     for (f, path) in staged {
+        // Temporary files are made owner-only; an output file is for everyone to read.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = f
+                .as_file()
+                .set_permissions(std::fs::Permissions::from_mode(0o644));
+        }
         f.persist(&path)
             .map_err(|e| anyhow!("cannot write {}: {}", path.display(), e.error))?;
     }
