@@ -205,3 +205,45 @@ fn a_recording_cut_short_by_sigkill_keeps_its_completed_chunks() {
     println!("killed recording: {n} messages readable");
     assert!(n > 100, "{n}");
 }
+
+/// The node tessellates the skin only when someone needs it: without a /skin subscriber or a
+/// recording every skin time is passed over; recorded, the skin goes into the MCAP.
+#[test]
+fn the_node_draws_the_skin_only_for_a_subscriber_or_a_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("node.mcap");
+    let scene = repo("urdf/block_drop.scene.toml");
+    let node = |extra: &[&str]| {
+        let mut a = vec![
+            "node",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--loopback",
+            "--duration",
+            "1.0",
+        ];
+        a.extend_from_slice(extra);
+        a.extend_from_slice(&["--ros-args", "-p", "realtime_factor:=0"]);
+        let o = soft_skin(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stdout(&o)
+    };
+    let counts = |summary: &str| -> (u64, u64) {
+        let s = summary
+            .split("skin ")
+            .nth(1)
+            .unwrap_or_else(|| panic!("{summary}"));
+        let (sent, rest) = s.split_once(" sent / ").unwrap();
+        let skipped = rest.split_once(' ').unwrap().0;
+        (sent.parse().unwrap(), skipped.parse().unwrap())
+    };
+    let alone = node(&[]);
+    assert_eq!(counts(&alone), (0, 11), "{alone}"); // t = 0, 0.1, … 1.0
+    let recorded = node(&["--record", mcap.to_str().unwrap()]);
+    let (sent, skipped) = counts(&recorded);
+    assert!(sent >= 1 && skipped == 0, "{recorded}");
+    let j: serde_json::Value =
+        serde_json::from_str(&run_py("read_mcap.py", &[mcap.to_str().unwrap()])).unwrap();
+    let skins = j["rosbags"]["/skin"].as_array().map_or(0, |v| v.len());
+    assert_eq!(skins as u64, sent, "skin messages in the recording");
+}

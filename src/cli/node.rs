@@ -521,13 +521,18 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     };
     let mut spare: Option<Lengths> = Some(lengths_set());
     let _ = back_tx.try_send(lengths_set());
+    // Tessellating the skin is the node's largest output cost (ms per message): it is done only
+    // while someone subscribes to /skin or the run is recorded.
+    let recording_skin = skin_rec.is_some();
+    let t_skin = topic!("skin", "visualization_msgs", "MarkerArray", Qos::DEFAULT);
+    let p_skin: std::sync::Arc<Publisher<crate::ros::msg::MarkerArray>> = std::sync::Arc::new(
+        node.create_publisher(&t_skin, Some(qos(Qos::DEFAULT)))
+            .map_err(pe)?,
+    );
     let skin_thread = {
         let src = outputs::SkinSource::new(&world);
         let mut skin_rec = skin_rec;
-        let t_skin = topic!("skin", "visualization_msgs", "MarkerArray", Qos::DEFAULT);
-        let p_skin: Publisher<crate::ros::msg::MarkerArray> = node
-            .create_publisher(&t_skin, Some(qos(Qos::DEFAULT)))
-            .map_err(pe)?;
+        let p_skin = p_skin.clone();
         std::thread::spawn(move || {
             crate::ros::record::background_priority();
             let mut mesh = crate::flesh::skin::SkinMesh::default();
@@ -568,6 +573,9 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     // the most behind, s.
     let mut late = 0u64;
     let mut worst_lag = 0.0f64;
+    // Skin messages handed to the skin thread, and skin times passed over for want of a
+    // subscriber (and of a recording).
+    let (mut skins_sent, mut skins_skipped) = (0u64, 0u64);
     let duration = a.duration.unwrap_or(f64::INFINITY);
     eprintln!(
         "soft_skin node {}{} on domain {domain}: {} bodies, {} obstacles, step {} s, publishing \
@@ -641,17 +649,20 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         }
         if rates.next_skin as f64 * rates.skin_every <= world.t + snap {
             rates.next_skin += 1;
-            if spare.is_none() {
-                spare = back_rx.try_recv().ok();
-            }
-            if let Some(mut set) = spare.take() {
-                for (dst, b) in set.iter_mut().zip(&world.bodies) {
-                    dst.copy_from_slice(&b.state.flesh.length);
+            if !(recording_skin || p_skin.get_subscription_count(&node) > 0) {
+                skins_skipped += 1;
+            } else {
+                if spare.is_none() {
+                    spare = back_rx.try_recv().ok();
                 }
-                if let Err(std::sync::mpsc::TrySendError::Full((_, set))) =
-                    skin_tx.try_send((world.t, set))
-                {
-                    spare = Some(set);
+                if let Some(mut set) = spare.take() {
+                    for (dst, b) in set.iter_mut().zip(&world.bodies) {
+                        dst.copy_from_slice(&b.state.flesh.length);
+                    }
+                    match skin_tx.try_send((world.t, set)) {
+                        Err(std::sync::mpsc::TrySendError::Full((_, set))) => spare = Some(set),
+                        _ => skins_sent += 1,
+                    }
                 }
             }
         }
@@ -698,7 +709,8 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     let wall = t0.elapsed().as_secs_f64();
     println!(
         "node stopped at t = {:.3} s: {} steps ({late} late by more than a step, at worst {:.2} ms), \
-         {} rollbacks, max {} contacts, {:.3} s wall, real-time factor {:.2}",
+         {} rollbacks, max {} contacts, skin {skins_sent} sent / {skins_skipped} skipped (no \
+         subscriber), {:.3} s wall, real-time factor {:.2}",
         world.t,
         world.stats.steps,
         worst_lag * 1e3,
