@@ -371,3 +371,47 @@ fn checked_energy_is_the_skeletons_with_gravity_compensation() {
     assert!((b.energy.kinetic - e.kinetic).abs() <= 1e-12 * e.kinetic);
     assert!((b.energy.potential - e.potential).abs() <= 1e-12 * e.potential.abs());
 }
+
+/// Only elements that can touch something are tested: a link whose coating says
+/// `collides = false` falls through the ground (its flesh still simulated), and a link welded
+/// to the world is not tested against a fixed obstacle (nothing there can move) while the same
+/// block, free, is.
+#[test]
+fn links_that_cannot_or_may_not_touch_are_not_tested() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("ghost.toml"),
+        "[defaults]\ncollides = false\n",
+    )
+    .unwrap();
+    let scene = |coating: &str, floating: bool| {
+        write_scene(
+            dir.path(),
+            "s.scene.toml",
+            &format!(
+                "dt = 0.001\nduration = 0.3\n[[body]]\nname = \"block\"\nurdf = \"URDF/block.urdf\"\n\
+                 floating = {floating}\n{coating}position = [0, 0, 0.04]\n\
+                 [[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n"
+            ),
+        )
+    };
+    let (s, t) = run_scene(&scene("", true), &[]);
+    assert!(s["max_contacts"].as_u64().unwrap() > 0);
+    let z = t.column("q_base_z").unwrap();
+    assert!(t.rows.last().unwrap()[z] > 0.03, "it stands on its flesh");
+
+    let (s, t) = run_scene(&scene("coating = \"ghost.toml\"\n", true), &[]);
+    assert_eq!(s["max_contacts"].as_u64().unwrap(), 0);
+    let z_end = t.rows.last().unwrap()[z];
+    assert!(
+        (z_end - (0.04 - 0.5 * 9.81 * 0.09)).abs() < 1e-6,
+        "free fall: {z_end}"
+    );
+
+    let (s, _) = run_scene(&scene("", false), &[]);
+    assert_eq!(
+        s["max_contacts"].as_u64().unwrap(),
+        0,
+        "welded block against fixed ground"
+    );
+}

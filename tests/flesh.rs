@@ -41,6 +41,7 @@ fn tube(rings: usize, samples: usize, r: f64, h: f64, mode: PropagationMode) -> 
         mode,
         zone_start,
         zone_index,
+        collides: true,
     }
 }
 

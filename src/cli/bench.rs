@@ -35,6 +35,22 @@ pub enum BenchCommand {
     /// What publishing and recording cost: size and build time of one /skin message, of one
     /// set of 100 Hz outputs, and the recording's overhead per physics step.
     Outputs(OutputsArgs),
+    /// Level of detail on against off on one scene: CPU per step, the speed-up, and how far
+    /// the joint trajectories and contact forces of the two runs differ.
+    Lod(LodArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct LodArgs {
+    #[arg(
+        long,
+        value_name = "FILE",
+        default_value = "urdf/panda_demo.scene.toml"
+    )]
+    pub scene: PathBuf,
+    /// Simulated time, s (default: 2 s).
+    #[arg(long, default_value_t = 2.0)]
+    pub duration: f64,
 }
 
 #[derive(Args, Debug)]
@@ -155,7 +171,87 @@ pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
         BenchCommand::Scaling(a) => scaling(a),
         BenchCommand::Latency(a) => super::node::latency(a),
         BenchCommand::Outputs(a) => outputs(a),
+        BenchCommand::Lod(a) => lod(a),
     }
+}
+
+/// One run of `bench lod`: every 10 ms the joint positions (every body's q) and the largest
+/// net contact force over those 10 ms (obstacle and flesh contacts, summed per body, N); thread
+/// CPU s; the world's counters.
+fn lod_run(
+    scene: &std::path::Path,
+    duration: f64,
+    lod: bool,
+) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>, f64, crate::sim::world::Stats), CliError> {
+    use crate::sim::world::World;
+    let mut w = World::from_scene(scene)?;
+    w.lod = lod;
+    let (mut qs, mut fs) = (Vec::new(), Vec::new());
+    let n = (duration / 0.01).round() as usize;
+    let nb = w.bodies.len();
+    let mut cpu = 0.0;
+    for i in 1..=n {
+        let mut peak = vec![0.0f64; nb];
+        while w.t < i as f64 * 0.01 - 1e-12 {
+            let t0 = thread_cpu_s();
+            w.step_at_most(i as f64 * 0.01 - w.t)
+                .map_err(|e| super::runtime_error(e.into()))?;
+            cpu += thread_cpu_s() - t0;
+            let mut f = vec![crate::dynamics::spatial::Vec3::zeros(); nb];
+            for c in &w.contacts {
+                f[c.body] += c.force;
+            }
+            for c in &w.flesh_contacts {
+                f[c.p.0] += c.force;
+            }
+            for (p, f) in peak.iter_mut().zip(&f) {
+                *p = p.max(f.norm());
+            }
+        }
+        qs.push(
+            w.bodies
+                .iter()
+                .flat_map(|b| b.state.q.iter().copied())
+                .collect(),
+        );
+        fs.push(peak);
+    }
+    Ok((qs, fs, cpu, w.stats))
+}
+
+/// `bench lod`: the scene with the level of detail on, then off.
+fn lod(a: LodArgs) -> Result<(), CliError> {
+    if !(a.duration >= 0.01 && a.duration.is_finite()) {
+        return Err(anyhow::anyhow!("--duration must be at least 0.01 s").into());
+    }
+    let (q_on, f_on, cpu_on, s_on) = lod_run(&a.scene, a.duration, true)?;
+    let (q_off, f_off, cpu_off, s_off) = lod_run(&a.scene, a.duration, false)?;
+    let max_diff = |x: &[Vec<f64>], y: &[Vec<f64>]| {
+        x.iter()
+            .zip(y)
+            .flat_map(|(a, b)| a.iter().zip(b).map(|(a, b)| (a - b).abs()))
+            .fold(0.0f64, f64::max)
+    };
+    let peak = f_off
+        .iter()
+        .flat_map(|v| v.iter().copied())
+        .fold(0.0f64, f64::max);
+    let asleep = s_on.element_updates_asleep as f64
+        / (s_on.element_updates + s_on.element_updates_asleep).max(1) as f64;
+    println!(
+        "lod_on_us_per_step={:.2} lod_off_us_per_step={:.2} speedup={:.3} steps_on={} steps_off={} \
+         asleep_share={:.3} max_joint_diff={:.3e} max_contact_force_diff_n={:.3e} peak_contact_force_n={:.2}",
+        cpu_on * 1e6 / s_on.steps.max(1) as f64,
+        cpu_off * 1e6 / s_off.steps.max(1) as f64,
+        cpu_off / cpu_on.max(1e-12),
+        s_on.steps,
+        s_off.steps,
+        asleep,
+        max_diff(&q_on, &q_off),
+        max_diff(&f_on, &f_off),
+        peak
+    );
+    Ok(())
 }
 
 /// `bench outputs`: thread CPU time of building and encoding the messages, and of recording
@@ -591,6 +687,7 @@ fn step(a: StepArgs) -> Result<(), CliError> {
         world.flesh_vs_obstacles();
         let t4 = thread_cpu_s();
         world.flesh_vs_flesh();
+        world.wake_touched();
         let t5 = thread_cpu_s();
         world.kernel_impulses();
         world.respond();

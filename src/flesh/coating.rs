@@ -29,6 +29,10 @@ use std::path::{Path, PathBuf};
 pub struct LinkSettings {
     /// Coat this link (default: links with mass).
     pub coated: Option<bool>,
+    /// Test this link's flesh for contacts (default true). `false`: the flesh is simulated and
+    /// drawn but never touches anything (a link that cannot reach anything in the user's
+    /// scene, or whose contacts do not matter to them), and costs no contact tests.
+    pub collides: Option<bool>,
     /// Rings along the tube (default 6) and samples per ring (default 12).
     pub rings: Option<usize>,
     pub samples: Option<usize>,
@@ -68,6 +72,7 @@ impl LinkSettings {
         }
         pick!(
             coated,
+            collides,
             rings,
             samples,
             stiffness,
@@ -831,6 +836,7 @@ fn build_element(t: &Tube) -> Result<Element, CoatError> {
         mode,
         zone_start,
         zone_index,
+        collides: t.settings.collides.unwrap_or(true),
     })
 }
 

@@ -63,6 +63,8 @@ pub struct Element {
     /// `zone_index[zone_start[i]..zone_start[i + 1]]`.
     pub zone_start: Vec<u32>,
     pub zone_index: Vec<u32>,
+    /// Whether contacts are tested (the coating file's `collides`).
+    pub collides: bool,
 }
 
 impl Element {

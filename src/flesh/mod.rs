@@ -76,10 +76,41 @@ impl FreeUpdate {
     /// under the radial force `force` (N, one per cylinder, + outward; empty: none); or
     /// `method`'s fixed-step approximation of it.
     pub fn advance(&mut self, flesh: &Flesh, state: &mut FleshState, force: &[f64], dt: f64) {
-        if self.method != FleshIntegrator::ClosedForm {
-            for e in &flesh.elements {
-                let r = e.offset..e.offset + e.cylinders();
-                let f = force.get(r.clone()).unwrap_or(&[]);
+        self.advance_some(flesh, state, force, dt, &[]);
+    }
+
+    /// [`Self::advance`] for the elements `awake` flags (empty: all); the others are left as
+    /// they are.
+    pub fn advance_some(
+        &mut self,
+        flesh: &Flesh,
+        state: &mut FleshState,
+        force: &[f64],
+        dt: f64,
+        awake: &[bool],
+    ) {
+        if self.method == FleshIntegrator::ClosedForm && dt != self.dt {
+            for (p, e) in self.props.iter_mut().zip(&flesh.elements) {
+                *p = e.propagator(dt);
+            }
+            self.dt = dt;
+        }
+        for (k, (e, p)) in flesh.elements.iter().zip(&self.props).enumerate() {
+            if !awake.get(k).copied().unwrap_or(true) {
+                continue;
+            }
+            let r = e.offset..e.offset + e.cylinders();
+            let f = force.get(r.clone()).unwrap_or(&[]);
+            if self.method == FleshIntegrator::ClosedForm {
+                spring::advance_all(
+                    p,
+                    1.0 / e.spring.stiffness,
+                    &e.rest,
+                    &mut state.length[r.clone()],
+                    &mut state.rate[r],
+                    f,
+                );
+            } else {
                 spring::advance_all_explicit(
                     self.method,
                     &e.spring,
@@ -90,29 +121,6 @@ impl FreeUpdate {
                     f,
                 );
             }
-            return;
-        }
-        if dt != self.dt {
-            for (p, e) in self.props.iter_mut().zip(&flesh.elements) {
-                *p = e.propagator(dt);
-            }
-            self.dt = dt;
-        }
-        for (e, p) in flesh.elements.iter().zip(&self.props) {
-            let r = e.offset..e.offset + e.cylinders();
-            let f = if force.is_empty() {
-                &[][..]
-            } else {
-                &force[r.clone()]
-            };
-            spring::advance_all(
-                p,
-                1.0 / e.spring.stiffness,
-                &e.rest,
-                &mut state.length[r.clone()],
-                &mut state.rate[r],
-                f,
-            );
         }
     }
 }

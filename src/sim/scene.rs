@@ -45,6 +45,10 @@ pub struct SceneFile {
     /// they blow up above their critical steps; see `soft_skin stability`).
     #[serde(default = "default_flesh_integrator")]
     pub flesh_integrator: String,
+    /// Model no more than the scene needs (default true): elements at rest and untouched
+    /// sleep. `false` updates every cylinder every step (for comparison: `soft_skin bench lod`).
+    #[serde(default = "default_true")]
+    pub level_of_detail: bool,
 }
 
 fn default_flesh_integrator() -> String {

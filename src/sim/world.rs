@@ -31,6 +31,10 @@ use std::path::Path;
 const FRICTION_SPEED: f64 = 0.01;
 /// Calm steps before a halved step is doubled again.
 const CALM_STEPS: u32 = 16;
+/// A free element whose every cylinder is this close to rest (m, and m/s) sleeps: a nanometre
+/// is far below anything the outputs show or the contacts feel (k × 1e-9 m).
+const SLEEP_LENGTH: f64 = 1e-9;
+const SLEEP_RATE: f64 = 1e-6;
 
 /// A force on a link over a time interval (world frame, at a link-frame point).
 #[derive(Clone, Debug)]
@@ -71,6 +75,8 @@ struct Saved {
     inputs: Inputs,
     energy: BodyEnergy,
     in_contact: bool,
+    awake: Vec<bool>,
+    touched: Vec<bool>,
 }
 
 /// One coated robot of the scene.
@@ -124,6 +130,10 @@ pub struct Body {
     shortest: Vec<f64>,
     /// Per element, its link's world pose when the step began.
     start_pose: Vec<Pose>,
+    /// Per element: its cylinders are updated (else asleep: at rest, untouched, skipped by
+    /// the free update until a contact wakes it); and it had a contact at the last detection.
+    awake: Vec<bool>,
+    touched: Vec<bool>,
     saved: Saved,
 }
 
@@ -233,6 +243,9 @@ pub struct Stats {
     /// Kernel–kernel impulses and joint-limit stops.
     pub kernel_impulses: u64,
     pub limit_stops: u64,
+    /// Element updates done and skipped (asleep) by the free update.
+    pub element_updates: u64,
+    pub element_updates_asleep: u64,
 }
 
 impl Stats {
@@ -265,6 +278,9 @@ pub struct World {
     pub dt_min: f64,
     pub dt_now: f64,
     pub adaptive: bool,
+    /// Level of detail: sleeping elements (see [`World::free_update`]). Off, every cylinder is
+    /// updated every step.
+    pub lod: bool,
     pub energy_tolerance: f64,
     pub kernel: f64,
     pub restitution: f64,
@@ -278,6 +294,10 @@ pub struct World {
     broad: BroadPhase,
     /// Broad-phase leaves: every element `(body, element)`, then every bounded obstacle.
     leaves: Vec<(usize, usize)>,
+    /// Per leaf: its link is welded to the world (no joint moves it). Such an element and a
+    /// fixed obstacle, or two such elements, can never change each other's motion: their pair
+    /// is not tested.
+    welded: Vec<bool>,
     boxes: Vec<Aabb>,
     /// Scratch for the narrow phase's candidate springs (reserved: no allocation per step).
     candidates: Vec<u32>,
@@ -566,6 +586,8 @@ impl World {
                 inputs: inputs.clone(),
                 energy: BodyEnergy::default(),
                 in_contact: false,
+                awake: vec![true; model.flesh.elements.len()],
+                touched: vec![false; model.flesh.elements.len()],
             };
             bodies.push(Body {
                 name: b.name.clone(),
@@ -633,6 +655,8 @@ impl World {
                     .map(|e| e.rest.iter().copied().fold(f64::INFINITY, f64::min))
                     .collect(),
                 start_pose: vec![Pose::IDENTITY; model.flesh.elements.len()],
+                awake: vec![true; model.flesh.elements.len()],
+                touched: vec![false; model.flesh.elements.len()],
                 local_box,
                 work: vec![
                     0.0;
@@ -668,9 +692,15 @@ impl World {
             });
         }
         let mut leaves: Vec<(usize, usize)> = Vec::new();
+        let mut welded = Vec::new();
         for (bi, b) in bodies.iter().enumerate() {
-            for ei in 0..b.model.flesh.elements.len() {
-                leaves.push((bi, ei));
+            for (ei, e) in b.model.flesh.elements.iter().enumerate() {
+                // Only elements that can touch something: not those the coating file says
+                // never collide.
+                if e.collides {
+                    leaves.push((bi, ei));
+                    welded.push(b.model.frames[e.frame].body.is_none());
+                }
             }
         }
         let bounded: Vec<usize> = (0..obstacles.len())
@@ -688,6 +718,7 @@ impl World {
             dt_min,
             dt_now: scene.dt,
             adaptive: scene.adaptive,
+            lod: scene.level_of_detail,
             energy_tolerance: scene.energy_tolerance,
             kernel: scene.kernel,
             restitution: scene.restitution,
@@ -705,6 +736,7 @@ impl World {
             },
             broad: BroadPhase::default(),
             leaves,
+            welded,
             boxes: vec![
                 Aabb {
                     min: Vec3::zeros(),
@@ -914,6 +946,8 @@ impl World {
             copy_inputs(&mut s.inputs, &b.inputs);
             s.energy = b.energy;
             s.in_contact = b.in_contact;
+            s.awake.copy_from_slice(&b.awake);
+            s.touched.copy_from_slice(&b.touched);
             for f in &mut b.forces {
                 f.at_step_start = f.at_start;
             }
@@ -937,6 +971,8 @@ impl World {
             copy_inputs(&mut b.inputs, &s.inputs);
             b.energy = s.energy;
             b.in_contact = s.in_contact;
+            b.awake.copy_from_slice(&s.awake);
+            b.touched.copy_from_slice(&s.touched);
         }
         self.t = self.saved_t;
         self.obstacle_power = self.saved_obstacle_power;
@@ -1006,6 +1042,7 @@ impl World {
         self.broad_phase();
         self.flesh_vs_obstacles();
         self.flesh_vs_flesh();
+        self.wake_touched();
         self.kernel_impulses();
         self.respond();
         let n = self.contacts.len() + self.flesh_contacts.len();
@@ -1027,15 +1064,66 @@ impl World {
         }
     }
 
-    /// Step 2: the free motion of every cylinder over the step.
+    /// Step 2: the free motion of every cylinder over the step. With the level of detail on,
+    /// an element that had no contact at the last detection and whose cylinders are all
+    /// within `SLEEP_LENGTH` of rest (rates within `SLEEP_RATE`) is put at rest exactly and
+    /// sleeps: skipped here until a contact wakes it.
     pub fn free_update(&mut self, dt: f64) {
+        let lod = self.lod;
         for b in &mut self.bodies {
-            b.prev_len.copy_from_slice(&b.state.flesh.length);
+            for (k, e) in b.model.flesh.elements.iter().enumerate() {
+                let r = e.offset..e.offset + e.cylinders();
+                if lod && b.awake[k] && !b.touched[k] {
+                    let len = &b.state.flesh.length[r.clone()];
+                    let rate = &b.state.flesh.rate[r.clone()];
+                    let still = len
+                        .iter()
+                        .zip(&e.rest)
+                        .all(|(l, l0)| (l - l0).abs() < SLEEP_LENGTH)
+                        && rate.iter().all(|v| v.abs() < SLEEP_RATE);
+                    if still {
+                        b.state.flesh.length[r.clone()].copy_from_slice(&e.rest);
+                        b.state.flesh.rate[r.clone()].fill(0.0);
+                        b.awake[k] = false;
+                    }
+                }
+                if b.awake[k] || !lod {
+                    b.prev_len[r.clone()].copy_from_slice(&b.state.flesh.length[r]);
+                } else {
+                    b.prev_len[r].copy_from_slice(&e.rest);
+                }
+            }
             if dt > 0.0 {
-                b.free.advance(&b.model.flesh, &mut b.state.flesh, &[], dt);
+                let asleep = b.awake.iter().filter(|a| !**a).count() as u64;
+                let n = b.awake.len() as u64;
+                if lod {
+                    self.stats.element_updates += n - asleep;
+                    self.stats.element_updates_asleep += asleep;
+                } else {
+                    self.stats.element_updates += n;
+                }
+                let awake: &[bool] = if lod { &b.awake } else { &[] };
+                b.free
+                    .advance_some(&b.model.flesh, &mut b.state.flesh, &[], dt, awake);
             }
             b.locked.fill(false);
+            b.touched.fill(false);
             b.in_contact = false;
+        }
+    }
+
+    /// Elements with a contact this detection wake (and are marked touched).
+    pub fn wake_touched(&mut self) {
+        for c in &self.contacts {
+            let b = &mut self.bodies[c.body];
+            b.awake[c.element] = true;
+            b.touched[c.element] = true;
+        }
+        for c in &self.flesh_contacts {
+            for (bi, ei) in [(c.p.0, c.p.1), c.q] {
+                self.bodies[bi].awake[ei] = true;
+                self.bodies[bi].touched[ei] = true;
+            }
         }
     }
 
@@ -1067,13 +1155,19 @@ impl World {
             let (a, b) = (a as usize, b as usize);
             if a < n && b >= n {
                 let (bi, ei) = self.leaves[a];
-                self.element_obstacle(bi, ei, self.bounded[b - n]);
+                let o = self.bounded[b - n];
+                if !(self.lod && self.welded[a] && !self.paths[o].moves()) {
+                    self.element_obstacle(bi, ei, o);
+                }
             }
         }
         for o in 0..self.obstacles.len() {
             if self.obstacles[o].aabb.is_none() {
+                let fixed = self.lod && !self.paths[o].moves();
                 for k in 0..n {
-                    if self.obstacles[o].box_clear_of_plane(&self.boxes[k]) {
+                    if (fixed && self.welded[k])
+                        || self.obstacles[o].box_clear_of_plane(&self.boxes[k])
+                    {
                         continue;
                     }
                     let (bi, ei) = self.leaves[k];
@@ -1225,7 +1319,7 @@ impl World {
                 continue;
             }
             let (la, lb) = (self.leaves[a], self.leaves[b]);
-            if !self.may_touch(la, lb) {
+            if (self.lod && self.welded[a] && self.welded[b]) || !self.may_touch(la, lb) {
                 continue;
             }
             self.element_pair(la.0, la.1, lb.0, lb.1);
