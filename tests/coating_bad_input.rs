@@ -89,6 +89,14 @@ fn missing_link_negative_values_kappa_and_zero_samples() {
     );
     expect("[defaults]\nrings = 0\n", &["defaults.rings"]);
     expect(
+        "[defaults]\nfine_samples = 2\n",
+        &["defaults.fine_samples", "at least 3"],
+    );
+    expect(
+        "[defaults]\nauto_resolution = true\nfine_rings = 3\nfine_samples = 6\n",
+        &["fine_rings", "must have more cylinders than the coarse"],
+    );
+    expect(
         "[defaults]\nmode = \"springy\"\n",
         &["defaults.mode", "springy"],
     );

@@ -415,3 +415,85 @@ fn links_that_cannot_or_may_not_touch_are_not_tested() {
         "welded block against fixed ground"
     );
 }
+
+/// Automatic resolution: a block coated at 6×12 and 12×24 (`auto_resolution`) uses its fine
+/// flesh before it first touches the ground, its coarse flesh again once it has flown clear,
+/// and its fine flesh again before it lands; the state of the flesh goes along. With the level
+/// of detail off (12×24 throughout, nothing asleep) the trajectory is the same to the bit: the
+/// coarse flesh is only ever used where nothing is near. The skin has one marker for the link.
+#[test]
+fn automatic_resolution_refines_before_contact_and_changes_no_trajectory() {
+    use soft_skin::flesh::element::Variant;
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("auto.toml"),
+        "[defaults]\nauto_resolution = true\n",
+    )
+    .unwrap();
+    let scene = write_scene(
+        dir.path(),
+        "auto.scene.toml",
+        "dt = 0.001\nduration = 2.0\n[[body]]\nname = \"block\"\nurdf = \"URDF/block.urdf\"\n\
+         floating = true\ncoating = \"auto.toml\"\nposition = [0, 0, 0.06]\nv0 = { base_vz = 3.0 }\n\
+         [[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n",
+    );
+    let mut on = World::from_scene(&scene).unwrap();
+    let mut off = World::from_scene(&scene).unwrap();
+    off.set_level_of_detail(false);
+    let els = &on.bodies[0].model.flesh.elements;
+    assert_eq!(els.len(), 2);
+    assert_eq!((els[0].rings, els[0].samples), (6, 12));
+    assert_eq!((els[1].rings, els[1].samples), (12, 24));
+    assert_eq!(
+        (els[0].variant, els[1].variant),
+        (Variant::Coarse(1), Variant::Fine(0))
+    );
+    // Totals kept: the fine flesh has 4× the cylinders at about a quarter of the stiffness.
+    let total = |i: usize| els[i].spring.stiffness * els[i].cylinders() as f64;
+    assert!(
+        (total(1) / total(0) - 1.0).abs() < 0.05,
+        "{} vs {}",
+        total(1),
+        total(0)
+    );
+    assert_eq!(off.bodies[0].active(), &[false, true]);
+
+    let mut contacts_while_coarse = 0;
+    let mut max_diff: f64 = 0.0;
+    let mut was_fine = on.bodies[0].active()[1];
+    let mut switches = 0;
+    while on.t < 2.0 - 1e-9 {
+        on.step().unwrap();
+        off.step().unwrap();
+        assert_eq!(on.t, off.t, "the two take the same steps");
+        let fine = on.bodies[0].active()[1];
+        switches += (fine != was_fine) as u32;
+        was_fine = fine;
+        if !fine && !on.contacts.is_empty() {
+            contacts_while_coarse += 1;
+        }
+        for (a, b) in on.bodies[0].state.q.iter().zip(&off.bodies[0].state.q) {
+            max_diff = max_diff.max((a - b).abs());
+        }
+    }
+    let s = on.stats;
+    println!(
+        "auto resolution: {} refinements, {} coarsenings, max |Δq| {max_diff:e} against LOD off",
+        s.refinements, s.coarsenings
+    );
+    assert_eq!(contacts_while_coarse, 0, "a contact met the coarse flesh");
+    assert!(s.refinements >= 2 && s.coarsenings >= 1, "{s:?}");
+    assert!(switches >= 3);
+    assert_eq!(max_diff, 0.0);
+    assert_eq!(off.stats.refinements + off.stats.coarsenings, 0);
+
+    // One skin marker for the link, numbered by its coarse element, drawn at the resolution in
+    // use.
+    let src = soft_skin::ros::outputs::SkinSource::new(&on);
+    let lengths = [&on.bodies[0].state.flesh.length[..]];
+    let active = [on.bodies[0].active()];
+    let mut mesh = Default::default();
+    let m = src.markers(on.t, &lengths, &active, Default::default(), &mut mesh);
+    assert_eq!(m.markers.len(), 1);
+    assert_eq!(m.markers[0].id, 0);
+}

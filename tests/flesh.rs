@@ -42,6 +42,7 @@ fn tube(rings: usize, samples: usize, r: f64, h: f64, mode: PropagationMode) -> 
         zone_start,
         zone_index,
         collides: true,
+        variant: soft_skin::flesh::element::Variant::Only,
     }
 }
 

@@ -37,6 +37,10 @@ pub fn rest_skin(model: &Model, res: SkinResolution) -> SkinMesh {
     let mut one = SkinMesh::default();
     let mut tess = Tessellator::default();
     for e in &model.flesh.elements {
+        // A link with an automatic resolution: its coarse flesh, as at the start.
+        if matches!(e.variant, crate::flesh::element::Variant::Fine(_)) {
+            continue;
+        }
         one.clear();
         tess.tessellate(
             &Surface {
@@ -120,6 +124,18 @@ pub fn run(a: CoatArgs) -> Result<(), CliError> {
         );
         for adj in &r.adjustments {
             println!("adjusted: {adj}");
+        }
+        for e in &model.flesh.elements {
+            if let crate::flesh::element::Variant::Fine(_) = e.variant {
+                println!(
+                    "automatic resolution: '{}' also at {} × {} ({} cylinders), used while \
+                     something is near it",
+                    e.link,
+                    e.rings,
+                    e.samples,
+                    e.cylinders()
+                );
+            }
         }
     }
     Ok(())

@@ -509,14 +509,15 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     // the flesh lengths; a snapshot is dropped when the thread is still busy, so the physics
     // loop never waits for it. The snapshots' buffers go round (two sets, sent back when
     // drawn): nothing is allocated for them once running.
-    type Lengths = Vec<Vec<f64>>;
+    // Per body: the flesh lengths, and which elements are in use (automatic resolution).
+    type Lengths = Vec<(Vec<f64>, Vec<bool>)>;
     let (skin_tx, skin_rx) = std::sync::mpsc::sync_channel::<(f64, Lengths)>(1);
     let (back_tx, back_rx) = std::sync::mpsc::sync_channel::<Lengths>(2);
     let lengths_set = || -> Lengths {
         world
             .bodies
             .iter()
-            .map(|b| b.state.flesh.length.clone())
+            .map(|b| (b.state.flesh.length.clone(), b.active().to_vec()))
             .collect()
     };
     let mut spare: Option<Lengths> = Some(lengths_set());
@@ -537,9 +538,10 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
             crate::ros::record::background_priority();
             let mut mesh = crate::flesh::skin::SkinMesh::default();
             while let Ok((t, lengths)) = skin_rx.recv() {
-                let l: Vec<&[f64]> = lengths.iter().map(|v| &v[..]).collect();
-                let m = src.markers(t, &l, Default::default(), &mut mesh);
-                drop(l);
+                let l: Vec<&[f64]> = lengths.iter().map(|v| &v.0[..]).collect();
+                let act: Vec<&[bool]> = lengths.iter().map(|v| &v.1[..]).collect();
+                let m = src.markers(t, &l, &act, Default::default(), &mut mesh);
+                drop((l, act));
                 let _ = back_tx.try_send(lengths);
                 if let Some((r, ch)) = skin_rec.as_mut() {
                     let _ = r.write(*ch, Time::from_secs(t).nanos(), &m);
@@ -657,7 +659,8 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
                 }
                 if let Some(mut set) = spare.take() {
                     for (dst, b) in set.iter_mut().zip(&world.bodies) {
-                        dst.copy_from_slice(&b.state.flesh.length);
+                        dst.0.copy_from_slice(&b.state.flesh.length);
+                        dst.1.copy_from_slice(b.active());
                     }
                     match skin_tx.try_send((world.t, set)) {
                         Err(std::sync::mpsc::TrySendError::Full((_, set))) => spare = Some(set),

@@ -108,6 +108,7 @@ impl SegmentTree {
 }
 
 /// A link's collision geometry as parry shapes, for casting rays at it.
+#[derive(Clone)]
 pub struct Geometry {
     shapes: Vec<(PPose, SharedShape)>,
 }

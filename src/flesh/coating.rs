@@ -36,6 +36,14 @@ pub struct LinkSettings {
     /// Rings along the tube (default 6) and samples per ring (default 12).
     pub rings: Option<usize>,
     pub samples: Option<usize>,
+    /// Automatic resolution (default false): the link is also coated at `fine_rings` ×
+    /// `fine_samples` (default twice `rings` and `samples`), and the simulation uses that finer
+    /// flesh while something is near the link, the coarse one elsewhere (state carried over).
+    /// Explicit per-cylinder stiffness, damping and mass are scaled for the fine flesh so that
+    /// the link's totals stay the same; explicit `zones` apply to the coarse flesh only.
+    pub auto_resolution: Option<bool>,
+    pub fine_rings: Option<usize>,
+    pub fine_samples: Option<usize>,
     /// Radial stiffness per cylinder, N/m (default: the link's weight on an eighth of its
     /// cylinders compresses them by 5 % of its mean radius).
     pub stiffness: Option<f64>,
@@ -75,6 +83,9 @@ impl LinkSettings {
             collides,
             rings,
             samples,
+            auto_resolution,
+            fine_rings,
+            fine_samples,
             stiffness,
             damping,
             damping_ratio,
@@ -186,6 +197,16 @@ impl CoatingFile {
                     return Err(err("rings", format!("must be at least 1, got {n}")));
                 }
             }
+            if let Some(n) = s.fine_samples {
+                if n < 3 {
+                    return Err(err("fine_samples", format!("must be at least 3, got {n}")));
+                }
+            }
+            if let Some(n) = s.fine_rings {
+                if n < 1 {
+                    return Err(err("fine_rings", format!("must be at least 1, got {n}")));
+                }
+            }
             if let Some(m) = &s.mode {
                 if m != "intuitive" && m != "geometric" {
                     return Err(err(
@@ -236,6 +257,7 @@ const DEFAULT_RINGS: usize = 6;
 const DEFAULT_SAMPLES: usize = 12;
 
 /// A link's tube before it becomes an element: where it is and how to sample it.
+#[derive(Clone)]
 struct Tube {
     frame: usize,
     link: String,
@@ -423,12 +445,53 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
         ));
     }
 
-    // Flat offsets, and the report's figures.
+    // Automatic resolution: each such link's fine flesh, from the same tube (its split planes
+    // included), appended after every coarse element.
+    use crate::flesh::element::Variant;
+    let n_coarse = elements.len();
+    for t in 0..n_coarse {
+        let st = &tubes[t].settings;
+        if !st.auto_resolution.unwrap_or(false) {
+            continue;
+        }
+        let (rings, samples) = (elements[t].rings, elements[t].samples);
+        let fine_rings = st.fine_rings.unwrap_or(2 * rings);
+        let fine_samples = st.fine_samples.unwrap_or(2 * samples);
+        if fine_rings * fine_samples <= rings * samples {
+            return Err(CoatError::Field {
+                file: tubes[t].coating_file.clone(),
+                table: format!("links.{} (or defaults)", tubes[t].link),
+                field: "fine_rings".into(),
+                msg: format!(
+                    "the fine flesh ({fine_rings} × {fine_samples}) must have more cylinders \
+                     than the coarse ({rings} × {samples})"
+                ),
+            });
+        }
+        let mut ft = tubes[t].clone();
+        let scale = (rings * samples) as f64 / (fine_rings * fine_samples) as f64;
+        let s = &mut ft.settings;
+        s.rings = Some(fine_rings);
+        s.samples = Some(fine_samples);
+        s.stiffness = s.stiffness.map(|k| k * scale);
+        s.damping = s.damping.map(|c| c * scale);
+        s.mass = s.mass.map(|m| m * scale);
+        s.zones = None;
+        let mut fine = build_element(&ft)?;
+        fine.variant = Variant::Fine(t);
+        elements[t].variant = Variant::Coarse(elements.len());
+        elements.push(fine);
+    }
+
+    // Flat offsets, and the report's figures (the coarse flesh of automatic links).
     let mut offset = 0;
     let mut triangles = 0;
     for e in elements.iter_mut() {
         e.offset = offset;
         offset += e.cylinders();
+        if matches!(e.variant, Variant::Fine(_)) {
+            continue;
+        }
         let tris = 2 * e.samples * e.rings;
         triangles += tris;
         if let Some(r) = reports.iter_mut().find(|r| r.name == e.link) {
@@ -837,6 +900,7 @@ fn build_element(t: &Tube) -> Result<Element, CoatError> {
         zone_start,
         zone_index,
         collides: t.settings.collides.unwrap_or(true),
+        variant: crate::flesh::element::Variant::Only,
     })
 }
 

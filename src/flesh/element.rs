@@ -65,9 +65,65 @@ pub struct Element {
     pub zone_index: Vec<u32>,
     /// Whether contacts are tested (the coating file's `collides`).
     pub collides: bool,
+    /// Its place in an automatic-resolution pair (the coating file's `auto_resolution`).
+    pub variant: Variant,
+}
+
+/// An element on its own, or one of a link's two resolutions (each naming the other's index).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variant {
+    Only,
+    Coarse(usize),
+    Fine(usize),
+}
+
+impl Variant {
+    /// The element a link's skin and messages are numbered by (the coarse one of a pair).
+    pub fn primary(&self, me: usize) -> usize {
+        match self {
+            Variant::Fine(c) => *c,
+            _ => me,
+        }
+    }
 }
 
 impl Element {
+    /// This element's lengths and rates from another resolution of the same link: each
+    /// cylinder takes the deviation from rest (and the rate) of `src` at its own place on the
+    /// tube, bilinear in (ring, angle) — rings sit at (r + ½)/rings along the tube, samples at
+    /// k/samples of a turn.
+    pub fn resample_from(
+        &self,
+        src: &Element,
+        src_len: &[f64],
+        src_rate: &[f64],
+        len: &mut [f64],
+        rate: &mut [f64],
+    ) {
+        let (sr, ss) = (src.rings, src.samples);
+        for r in 0..self.rings {
+            let u = ((r as f64 + 0.5) / self.rings as f64 * sr as f64 - 0.5)
+                .clamp(0.0, (sr - 1) as f64);
+            let r0 = (u.floor() as usize).min(sr - 1);
+            let r1 = (r0 + 1).min(sr - 1);
+            let fu = u - r0 as f64;
+            for k in 0..self.samples {
+                let v = k as f64 / self.samples as f64 * ss as f64;
+                let k0 = (v.floor() as usize) % ss;
+                let k1 = (k0 + 1) % ss;
+                let fv = v - v.floor();
+                let at = |f: &dyn Fn(usize) -> f64| {
+                    let a = f(r0 * ss + k0) * (1.0 - fv) + f(r0 * ss + k1) * fv;
+                    let b = f(r1 * ss + k0) * (1.0 - fv) + f(r1 * ss + k1) * fv;
+                    a * (1.0 - fu) + b * fu
+                };
+                let i = r * self.samples + k;
+                len[i] = self.rest[i] + at(&|j| src_len[j] - src.rest[j]);
+                rate[i] = at(&|j| src_rate[j]);
+            }
+        }
+    }
+
     pub fn cylinders(&self) -> usize {
         self.rings * self.samples
     }
@@ -309,6 +365,74 @@ impl Element {
             d
         } else {
             0.0
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tube of `rings` × `samples` cylinders of rest length 1 along radial axes.
+    fn tube(rings: usize, samples: usize) -> Element {
+        let n = rings * samples;
+        let (zone_start, zone_index) = Element::default_zones(rings, samples, 4);
+        Element {
+            link: "l".into(),
+            frame: 0,
+            source: CoatSource::Primitive,
+            rings,
+            samples,
+            offset: 0,
+            anchor: Vec3::zeros(),
+            axes: vec![Vec3::x(); n],
+            rest: vec![1.0; n],
+            ends: [Vec3::zeros(), Vec3::zeros()],
+            spring: SpringParams {
+                stiffness: 1.0,
+                damping: 0.0,
+                mass: 1.0,
+            },
+            mode: PropagationMode::Intuitive { kappa: -0.3 },
+            zone_start,
+            zone_index,
+            collides: true,
+            variant: Variant::Only,
+        }
+    }
+
+    /// Resampling carries a uniform deviation over exactly, a deviation linear along the tube
+    /// exactly between the outermost rings, and a round trip coarse → fine → coarse of a field
+    /// smooth around the tube closely.
+    #[test]
+    fn resampling_carries_the_deviation_over() {
+        let (c, f) = (tube(6, 12), tube(12, 24));
+        let (mut fl, mut fr) = (vec![0.0; f.cylinders()], vec![0.0; f.cylinders()]);
+        let (cl, cr) = (vec![0.999; c.cylinders()], vec![0.5; c.cylinders()]);
+        f.resample_from(&c, &cl, &cr, &mut fl, &mut fr);
+        assert!(fl.iter().all(|l| (l - 0.999).abs() < 1e-15));
+        assert!(fr.iter().all(|r| (r - 0.5).abs() < 1e-15));
+        // Linear in the ring's place along the tube, (r + ½)/rings.
+        let along = |e: &Element, i: usize| (i / e.samples) as f64 + 0.5;
+        let cl: Vec<f64> = (0..c.cylinders())
+            .map(|i| 1.0 + 1e-3 * along(&c, i) / 6.0)
+            .collect();
+        f.resample_from(&c, &cl, &cr, &mut fl, &mut fr);
+        for i in 0..f.cylinders() {
+            let x = along(&f, i) / 12.0;
+            if x > 0.5 / 6.0 && x < 1.0 - 0.5 / 6.0 {
+                assert!((fl[i] - (1.0 + 1e-3 * x)).abs() < 1e-15, "{i}");
+            }
+        }
+        let smooth = |e: &Element, i: usize| {
+            1.0 + 1e-3 * (std::f64::consts::TAU * (i % e.samples) as f64 / e.samples as f64).cos()
+        };
+        let cl: Vec<f64> = (0..c.cylinders()).map(|i| smooth(&c, i)).collect();
+        f.resample_from(&c, &cl, &cr, &mut fl, &mut fr);
+        let (mut back, mut br) = (vec![0.0; c.cylinders()], vec![0.0; c.cylinders()]);
+        c.resample_from(&f, &fl, &fr, &mut back, &mut br);
+        for i in 0..c.cylinders() {
+            assert!((back[i] - cl[i]).abs() < 1e-4 * 1e-3 * 40.0, "{i}");
         }
     }
 }

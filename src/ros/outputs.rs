@@ -221,12 +221,17 @@ impl SkinSource {
         &self,
         t: f64,
         lengths: &[&[f64]],
+        active: &[&[bool]],
         res: crate::flesh::skin::SkinResolution,
         mesh: &mut crate::flesh::skin::SkinMesh,
     ) -> MarkerArray {
         let mut m = MarkerArray::default();
-        for ((name, els, frames), len) in self.bodies.iter().zip(lengths) {
+        for (bi, ((name, els, frames), len)) in self.bodies.iter().zip(lengths).enumerate() {
             for (ei, e) in els.iter().enumerate() {
+                // One marker per link: the resolution in use (numbered by the coarse one).
+                if !active.get(bi).is_none_or(|a| a[ei]) {
+                    continue;
+                }
                 mesh.clear();
                 crate::flesh::skin::Surface {
                     element: e,
@@ -245,7 +250,7 @@ impl SkinSource {
                         frame_id: frames[ei].clone(),
                     },
                     ns: name.clone(),
-                    id: ei as i32,
+                    id: e.variant.primary(ei) as i32,
                     r#type: Marker::TRIANGLE_LIST,
                     scale: Vector3 {
                         x: 1.0,
@@ -373,12 +378,14 @@ impl RecordedOutputs {
                 .iter()
                 .map(|b| &b.state.flesh.length[..])
                 .collect();
+            let active: Vec<&[bool]> = world.bodies.iter().map(|b| b.active()).collect();
             let m = self
                 .skin_src
                 .get_or_init(|| SkinSource::new(world))
                 .markers(
                     world.t,
                     &lengths,
+                    &active,
                     Default::default(),
                     &mut self.skin_mesh.borrow_mut(),
                 );

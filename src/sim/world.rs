@@ -21,6 +21,7 @@ use crate::dynamics::kinematics::{self, energy, forward_kinematics, momentum};
 use crate::dynamics::spatial::{Force, Pose, Vec3};
 use crate::dynamics::{Inputs, Integrator, Scratch, State, Stepper};
 use crate::flesh::coating::{coat, CoatingFile};
+use crate::flesh::element::Variant;
 use crate::flesh::FreeUpdate;
 use crate::model::{load_urdf, BaseMode, JointType, LoadOptions, Model, PackagePaths};
 use std::collections::BTreeMap;
@@ -35,6 +36,8 @@ const CALM_STEPS: u32 = 16;
 /// is far below anything the outputs show or the contacts feel (k × 1e-9 m).
 const SLEEP_LENGTH: f64 = 1e-9;
 const SLEEP_RATE: f64 = 1e-6;
+/// Steps in a row with nothing near before a link's fine flesh gives way to its coarse one.
+const COARSEN_STEPS: u32 = 50;
 
 /// A force on a link over a time interval (world frame, at a link-frame point).
 #[derive(Clone, Debug)]
@@ -134,6 +137,10 @@ pub struct Body {
     /// the free update until a contact wakes it); and it had a contact at the last detection.
     awake: Vec<bool>,
     touched: Vec<bool>,
+    /// Per element: in use (one of each automatic-resolution pair is); and, for a fine
+    /// element in use, how many steps in a row nothing was near it.
+    active: Vec<bool>,
+    far: Vec<u32>,
     saved: Saved,
 }
 
@@ -246,6 +253,9 @@ pub struct Stats {
     /// Element updates done and skipped (asleep) by the free update.
     pub element_updates: u64,
     pub element_updates_asleep: u64,
+    /// Automatic resolution: switches to the fine flesh and back.
+    pub refinements: u64,
+    pub coarsenings: u64,
 }
 
 impl Stats {
@@ -321,6 +331,44 @@ fn frame_pose(b: &Body, f: usize) -> Pose {
 }
 
 impl Body {
+    /// Element `from` gives way to `to` (the other resolution of its link), which takes its
+    /// state.
+    fn switch_resolution(&mut self, from: usize, to: usize) {
+        let els = &self.model.flesh.elements;
+        let (a, z) = (&els[from], &els[to]);
+        let (ra, rz) = (
+            a.offset..a.offset + a.cylinders(),
+            z.offset..z.offset + z.cylinders(),
+        );
+        let fl = &mut self.state.flesh;
+        // The two ranges do not overlap: split the arrays to borrow both.
+        let (src_len, src_rate) = (fl.length[ra.clone()].to_vec(), fl.rate[ra.clone()].to_vec());
+        z.resample_from(
+            a,
+            &src_len,
+            &src_rate,
+            &mut fl.length[rz.clone()],
+            &mut fl.rate[rz.clone()],
+        );
+        fl.length[ra.clone()].copy_from_slice(&a.rest);
+        fl.rate[ra.clone()].fill(0.0);
+        self.prev_len[rz.clone()].copy_from_slice(&fl.length[rz]);
+        self.prev_len[ra].copy_from_slice(&a.rest);
+        self.active[from] = false;
+        self.active[to] = true;
+        self.awake[from] = false;
+        self.awake[to] = true;
+        self.touched[to] = self.touched[from];
+        self.touched[from] = false;
+        self.far[to] = 0;
+    }
+
+    /// Per element: whether it is in use (false for the unused one of an automatic-resolution
+    /// pair).
+    pub fn active(&self) -> &[bool] {
+        &self.active
+    }
+
     /// World pose of URDF frame `f` (a link) at the last detection: the state reached.
     pub fn frame_pose(&self, f: usize) -> Pose {
         let frame = &self.model.frames[f];
@@ -655,8 +703,20 @@ impl World {
                     .map(|e| e.rest.iter().copied().fold(f64::INFINITY, f64::min))
                     .collect(),
                 start_pose: vec![Pose::IDENTITY; model.flesh.elements.len()],
-                awake: vec![true; model.flesh.elements.len()],
+                awake: model
+                    .flesh
+                    .elements
+                    .iter()
+                    .map(|e| !matches!(e.variant, Variant::Fine(_)))
+                    .collect(),
                 touched: vec![false; model.flesh.elements.len()],
+                active: model
+                    .flesh
+                    .elements
+                    .iter()
+                    .map(|e| !matches!(e.variant, Variant::Fine(_)))
+                    .collect(),
+                far: vec![0; model.flesh.elements.len()],
                 local_box,
                 work: vec![
                     0.0;
@@ -753,6 +813,9 @@ impl World {
             saved_flesh_contacts: Vec::with_capacity(springs),
             calm: 0,
         };
+        if !world.lod {
+            world.set_level_of_detail(false);
+        }
         // The contacts, forces and energy of the initial state.
         world.detect(0.0);
         world.stats.max_contacts = 0;
@@ -768,6 +831,9 @@ impl World {
 
     /// One accepted step no longer than `max_dt` (to land on an output time).
     pub fn step_at_most(&mut self, max_dt: f64) -> Result<f64, Diverged> {
+        if self.lod {
+            self.refine();
+        }
         self.save();
         let mut last_excess: Option<f64> = None;
         loop {
@@ -905,6 +971,91 @@ impl World {
         excess
     }
 
+    /// Automatic resolution, between steps: a link's coarse flesh gives way to its fine one
+    /// when something comes near (its box, grown by ten steps of its last step's travel and
+    /// 5 mm, meets an obstacle or another element that may touch it); the fine flesh gives way
+    /// to the coarse after `COARSEN_STEPS` steps in a row with nothing near. The state is
+    /// carried over ([`Element::resample_from`]) and the contacts found again at the new
+    /// resolution, so that the next step's energy check starts from them.
+    fn refine(&mut self) {
+        let mut switched = false;
+        for k in 0..self.leaves.len() {
+            let (bi, ei) = self.leaves[k];
+            let b = &self.bodies[bi];
+            let variant = b.model.flesh.elements[ei].variant;
+            if variant == Variant::Only || !b.active[ei] {
+                continue;
+            }
+            let near = self.near(k);
+            let b = &mut self.bodies[bi];
+            match variant {
+                Variant::Coarse(f) if near => {
+                    b.switch_resolution(ei, f);
+                    self.stats.refinements += 1;
+                    switched = true;
+                }
+                Variant::Fine(c) => {
+                    b.far[ei] = if near { 0 } else { b.far[ei] + 1 };
+                    if b.far[ei] >= COARSEN_STEPS {
+                        b.switch_resolution(ei, c);
+                        self.stats.coarsenings += 1;
+                        switched = true;
+                    }
+                }
+                _ => {}
+            }
+        }
+        if switched {
+            self.detect(0.0);
+        }
+    }
+
+    /// Whether anything may reach leaf `k` soon (see [`Self::refine`]).
+    fn near(&self, k: usize) -> bool {
+        let (bi, ei) = self.leaves[k];
+        let b = &self.bodies[bi];
+        let (p0, p1) = (b.start_pose[ei], link_pose(b, ei));
+        let turn = nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();
+        let margin = 10.0 * ((p1.trans - p0.trans).norm() + turn * b.reach[ei]) + 5e-3;
+        let grown = Aabb {
+            min: self.boxes[k].min.add_scalar(-margin),
+            max: self.boxes[k].max.add_scalar(margin),
+        };
+        let fixed_pair = |o: usize| self.lod && self.welded[k] && !self.paths[o].moves();
+        let obstacle = self.obstacles.iter().enumerate().any(|(o, ob)| {
+            !fixed_pair(o)
+                && match ob.aabb {
+                    Some(bx) => bx.intersects(&grown),
+                    None => !ob.box_clear_of_plane(&grown),
+                }
+        });
+        obstacle
+            || (0..self.leaves.len()).any(|j| {
+                j != k
+                    && self.boxes[j].intersects(&grown)
+                    && !(self.welded[k] && self.welded[j])
+                    && self.may_touch(self.leaves[k], self.leaves[j])
+            })
+    }
+
+    /// Turns the level of detail on or off between steps. Off: every link with an automatic
+    /// resolution uses its fine flesh, nothing sleeps, every pair is tested.
+    pub fn set_level_of_detail(&mut self, on: bool) {
+        self.lod = on;
+        if !on {
+            for b in &mut self.bodies {
+                for ei in 0..b.model.flesh.elements.len() {
+                    if let Variant::Coarse(f) = b.model.flesh.elements[ei].variant {
+                        if b.active[ei] {
+                            b.switch_resolution(ei, f);
+                        }
+                    }
+                }
+            }
+        }
+        self.detect(0.0);
+    }
+
     /// Whether an element moved, over the step just taken, by more than half its thinnest
     /// flesh (rest length above the kernel) while near an obstacle or another body: its
     /// box, grown by that motion, meets one. The motion bound: the link origin's travel plus
@@ -913,6 +1064,9 @@ impl World {
         let n = self.leaves.len();
         for (k, &(bi, ei)) in self.leaves.iter().enumerate() {
             let b = &self.bodies[bi];
+            if !b.active[ei] {
+                continue;
+            }
             let (p0, p1) = (b.start_pose[ei], link_pose(b, ei));
             let turn =
                 nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();
@@ -1071,6 +1225,9 @@ impl World {
     pub fn free_update(&mut self, dt: f64) {
         let lod = self.lod;
         for b in &mut self.bodies {
+            if !lod {
+                b.awake.copy_from_slice(&b.active);
+            }
             for (k, e) in b.model.flesh.elements.iter().enumerate() {
                 let r = e.offset..e.offset + e.cylinders();
                 if lod && b.awake[k] && !b.touched[k] {
@@ -1087,24 +1244,19 @@ impl World {
                         b.awake[k] = false;
                     }
                 }
-                if b.awake[k] || !lod {
+                if b.awake[k] {
                     b.prev_len[r.clone()].copy_from_slice(&b.state.flesh.length[r]);
                 } else {
                     b.prev_len[r].copy_from_slice(&e.rest);
                 }
             }
             if dt > 0.0 {
-                let asleep = b.awake.iter().filter(|a| !**a).count() as u64;
-                let n = b.awake.len() as u64;
-                if lod {
-                    self.stats.element_updates += n - asleep;
-                    self.stats.element_updates_asleep += asleep;
-                } else {
-                    self.stats.element_updates += n;
-                }
-                let awake: &[bool] = if lod { &b.awake } else { &[] };
+                let n = b.active.iter().filter(|a| **a).count() as u64;
+                let awake = b.awake.iter().filter(|a| **a).count() as u64;
+                self.stats.element_updates += awake;
+                self.stats.element_updates_asleep += n - awake;
                 b.free
-                    .advance_some(&b.model.flesh, &mut b.state.flesh, &[], dt, awake);
+                    .advance_some(&b.model.flesh, &mut b.state.flesh, &[], dt, &b.awake);
             }
             b.locked.fill(false);
             b.touched.fill(false);
@@ -1131,6 +1283,14 @@ impl World {
     pub fn broad_phase(&mut self) {
         for (k, &(bi, ei)) in self.leaves.iter().enumerate() {
             let b = &self.bodies[bi];
+            if !b.active[ei] {
+                // An unused resolution: an empty box, which meets nothing.
+                self.boxes[k] = Aabb {
+                    min: Vec3::repeat(f64::INFINITY),
+                    max: Vec3::repeat(f64::NEG_INFINITY),
+                };
+                continue;
+            }
             let w = link_pose(b, ei);
             let lb = &b.local_box[ei];
             self.boxes[k] = lb.transformed(&w);
@@ -1165,7 +1325,9 @@ impl World {
             if self.obstacles[o].aabb.is_none() {
                 let fixed = self.lod && !self.paths[o].moves();
                 for k in 0..n {
-                    if (fixed && self.welded[k])
+                    let (bi, ei) = self.leaves[k];
+                    if !self.bodies[bi].active[ei]
+                        || (fixed && self.welded[k])
                         || self.obstacles[o].box_clear_of_plane(&self.boxes[k])
                     {
                         continue;
