@@ -88,30 +88,46 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(140, 86, 75),
 ];
 
-/// The chart as an SVG document: log–log, one line with markers per method, the Pareto front
-/// dashed, the default settings ringed, runs that blew up as crosses along the top.
-pub fn svg(c: &Chart) -> Result<String, String> {
+/// Something drawn with plotters on any backend, at a fixed size.
+pub trait Drawing {
+    fn size(&self) -> (u32, u32);
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String>;
+}
+
+/// The drawing as an SVG document.
+pub fn svg(c: &impl Drawing) -> Result<String, String> {
     let mut out = String::new();
-    draw(
-        SVGBackend::with_string(&mut out, (900, 600)).into_drawing_area(),
-        c,
-    )?;
+    c.draw(SVGBackend::with_string(&mut out, c.size()).into_drawing_area())?;
     Ok(out)
 }
 
-/// The same chart as a PNG, into a temporary file in `dir` (renamed into place by
+/// The same drawing as a PNG, into a temporary file in `dir` (renamed into place by
 /// [`write_all`]).
-pub fn png(c: &Chart, dir: &Path) -> Result<tempfile::NamedTempFile, CliError> {
+pub fn png(c: &impl Drawing, dir: &Path) -> Result<tempfile::NamedTempFile, CliError> {
     let f = tempfile::Builder::new()
         .suffix(".png")
         .tempfile_in(dir)
         .with_context(|| format!("cannot write in {}", dir.display()))?;
-    draw(
-        BitMapBackend::new(f.path(), (900, 600)).into_drawing_area(),
-        c,
-    )
-    .map_err(|e| anyhow!("cannot draw {}: {e}", f.path().display()))?;
+    c.draw(BitMapBackend::new(f.path(), c.size()).into_drawing_area())
+        .map_err(|e| anyhow!("cannot draw {}: {e}", f.path().display()))?;
     Ok(f)
+}
+
+/// The chart: log–log, one line with markers per method, the Pareto front dashed, the
+/// default settings ringed, runs that blew up as crosses along the top.
+impl Drawing for Chart {
+    fn size(&self) -> (u32, u32) {
+        (900, 600)
+    }
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String> {
+        draw(root, self)
+    }
 }
 
 fn draw<DB: DrawingBackend>(
@@ -250,27 +266,16 @@ fn heat_map_size(h: &HeatMap) -> (u32, u32) {
     )
 }
 
-pub fn heat_map_svg(h: &HeatMap) -> Result<String, String> {
-    let mut out = String::new();
-    draw_heat_map(
-        SVGBackend::with_string(&mut out, heat_map_size(h)).into_drawing_area(),
-        h,
-    )?;
-    Ok(out)
-}
-
-/// The heat map as a PNG in a temporary file in `dir` (renamed into place by [`write_all`]).
-pub fn heat_map_png(h: &HeatMap, dir: &Path) -> Result<tempfile::NamedTempFile, CliError> {
-    let f = tempfile::Builder::new()
-        .suffix(".png")
-        .tempfile_in(dir)
-        .with_context(|| format!("cannot write in {}", dir.display()))?;
-    draw_heat_map(
-        BitMapBackend::new(f.path(), heat_map_size(h)).into_drawing_area(),
-        h,
-    )
-    .map_err(|e| anyhow!("cannot draw {}: {e}", f.path().display()))?;
-    Ok(f)
+impl Drawing for HeatMap {
+    fn size(&self) -> (u32, u32) {
+        heat_map_size(self)
+    }
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String> {
+        draw_heat_map(root, self)
+    }
 }
 
 fn draw_heat_map<DB: DrawingBackend>(

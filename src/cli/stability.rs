@@ -433,13 +433,10 @@ pub fn run(a: StabilityArgs) -> Result<(), CliError> {
         ("stability.csv".to_string(), csv(&cells)),
         (
             "stability.svg".to_string(),
-            plot::heat_map_svg(&map).map_err(|e| anyhow!(e))?,
+            plot::svg(&map).map_err(|e| anyhow!(e))?,
         ),
     ];
-    let drawn = vec![(
-        "stability.png".to_string(),
-        plot::heat_map_png(&map, &a.out)?,
-    )];
+    let drawn = vec![("stability.png".to_string(), plot::png(&map, &a.out)?)];
     plot::write_all(&a.out, &files, drawn)?;
 
     println!(
