@@ -206,8 +206,9 @@ fn a_recording_cut_short_by_sigkill_keeps_its_completed_chunks() {
     assert!(n > 100, "{n}");
 }
 
-/// The node tessellates the skin only when someone needs it: without a /skin subscriber or a
-/// recording every skin time is passed over; recorded, the skin goes into the MCAP.
+/// The node does output work only when someone needs it: without a subscriber or a recording
+/// every skin time and every 100 Hz output (but /clock) is passed over; recorded, the skin goes
+/// into the MCAP.
 #[test]
 fn the_node_draws_the_skin_only_for_a_subscriber_or_a_recording() {
     let dir = tempfile::tempdir().unwrap();
@@ -237,11 +238,17 @@ fn the_node_draws_the_skin_only_for_a_subscriber_or_a_recording() {
         let skipped = rest.split_once(' ').unwrap().0;
         (sent.parse().unwrap(), skipped.parse().unwrap())
     };
+    let outputs_skipped = |summary: &str| -> u64 {
+        let s = summary.split("outputs ").nth(1).unwrap_or_else(|| panic!("{summary}"));
+        s.split_once(' ').unwrap().0.parse().unwrap()
+    };
     let alone = node(&[]);
     assert_eq!(counts(&alone), (0, 11), "{alone}"); // t = 0, 0.1, … 1.0
+    assert_eq!(outputs_skipped(&alone), 101, "{alone}"); // every 10 ms
     let recorded = node(&["--record", mcap.to_str().unwrap()]);
     let (sent, skipped) = counts(&recorded);
     assert!(sent >= 1 && skipped == 0, "{recorded}");
+    assert_eq!(outputs_skipped(&recorded), 0, "{recorded}");
     let j: serde_json::Value =
         serde_json::from_str(&run_py("read_mcap.py", &[mcap.to_str().unwrap()])).unwrap();
     let skins = j["rosbags"]["/skin"].as_array().map_or(0, |v| v.len());

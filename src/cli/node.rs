@@ -578,6 +578,8 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     // Skin messages handed to the skin thread, and skin times passed over for want of a
     // subscriber (and of a recording).
     let (mut skins_sent, mut skins_skipped) = (0u64, 0u64);
+    // Publish times passed over with no recording and no subscriber to any 100 Hz topic.
+    let mut outputs_skipped = 0u64;
     let duration = a.duration.unwrap_or(f64::INFINITY);
     eprintln!(
         "soft_skin node {}{} on domain {domain}: {} bodies, {} obstacles, step {} s, publishing \
@@ -637,17 +639,32 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         cmds.apply(&mut world);
         if rates.next_pub as f64 * rates.publish_every <= world.t + snap {
             rates.next_pub += 1;
-            // Built once: recorded by reference, then handed to the publishers.
-            let out = outputs::Snapshot::of(&world);
-            if let Some((_, o, _, r)) = rec.as_mut() {
-                o.write_snapshot(r, &world, &out)
-                    .map_err(anyhow::Error::from)?;
+            // Output work only for someone: without a recording or any subscriber to the
+            // 100 Hz topics, their messages are not even built (/clock, 8 bytes, always is:
+            // the node's own spinner reads it, and any use_sim_time peer needs it).
+            let wanted = rec.is_some()
+                || p_js.get_subscription_count(&node) > 0
+                || p_tf.get_subscription_count(&node) > 0
+                || p_contacts.get_subscription_count(&node) > 0
+                || p_wrenches.get_subscription_count(&node) > 0;
+            if !wanted {
+                outputs_skipped += 1;
+                let _ = p_clock.publish(crate::ros::msg::Clock {
+                    clock: Time::from_secs(world.t),
+                });
+            } else {
+                // Built once: recorded by reference, then handed to the publishers.
+                let out = outputs::Snapshot::of(&world);
+                if let Some((_, o, _, r)) = rec.as_mut() {
+                    o.write_snapshot(r, &world, &out)
+                        .map_err(anyhow::Error::from)?;
+                }
+                let _ = p_clock.publish(out.clock);
+                let _ = p_js.publish(out.joint_states);
+                let _ = p_tf.publish(out.tf);
+                let _ = p_contacts.publish(out.contacts);
+                let _ = p_wrenches.publish(out.wrenches);
             }
-            let _ = p_clock.publish(out.clock);
-            let _ = p_js.publish(out.joint_states);
-            let _ = p_tf.publish(out.tf);
-            let _ = p_contacts.publish(out.contacts);
-            let _ = p_wrenches.publish(out.wrenches);
         }
         if rates.next_skin as f64 * rates.skin_every <= world.t + snap {
             rates.next_skin += 1;
@@ -713,7 +730,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     println!(
         "node stopped at t = {:.3} s: {} steps ({late} late by more than a step, at worst {:.2} ms), \
          {} rollbacks, max {} contacts, skin {skins_sent} sent / {skins_skipped} skipped (no \
-         subscriber), {:.3} s wall, real-time factor {:.2}",
+         subscriber), outputs {outputs_skipped} skipped (no subscriber), {:.3} s wall, real-time factor {:.2}",
         world.t,
         world.stats.steps,
         worst_lag * 1e3,
