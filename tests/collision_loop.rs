@@ -497,3 +497,41 @@ fn automatic_resolution_refines_before_contact_and_changes_no_trajectory() {
     assert_eq!(m.markers.len(), 1);
     assert_eq!(m.markers[0].id, 0);
 }
+
+/// `bench lod` on the bundled Panda demo with the automatic resolution: it prints its figures,
+/// the two runs agree to the bit, links switched resolution and flesh slept.
+#[test]
+fn bench_lod_prints_the_same_trajectories_on_and_off() {
+    let o = soft_skin(&[
+        "bench",
+        "lod",
+        "--scene",
+        repo("urdf/panda_demo_auto.scene.toml").to_str().unwrap(),
+        "--duration",
+        "0.3",
+        "--repeats",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let field = |k: &str| -> f64 {
+        out.split_whitespace()
+            .find_map(|w| w.strip_prefix(&format!("{k}=")))
+            .unwrap_or_else(|| panic!("{k} in {out}"))
+            .parse()
+            .unwrap()
+    };
+    assert_eq!(field("max_joint_diff"), 0.0, "{out}");
+    assert_eq!(field("max_contact_force_diff_n"), 0.0, "{out}");
+    assert!(field("peak_contact_force_n") > 1.0, "{out}");
+    assert!(
+        field("refinements") >= 1.0 && field("asleep_share") > 0.5,
+        "{out}"
+    );
+    assert!(
+        field("skin_triangles_on") < field("skin_triangles_off"),
+        "{out}"
+    );
+    let bad = soft_skin(&["bench", "lod", "--duration", "0"]);
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+}

@@ -239,7 +239,10 @@ fn the_node_draws_the_skin_only_for_a_subscriber_or_a_recording() {
         (sent.parse().unwrap(), skipped.parse().unwrap())
     };
     let outputs_skipped = |summary: &str| -> u64 {
-        let s = summary.split("outputs ").nth(1).unwrap_or_else(|| panic!("{summary}"));
+        let s = summary
+            .split("outputs ")
+            .nth(1)
+            .unwrap_or_else(|| panic!("{summary}"));
         s.split_once(' ').unwrap().0.parse().unwrap()
     };
     let alone = node(&[]);
