@@ -9,7 +9,7 @@
 //!   2 cm onto the ground, 0.3 s) → error of the net ground force and of the largest
 //!   penetration (peak) against a run at 0.125 ms and 16×32, against CPU seconds per simulated second.
 
-use super::plot::{self, Series};
+use super::plot;
 use super::CliError;
 use crate::dynamics::{Integrator, State};
 use crate::flesh::spring::{explicit_step, FleshIntegrator, Propagator, SpringParams};
@@ -495,43 +495,37 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
     let sk_err = "max_joint_error_rad";
     let fl_cost = "ns_per_spring_step";
     let fl_err = "max_length_error_m";
-    let sk_chart = plot::Chart {
-        title: format!(
+    let sk_chart = plot::Chart::of(
+        format!(
             "{}: skeleton, {} s from its initial pose + {} per joint",
             body.name, a.duration, a.offset
         ),
-        x_label: "CPU s per simulated s".into(),
-        y_label: "max joint error, rad".into(),
-        series: Series::by_method(&sk),
-        front: sk_front
-            .iter()
-            .map(|&i| (sk[i].cost, sk[i].error))
-            .collect(),
-        default: sk_default.map(|i| (sk[i].cost, sk[i].error)),
-    };
-    let fl_chart = plot::Chart {
-        title: format!(
+        "CPU s per simulated s",
+        "max joint error, rad",
+        &sk,
+        &sk_front,
+        sk_default,
+    );
+    let fl_chart = plot::Chart::of(
+        format!(
             "flesh spring (k {:.0} N/m, c {:.3} N·s/m, m {:.2e} kg), 1 mm, 0.1 s",
             spring.stiffness, spring.damping, spring.mass
         ),
-        x_label: "ns per spring and step".into(),
-        y_label: "max length error, m".into(),
-        series: Series::by_method(&fl),
-        front: fl_front
-            .iter()
-            .map(|&i| (fl[i].cost, fl[i].error))
-            .collect(),
-        default: fl_default.map(|i| (fl[i].cost, fl[i].error)),
-    };
-    let contact_chart = |pts: &[Point], front: &[usize], what: &str, unit: &str| plot::Chart {
-        title: format!(
-            "contact: 2 kg block dropped 2 cm, {what} against 16x32 at {CONTACT_REF_DT} s"
-        ),
-        x_label: "CPU s per simulated s (lines: one resolution, steps 2 ms → 0.25 ms)".into(),
-        y_label: format!("{what} error, {unit}"),
-        series: Series::by_method(pts),
-        front: front.iter().map(|&i| (pts[i].cost, pts[i].error)).collect(),
-        default: c_default.map(|i| (pts[i].cost, pts[i].error)),
+        "ns per spring and step",
+        "max length error, m",
+        &fl,
+        &fl_front,
+        fl_default,
+    );
+    let contact_chart = |pts: &[Point], front: &[usize], what: &str, unit: &str| {
+        plot::Chart::of(
+            format!("contact: 2 kg block dropped 2 cm, {what} against 16x32 at {CONTACT_REF_DT} s"),
+            "CPU s per simulated s (lines: one resolution, steps 2 ms → 0.25 ms)",
+            &format!("{what} error, {unit}"),
+            pts,
+            front,
+            c_default,
+        )
     };
     let cf_chart = contact_chart(&cf, &cf_front, "peak ground force", "N");
     let cp_chart = contact_chart(&cp, &cp_front, "largest penetration", "m");

@@ -64,6 +64,28 @@ pub struct Chart {
     pub default: Option<(f64, f64)>,
 }
 
+impl Chart {
+    /// A chart of `points` (by method), with the Pareto front (indices) and the default point.
+    pub fn of(
+        title: String,
+        x_label: &str,
+        y_label: &str,
+        points: &[Point],
+        front: &[usize],
+        default: Option<usize>,
+    ) -> Chart {
+        let at = |i: usize| (points[i].cost, points[i].error);
+        Chart {
+            title,
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series: Series::by_method(points),
+            front: front.iter().map(|&i| at(i)).collect(),
+            default: default.map(at),
+        }
+    }
+}
+
 /// Decade bounds around every value (log axes).
 fn decades(v: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);

@@ -341,15 +341,19 @@ impl Body {
             z.offset..z.offset + z.cylinders(),
         );
         let fl = &mut self.state.flesh;
-        // The two ranges do not overlap: split the arrays to borrow both.
-        let (src_len, src_rate) = (fl.length[ra.clone()].to_vec(), fl.rate[ra.clone()].to_vec());
-        z.resample_from(
-            a,
-            &src_len,
-            &src_rate,
-            &mut fl.length[rz.clone()],
-            &mut fl.rate[rz.clone()],
-        );
+        // The two ranges do not overlap: split the arrays between them to borrow both (no
+        // copy, no allocation).
+        let cut = ra.start.max(rz.start);
+        let (lo_len, hi_len) = fl.length.split_at_mut(cut);
+        let (lo_rate, hi_rate) = fl.rate.split_at_mut(cut);
+        let up = |r: &std::ops::Range<usize>| r.start - cut..r.end - cut;
+        if ra.start < rz.start {
+            let (sl, sr) = (&lo_len[ra.clone()], &lo_rate[ra.clone()]);
+            z.resample_from(a, sl, sr, &mut hi_len[up(&rz)], &mut hi_rate[up(&rz)]);
+        } else {
+            let (sl, sr) = (&hi_len[up(&ra)], &hi_rate[up(&ra)]);
+            z.resample_from(a, sl, sr, &mut lo_len[rz.clone()], &mut lo_rate[rz.clone()]);
+        }
         fl.length[ra.clone()].copy_from_slice(&a.rest);
         fl.rate[ra.clone()].fill(0.0);
         self.prev_len[rz.clone()].copy_from_slice(&fl.length[rz]);
@@ -361,6 +365,14 @@ impl Body {
         self.touched[to] = self.touched[from];
         self.touched[from] = false;
         self.far[to] = 0;
+    }
+
+    /// How far any point of element `e` may have moved since the step began: its link
+    /// origin's travel plus the rotation angle times the element's reach.
+    fn travel(&self, e: usize) -> f64 {
+        let (p0, p1) = (self.start_pose[e], link_pose(self, e));
+        let turn = nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();
+        (p1.trans - p0.trans).norm() + turn * self.reach[e]
     }
 
     /// Per element: whether it is in use (false for the unused one of an automatic-resolution
@@ -1014,9 +1026,7 @@ impl World {
     fn near(&self, k: usize) -> bool {
         let (bi, ei) = self.leaves[k];
         let b = &self.bodies[bi];
-        let (p0, p1) = (b.start_pose[ei], link_pose(b, ei));
-        let turn = nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();
-        let margin = 10.0 * ((p1.trans - p0.trans).norm() + turn * b.reach[ei]) + 5e-3;
+        let margin = 10.0 * b.travel(ei) + 5e-3;
         let grown = Aabb {
             min: self.boxes[k].min.add_scalar(-margin),
             max: self.boxes[k].max.add_scalar(margin),
@@ -1067,10 +1077,7 @@ impl World {
             if !b.active[ei] {
                 continue;
             }
-            let (p0, p1) = (b.start_pose[ei], link_pose(b, ei));
-            let turn =
-                nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();
-            let travel = (p1.trans - p0.trans).norm() + turn * b.reach[ei];
+            let travel = b.travel(ei);
             let flesh = b.shortest[ei] * (1.0 - self.kernel);
             if !(travel > 0.5 * flesh) {
                 continue;
@@ -1718,6 +1725,7 @@ impl World {
             let c = self.contacts[k];
             // The deepest crushed contact of this element (contacts come grouped by element).
             let mut best: Option<(f64, usize)> = None;
+            let rot = link_pose(&self.bodies[c.body], c.element).rot;
             let mut j = k;
             while j < self.contacts.len()
                 && self.contacts[j].body == c.body
@@ -1730,7 +1738,7 @@ impl World {
                 let l = b.state.flesh.length[e.offset + cj.cylinder];
                 // How far the kernel point went into the obstacle, along its normal (a
                 // spring crushed at a slant has its kernel point less deep).
-                let axis = link_pose(b, cj.element).rot * e.axes[cj.cylinder];
+                let axis = rot * e.axes[cj.cylinder];
                 let crush = (kf * e.rest[cj.cylinder] - l) * (-axis.dot(&cj.normal)).max(0.0);
                 if crush > 0.0 && best.is_none_or(|(d, _)| crush > d) {
                     best = Some((crush, j));
