@@ -188,9 +188,10 @@ fn a_recording_cut_short_by_sigkill_keeps_its_completed_chunks() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    // Wait until a few chunks (256 KiB each) are on disk, then SIGKILL.
+    // Wait until a few chunks (~0.35 MB each compressed, one /skin message and ~10 ticks) are on
+    // disk, then SIGKILL.
     let t0 = std::time::Instant::now();
-    while std::fs::metadata(&mcap).map(|m| m.len()).unwrap_or(0) < 1_000_000 {
+    while std::fs::metadata(&mcap).map(|m| m.len()).unwrap_or(0) < 1_500_000 {
         assert!(t0.elapsed().as_secs() < 60, "the recording does not grow");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
@@ -201,9 +202,29 @@ fn a_recording_cut_short_by_sigkill_keeps_its_completed_chunks() {
         &[mcap.to_str().unwrap(), "--stream"],
     ))
     .unwrap();
-    let n = j["stream_count"].as_u64().unwrap();
-    println!("killed recording: {n} messages readable");
-    assert!(n > 100, "{n}");
+    // What was written before the kill is whole records and one unfinished chunk at the end;
+    // the independent reader decodes every completed chunk and stops only at that tail. (A count
+    // of messages would depend on when the kill lands: one /skin message fills a chunk.)
+    println!("killed recording: {j}");
+    let complete = j["complete_chunks"].as_u64().unwrap();
+    assert!(complete >= 2, "{j}");
+    assert_eq!(j["stream_chunks"].as_u64(), Some(complete), "{j}");
+    let tail = &j["tail"];
+    if !tail.is_null() {
+        assert!(
+            tail["opcode"] == 0x06 || tail["why"] == "header cut off",
+            "the unfinished record is a chunk: {j}"
+        );
+    }
+    let topics = &j["topics"];
+    let ticks = topics["/clock"].as_u64().unwrap();
+    assert!(ticks >= 10, "{j}");
+    // A tick's messages may straddle the last chunk boundary: one tick at most is short.
+    for topic in ["/joint_states", "/tf", "/contacts"] {
+        let n = topics[topic].as_u64().unwrap();
+        assert!(n.abs_diff(ticks) <= 1, "{topic}: {j}");
+    }
+    assert!(topics["/skin"].as_u64().unwrap() >= 1, "{j}");
 }
 
 /// The node does output work only when someone needs it: without a subscriber or a recording

@@ -5,7 +5,7 @@ mcap-ros2-support) and prints what they decoded as one JSON object:
  "agree": whether both readers decoded the same values}.
 
 Usage: python read_mcap.py FILE.mcap [--stream]   (--stream: read without the summary, as after
-a crash, and print only {"stream_count": n})
+a crash, and print what stream() returns)
 """
 
 import json
@@ -28,6 +28,53 @@ def todict(m):
     return str(m)
 
 
+def stream(path):
+    """Reads a recording cut short, as after a crash. The independent reader (mcap's
+    StreamReader, no summary) counts the messages and chunks it can decode before it stops; the
+    record framing (opcode u8, length u64 LE, body) is walked here to find what a completed
+    record is and what the tail left unfinished is."""
+    import struct
+    from mcap.stream_reader import StreamReader
+    from mcap.records import Chunk, Message
+
+    out = {"stream_count": 0, "stream_chunks": 0, "topics": {}}
+    channels = {}
+    try:
+        with open(path, "rb") as f:
+            for rec in StreamReader(f, skip_magic=False).records:
+                if isinstance(rec, Message):
+                    out["stream_count"] += 1
+                    topic = channels.get(rec.channel_id, str(rec.channel_id))
+                    out["topics"][topic] = out["topics"].get(topic, 0) + 1
+                elif hasattr(rec, "topic") and hasattr(rec, "id"):
+                    channels[rec.id] = rec.topic
+    except Exception as e:  # the cut-off tail
+        out["stream_error"] = f"{type(e).__name__}: {e}"
+    try:
+        with open(path, "rb") as f:
+            for rec in StreamReader(f, skip_magic=False, emit_chunks=True).records:
+                out["stream_chunks"] += isinstance(rec, Chunk)
+    except Exception:
+        pass
+    data = open(path, "rb").read()
+    pos, complete_chunks, tail = 8, 0, None
+    while pos < len(data):
+        if pos + 9 > len(data):
+            tail = {"offset": pos, "opcode": data[pos], "why": "header cut off"}
+            break
+        op, length = data[pos], struct.unpack_from("<Q", data, pos + 1)[0]
+        if length == 2**64 - 1 or pos + 9 + length > len(data):
+            why = "length not written" if length == 2**64 - 1 else "body cut off"
+            tail = {"offset": pos, "opcode": op, "why": why}
+            break
+        complete_chunks += op == 0x06
+        pos += 9 + length
+    out["file_bytes"] = len(data)
+    out["complete_chunks"] = complete_chunks
+    out["tail"] = tail
+    return out
+
+
 def main():
     path = sys.argv[1]
     from mcap.reader import make_reader
@@ -35,15 +82,7 @@ def main():
     from mcap.records import Message
 
     if "--stream" in sys.argv:
-        n = 0
-        try:
-            with open(path, "rb") as f:
-                for rec in StreamReader(f, skip_magic=False).records:
-                    if isinstance(rec, Message):
-                        n += 1
-        except Exception as e:  # the cut-off tail
-            print(f"stream stopped: {type(e).__name__}: {e}", file=sys.stderr)
-        print(json.dumps({"stream_count": n}))
+        print(json.dumps(stream(path)))
         return
 
     from rosbags.highlevel import AnyReader
