@@ -151,6 +151,11 @@ fn bad_sweeps_and_unwritable_outputs_are_clear_errors() {
         (vec!["--resolution", "6by12"], "is not RINGSxSAMPLES"),
         (vec!["--resolution", "1x12"], "is not RINGSxSAMPLES"),
         (
+            vec!["--resolution", "6x12,4x8,6x12"],
+            "6x12 is listed twice",
+        ),
+        (vec!["--dt", "1e-3,2e-3,1e-3"], "0.001 s is listed twice"),
+        (
             vec!["--contact-dt", "3e-3"],
             "dividing the 0.002 s sampling period",
         ),

@@ -67,12 +67,16 @@ const CONTACT_SAMPLE: f64 = 0.002;
 const CONTACT_REF_DT: f64 = 1.25e-4;
 const CONTACT_REF_RES: (usize, usize) = (16, 32);
 
-/// A sweep's values: positive, finite, each dividing the sampling period.
+/// A sweep's values: positive, finite, each dividing the sampling period, none twice. (A
+/// sweep is a set of points, charted in order of step: the order given does not matter.)
 fn check_steps(name: &str, v: &[f64], period: f64) -> Result<(), CliError> {
     if v.is_empty() {
         return Err(anyhow!("--{name}: no step sizes given").into());
     }
-    for &dt in v {
+    for (i, &dt) in v.iter().enumerate() {
+        if v[..i].contains(&dt) {
+            return Err(anyhow!("--{name}: {dt} s is listed twice").into());
+        }
         let n = period / dt;
         if !(dt > 0.0 && dt.is_finite()) || (n - n.round()).abs() > 1e-9 {
             return Err(anyhow!(
@@ -84,12 +88,13 @@ fn check_steps(name: &str, v: &[f64], period: f64) -> Result<(), CliError> {
     Ok(())
 }
 
-/// `RxS` → (rings, samples), each at least 2 and 3, at most 64 and 128.
+/// `RxS` → (rings, samples), each at least 2 and 3, at most 64 and 128, none twice.
 fn parse_resolution(v: &[String]) -> Result<Vec<(usize, usize)>, CliError> {
     if v.is_empty() {
         return Err(anyhow!("--resolution: none given").into());
     }
-    v.iter()
+    let parsed = v
+        .iter()
         .map(|r| {
             let bad = || anyhow!("--resolution: '{r}' is not RINGSxSAMPLES (2…64 x 3…128)");
             let (a, b) = r.split_once('x').ok_or_else(bad)?;
@@ -102,7 +107,13 @@ fn parse_resolution(v: &[String]) -> Result<Vec<(usize, usize)>, CliError> {
             }
             Ok((a, b))
         })
-        .collect()
+        .collect::<Result<Vec<_>, CliError>>()?;
+    for (i, r) in parsed.iter().enumerate() {
+        if parsed[..i].contains(r) {
+            return Err(anyhow!("--resolution: {}x{} is listed twice", r.0, r.1).into());
+        }
+    }
+    Ok(parsed)
 }
 
 /// The block drop at one step and resolution: the largest net ground force in each 2 ms, the
