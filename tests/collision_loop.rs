@@ -535,3 +535,88 @@ fn bench_lod_prints_the_same_trajectories_on_and_off() {
     let bad = soft_skin(&["bench", "lod", "--duration", "0"]);
     assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
 }
+
+/// Sleeping per cylinder: a block resting on the ground keeps its element awake (it touches the
+/// ground every step), but its cylinders away from the ground come to rest and are not updated;
+/// kicked over, it lands on another face, whose cylinders (asleep until then) take the contact.
+/// The run with the level of detail off gives the same trajectory: a sleeping cylinder is
+/// within 1 nm of rest and nothing touches it.
+#[test]
+fn cylinders_at_rest_and_untouched_sleep_until_a_contact_moves_them() {
+    let scene = repo("urdf/block_drop.scene.toml");
+    let mut on = World::from_scene(&scene).unwrap();
+    let mut off = World::from_scene(&scene).unwrap();
+    off.set_level_of_detail(false);
+    let mut max_diff: f64 = 0.0;
+    let run = |on: &mut World, off: &mut World, until: f64, max_diff: &mut f64| {
+        while on.t < until - 1e-9 {
+            on.step().unwrap();
+            off.step().unwrap();
+            assert_eq!(on.t, off.t, "the two take the same steps");
+            for (a, b) in on.bodies[0].state.q.iter().zip(&off.bodies[0].state.q) {
+                *max_diff = max_diff.max((a - b).abs());
+            }
+        }
+    };
+    run(&mut on, &mut off, 1.0, &mut max_diff);
+    let settled = on.stats;
+    run(&mut on, &mut off, 1.5, &mut max_diff);
+    let rested = on.stats;
+    assert!(!on.contacts.is_empty(), "it rests on the ground");
+    // Over the last 0.5 s: the element is never asleep, most of its cylinders are.
+    let (done, asleep) = (
+        rested.cylinder_updates - settled.cylinder_updates,
+        rested.cylinder_updates_asleep - settled.cylinder_updates_asleep,
+    );
+    println!(
+        "resting: {asleep} of {} cylinder updates asleep",
+        done + asleep
+    );
+    assert_eq!(
+        rested.element_updates_asleep,
+        settled.element_updates_asleep
+    );
+    assert!(asleep > done, "{asleep} asleep, {done} done");
+    assert_eq!(off.stats.cylinder_updates_asleep, 0);
+    // The sleepers are exactly at rest, and none is in contact.
+    let e = &on.bodies[0].model.flesh.elements[0];
+    let fl = &on.bodies[0].state.flesh;
+    let sleepers: Vec<usize> = (0..e.cylinders())
+        .filter(|&i| fl.length[e.offset + i] == e.rest[i] && fl.rate[e.offset + i] == 0.0)
+        .collect();
+    assert!(
+        sleepers.len() > e.cylinders() / 2,
+        "{} of {}",
+        sleepers.len(),
+        e.cylinders()
+    );
+    assert!(on.contacts.iter().all(|c| !sleepers.contains(&c.cylinder)));
+
+    // Kicked up and spun about x, it tumbles: the sleepers meet the ground, and the run with
+    // the level of detail off still gives the same trajectory.
+    let names = on.bodies[0].model.v_names();
+    for w in [&mut on, &mut off] {
+        let v = &mut w.bodies[0].state.v;
+        v[names.iter().position(|n| n == "base_vz").unwrap()] = 1.5;
+        v[names.iter().position(|n| n == "base_wx").unwrap()] = 12.0;
+    }
+    let mut woken = std::collections::BTreeSet::new();
+    while on.t < 3.0 - 1e-9 {
+        let next = on.t + 1e-3;
+        run(&mut on, &mut off, next, &mut max_diff);
+        woken.extend(
+            on.contacts
+                .iter()
+                .map(|c| c.cylinder)
+                .filter(|i| sleepers.contains(i)),
+        );
+    }
+    println!(
+        "kicked: {} of {} sleepers met the ground, max |Δq| against LOD off {max_diff:e}",
+        woken.len(),
+        sleepers.len()
+    );
+    assert!(woken.len() > 10, "{woken:?}");
+    assert!(!on.contacts.is_empty(), "it rests on the ground again");
+    assert!(max_diff < 1e-9, "{max_diff:e}");
+}

@@ -1,5 +1,6 @@
 //! The flesh layers against independent facts: propagation modes (volume/area), the B-spline
-//! skin's continuity and closure, and the free update's exactness inside a whole element.
+//! skin's continuity and closure, the free update's exactness inside a whole element, and
+//! that skipping the cylinders at rest changes nothing.
 
 use soft_skin::dynamics::spatial::Vec3;
 use soft_skin::flesh::skin::basis;
@@ -251,5 +252,45 @@ fn free_update_of_an_element_is_exact_at_any_step() {
     }
     for (x, y) in a.length.iter().zip(&b.length) {
         assert!((x - y).abs() < 1e-12 * x.abs(), "{x} vs {y}");
+    }
+}
+
+/// Sleeping cylinders: with no force, a cylinder exactly at rest stays exactly there under
+/// every method, so skipping the resting ones of an element gives the full update bit for bit,
+/// and the skipped ones are counted.
+#[test]
+fn skipping_cylinders_at_rest_changes_nothing() {
+    use soft_skin::flesh::FleshIntegrator;
+    let e = tube(4, 8, 0.05, 0.2, PropagationMode::Intuitive { kappa: -0.3 });
+    let flesh = Flesh {
+        cylinders: e.cylinders(),
+        elements: vec![e],
+    };
+    let mut a = flesh.rest_state();
+    // Every third cylinder deformed, the others (runs of two) exactly at rest.
+    for (i, (l, v)) in a.length.iter_mut().zip(a.rate.iter_mut()).enumerate() {
+        if i % 3 == 0 {
+            *l *= 1.0 + 0.05 * (i as f64).cos();
+            *v = 0.1 * (i as f64).sin();
+        }
+    }
+    for method in [
+        FleshIntegrator::ClosedForm,
+        FleshIntegrator::ExplicitEuler,
+        FleshIntegrator::SemiImplicitEuler,
+        FleshIntegrator::Rk4,
+    ] {
+        let (mut full, mut skip) = (a.clone(), a.clone());
+        let mut fa = FreeUpdate::with_method(&flesh, method);
+        let mut fb = FreeUpdate::with_method(&flesh, method);
+        for _ in 0..5 {
+            let n_full = fa.advance_some(&flesh, &mut full, &[], 1e-4, &[], &[]);
+            let n_skip = fb.advance_some(&flesh, &mut skip, &[], 1e-4, &[true], &[true]);
+            assert_eq!(n_full, flesh.cylinders as u64);
+            assert_eq!(n_skip, flesh.cylinders.div_ceil(3) as u64, "{method:?}");
+        }
+        assert_eq!(full.length, skip.length, "{method:?}");
+        assert_eq!(full.rate, skip.rate, "{method:?}");
+        assert_ne!(full.length, a.length, "{method:?}: the deformed ones moved");
     }
 }

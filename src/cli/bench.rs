@@ -297,9 +297,11 @@ fn lod(a: LodArgs) -> Result<(), CliError> {
         .fold(0.0f64, f64::max);
     let asleep = s_on.element_updates_asleep as f64
         / (s_on.element_updates + s_on.element_updates_asleep).max(1) as f64;
+    let cylinders_asleep = s_on.cylinder_updates_asleep as f64
+        / (s_on.cylinder_updates + s_on.cylinder_updates_asleep).max(1) as f64;
     println!(
         "lod_on_us_per_step={:.2} lod_off_us_per_step={:.2} speedup={:.3} steps_on={} steps_off={} \
-         asleep_share={:.3} refinements={} coarsenings={} fine_share={:.3} max_joint_diff={:.3e} \
+         asleep_share={:.3} cylinders_asleep_share={:.3} refinements={} coarsenings={} fine_share={:.3} max_joint_diff={:.3e} \
          max_contact_force_diff_n={:.3e} peak_contact_force_n={:.2} skin_on_ms={:.3} skin_off_ms={:.3} \
          skin_speedup={:.3} skin_triangles_on={:.0} skin_triangles_off={:.0}",
         cpu_on * 1e6 / s_on.steps.max(1) as f64,
@@ -308,6 +310,7 @@ fn lod(a: LodArgs) -> Result<(), CliError> {
         s_on.steps,
         s_off.steps,
         asleep,
+        cylinders_asleep,
         s_on.refinements,
         s_on.coarsenings,
         fine_share,

@@ -76,11 +76,13 @@ impl FreeUpdate {
     /// under the radial force `force` (N, one per cylinder, + outward; empty: none); or
     /// `method`'s fixed-step approximation of it.
     pub fn advance(&mut self, flesh: &Flesh, state: &mut FleshState, force: &[f64], dt: f64) {
-        self.advance_some(flesh, state, force, dt, &[]);
+        self.advance_some(flesh, state, force, dt, &[], &[]);
     }
 
     /// [`Self::advance`] for the elements `awake` flags (empty: all); the others are left as
-    /// they are.
+    /// they are. In an element `resting` flags (empty: none), with no force, the cylinders
+    /// exactly at rest are skipped: they would stay exactly there. Returns how many cylinders
+    /// were updated.
     pub fn advance_some(
         &mut self,
         flesh: &Flesh,
@@ -88,39 +90,77 @@ impl FreeUpdate {
         force: &[f64],
         dt: f64,
         awake: &[bool],
-    ) {
+        resting: &[bool],
+    ) -> u64 {
         if self.method == FleshIntegrator::ClosedForm && dt != self.dt {
             for (p, e) in self.props.iter_mut().zip(&flesh.elements) {
                 *p = e.propagator(dt);
             }
             self.dt = dt;
         }
+        let mut updated = 0;
         for (k, (e, p)) in flesh.elements.iter().zip(&self.props).enumerate() {
             if !awake.get(k).copied().unwrap_or(true) {
                 continue;
             }
             let r = e.offset..e.offset + e.cylinders();
             let f = force.get(r.clone()).unwrap_or(&[]);
-            if self.method == FleshIntegrator::ClosedForm {
-                spring::advance_all(
-                    p,
-                    1.0 / e.spring.stiffness,
-                    &e.rest,
-                    &mut state.length[r.clone()],
-                    &mut state.rate[r],
-                    f,
-                );
-            } else {
-                spring::advance_all_explicit(
-                    self.method,
-                    &e.spring,
-                    dt,
-                    &e.rest,
-                    &mut state.length[r.clone()],
-                    &mut state.rate[r],
-                    f,
-                );
+            if !(f.is_empty() && resting.get(k).copied().unwrap_or(false)) {
+                self.advance_run(e, p, dt, 0..e.cylinders(), state, f);
+                updated += e.cylinders() as u64;
+                continue;
             }
+            // The runs of moving cylinders, each as one straight loop.
+            let o = r.start;
+            let moving =
+                |s: &FleshState, i: usize| s.length[o + i] != e.rest[i] || s.rate[o + i] != 0.0;
+            let mut i = 0;
+            while i < e.cylinders() {
+                if !moving(state, i) {
+                    i += 1;
+                    continue;
+                }
+                let start = i;
+                while i < e.cylinders() && moving(state, i) {
+                    i += 1;
+                }
+                self.advance_run(e, p, dt, start..i, state, &[]);
+                updated += (i - start) as u64;
+            }
+        }
+        updated
+    }
+
+    /// Cylinders `run` (indices within element `e`) over `dt`.
+    fn advance_run(
+        &self,
+        e: &Element,
+        p: &Propagator,
+        dt: f64,
+        run: std::ops::Range<usize>,
+        state: &mut FleshState,
+        f: &[f64],
+    ) {
+        let g = e.offset + run.start..e.offset + run.end;
+        if self.method == FleshIntegrator::ClosedForm {
+            spring::advance_all(
+                p,
+                1.0 / e.spring.stiffness,
+                &e.rest[run],
+                &mut state.length[g.clone()],
+                &mut state.rate[g],
+                f,
+            );
+        } else {
+            spring::advance_all_explicit(
+                self.method,
+                &e.spring,
+                dt,
+                &e.rest[run],
+                &mut state.length[g.clone()],
+                &mut state.rate[g],
+                f,
+            );
         }
     }
 }

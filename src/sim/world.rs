@@ -80,6 +80,7 @@ struct Saved {
     in_contact: bool,
     awake: Vec<bool>,
     touched: Vec<bool>,
+    locked: Vec<bool>,
 }
 
 /// One coated robot of the scene.
@@ -108,7 +109,8 @@ pub struct Body {
     free: FreeUpdate,
     aux: Scratch,
     impulses: Impulses,
-    /// Cylinders already deformed this step (by a contact or its propagation).
+    /// Cylinders already deformed this step (by a contact or its propagation); between
+    /// detections, those the last detection deformed (in contact: they do not sleep).
     locked: Vec<bool>,
     work: Vec<f64>,
     /// Envelope triangles of each element (topology, fixed: `0..n` its sample points, `n`,
@@ -137,6 +139,9 @@ pub struct Body {
     /// the free update until a contact wakes it); and it had a contact at the last detection.
     awake: Vec<bool>,
     touched: Vec<bool>,
+    /// Per element, this step: some of its cylinders sleep (exactly at rest, not in contact)
+    /// and are skipped by the free update.
+    resting: Vec<bool>,
     /// Per element: in use (one of each automatic-resolution pair is); and, for a fine
     /// element in use, how many steps in a row nothing was near it.
     active: Vec<bool>,
@@ -253,6 +258,10 @@ pub struct Stats {
     /// Element updates done and skipped (asleep) by the free update.
     pub element_updates: u64,
     pub element_updates_asleep: u64,
+    /// Cylinder updates done and skipped (asleep: in a sleeping element, or at rest and not
+    /// in contact in an awake one).
+    pub cylinder_updates: u64,
+    pub cylinder_updates_asleep: u64,
     /// Automatic resolution: switches to the fine flesh and back.
     pub refinements: u64,
     pub coarsenings: u64,
@@ -648,6 +657,7 @@ impl World {
                 in_contact: false,
                 awake: vec![true; model.flesh.elements.len()],
                 touched: vec![false; model.flesh.elements.len()],
+                locked: vec![false; state.flesh.length.len()],
             };
             bodies.push(Body {
                 name: b.name.clone(),
@@ -722,6 +732,7 @@ impl World {
                     .map(|e| !matches!(e.variant, Variant::Fine(_)))
                     .collect(),
                 touched: vec![false; model.flesh.elements.len()],
+                resting: vec![false; model.flesh.elements.len()],
                 active: model
                     .flesh
                     .elements
@@ -1109,6 +1120,7 @@ impl World {
             s.in_contact = b.in_contact;
             s.awake.copy_from_slice(&b.awake);
             s.touched.copy_from_slice(&b.touched);
+            s.locked.copy_from_slice(&b.locked);
             for f in &mut b.forces {
                 f.at_step_start = f.at_start;
             }
@@ -1134,6 +1146,7 @@ impl World {
             b.in_contact = s.in_contact;
             b.awake.copy_from_slice(&s.awake);
             b.touched.copy_from_slice(&s.touched);
+            b.locked.copy_from_slice(&s.locked);
         }
         self.t = self.saved_t;
         self.obstacle_power = self.saved_obstacle_power;
@@ -1226,29 +1239,41 @@ impl World {
     }
 
     /// Step 2: the free motion of every cylinder over the step. With the level of detail on,
-    /// an element that had no contact at the last detection and whose cylinders are all
-    /// within `SLEEP_LENGTH` of rest (rates within `SLEEP_RATE`) is put at rest exactly and
-    /// sleeps: skipped here until a contact wakes it.
+    /// a cylinder not in contact at the last detection that is within `SLEEP_LENGTH` of rest
+    /// (rate within `SLEEP_RATE`) is put at rest exactly and sleeps: skipped here (at rest
+    /// with no force it would stay exactly there) until a contact or its propagation moves it.
+    /// An element with no contact and all its cylinders asleep is skipped whole.
     pub fn free_update(&mut self, dt: f64) {
         let lod = self.lod;
         for b in &mut self.bodies {
             if !lod {
                 b.awake.copy_from_slice(&b.active);
             }
+            let mut cylinders = 0;
             for (k, e) in b.model.flesh.elements.iter().enumerate() {
                 let r = e.offset..e.offset + e.cylinders();
-                if lod && b.awake[k] && !b.touched[k] {
-                    let len = &b.state.flesh.length[r.clone()];
-                    let rate = &b.state.flesh.rate[r.clone()];
-                    let still = len
-                        .iter()
-                        .zip(&e.rest)
-                        .all(|(l, l0)| (l - l0).abs() < SLEEP_LENGTH)
-                        && rate.iter().all(|v| v.abs() < SLEEP_RATE);
-                    if still {
-                        b.state.flesh.length[r.clone()].copy_from_slice(&e.rest);
-                        b.state.flesh.rate[r.clone()].fill(0.0);
+                b.resting[k] = false;
+                if b.active[k] {
+                    cylinders += e.cylinders() as u64;
+                }
+                if lod && b.awake[k] {
+                    let len = &mut b.state.flesh.length[r.clone()];
+                    let rate = &mut b.state.flesh.rate[r.clone()];
+                    let locked = &b.locked[r.clone()];
+                    let mut still = 0;
+                    for (((l, v), l0), in_contact) in
+                        len.iter_mut().zip(rate.iter_mut()).zip(&e.rest).zip(locked)
+                    {
+                        if !in_contact && (*l - l0).abs() < SLEEP_LENGTH && v.abs() < SLEEP_RATE {
+                            *l = *l0;
+                            *v = 0.0;
+                            still += 1;
+                        }
+                    }
+                    if still == e.cylinders() && !b.touched[k] {
                         b.awake[k] = false;
+                    } else {
+                        b.resting[k] = still > 0;
                     }
                 }
                 if b.awake[k] {
@@ -1262,8 +1287,16 @@ impl World {
                 let awake = b.awake.iter().filter(|a| **a).count() as u64;
                 self.stats.element_updates += awake;
                 self.stats.element_updates_asleep += n - awake;
-                b.free
-                    .advance_some(&b.model.flesh, &mut b.state.flesh, &[], dt, &b.awake);
+                let updated = b.free.advance_some(
+                    &b.model.flesh,
+                    &mut b.state.flesh,
+                    &[],
+                    dt,
+                    &b.awake,
+                    &b.resting,
+                );
+                self.stats.cylinder_updates += updated;
+                self.stats.cylinder_updates_asleep += cylinders.saturating_sub(updated);
             }
             b.locked.fill(false);
             b.touched.fill(false);
