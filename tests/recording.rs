@@ -202,18 +202,20 @@ fn a_recording_cut_short_by_sigkill_keeps_its_completed_chunks() {
         &[mcap.to_str().unwrap(), "--stream"],
     ))
     .unwrap();
-    // What was written before the kill is whole records and one unfinished chunk at the end;
+    // What was written before the kill is whole records and one unfinished record at the end;
     // the independent reader decodes every completed chunk and stops only at that tail. (A count
     // of messages would depend on when the kill lands: one /skin message fills a chunk.)
     println!("killed recording: {j}");
     let complete = j["complete_chunks"].as_u64().unwrap();
     assert!(complete >= 2, "{j}");
     assert_eq!(j["stream_chunks"].as_u64(), Some(complete), "{j}");
+    // Unfinished: the chunk being written, or the message indexes that follow a chunk (the
+    // writes are buffered, so the file may end at any byte).
     let tail = &j["tail"];
     if !tail.is_null() {
         assert!(
-            tail["opcode"] == 0x06 || tail["why"] == "header cut off",
-            "the unfinished record is a chunk: {j}"
+            tail["opcode"] == 0x06 || tail["opcode"] == 0x07 || tail["why"] == "header cut off",
+            "the unfinished record is a chunk or its index: {j}"
         );
     }
     let topics = &j["topics"];
