@@ -326,7 +326,7 @@ fn panda_pushing_a_box_balances_its_torque() {
     assert!(!w.contacts.is_empty(), "the hand is off the box");
     let b = &w.bodies[0];
     let q1 = b.state.q[0];
-    let hold = b.hold_kp[0] * (b.hold_q[0] - q1);
+    let hold = b.control().kp[0] * (b.control().q_ref[0] - q1);
     let cmd = b.torque[0];
     let contact: f64 = w.contacts.iter().map(|c| c.point.cross(&c.force).z).sum();
     let v = b.state.v.amax();
@@ -619,4 +619,48 @@ fn cylinders_at_rest_and_untouched_sleep_until_a_contact_moves_them() {
     assert!(woken.len() > 10, "{woken:?}");
     assert!(!on.contacts.is_empty(), "it rests on the ground again");
     assert!(max_diff < 1e-9, "{max_diff:e}");
+}
+
+/// Gravity compensation and the joint hold are evaluated at every integrator stage, so RK4
+/// stays fourth order on a held, compensated arm: the Panda (no obstacles, hold, a torque on
+/// joint 1, an initial swing) at 2, 1 and 0.5 ms against 1/16 ms. (With them computed once per
+/// step and held, RK4 was first order: 0.045 rad in 1 s at 1 ms.) The fingers are held off
+/// their limits: a stop is not smooth.
+#[test]
+fn rk4_stays_fourth_order_with_gravity_compensation_and_a_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let at = |dt: f64| {
+        let scene = write_scene(
+            dir.path(),
+            &format!("held_{dt}.scene.toml"),
+            &format!(
+                "dt = {dt}\nadaptive = false\nduration = 0.5\n[[body]]\nname = \"panda\"\n\
+                 urdf = \"URDF/panda.urdf\"\ngravity_compensation = true\n\
+                 q0 = {{ panda_joint2 = -0.785, panda_joint4 = -2.356, panda_joint6 = 1.571, \
+                 panda_finger_joint1 = 0.02, panda_finger_joint2 = 0.02 }}\n\
+                 v0 = {{ panda_joint1 = 0.5, panda_joint4 = 0.8 }}\n\
+                 hold_stiffness = {{ panda_joint1 = 50, panda_joint2 = 600, panda_joint4 = 600, \
+                 panda_joint6 = 150, panda_finger_joint1 = 100, panda_finger_joint2 = 100 }}\n\
+                 hold_damping = {{ panda_joint1 = 10, panda_joint2 = 30, panda_joint4 = 20, \
+                 panda_joint6 = 3, panda_finger_joint1 = 2, panda_finger_joint2 = 2 }}\n\
+                 torque = {{ panda_joint1 = -5.0 }}\n"
+            ),
+        );
+        let mut w = World::from_scene(&scene).unwrap();
+        while w.t < 0.5 - 1e-9 {
+            w.step().unwrap();
+        }
+        assert!(w.contacts.is_empty() && w.flesh_contacts.is_empty());
+        assert_eq!(
+            w.stats.limit_stops, 0,
+            "no joint reaches a limit (a stop is not smooth)"
+        );
+        w.bodies[0].state.q.clone()
+    };
+    let reference = at(1.0 / 16_000.0);
+    let err = |dt: f64| (at(dt) - &reference).amax();
+    let (e2, e1, e05) = (err(2e-3), err(1e-3), err(5e-4));
+    println!("held Panda, RK4: error {e2:.3e} / {e1:.3e} / {e05:.3e} rad at 2 / 1 / 0.5 ms");
+    assert!(e1 < 1e-7, "{e1}");
+    assert!(e2 / e1 > 10.0 && e1 / e05 > 10.0, "{e2} {e1} {e05}");
 }

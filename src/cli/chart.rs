@@ -267,7 +267,7 @@ fn skeleton_run(
         dt,
         steps,
         output_every: (SAMPLE / dt).round() as u64,
-        gravity_compensation: body.gravity_compensation,
+        gravity_compensation: body.gravity_compensation(),
     };
     let mut rows = Vec::new();
     let t0 = cpu_s();

@@ -4,7 +4,7 @@
 //! before children. The floating base is a 6-DOF joint whose articulated inertia is solved
 //! directly (6x6 Cholesky).
 
-use super::spatial::{Force, Motion};
+use super::spatial::{Force, Motion, Vec3};
 use super::{joint_frame_and_velocity, Inputs, Scratch, State};
 use crate::model::{JointMotion, Model};
 use nalgebra::{Matrix6, Vector6};
@@ -15,6 +15,7 @@ use nalgebra::{Matrix6, Vector6};
 pub fn aba(model: &Model, state: &State, inputs: &Inputs, scratch: &mut Scratch) {
     aba_parts(
         model,
+        &model.gravity,
         state.q.as_slice(),
         state.v.as_slice(),
         inputs.tau.as_slice(),
@@ -24,8 +25,11 @@ pub fn aba(model: &Model, state: &State, inputs: &Inputs, scratch: &mut Scratch)
     )
 }
 
+/// [`aba`] on slices, with gravity `gravity` (the model's, or zero where gravity compensation
+/// cancels it on every coordinate).
 pub(crate) fn aba_parts(
     model: &Model,
+    gravity: &Vec3,
     q: &[f64],
     v: &[f64],
     tau: &[f64],
@@ -34,7 +38,7 @@ pub(crate) fn aba_parts(
     s: &mut Scratch,
 ) {
     let n = model.bodies.len();
-    let gravity_acc = Motion::new(nalgebra::Vector3::zeros(), -model.gravity);
+    let gravity_acc = Motion::new(nalgebra::Vector3::zeros(), -gravity);
     // Pass 1: kinematics and bias terms, root to leaves.
     for i in 0..n {
         let b = &model.bodies[i];
@@ -161,7 +165,16 @@ pub fn singular_joint(model: &Model) -> Option<(usize, f64)> {
     let mut s = Scratch::new(model);
     let q = model.neutral_q();
     let z = vec![0.0; model.nv];
-    aba_parts(model, q.as_slice(), &z, &z, &[], &[], &mut s);
+    aba_parts(
+        model,
+        &model.gravity,
+        q.as_slice(),
+        &z,
+        &z,
+        &[],
+        &[],
+        &mut s,
+    );
     for (i, b) in model.bodies.iter().enumerate() {
         if b.motion == JointMotion::Free {
             let m = s.ia[i].to_matrix6();

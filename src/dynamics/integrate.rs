@@ -7,6 +7,7 @@
 //! which keeps the method fourth order and the quaternion unit.
 
 use super::aba::aba_parts;
+use super::spatial::Vec3;
 use super::{base_quaternion, passive_forces, Inputs, Scratch, State};
 use crate::model::{JointMotion, Model};
 use nalgebra::{DVector, UnitQuaternion, Vector3};
@@ -41,11 +42,84 @@ impl std::str::FromStr for Integrator {
     }
 }
 
+/// Joint torques that depend on the state, evaluated at every integrator stage (so that RK4
+/// stays fourth order with them): gravity compensation (g(q) added on every coordinate, which
+/// is gravity cancelled: the dynamics run without it) and a joint-space hold
+/// `kp (q_ref − q) − kd v` on the 1-DOF joints (gains 0 where unheld).
+#[derive(Clone, Debug, Default)]
+pub struct JointControl {
+    pub gravity_compensation: bool,
+    /// Per velocity index; empty: no hold.
+    pub kp: DVector<f64>,
+    pub kd: DVector<f64>,
+    /// Laid out like `q`.
+    pub q_ref: DVector<f64>,
+}
+
+impl JointControl {
+    /// Whether a hold is set.
+    pub fn holds(&self) -> bool {
+        !self.kp.is_empty()
+    }
+
+    /// Adds the hold's torques at `(q, v)` to `tau`.
+    pub fn add_hold(&self, model: &Model, q: &[f64], v: &[f64], tau: &mut DVector<f64>) {
+        if !self.holds() {
+            return;
+        }
+        for j in &model.bodies {
+            if j.nv() == 1 {
+                let (iq, iv) = (j.idx_q, j.idx_v);
+                tau[iv] += self.kp[iv] * (self.q_ref[iq] - q[iq]) - self.kd[iv] * v[iv];
+            }
+        }
+    }
+
+    /// The hold's elastic energy ½ Σ kp (q − q_ref)², J.
+    pub fn hold_energy(&self, model: &Model, q: &[f64]) -> f64 {
+        if !self.holds() {
+            return 0.0;
+        }
+        model
+            .bodies
+            .iter()
+            .filter(|j| j.nv() == 1)
+            .map(|j| 0.5 * self.kp[j.idx_v] * (q[j.idx_q] - self.q_ref[j.idx_q]).powi(2))
+            .sum()
+    }
+
+    /// The work of the hold's dampers from `(q0, v0)` to `(q1, v1)`, J (≤ 0): −kd v̄ Δq with
+    /// v̄ the mean rate, exact to second order.
+    pub fn damper_work(
+        &self,
+        model: &Model,
+        q0: &[f64],
+        v0: &[f64],
+        q1: &[f64],
+        v1: &[f64],
+    ) -> f64 {
+        if !self.holds() {
+            return 0.0;
+        }
+        model
+            .bodies
+            .iter()
+            .filter(|j| j.nv() == 1)
+            .map(|j| {
+                let (iq, iv) = (j.idx_q, j.idx_v);
+                -self.kd[iv] * 0.5 * (v0[iv] + v1[iv]) * (q1[iq] - q0[iq])
+            })
+            .sum()
+    }
+}
+
 /// Advances a [`State`] over a [`Model`]; holds every buffer a step needs, so that stepping
 /// allocates nothing.
 #[derive(Clone, Debug)]
 pub struct Stepper {
     pub integrator: Integrator,
+    /// The state-dependent joint torques (none by default).
+    pub control: JointControl,
     pub scratch: Scratch,
     q_stage: DVector<f64>,
     v_stage: DVector<f64>,
@@ -62,6 +136,7 @@ impl Stepper {
         let z = || DVector::zeros(model.nv);
         Self {
             integrator,
+            control: JointControl::default(),
             scratch: Scratch::new(model),
             q_stage: DVector::zeros(model.nq),
             v_stage: z(),
@@ -72,7 +147,15 @@ impl Stepper {
         }
     }
 
-    /// One step of `dt` seconds with inputs held constant.
+    pub fn with_control(model: &Model, integrator: Integrator, control: JointControl) -> Self {
+        Self {
+            control,
+            ..Self::new(model, integrator)
+        }
+    }
+
+    /// One step of `dt` seconds with inputs held constant (and `control` evaluated at every
+    /// stage).
     pub fn step(&mut self, model: &Model, state: &mut State, inputs: &Inputs, dt: f64) {
         match self.integrator {
             Integrator::Rk4 => self.step_rk4(model, state, inputs, dt),
@@ -98,8 +181,16 @@ impl Stepper {
         passive_forces(model, v, &mut self.passive);
         self.tau_total.copy_from(&inputs.tau);
         self.tau_total += &self.passive;
+        self.control
+            .add_hold(model, q.as_slice(), v.as_slice(), &mut self.tau_total);
+        let gravity = if self.control.gravity_compensation {
+            Vec3::zeros()
+        } else {
+            model.gravity
+        };
         aba_parts(
             model,
+            &gravity,
             q.as_slice(),
             v.as_slice(),
             self.tau_total.as_slice(),

@@ -15,7 +15,7 @@ pub mod kinematics;
 pub mod rnea;
 pub mod spatial;
 
-pub use integrate::{Integrator, Stepper};
+pub use integrate::{Integrator, JointControl, Stepper};
 pub use kinematics::Energy;
 
 use crate::model::{JointMotion, Model};

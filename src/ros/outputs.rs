@@ -43,7 +43,7 @@ pub fn joint_states(world: &World) -> JointState {
             m.name.push(link_frame(world, bi, &j.joint));
             m.position.push(b.state.q[j.idx_q]);
             m.velocity.push(b.state.v[j.idx_v]);
-            m.effort.push(b.inputs.tau[j.idx_v]);
+            m.effort.push(b.applied[j.idx_v]);
         }
     }
     m

@@ -36,9 +36,19 @@ impl Impulses {
     /// `self.f`.
     fn solve(&mut self, model: &Model, q: &DVector<f64>) {
         let (z, s) = (self.zeros.as_slice(), &mut self.scratch);
-        aba_parts(model, q.as_slice(), z, z, &[], &[], s);
+        aba_parts(model, &model.gravity, q.as_slice(), z, z, &[], &[], s);
         self.a0.copy_from(&s.qdd);
-        aba_parts(model, q.as_slice(), z, self.tau.as_slice(), &[], &self.f, s);
+        let g = &model.gravity;
+        aba_parts(
+            model,
+            g,
+            q.as_slice(),
+            z,
+            self.tau.as_slice(),
+            &[],
+            &self.f,
+            s,
+        );
         self.dv.copy_from(&s.qdd);
         self.dv -= &self.a0;
     }

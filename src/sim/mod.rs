@@ -8,10 +8,8 @@ pub mod scene;
 pub mod world;
 
 use crate::dynamics::kinematics::{energy, forward_kinematics};
-use crate::dynamics::rnea::gravity_torques;
 use crate::dynamics::{Energy, Inputs, Integrator, Scratch, State, Stepper};
 use crate::model::Model;
-use nalgebra::DVector;
 
 /// How a run is stepped.
 #[derive(Clone, Copy, Debug)]
@@ -22,7 +20,7 @@ pub struct RunConfig {
     pub steps: u64,
     /// One output row every this many steps (and always after the last one).
     pub output_every: u64,
-    /// Add the gravity torques g(q) to the commanded torques at every step.
+    /// Add the gravity torques g(q) to the commanded torques (at every integrator stage).
     pub gravity_compensation: bool,
 }
 
@@ -44,8 +42,8 @@ pub fn run(
     mut on_row: impl FnMut(&State, &Energy) -> anyhow::Result<()>,
 ) -> Result<u64, RunError> {
     let mut stepper = Stepper::new(model, cfg.integrator);
+    stepper.control.gravity_compensation = cfg.gravity_compensation;
     let mut aux = Scratch::new(model);
-    let mut step_inputs = inputs.clone();
     let t0 = state.t;
     let mut row = |state: &State, aux: &mut Scratch| -> anyhow::Result<()> {
         forward_kinematics(model, &state.q, &state.v, aux);
@@ -53,14 +51,8 @@ pub fn run(
     };
     row(state, &mut aux)?;
     let mut rows = 1u64;
-    let commanded: DVector<f64> = inputs.tau.clone();
     for k in 1..=cfg.steps {
-        if cfg.gravity_compensation {
-            gravity_torques(model, &state.q, &mut aux);
-            step_inputs.tau.copy_from(&commanded);
-            step_inputs.tau += &aux.tau;
-        }
-        stepper.step(model, state, &step_inputs, cfg.dt);
+        stepper.step(model, state, inputs, cfg.dt);
         // Time from the step count, not accumulated, so rows land on exact multiples.
         state.t = t0 + k as f64 * cfg.dt;
         if k % cfg.output_every == 0 || k == cfg.steps {

@@ -19,7 +19,7 @@ use super::scene::{SceneError, SceneFile, SelfCollision};
 use crate::collision::{Aabb, BroadPhase, Envelope, Obstacle, SegmentTree};
 use crate::dynamics::kinematics::{self, energy, forward_kinematics, momentum};
 use crate::dynamics::spatial::{Force, Pose, Vec3};
-use crate::dynamics::{Inputs, Integrator, Scratch, State, Stepper};
+use crate::dynamics::{Inputs, Integrator, JointControl, Scratch, State, Stepper};
 use crate::flesh::coating::{coat, CoatingFile};
 use crate::flesh::element::Variant;
 use crate::flesh::FreeUpdate;
@@ -62,11 +62,25 @@ pub struct BodyEnergy {
     pub kinetic: f64,
     pub potential: f64,
     pub contact: f64,
+    /// The joint-space hold's springs, ½ Σ kp (q − q_ref)².
+    pub hold: f64,
 }
 
 impl BodyEnergy {
+    /// Skeleton kinetic + gravity potential + the springs in contact.
     pub fn total(&self) -> f64 {
         self.kinetic + self.potential + self.contact
+    }
+
+    /// What the rollback rule checks: with gravity compensation gravity does no net work (it
+    /// is cancelled), so its potential is left out; the hold's springs are in.
+    fn checked(&self, gravity_compensation: bool) -> f64 {
+        let potential = if gravity_compensation {
+            0.0
+        } else {
+            self.potential
+        };
+        self.kinetic + potential + self.contact + self.hold
     }
 }
 
@@ -89,15 +103,13 @@ pub struct Body {
     pub model: Model,
     pub state: State,
     pub inputs: Inputs,
-    /// The commanded torques, and whether g(q) is added to them every step.
+    /// The commanded torques. Gravity compensation and the joint-space hold (the scene's
+    /// `hold_stiffness`, about the initial `q`) are the stepper's `control`, evaluated at every
+    /// integrator stage.
     pub torque: nalgebra::DVector<f64>,
-    pub gravity_compensation: bool,
-    /// Joint-space hold (see the scene's `hold_stiffness`): per velocity index, the gains
-    /// (0 where unheld); and the held positions (q0).
-    pub hold_kp: nalgebra::DVector<f64>,
-    pub hold_kd: nalgebra::DVector<f64>,
-    pub hold_q: nalgebra::DVector<f64>,
-    held: bool,
+    /// The joint torques acting at the current state: commanded + g(q) + hold (what
+    /// `/joint_states` reports as effort).
+    pub applied: nalgebra::DVector<f64>,
     pub self_collision: SelfCollision,
     pub friction: f64,
     pub joint_limits: bool,
@@ -340,6 +352,16 @@ fn frame_pose(b: &Body, f: usize) -> Pose {
 }
 
 impl Body {
+    /// Whether g(q) is added to the commanded torques (at every integrator stage).
+    pub fn gravity_compensation(&self) -> bool {
+        self.stepper.control.gravity_compensation
+    }
+
+    /// Gravity compensation and the joint-space hold.
+    pub fn control(&self) -> &JointControl {
+        &self.stepper.control
+    }
+
     /// Element `from` gives way to `to` (the other resolution of its link), which takes its
     /// state.
     fn switch_resolution(&mut self, from: usize, to: usize) {
@@ -441,23 +463,23 @@ fn normal_push(k: f64, c: f64, x: f64, cos: f64, approach: f64) -> f64 {
     (k * x / cos + c * approach / (cos * cos)).max(0.0)
 }
 
-/// The joint torques to hold over the next step: the commanded ones, plus g(q) with gravity
-/// compensation, plus the joint-space hold. (Gravity compensation's RNEA reuses the scratch.)
+/// The torques for the next step: the commanded ones go to the stepper (which adds gravity
+/// compensation and the hold at every stage); `applied` is their sum at the current state.
+/// (Gravity compensation's RNEA reuses the scratch.)
 fn joint_torques(b: &mut Body) {
     b.inputs.tau.copy_from(&b.torque);
-    if b.gravity_compensation {
+    b.applied.copy_from(&b.torque);
+    let control = &b.stepper.control;
+    if control.gravity_compensation {
         crate::dynamics::rnea::gravity_torques(&b.model, &b.state.q, &mut b.aux);
-        b.inputs.tau += &b.aux.tau;
+        b.applied += &b.aux.tau;
     }
-    if b.held {
-        for j in &b.model.bodies {
-            if j.nv() == 1 {
-                let (iq, iv) = (j.idx_q, j.idx_v);
-                b.inputs.tau[iv] +=
-                    b.hold_kp[iv] * (b.hold_q[iq] - b.state.q[iq]) - b.hold_kd[iv] * b.state.v[iv];
-            }
-        }
-    }
+    control.add_hold(
+        &b.model,
+        b.state.q.as_slice(),
+        b.state.v.as_slice(),
+        &mut b.applied,
+    );
 }
 
 /// `dst = src` for two states of one model, without allocating.
@@ -662,20 +684,29 @@ impl World {
             bodies.push(Body {
                 name: b.name.clone(),
                 torque: inputs.tau.clone(),
-                gravity_compensation: b.gravity_compensation,
-                hold_kp,
-                hold_kd,
-                hold_q: state.q.clone(),
-                held: !(b.hold_stiffness.is_empty() && b.hold_damping.is_empty()),
+                applied: inputs.tau.clone(),
                 self_collision: b.self_collision,
                 friction: b.friction,
                 joint_limits: b.joint_limits,
                 forces,
                 energy: BodyEnergy::default(),
                 in_contact: false,
-                stepper: Stepper::new(
+                stepper: Stepper::with_control(
                     &model,
                     scene.integrator.parse::<Integrator>().unwrap_or_default(),
+                    JointControl {
+                        gravity_compensation: b.gravity_compensation,
+                        ..if b.hold_stiffness.is_empty() && b.hold_damping.is_empty() {
+                            JointControl::default()
+                        } else {
+                            JointControl {
+                                kp: hold_kp,
+                                kd: hold_kd,
+                                q_ref: state.q.clone(),
+                                ..Default::default()
+                            }
+                        }
+                    },
                 ),
                 free: FreeUpdate::with_method(
                     &model.flesh,
@@ -955,19 +986,29 @@ impl World {
                 continue;
             }
             any = true;
-            before += b.saved.energy.total();
-            after += b.energy.total();
+            let gc = b.stepper.control.gravity_compensation;
+            before += b.saved.energy.checked(gc);
+            after += b.energy.checked(gc);
             scale += b.saved.energy.kinetic
                 + b.saved.energy.contact
                 + b.energy.kinetic
                 + b.energy.contact;
-            // Torques held over the step: their work is τ·Δq on every 1-DOF joint.
+            // Commanded torques held over the step: their work is τ·Δq on every 1-DOF joint;
+            // the hold's dampers take energy out.
             for j in &b.model.bodies {
                 if j.joint_type != JointType::Floating {
                     work += b.saved.inputs.tau[j.idx_v]
                         * (b.state.q[j.idx_q] - b.saved.state.q[j.idx_q]);
                 }
             }
+            let (s0, s1) = (&b.saved.state, &b.state);
+            work += b.stepper.control.damper_work(
+                &b.model,
+                s0.q.as_slice(),
+                s0.v.as_slice(),
+                s1.q.as_slice(),
+                s1.v.as_slice(),
+            );
             for f in &b.forces {
                 if let Some((x0, pose0)) = f.at_step_start {
                     let pose1 = frame_pose(b, f.frame);
@@ -1953,6 +1994,10 @@ impl World {
             let en = energy(&b.model, &b.aux);
             b.energy.kinetic = en.kinetic;
             b.energy.potential = en.potential;
+            b.energy.hold = b
+                .stepper
+                .control
+                .hold_energy(&b.model, b.state.q.as_slice());
             joint_torques(b);
             for k in 0..b.forces.len() {
                 let f = &b.forces[k];
