@@ -73,7 +73,7 @@ pub struct SimulateArgs {
         allow_hyphen_values = true
     )]
     pub gravity: String,
-    /// Add the gravity torques g(q) to the commanded torques at every step.
+    /// Add the gravity torques g(q) to the commanded torques (at every integrator stage).
     #[arg(long)]
     pub gravity_compensation: bool,
     /// Ignore the URDF's <dynamics damping friction>.

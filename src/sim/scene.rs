@@ -98,7 +98,7 @@ pub struct BodySpec {
     /// Constant joint torques by name.
     #[serde(default)]
     pub torque: BTreeMap<String, f64>,
-    /// Add the gravity torques g(q) (RNEA) to `torque` at every step: the arm holds itself.
+    /// Add the gravity torques g(q) to `torque` at every integrator stage: the arm holds itself.
     #[serde(default)]
     pub gravity_compensation: bool,
     /// Flesh contacts between this body's own links: `non-adjacent` (the default: links joined
@@ -120,7 +120,8 @@ pub struct BodySpec {
     pub forces: Vec<ForceSpec>,
     /// A joint-space impedance controller holding joints at their `q0`, by joint name:
     /// `τ += hold_stiffness (q0 - q) - hold_damping v`, on top of `torque` (and gravity
-    /// compensation), as a robot's own controller would while it pushes. N·m/rad and
+    /// compensation), at every integrator stage, as a robot's own controller would while it
+    /// pushes. N·m/rad and
     /// N·m·s/rad (N/m, N·s/m for prismatic joints).
     #[serde(default)]
     pub hold_stiffness: BTreeMap<String, f64>,

@@ -2041,7 +2041,8 @@ impl World {
         }
     }
 
-    /// Step 5, second half: ABA with the wrenches and torques held over the step; integrate;
+    /// Step 5, second half: ABA with the wrenches and commanded torques held over the step
+    /// (gravity compensation and the hold at every stage); integrate;
     /// stop joints at their limits.
     pub fn integrate(&mut self, dt: f64) {
         let e = self.restitution;
