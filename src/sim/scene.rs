@@ -121,8 +121,7 @@ pub struct BodySpec {
     /// A joint-space impedance controller holding joints at their `q0`, by joint name:
     /// `τ += hold_stiffness (q0 - q) - hold_damping v`, on top of `torque` (and gravity
     /// compensation), at every integrator stage, as a robot's own controller would while it
-    /// pushes. N·m/rad and
-    /// N·m·s/rad (N/m, N·s/m for prismatic joints).
+    /// pushes. N·m/rad and N·m·s/rad (N/m, N·s/m for prismatic joints).
     #[serde(default)]
     pub hold_stiffness: BTreeMap<String, f64>,
     #[serde(default)]
