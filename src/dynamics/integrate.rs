@@ -62,21 +62,8 @@ impl JointControl {
         !self.kp.is_empty()
     }
 
-    /// Adds the hold's torques at `(q, v)` to `tau`.
-    pub fn add_hold(&self, model: &Model, q: &[f64], v: &[f64], tau: &mut DVector<f64>) {
-        if !self.holds() {
-            return;
-        }
-        for j in &model.bodies {
-            if j.nv() == 1 {
-                let (iq, iv) = (j.idx_q, j.idx_v);
-                tau[iv] += self.kp[iv] * (self.q_ref[iq] - q[iq]) - self.kd[iv] * v[iv];
-            }
-        }
-    }
-
-    /// The hold's elastic energy ½ Σ kp (q − q_ref)², J.
-    pub fn hold_energy(&self, model: &Model, q: &[f64]) -> f64 {
+    /// The sum of `f(q index, v index)` over the held (1-DOF) joints; 0 with no hold.
+    fn sum_held(&self, model: &Model, f: impl Fn(usize, usize) -> f64) -> f64 {
         if !self.holds() {
             return 0.0;
         }
@@ -84,8 +71,26 @@ impl JointControl {
             .bodies
             .iter()
             .filter(|j| j.nv() == 1)
-            .map(|j| 0.5 * self.kp[j.idx_v] * (q[j.idx_q] - self.q_ref[j.idx_q]).powi(2))
+            .map(|j| f(j.idx_q, j.idx_v))
             .sum()
+    }
+
+    /// Adds the hold's torques at `(q, v)` to `tau`.
+    pub fn add_hold(&self, model: &Model, q: &[f64], v: &[f64], tau: &mut DVector<f64>) {
+        if !self.holds() {
+            return;
+        }
+        for j in model.bodies.iter().filter(|j| j.nv() == 1) {
+            let (iq, iv) = (j.idx_q, j.idx_v);
+            tau[iv] += self.kp[iv] * (self.q_ref[iq] - q[iq]) - self.kd[iv] * v[iv];
+        }
+    }
+
+    /// The hold's elastic energy ½ Σ kp (q − q_ref)², J.
+    pub fn hold_energy(&self, model: &Model, q: &[f64]) -> f64 {
+        self.sum_held(model, |iq, iv| {
+            0.5 * self.kp[iv] * (q[iq] - self.q_ref[iq]).powi(2)
+        })
     }
 
     /// The work of the hold's dampers from `(q0, v0)` to `(q1, v1)`, J (≤ 0): −kd v̄ Δq with
@@ -98,18 +103,9 @@ impl JointControl {
         q1: &[f64],
         v1: &[f64],
     ) -> f64 {
-        if !self.holds() {
-            return 0.0;
-        }
-        model
-            .bodies
-            .iter()
-            .filter(|j| j.nv() == 1)
-            .map(|j| {
-                let (iq, iv) = (j.idx_q, j.idx_v);
-                -self.kd[iv] * 0.5 * (v0[iv] + v1[iv]) * (q1[iq] - q0[iq])
-            })
-            .sum()
+        self.sum_held(model, |iq, iv| {
+            -self.kd[iv] * 0.5 * (v0[iv] + v1[iv]) * (q1[iq] - q0[iq])
+        })
     }
 }
 
