@@ -8,7 +8,7 @@ pub mod scene;
 pub mod world;
 
 use crate::dynamics::kinematics::{energy, forward_kinematics};
-use crate::dynamics::{Energy, Inputs, Integrator, Scratch, State, Stepper};
+use crate::dynamics::{Energy, Inputs, Integrator, JointControl, Scratch, State, Stepper};
 use crate::model::Model;
 
 /// How a run is stepped.
@@ -41,8 +41,11 @@ pub fn run(
     cfg: &RunConfig,
     mut on_row: impl FnMut(&State, &Energy) -> anyhow::Result<()>,
 ) -> Result<u64, RunError> {
-    let mut stepper = Stepper::new(model, cfg.integrator);
-    stepper.control.gravity_compensation = cfg.gravity_compensation;
+    let control = JointControl {
+        gravity_compensation: cfg.gravity_compensation,
+        ..Default::default()
+    };
+    let mut stepper = Stepper::with_control(model, cfg.integrator, control);
     let mut aux = Scratch::new(model);
     let t0 = state.t;
     let mut row = |state: &State, aux: &mut Scratch| -> anyhow::Result<()> {

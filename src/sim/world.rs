@@ -617,6 +617,18 @@ impl World {
                     gains[model.bodies[j].idx_v] = *x;
                 }
             }
+            // No hold: empty gains (the stepper then skips it).
+            let held = !(b.hold_stiffness.is_empty() && b.hold_damping.is_empty());
+            let control = JointControl {
+                gravity_compensation: b.gravity_compensation,
+                kp: if held { hold_kp } else { Default::default() },
+                kd: if held { hold_kd } else { Default::default() },
+                q_ref: if held {
+                    state.q.clone()
+                } else {
+                    Default::default()
+                },
+            };
             let mut forces = Vec::new();
             for (k, f) in b.forces.iter().enumerate() {
                 let frame = model
@@ -694,19 +706,7 @@ impl World {
                 stepper: Stepper::with_control(
                     &model,
                     scene.integrator.parse::<Integrator>().unwrap_or_default(),
-                    JointControl {
-                        gravity_compensation: b.gravity_compensation,
-                        ..if b.hold_stiffness.is_empty() && b.hold_damping.is_empty() {
-                            JointControl::default()
-                        } else {
-                            JointControl {
-                                kp: hold_kp,
-                                kd: hold_kd,
-                                q_ref: state.q.clone(),
-                                ..Default::default()
-                            }
-                        }
-                    },
+                    control,
                 ),
                 free: FreeUpdate::with_method(
                     &model.flesh,
