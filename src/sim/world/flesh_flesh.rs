@@ -1,0 +1,278 @@
+//! Stage 4: flesh against flesh, between bodies and between the links of one.
+
+use super::*;
+
+impl World {
+    /// Whether two elements may touch (elements of one rigid body never; links joined by a
+    /// joint as the body's `self_collision` says).
+    pub(super) fn may_touch(&self, (b1, e1): (usize, usize), (b2, e2): (usize, usize)) -> bool {
+        if b1 != b2 {
+            return true;
+        }
+        let body = &self.bodies[b1];
+        let m = &body.model;
+        let (f1, f2) = (m.flesh.elements[e1].frame, m.flesh.elements[e2].frame);
+        let (k1, k2) = (m.frames[f1].body, m.frames[f2].body);
+        if e1 == e2 || k1 == k2 {
+            return false;
+        }
+        let adjacent = |a: Option<usize>, b: Option<usize>| match a {
+            Some(a) => m.bodies[a].parent == b,
+            None => false,
+        };
+        match body.self_collision {
+            SelfCollision::None => false,
+            SelfCollision::NonAdjacent => !(adjacent(k1, k2) || adjacent(k2, k1)),
+            SelfCollision::All => true,
+        }
+    }
+
+    /// Step 4: a sample point P of one element whose spring crosses another element's envelope
+    /// (at I, in facet ABC) meets it by relative stiffness: with `k = kP / (kP + α kA + β kB + γ
+    /// kC)`, P goes to `Mc = k P + (1 - k) I` and A, B, C move along their axes, in proportion
+    /// to their compliance, until Mc lies in ABC; then both propagate. A spring deformed this
+    /// step is not deformed again.
+    ///
+    /// The test is made between rest shapes (P at its rest length, the other envelope at rest),
+    /// so that the contact force is a function of where the two links are. Testing against the
+    /// deformed envelopes fed each step's compression back into the next one and gained energy
+    /// (+46 % over one collision of two blocks, not shrinking with the step; measured).
+    ///
+    /// Passive by construction, up to the integration error: the overlap `d` is the length of
+    /// P's segment inside the other envelope (continuous as the links move), P's share of it is
+    /// the same over the whole envelope, and the push is the gradient of ½ k d² (see
+    /// [`FleshContact::grad`]). Measured on a pile of three damped blocks with the adaptive
+    /// step off: every one-step rise below 1e-4 relative, 3.9e-4 J in all over the run (it was
+    /// 1.6e-2 and 1.3 J with the adaptive step on, before these three changes).
+    pub fn flesh_vs_flesh(&mut self) {
+        self.flesh_contacts.clear();
+        let n = self.leaves.len();
+        for k in 0..self.broad.pairs.len() {
+            let (a, b) = self.broad.pairs[k];
+            let (a, b) = (a as usize, b as usize);
+            if b >= n {
+                continue;
+            }
+            let (la, lb) = (self.leaves[a], self.leaves[b]);
+            if (self.lod && self.welded[a] && self.welded[b]) || !self.may_touch(la, lb) {
+                continue;
+            }
+            self.element_pair(la.0, la.1, lb.0, lb.1);
+            self.element_pair(lb.0, lb.1, la.0, la.1);
+        }
+    }
+
+    pub(super) fn element_pair(&mut self, b1: usize, e1: usize, b2: usize, e2: usize) {
+        let (w1, w2) = (
+            link_pose(&self.bodies[b1], e1),
+            link_pose(&self.bodies[b2], e2),
+        );
+        // e1's link frame → e2's, where e2's rest envelope is fixed.
+        let to_2 = w2.inverse().compose(&w1);
+        // Only P's springs that may reach e2's rest envelope: a box query in e1's link frame.
+        let mut candidates = std::mem::take(&mut self.candidates);
+        {
+            let in_1 = self.bodies[b2].rest_box[e2].transformed(&to_2.inverse());
+            self.bodies[b1].rest_springs[e1].overlapping(&in_1, &mut candidates);
+        }
+        for &i in &candidates {
+            let i = i as usize;
+            // Gather what the test needs (copies: the two bodies may be the same).
+            let (anchor_l, p_l, g1, k1, locked, rest) = {
+                let el = &self.bodies[b1].model.flesh.elements[e1];
+                (
+                    el.anchor,
+                    el.point(i, el.rest[i]),
+                    el.offset + i,
+                    el.spring.stiffness,
+                    self.bodies[b1].locked[el.offset + i],
+                    el.rest[i],
+                )
+            };
+            // Narrow phase in e2's frame: the segment's box against the envelope's (tight
+            // there: most candidates stop here), then the envelope's BVH gives the first facet
+            // crossed and Möller–Trumbore its fraction and barycentrics.
+            let (a_2, p_2) = (to_2.transform_point(&anchor_l), to_2.transform_point(&p_l));
+            let (hit, n2c) = {
+                let body = &self.bodies[b2];
+                let el = &body.model.flesh.elements[e2];
+                let seg = Aabb {
+                    min: a_2.inf(&p_2),
+                    max: a_2.sup(&p_2),
+                };
+                if !seg.intersects(&body.rest_box[e2]) {
+                    continue;
+                }
+                let env = &body.rest_envelope[e2];
+                let crossing = |from: f64| {
+                    let start = a_2 + (p_2 - a_2) * from;
+                    env.first_crossed_triangle(&start, &p_2).and_then(|t| {
+                        let tri = body.envelope[e2][t as usize];
+                        let [a, b, c] = tri.map(|v| el.rest_vertex(v));
+                        crate::collision::segment_triangle(&a_2, &p_2, &a, &b, &c)
+                            .map(|(f, w)| (f, w, tri))
+                    })
+                };
+                // The overlap is the length of segment inside the envelope: from the entry to
+                // P, less the stretches outside when the segment leaves and comes back (through
+                // a chamfered corner, past a thin part). Continuous as the shapes move: a corner
+                // reaching the segment starts a contact at 0, not at its distance to P (which
+                // made contacts start centimetres deep: +1.6e-2 of a pile's energy in one step).
+                // Each crossing's outward unit normal over |cos| (e2's frame): their sum is how
+                // fast the inside length grows as e2 moves (the gradient the push follows).
+                let slope = |tri: [u32; 3]| {
+                    let [a, b, c] = tri.map(|v| el.rest_vertex(v));
+                    let n = (b - a).cross(&(c - a)).try_normalize(1e-300)?;
+                    let d = (p_2 - a_2).try_normalize(1e-300)?;
+                    Some(n / n.dot(&d).abs().max(COS_MIN))
+                };
+                let hit = crossing(0.0).map(|(f, w, tri)| {
+                    let mut inside = 1.0 - f;
+                    let mut grad = slope(tri).unwrap_or_else(Vec3::zeros);
+                    let mut at = f;
+                    // Out and in again, a few times at most (the envelopes are near convex).
+                    for _ in 0..3 {
+                        let Some((out, _, t_out)) = crossing(at + 1e-9).filter(|h| h.0 > at) else {
+                            break;
+                        };
+                        grad += slope(t_out).unwrap_or_else(Vec3::zeros);
+                        match crossing(out + 1e-9).filter(|h| h.0 > out) {
+                            Some((back, _, t_back)) => {
+                                inside -= back - out;
+                                grad += slope(t_back).unwrap_or_else(Vec3::zeros);
+                                at = back;
+                            }
+                            None => {
+                                inside -= 1.0 - out;
+                                break;
+                            }
+                        }
+                    }
+                    (1.0 - inside.max(0.0), w, tri, w2.rot * grad)
+                });
+                (hit, el.cylinders())
+            };
+            let (anchor, p) = (w1.transform_point(&anchor_l), w1.transform_point(&p_l));
+            let Some((f, bary, tri, grad)) = hit else {
+                continue;
+            };
+            let k2 = self.bodies[b2].model.flesh.elements[e2].spring.stiffness;
+            // The end points (which have no spring) count as compliant as the facet's other
+            // corners for the split: the split is then the same over the whole envelope. With
+            // rigid end points it jumped when a segment moved from a side facet to an end fan
+            // (P's share of the overlap from ½ to all of it: +0.14 J in one step of a pile of
+            // blocks, measured). They are still not moved.
+            let corners: [Option<usize>; 3] =
+                tri.map(|v| ((v as usize) < n2c).then_some(v as usize));
+            let denom = k1 + (0..3).map(|j| bary[j] * k2).sum::<f64>();
+            let k = k1 / denom;
+            // P moves to Mc along its own spring.
+            let frac_mc = k + (1.0 - k) * f;
+            let new_len = frac_mc * rest;
+            let mc = anchor + (p - anchor) * frac_mc;
+            // Held against the other surface, each spring's end moves with that surface: the
+            // cylinder's own speed is absorbed (an inelastic contact of its mass).
+            let axis_p = (p - anchor) / rest.max(1e-300);
+            let rate_p = (point_velocity(&self.bodies[b2], e2, &mc)
+                - point_velocity(&self.bodies[b1], e1, &anchor))
+            .dot(&axis_p);
+            // The shapes follow the paper's rule (a spring deformed this step is not deformed
+            // again); the force comes from this contact's geometry either way, so that it is a
+            // function of where the links are, not of the order contacts were found in.
+            if !locked {
+                let body = &mut self.bodies[b1];
+                body.state.flesh.length[g1] = new_len;
+                body.state.flesh.rate[g1] = rate_p;
+                body.locked[g1] = true;
+                let el = &body.model.flesh.elements[e1];
+                let r = el.offset..el.offset + el.cylinders();
+                let since = new_len - body.prev_len[g1];
+                el.propagate(
+                    i,
+                    since,
+                    &mut body.state.flesh.length[r.clone()],
+                    &body.locked[r],
+                    &mut body.work,
+                );
+            }
+            // The facet's unit normal, turned towards P's body (its sign does not matter to
+            // the corners' move below: `need` and `denom` both change sign with it).
+            let normal = {
+                let el = &self.bodies[b2].model.flesh.elements[e2];
+                let [a, b, c] = tri.map(|v| w2.transform_point(&el.rest_vertex(v)));
+                let n = (b - a)
+                    .cross(&(c - a))
+                    .try_normalize(1e-300)
+                    .unwrap_or(-axis_p);
+                if n.dot(&axis_p) > 0.0 {
+                    -n
+                } else {
+                    n
+                }
+            };
+            // A, B, C move along their axes so that the facet passes through Mc.
+            {
+                let w = link_pose(&self.bodies[b2], e2);
+                let mut rates = [0.0; 3];
+                for j in 0..3 {
+                    if let Some(cj) = corners[j] {
+                        let el = &self.bodies[b2].model.flesh.elements[e2];
+                        let a_w = w.transform_point(&el.anchor);
+                        rates[j] = (point_velocity(&self.bodies[b1], e1, &mc)
+                            - point_velocity(&self.bodies[b2], e2, &a_w))
+                        .dot(&(w.rot * el.axes[cj]));
+                    }
+                }
+                let body = &mut self.bodies[b2];
+                let el = &body.model.flesh.elements[e2];
+                let i_pt = anchor + (p - anchor) * f;
+                let need = normal.dot(&(mc - i_pt));
+                let mut denom = 0.0;
+                for j in 0..3 {
+                    if let Some(cj) = corners[j] {
+                        let u = w.rot * el.axes[cj];
+                        denom += bary[j] * bary[j] * normal.dot(&u) / k2;
+                    }
+                }
+                if denom.abs() > 1e-300 {
+                    let s = need / denom;
+                    for j in 0..3 {
+                        if let Some(cj) = corners[j] {
+                            let g = el.offset + cj;
+                            if body.locked[g] {
+                                continue;
+                            }
+                            let d = s * bary[j] / k2;
+                            let new = (el.rest[cj] + d).max(0.0);
+                            body.state.flesh.length[g] = new;
+                            body.state.flesh.rate[g] = rates[j];
+                            body.locked[g] = true;
+                            let r = el.offset..el.offset + el.cylinders();
+                            let since = new - body.prev_len[g];
+                            el.propagate(
+                                cj,
+                                since,
+                                &mut body.state.flesh.length[r.clone()],
+                                &body.locked[r],
+                                &mut body.work,
+                            );
+                        }
+                    }
+                }
+            }
+            self.bodies[b1].in_contact = true;
+            self.bodies[b2].in_contact = true;
+            self.flesh_contacts.push(FleshContact {
+                p: (b1, e1, i),
+                q: (b2, e2),
+                point: mc,
+                force: Vec3::zeros(),
+                depth: (1.0 - f) * rest,
+                x_p: rest - new_len,
+                normal,
+                grad,
+            });
+        }
+        self.candidates = candidates;
+    }
+}

@@ -1,0 +1,139 @@
+//! Kernels that meet: impulses through the articulated bodies where a contact crushed a spring
+//! to its rigid kernel.
+
+use super::*;
+
+impl World {
+    /// Kernels that meet: where a contact has crushed a spring to the rigid kernel (`kernel` ×
+    /// its rest length), an impulse through the articulated bodies stops the kernels'
+    /// approach (restitution `restitution`), so that nothing tunnels. At most one per element
+    /// and step: the deepest.
+    pub fn kernel_impulses(&mut self) {
+        let kf = self.kernel;
+        if kf <= 0.0 {
+            return;
+        }
+        // Obstacles.
+        let mut k = 0;
+        while k < self.contacts.len() {
+            let c = self.contacts[k];
+            // The deepest crushed contact of this element (contacts come grouped by element).
+            let mut best: Option<(f64, usize)> = None;
+            let rot = link_pose(&self.bodies[c.body], c.element).rot;
+            let mut j = k;
+            while j < self.contacts.len()
+                && self.contacts[j].body == c.body
+                && self.contacts[j].element == c.element
+                && self.contacts[j].obstacle == c.obstacle
+            {
+                let cj = self.contacts[j];
+                let b = &self.bodies[cj.body];
+                let e = &b.model.flesh.elements[cj.element];
+                let l = b.state.flesh.length[e.offset + cj.cylinder];
+                // How far the kernel point went into the obstacle, along its normal (a
+                // spring crushed at a slant has its kernel point less deep).
+                let axis = rot * e.axes[cj.cylinder];
+                let crush = (kf * e.rest[cj.cylinder] - l) * (-axis.dot(&cj.normal)).max(0.0);
+                if crush > 0.0 && best.is_none_or(|(d, _)| crush > d) {
+                    best = Some((crush, j));
+                }
+                j += 1;
+            }
+            if let Some((_, jj)) = best {
+                let cj = self.contacts[jj];
+                let v_obs = self.paths[cj.obstacle].velocity(self.t);
+                let b = &mut self.bodies[cj.body];
+                let e = &b.model.flesh.elements[cj.element];
+                let w = link_pose(b, cj.element);
+                let kp = w.transform_point(&e.point(cj.cylinder, kf * e.rest[cj.cylinder]));
+                let frame = b.model.frames[e.frame].body;
+                // The kernel meets the obstacle's surface: the impulse is along its normal
+                // (along the spring, a slanted spring's impulse left most of the approach:
+                // measured, a block at 20 m/s crushed through its kernel into the ground).
+                let approach = -(point_velocity(b, cj.element, &kp) - v_obs).dot(&cj.normal);
+                if let (Some(bi), true) = (frame, approach > 0.0) {
+                    let e_rest = self.restitution;
+                    let (model, state, imp) = (&b.model, &mut b.state, &mut b.impulses);
+                    let (dv, delta) = imp.point_response(model, &state.q, bi, &kp, &cj.normal);
+                    if delta > 0.0 {
+                        let j = (1.0 + e_rest) * approach / delta;
+                        state.v.axpy(j, dv, 1.0);
+                        forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+                        self.stats.kernel_impulses += 1;
+                    }
+                }
+            }
+            k = j;
+        }
+        // Flesh against flesh: P's spring crushed to its kernel.
+        for k in 0..self.flesh_contacts.len() {
+            let fc = self.flesh_contacts[k];
+            let (b1, e1, i) = fc.p;
+            let (b2, e2) = fc.q;
+            let (kp, axis, crushed) = {
+                let b = &self.bodies[b1];
+                let e = &b.model.flesh.elements[e1];
+                let w = link_pose(b, e1);
+                let l = b.state.flesh.length[e.offset + i];
+                (
+                    w.transform_point(&e.point(i, kf * e.rest[i])),
+                    w.rot * e.axes[i],
+                    l < kf * e.rest[i],
+                )
+            };
+            if !crushed {
+                continue;
+            }
+            let approach = (point_velocity(&self.bodies[b1], e1, &kp)
+                - point_velocity(&self.bodies[b2], e2, &kp))
+            .dot(&axis);
+            if approach <= 0.0 {
+                continue;
+            }
+            let (Some(k1), Some(k2)) = (
+                self.bodies[b1].model.frames[self.bodies[b1].model.flesh.elements[e1].frame].body,
+                self.bodies[b2].model.frames[self.bodies[b2].model.flesh.elements[e2].frame].body,
+            ) else {
+                continue;
+            };
+            if b1 == b2 {
+                // One body: both sides through the same articulated body.
+                let b = &mut self.bodies[b1];
+                let (dv, delta) = b
+                    .impulses
+                    .pair_response(&b.model, &b.state.q, k1, k2, &kp, &axis);
+                if delta > 0.0 {
+                    let j = (1.0 + self.restitution) * approach / delta;
+                    b.state.v.axpy(j, dv, 1.0);
+                    forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+                    self.stats.kernel_impulses += 1;
+                }
+                continue;
+            }
+            let d1 = {
+                let b = &mut self.bodies[b1];
+                b.impulses
+                    .point_response(&b.model, &b.state.q, k1, &kp, &(-axis))
+                    .1
+            };
+            let d2 = {
+                let b = &mut self.bodies[b2];
+                b.impulses
+                    .point_response(&b.model, &b.state.q, k2, &kp, &axis)
+                    .1
+            };
+            // Each side's share of how much a unit impulse cuts the approach speed.
+            let delta = d1 + d2;
+            if delta > 0.0 {
+                let j = (1.0 + self.restitution) * approach / delta;
+                for bi in [b1, b2] {
+                    let b = &mut self.bodies[bi];
+                    let dv = b.impulses.last_response();
+                    b.state.v.axpy(j, dv, 1.0);
+                    forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+                }
+                self.stats.kernel_impulses += 1;
+            }
+        }
+    }
+}

@@ -1,0 +1,511 @@
+//! A scene in motion: coated bodies and rigid obstacles advanced by the paper's five-step
+//! iteration (§4.2), each step its own function:
+//! 1. [`World::kinematics`]: link poses and velocities;
+//! 2. [`World::free_update`]: every cylinder follows its exact free motion;
+//! 3. [`World::flesh_vs_obstacles`]: a sample point whose spring enters an obstacle is put at the
+//!    entry point, and the deformation propagates;
+//! 4. [`World::flesh_vs_flesh`]: sample points inside another element's envelope meet it by
+//!    relative stiffness;
+//! 5. [`World::respond`] then [`World::integrate`]: each compressed cylinder pushes with its
+//!    spring and damper along its axis; the wrenches enter ABA with torques, gravity and
+//!    external forces; integrate.
+//!
+//! [`World::step`] runs 5 (integrate) then 1–4 and 5 (respond) at the new state, so that after
+//! a step the contacts, forces and energy all belong to the state it reached; that is what the
+//! adaptive step checks before it accepts a step (or goes back and halves it).
+
+mod build;
+mod flesh_flesh;
+mod kernel;
+mod lod;
+mod obstacles;
+mod respond;
+mod rollback;
+
+pub use obstacles::ObstaclePath;
+use respond::*;
+use rollback::*;
+
+use super::impulse::Impulses;
+use super::scene::{SceneError, SceneFile, SelfCollision};
+use crate::collision::{Aabb, BroadPhase, Envelope, Obstacle, SegmentTree};
+use crate::dynamics::kinematics::{self, energy, forward_kinematics, momentum};
+use crate::dynamics::spatial::{Force, Pose, Vec3};
+use crate::dynamics::{Inputs, Integrator, JointControl, Scratch, State, Stepper};
+use crate::flesh::coating::{coat, CoatingFile};
+use crate::flesh::element::Variant;
+use crate::flesh::FreeUpdate;
+use crate::model::{load_urdf, BaseMode, JointType, LoadOptions, Model, PackagePaths};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Calm steps before a halved step is doubled again.
+const CALM_STEPS: u32 = 16;
+
+/// A force on a link over a time interval (world frame, at a link-frame point).
+#[derive(Clone, Debug)]
+pub struct TimedForce {
+    pub frame: usize,
+    pub force: Vec3,
+    pub torque: Vec3,
+    pub point: Vec3,
+    pub start: f64,
+    pub end: f64,
+    /// Where the point was, and the link's orientation, at the last detection (if the force
+    /// was on), and the same when the step began (for its work over the step).
+    at_start: Option<(Vec3, Pose)>,
+    at_step_start: Option<(Vec3, Pose)>,
+}
+
+/// Energy of one body: skeleton kinetic and potential, and the elastic energy of its springs
+/// that are in contact. (A spring out of contact exerts no force on the skeleton: its free
+/// oscillation is the closed-form damped cylinder, passive by construction, and not counted.)
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BodyEnergy {
+    pub kinetic: f64,
+    pub potential: f64,
+    pub contact: f64,
+    /// The joint-space hold's springs, ½ Σ kp (q − q_ref)².
+    pub hold: f64,
+}
+
+impl BodyEnergy {
+    /// Skeleton kinetic + gravity potential + the springs in contact.
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.potential + self.contact
+    }
+
+    /// What the rollback rule checks: with gravity compensation gravity does no net work (it
+    /// is cancelled), so its potential is left out; the hold's springs are in.
+    fn checked(&self, gravity_compensation: bool) -> f64 {
+        let potential = if gravity_compensation {
+            0.0
+        } else {
+            self.potential
+        };
+        self.kinetic + potential + self.contact + self.hold
+    }
+}
+
+/// One coated robot of the scene.
+pub struct Body {
+    pub name: String,
+    pub model: Model,
+    pub state: State,
+    pub inputs: Inputs,
+    /// The commanded torques. Gravity compensation and the joint-space hold (the scene's
+    /// `hold_stiffness`, about the initial `q`) are the stepper's `control`, evaluated at every
+    /// integrator stage.
+    pub torque: nalgebra::DVector<f64>,
+    /// The joint torques acting at the current state: commanded + g(q) + hold (what
+    /// `/joint_states` reports as effort).
+    pub applied: nalgebra::DVector<f64>,
+    pub self_collision: SelfCollision,
+    pub friction: f64,
+    pub joint_limits: bool,
+    pub forces: Vec<TimedForce>,
+    pub energy: BodyEnergy,
+    /// Whether any of its elements touched something at the last detection.
+    pub in_contact: bool,
+    stepper: Stepper,
+    free: FreeUpdate,
+    aux: Scratch,
+    impulses: Impulses,
+    /// Cylinders already deformed this step (by a contact or its propagation); between
+    /// detections, those the last detection deformed (in contact: they do not sleep).
+    locked: Vec<bool>,
+    work: Vec<f64>,
+    /// Envelope triangles of each element (topology, fixed: `0..n` its sample points, `n`,
+    /// `n + 1` its end points).
+    envelope: Vec<Vec<[u32; 3]>>,
+    /// Each element's rest envelope in its link frame with its BVH: the narrow phase finds
+    /// the facet a spring crosses in O(log facets).
+    rest_envelope: Vec<Envelope>,
+    /// Each element's springs at rest (link frame) in a BVH, and the box of its rest envelope:
+    /// the springs of one element that may cross another's envelope are found by box query.
+    rest_springs: Vec<SegmentTree>,
+    rest_box: Vec<Aabb>,
+    /// Each cylinder's length at the end of the previous step. A contact propagates only what
+    /// it changed since then: the free update's relaxation that the contact undoes every step
+    /// is not propagated again (that would pump the neighbours a little more each step).
+    prev_len: Vec<f64>,
+    /// Per element, the link-frame box of its points up to 1.25 × rest length and its ends.
+    local_box: Vec<Aabb>,
+    /// Per element: how far from its link's origin its box reaches, and its shortest rest
+    /// spring, m (for the per-step motion bound against tunnelling).
+    reach: Vec<f64>,
+    shortest: Vec<f64>,
+    /// Per element, its link's world pose when the step began.
+    start_pose: Vec<Pose>,
+    /// Per element: its cylinders are updated (else asleep: at rest, untouched, skipped by
+    /// the free update until a contact wakes it); and it had a contact at the last detection.
+    awake: Vec<bool>,
+    touched: Vec<bool>,
+    /// Per element, this step: some of its cylinders sleep (exactly at rest, not in contact)
+    /// and are skipped by the free update.
+    resting: Vec<bool>,
+    /// Per element: in use (one of each automatic-resolution pair is); and, for a fine
+    /// element in use, how many steps in a row nothing was near it.
+    active: Vec<bool>,
+    far: Vec<u32>,
+    saved: Saved,
+}
+
+/// A sample point of one element that entered another element's envelope, this step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FleshContact {
+    /// (body, element, cylinder) of the sample point P.
+    pub p: (usize, usize, usize),
+    /// (body, element) entered.
+    pub q: (usize, usize),
+    /// World point where P was put (Mc), and the force body `p.0` receives there, N.
+    pub point: Vec3,
+    pub force: Vec3,
+    /// How much of P's rest segment (anchor → rest point) lies inside the other element's rest
+    /// envelope, m (`d`; from the first entry to P when P is inside, less any stretch outside),
+    /// and how much of it P's own spring took (`x_p`, the rest went to A, B, C).
+    pub depth: f64,
+    pub x_p: f64,
+    /// The facet's unit normal, turned towards P's body.
+    pub normal: Vec3,
+    /// How the overlap d grows as the other element moves (world; Σ n / |cos| over the
+    /// facets the segment crosses, outward normals): the push on P's body is k d along it, the
+    /// gradient of ½ k d². Just n / cos when the segment only enters.
+    pub grad: Vec3,
+}
+
+/// A contact of one cylinder with an obstacle, this step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    pub body: usize,
+    pub element: usize,
+    pub cylinder: usize,
+    pub obstacle: usize,
+    /// World point (the sample point, held at the obstacle's surface) and the force the body
+    /// receives there, N.
+    pub point: Vec3,
+    pub force: Vec3,
+    /// How far the free sample point was inside the obstacle, m.
+    pub depth: f64,
+    /// The obstacle's outward unit normal at the contact.
+    pub normal: Vec3,
+}
+
+/// Counters over a run.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Stats {
+    pub steps: u64,
+    pub rollbacks: u64,
+    /// Steps accepted at `dt_min` although the energy still grew.
+    pub forced: u64,
+    pub dt_min: f64,
+    pub dt_max: f64,
+    pub max_penetration: f64,
+    pub max_contacts: usize,
+    /// Most flesh–flesh contacts at once (between bodies or the links of one).
+    pub max_flesh_contacts: usize,
+    /// Kernel–kernel impulses and joint-limit stops.
+    pub kernel_impulses: u64,
+    pub limit_stops: u64,
+    /// Element updates done and skipped (asleep) by the free update.
+    pub element_updates: u64,
+    pub element_updates_asleep: u64,
+    /// Cylinder updates done and skipped (asleep: in a sleeping element, or at rest and not
+    /// in contact in an awake one).
+    pub cylinder_updates: u64,
+    pub cylinder_updates_asleep: u64,
+    /// Automatic resolution: switches to the fine flesh and back.
+    pub refinements: u64,
+    pub coarsenings: u64,
+}
+
+impl Stats {
+    /// The smallest and largest step taken; `nominal` for both before any step.
+    pub fn dt_range(&self, nominal: f64) -> (f64, f64) {
+        if self.steps > 0 {
+            (self.dt_min, self.dt_max)
+        } else {
+            (nominal, nominal)
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("body '{body}' diverged (NaN or infinity) at step {step}, t = {t} s, even at the smallest step {dt_min} s")]
+pub struct Diverged {
+    pub body: String,
+    pub step: u64,
+    pub t: f64,
+    pub dt_min: f64,
+}
+
+pub struct World {
+    pub bodies: Vec<Body>,
+    pub obstacles: Vec<Obstacle>,
+    pub obstacle_names: Vec<String>,
+    pub paths: Vec<ObstaclePath>,
+    /// Nominal step, smallest step, and the step the adaptive rule uses now, s.
+    pub dt: f64,
+    pub dt_min: f64,
+    pub dt_now: f64,
+    pub adaptive: bool,
+    /// Level of detail: sleeping elements (see [`World::free_update`]). Off, every cylinder is
+    /// updated every step.
+    pub lod: bool,
+    pub energy_tolerance: f64,
+    pub kernel: f64,
+    pub restitution: f64,
+    /// Simulated time, s, and the scene's duration.
+    pub t: f64,
+    pub duration: f64,
+    pub contacts: Vec<Contact>,
+    pub flesh_contacts: Vec<FleshContact>,
+    pub warnings: Vec<String>,
+    pub stats: Stats,
+    broad: BroadPhase,
+    /// Broad-phase leaves: every element `(body, element)`, then every bounded obstacle.
+    leaves: Vec<(usize, usize)>,
+    /// Per leaf: its link is welded to the world (no joint moves it). Such an element and a
+    /// fixed obstacle, or two such elements, can never change each other's motion: their pair
+    /// is not tested.
+    welded: Vec<bool>,
+    boxes: Vec<Aabb>,
+    /// Scratch for the narrow phase's candidate springs (reserved: no allocation per step).
+    candidates: Vec<u32>,
+    bounded: Vec<usize>,
+    /// Power the moving obstacles put into the bodies at the last detection, W.
+    obstacle_power: f64,
+    saved_t: f64,
+    saved_obstacle_power: f64,
+    saved_contacts: Vec<Contact>,
+    saved_flesh_contacts: Vec<FleshContact>,
+    calm: u32,
+}
+
+/// The world pose of element `e`'s link (after step 1's kinematics).
+fn link_pose(b: &Body, e: usize) -> Pose {
+    frame_pose(b, b.model.flesh.elements[e].frame)
+}
+
+fn frame_pose(b: &Body, f: usize) -> Pose {
+    b.frame_pose(f)
+}
+
+impl Body {
+    /// Whether g(q) is added to the commanded torques (at every integrator stage).
+    pub fn gravity_compensation(&self) -> bool {
+        self.stepper.control.gravity_compensation
+    }
+
+    /// Gravity compensation and the joint-space hold.
+    pub fn control(&self) -> &JointControl {
+        &self.stepper.control
+    }
+
+    /// How far any point of element `e` may have moved since the step began: its link
+    /// origin's travel plus the rotation angle times the element's reach.
+    fn travel(&self, e: usize) -> f64 {
+        let (p0, p1) = (self.start_pose[e], link_pose(self, e));
+        let turn = nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();
+        (p1.trans - p0.trans).norm() + turn * self.reach[e]
+    }
+
+    /// Per element: whether it is in use (false for the unused one of an automatic-resolution
+    /// pair).
+    pub fn active(&self) -> &[bool] {
+        &self.active
+    }
+
+    /// World pose of URDF frame `f` (a link) at the last detection: the state reached.
+    pub fn frame_pose(&self, f: usize) -> Pose {
+        let frame = &self.model.frames[f];
+        match frame.body {
+            Some(bi) => self.aux.pose_world[bi].compose(&frame.placement),
+            None => frame.placement,
+        }
+    }
+}
+
+/// World velocity of the point `x` (world) carried by element `e`'s link (zero on the world).
+fn point_velocity(b: &Body, e: usize, x: &Vec3) -> Vec3 {
+    match b.model.frames[b.model.flesh.elements[e].frame].body {
+        Some(bi) => kinematics::point_velocity(&b.aux.pose_world[bi], &b.aux.vel[bi], x),
+        None => Vec3::zeros(),
+    }
+}
+
+/// Totals over every body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Totals {
+    pub energy: f64,
+    /// World-frame linear and angular momentum about the origin.
+    pub linear: Vec3,
+    pub angular: Vec3,
+}
+
+impl World {
+    /// One accepted step (of `dt_now`, or less if the adaptive rule halves it).
+    pub fn step(&mut self) -> Result<f64, Diverged> {
+        self.step_at_most(f64::INFINITY)
+    }
+
+    /// One accepted step no longer than `max_dt` (to land on an output time).
+    pub fn step_at_most(&mut self, max_dt: f64) -> Result<f64, Diverged> {
+        if self.lod {
+            self.refine();
+        }
+        self.save();
+        let mut last_excess: Option<f64> = None;
+        loop {
+            // A `max_dt` that falls short of the step by rounding only (time landing on an
+            // output time after sums of steps, or on an input's log time rounded to the ns)
+            // takes the whole step: the steps then do not depend on where the caller lands, so
+            // a replay repeats a run bit for bit.
+            let dt = if max_dt >= self.dt_now - (1e-6 * self.dt_now).max(1e-9) {
+                self.dt_now
+            } else {
+                max_dt
+            };
+            self.integrate(dt);
+            self.t = self.saved_t + dt;
+            self.move_obstacles();
+            self.detect(dt);
+            let bad = self.bodies.iter().position(|b| {
+                !b.state
+                    .q
+                    .iter()
+                    .chain(b.state.v.iter())
+                    .chain(&b.state.flesh.length)
+                    .all(|x| x.is_finite())
+            });
+            let excess = if bad.is_none() && self.adaptive {
+                self.energy_excess(dt)
+            } else {
+                0.0
+            };
+            // A step that carried some element near something farther than half its flesh is
+            // taken again at half size whatever the energy says: the contact test looks at where
+            // the step ends, and a surface carried through a thin obstacle (or all the way
+            // through the ground) leaves no contact to see.
+            if bad.is_none()
+                && self.adaptive
+                && dt > self.dt_min * (1.0 + 1e-9)
+                && self.may_tunnel()
+            {
+                self.restore();
+                self.stats.rollbacks += 1;
+                self.dt_now = (dt * 0.5).max(self.dt_min);
+                self.calm = 0;
+                continue;
+            }
+            let grew = excess > 0.0;
+            // Halving cures what the step size causes (the excess then falls like a power of
+            // dt); a growth that does not fall is a jump of the contact set, which no step
+            // size removes: accept it rather than halve down to dt_min for nothing.
+            let converging = last_excess.is_none_or(|e: f64| excess < 0.7 * e);
+            last_excess = Some(excess);
+            let can_halve = self.adaptive && dt > self.dt_min * (1.0 + 1e-9) && converging;
+            if bad.is_none() && (!grew || !can_halve) {
+                if grew {
+                    self.stats.forced += 1;
+                }
+                self.accept(dt);
+                return Ok(dt);
+            }
+            if let Some(bi) = bad {
+                if !(self.adaptive && dt > self.dt_min * (1.0 + 1e-9)) {
+                    return Err(Diverged {
+                        body: self.bodies[bi].name.clone(),
+                        step: self.stats.steps + 1,
+                        t: self.t,
+                        dt_min: self.dt_min,
+                    });
+                }
+            }
+            self.restore();
+            self.stats.rollbacks += 1;
+            self.dt_now = (dt * 0.5).max(self.dt_min);
+            self.calm = 0;
+        }
+    }
+
+    fn accept(&mut self, dt: f64) {
+        let s = &mut self.stats;
+        s.steps += 1;
+        s.dt_min = s.dt_min.min(dt);
+        s.dt_max = s.dt_max.max(dt);
+        self.calm += 1;
+        if self.calm >= CALM_STEPS && self.dt_now < self.dt {
+            self.dt_now = (self.dt_now * 2.0).min(self.dt);
+            self.calm = 0;
+        }
+    }
+
+    /// Stages 1–4 and the response at the current state: kinematics, the free update over the
+    /// step just taken (`dt`; 0 for the initial state), contacts, kernel impulses, contact
+    /// forces and energies.
+    pub fn detect(&mut self, dt: f64) {
+        self.kinematics();
+        self.free_update(dt);
+        self.broad_phase();
+        self.flesh_vs_obstacles();
+        self.flesh_vs_flesh();
+        self.wake_touched();
+        self.kernel_impulses();
+        self.respond();
+        let n = self.contacts.len() + self.flesh_contacts.len();
+        self.stats.max_contacts = self.stats.max_contacts.max(n);
+        self.stats.max_flesh_contacts =
+            self.stats.max_flesh_contacts.max(self.flesh_contacts.len());
+        for c in &self.contacts {
+            self.stats.max_penetration = self.stats.max_penetration.max(c.depth);
+        }
+        for c in &self.flesh_contacts {
+            self.stats.max_penetration = self.stats.max_penetration.max(c.depth);
+        }
+    }
+
+    /// Step 1: poses and velocities of every link.
+    pub fn kinematics(&mut self) {
+        for b in &mut self.bodies {
+            forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+        }
+    }
+
+    /// Recompute the joint torques to apply from now on (after `torque` changed: a command
+    /// arrived), without waiting for the next detection.
+    /// New gravity for every body, m/s² (between steps): the energies and torques (gravity
+    /// compensation) again at the current state, so that the energy check starts from them.
+    pub fn set_gravity(&mut self, g: Vec3) {
+        for b in &mut self.bodies {
+            b.model.gravity = g;
+        }
+        self.detect(0.0);
+        self.refresh_torques();
+    }
+
+    /// A new nominal step, s (between steps); the smallest step keeps its ratio to it.
+    pub fn set_dt(&mut self, dt: f64) {
+        self.dt_min *= dt / self.dt;
+        self.dt = dt;
+        self.dt_now = dt;
+    }
+
+    /// Energy (skeleton kinetic + potential, plus the elastic energy of the springs in
+    /// contact) and momentum, at the current state (as the last detection left it: after
+    /// `from_scene` and after every step).
+    pub fn totals(&self) -> Totals {
+        let mut t = Totals {
+            energy: 0.0,
+            linear: Vec3::zeros(),
+            angular: Vec3::zeros(),
+        };
+        for b in &self.bodies {
+            t.energy += b.energy.total();
+            let h = momentum(&b.model, &b.aux);
+            t.linear += h.f;
+            t.angular += h.n;
+        }
+        t
+    }
+}

@@ -1,0 +1,180 @@
+//! Stage 5: contact wrenches, joint torques and energies (the response), then ABA and the
+//! integrator with joint-limit stops.
+
+use super::*;
+
+/// Below this tangential speed Coulomb friction is scaled down smoothly (m/s), so that a
+/// sticking contact does not chatter.
+pub(super) const FRICTION_SPEED: f64 = 0.01;
+
+/// Coulomb friction opposing the tangential part (to `n`) of the sliding velocity `v_rel`,
+/// for a normal push `push`.
+pub(super) fn friction_force(mu: f64, push: f64, n: &Vec3, v_rel: &Vec3) -> Vec3 {
+    if mu == 0.0 || push == 0.0 {
+        return Vec3::zeros();
+    }
+    let vt = v_rel - n * n.dot(v_rel);
+    let s = vt.norm();
+    -vt * (mu * push / (s * s + FRICTION_SPEED * FRICTION_SPEED).sqrt())
+}
+
+/// Add a world force at a world point to the external wrench of element `e`'s link (world
+/// coordinates, about the world origin).
+pub(super) fn apply_force(b: &mut Body, e: usize, x: &Vec3, f: &Vec3) {
+    let frame = &b.model.frames[b.model.flesh.elements[e].frame];
+    let Some(bi) = frame.body else { return };
+    b.inputs.f_ext_world[bi] += Force::new(x.cross(f), *f);
+}
+
+/// Springs meeting a surface at a grazing angle are taken as if at this cosine: the normal
+/// stiffness of a spring at angle θ is k / cos²θ, which has no bound at grazing incidence.
+pub(super) const COS_MIN: f64 = 0.25;
+
+/// The normal push of a spring of stiffness `k` and damping `c` compressed by `x` at angle
+/// `cos` to the surface normal, approaching it at `approach` (m/s, normal): the gradient of its
+/// elastic energy ½ k x² with respect to the normal distance (x = depth / cos), plus damping.
+/// Only the normal part can be carried by a frictionless surface; friction adds the rest.
+#[inline]
+pub(super) fn normal_push(k: f64, c: f64, x: f64, cos: f64, approach: f64) -> f64 {
+    let cos = cos.max(COS_MIN);
+    (k * x / cos + c * approach / (cos * cos)).max(0.0)
+}
+
+/// The torques for the next step: the commanded ones go to the stepper (which adds gravity
+/// compensation and the hold at every stage); `applied` is their sum at the current state.
+/// (Gravity compensation's RNEA reuses the scratch.)
+pub(super) fn joint_torques(b: &mut Body) {
+    b.inputs.tau.copy_from(&b.torque);
+    b.applied.copy_from(&b.torque);
+    let control = &b.stepper.control;
+    if control.gravity_compensation {
+        crate::dynamics::rnea::gravity_torques(&b.model, &b.state.q, &mut b.aux);
+        b.applied += &b.aux.tau;
+    }
+    control.add_hold(
+        &b.model,
+        b.state.q.as_slice(),
+        b.state.v.as_slice(),
+        &mut b.applied,
+    );
+}
+
+impl World {
+    /// Step 5, first half: contact wrenches from the compressed cylinders, gravity
+    /// compensation, external forces; and each body's energy.
+    pub fn respond(&mut self) {
+        for b in &mut self.bodies {
+            b.inputs.f_ext.fill(Force::ZERO);
+            b.inputs.f_ext_world.fill(Force::ZERO);
+            b.energy.contact = 0.0;
+        }
+        for c in &mut self.contacts {
+            let b = &mut self.bodies[c.body];
+            let e = &b.model.flesh.elements[c.element];
+            let Some(bi) = b.model.frames[e.frame].body else {
+                continue;
+            };
+            let x = c.depth;
+            b.energy.contact += 0.5 * e.spring.stiffness * x * x;
+            let axis = link_pose(b, c.element).rot * e.axes[c.cylinder];
+            let path = &self.paths[c.obstacle];
+            let v_obs = path.velocity(self.t);
+            let v_rel = point_velocity(b, c.element, &c.point) - v_obs;
+            let push = normal_push(
+                e.spring.stiffness,
+                e.spring.damping,
+                x,
+                -axis.dot(&c.normal),
+                -v_rel.dot(&c.normal),
+            );
+            let mu = b.friction.max(path.friction);
+            let f = c.normal * push + friction_force(mu, push, &c.normal, &v_rel);
+            b.inputs.f_ext_world[bi] += Force::new(c.point.cross(&f), f);
+            c.force = f;
+            self.obstacle_power += f.dot(&v_obs);
+        }
+        // Flesh against flesh: one push per contact along the facet's normal, from P's spring
+        // (in series with A, B, C's: the same force), equal and opposite on the other body.
+        for k in 0..self.flesh_contacts.len() {
+            let fc = self.flesh_contacts[k];
+            let (b1, e1, _) = fc.p;
+            let (b2, e2) = fc.q;
+            let (kp, cp) = {
+                let e = &self.bodies[b1].model.flesh.elements[e1];
+                (e.spring.stiffness, e.spring.damping)
+            };
+            let v_rel = point_velocity(&self.bodies[b1], e1, &fc.point)
+                - point_velocity(&self.bodies[b2], e2, &fc.point);
+            // P's spring carries a share x_p / d of the overlap: the pair's stiffness is
+            // k_P x_p / d, and its damping in the same proportion.
+            let share = if fc.depth > 0.0 {
+                fc.x_p / fc.depth
+            } else {
+                0.0
+            };
+            // The gradient of ½ k_s d² for both links' motion, plus damping of d's rate.
+            let g = fc.grad;
+            let s = (kp * share * fc.depth - cp * share * v_rel.dot(&g)).max(0.0);
+            let (push, n) = match g.try_normalize(1e-300) {
+                Some(n) => (s * g.norm(), n),
+                None => (0.0, fc.normal),
+            };
+            let mu = self.bodies[b1].friction.max(self.bodies[b2].friction);
+            let f = n * push + friction_force(mu, push, &n, &v_rel);
+            apply_force(&mut self.bodies[b1], e1, &fc.point, &f);
+            apply_force(&mut self.bodies[b2], e2, &fc.point, &(-f));
+            self.flesh_contacts[k].force = f;
+            // ½ k_s d², split between the two bodies as the overlap is.
+            let u = 0.5 * kp * fc.x_p * fc.depth;
+            self.bodies[b1].energy.contact += u * share;
+            self.bodies[b2].energy.contact += u * (1.0 - share);
+        }
+        let t = self.t;
+        for b in &mut self.bodies {
+            // The energy first: gravity compensation's RNEA below reuses the scratch (at zero
+            // velocity). Measured before this order was fixed: with gravity compensation the
+            // energy check saw no kinetic energy and rolled the Panda back 85 000 times in 2 s.
+            let en = energy(&b.model, &b.aux);
+            b.energy.kinetic = en.kinetic;
+            b.energy.potential = en.potential;
+            b.energy.hold = b
+                .stepper
+                .control
+                .hold_energy(&b.model, b.state.q.as_slice());
+            joint_torques(b);
+            for k in 0..b.forces.len() {
+                let f = &b.forces[k];
+                if !(t >= f.start && t < f.end) {
+                    b.forces[k].at_start = None;
+                    continue;
+                }
+                let pose = frame_pose(b, f.frame);
+                let x = pose.transform_point(&f.point);
+                let (force, torque, frame) = (f.force, f.torque, f.frame);
+                b.forces[k].at_start = Some((x, pose));
+                if let Some(bi) = b.model.frames[frame].body {
+                    b.inputs.f_ext_world[bi] += Force::new(x.cross(&force) + torque, force);
+                }
+            }
+        }
+    }
+
+    pub fn refresh_torques(&mut self) {
+        for b in &mut self.bodies {
+            joint_torques(b);
+        }
+    }
+
+    /// Step 5, second half: ABA with the wrenches and commanded torques held over the step
+    /// (gravity compensation and the hold at every stage); integrate;
+    /// stop joints at their limits.
+    pub fn integrate(&mut self, dt: f64) {
+        let e = self.restitution;
+        for b in &mut self.bodies {
+            b.stepper.step(&b.model, &mut b.state, &b.inputs, dt);
+            if b.joint_limits {
+                self.stats.limit_stops += b.impulses.joint_limits(&b.model, &mut b.state, e);
+            }
+        }
+    }
+}

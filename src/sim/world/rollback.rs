@@ -1,0 +1,171 @@
+//! The adaptive step's rule: what a step saves and a rollback restores, the energy check, and
+//! the motion bound against tunnelling.
+
+use super::*;
+
+/// What a rollback restores: a body as it was when the step began.
+#[derive(Clone, Debug)]
+pub(super) struct Saved {
+    pub(super) state: State,
+    pub(super) prev_len: Vec<f64>,
+    pub(super) inputs: Inputs,
+    pub(super) energy: BodyEnergy,
+    pub(super) in_contact: bool,
+    pub(super) awake: Vec<bool>,
+    pub(super) touched: Vec<bool>,
+    pub(super) locked: Vec<bool>,
+}
+
+/// `dst = src` for two states of one model, without allocating.
+pub(super) fn copy_state(dst: &mut State, src: &State) {
+    dst.q.copy_from(&src.q);
+    dst.v.copy_from(&src.v);
+    dst.t = src.t;
+    dst.flesh.length.copy_from_slice(&src.flesh.length);
+    dst.flesh.rate.copy_from_slice(&src.flesh.rate);
+}
+
+pub(super) fn copy_inputs(dst: &mut Inputs, src: &Inputs) {
+    dst.tau.copy_from(&src.tau);
+    dst.f_ext.copy_from_slice(&src.f_ext);
+    dst.f_ext_world.copy_from_slice(&src.f_ext_world);
+}
+
+impl World {
+    /// By how much the energy of the bodies in contact (at either end of the step) grew beyond
+    /// the work done on them (joint torques, external forces, moving obstacles) plus the
+    /// tolerance (> 0: too much).
+    pub(super) fn energy_excess(&self, dt: f64) -> f64 {
+        let (mut before, mut after, mut scale, mut work) = (0.0, 0.0, 1e-12, 0.0);
+        let mut any = false;
+        for b in &self.bodies {
+            if !(b.in_contact || b.saved.in_contact) {
+                continue;
+            }
+            any = true;
+            let gc = b.stepper.control.gravity_compensation;
+            before += b.saved.energy.checked(gc);
+            after += b.energy.checked(gc);
+            scale += b.saved.energy.kinetic
+                + b.saved.energy.contact
+                + b.energy.kinetic
+                + b.energy.contact;
+            // Commanded torques held over the step: their work is τ·Δq on every 1-DOF joint;
+            // the hold's dampers take energy out.
+            for j in &b.model.bodies {
+                if j.joint_type != JointType::Floating {
+                    work += b.saved.inputs.tau[j.idx_v]
+                        * (b.state.q[j.idx_q] - b.saved.state.q[j.idx_q]);
+                }
+            }
+            let (s0, s1) = (&b.saved.state, &b.state);
+            work += b.stepper.control.damper_work(
+                &b.model,
+                s0.q.as_slice(),
+                s0.v.as_slice(),
+                s1.q.as_slice(),
+                s1.v.as_slice(),
+            );
+            for f in &b.forces {
+                if let Some((x0, pose0)) = f.at_step_start {
+                    let pose1 = frame_pose(b, f.frame);
+                    work += f.force.dot(&(pose1.transform_point(&f.point) - x0));
+                    // The small rotation over the step, pose0 → pose1.
+                    let dr = pose1.rot * pose0.rot.transpose();
+                    let angle = nalgebra::Rotation3::from_matrix_unchecked(dr).scaled_axis();
+                    work += f.torque.dot(&angle);
+                }
+            }
+        }
+        if !any {
+            return 0.0;
+        }
+        work += 0.5 * (self.saved_obstacle_power + self.obstacle_power) * dt;
+        let excess = after - before - work - self.energy_tolerance * scale;
+        if excess > 0.0 && std::env::var_os("SOFT_SKIN_DEBUG").is_some() {
+            eprintln!(
+                "t={:.6} dt={dt:.3e} before={before:.9e} after={after:.9e} work={work:.3e} scale={scale:.3e} contacts={}",
+                self.t,
+                self.contacts.len() + self.flesh_contacts.len()
+            );
+        }
+        excess
+    }
+
+    /// Whether an element moved, over the step just taken, by more than half its thinnest
+    /// flesh (rest length above the kernel) while near an obstacle or another body: its
+    /// box, grown by that motion, meets one. The motion bound: the link origin's travel plus
+    /// the rotation angle times the element's reach.
+    pub(super) fn may_tunnel(&self) -> bool {
+        let n = self.leaves.len();
+        for (k, &(bi, ei)) in self.leaves.iter().enumerate() {
+            let b = &self.bodies[bi];
+            if !b.active[ei] {
+                continue;
+            }
+            let travel = b.travel(ei);
+            let flesh = b.shortest[ei] * (1.0 - self.kernel);
+            if !(travel > 0.5 * flesh) {
+                continue;
+            }
+            let grown = Aabb {
+                min: self.boxes[k].min.add_scalar(-travel),
+                max: self.boxes[k].max.add_scalar(travel),
+            };
+            let near_obstacle = self.obstacles.iter().any(|ob| match ob.aabb {
+                Some(bx) => bx.intersects(&grown),
+                None => !ob.box_clear_of_plane(&grown),
+            });
+            let near_body =
+                (0..n).any(|j| self.leaves[j].0 != bi && self.boxes[j].intersects(&grown));
+            if near_obstacle || near_body {
+                return true;
+            }
+        }
+        false
+    }
+
+    pub(super) fn save(&mut self) {
+        for b in &mut self.bodies {
+            let s = &mut b.saved;
+            copy_state(&mut s.state, &b.state);
+            s.prev_len.copy_from_slice(&b.prev_len);
+            copy_inputs(&mut s.inputs, &b.inputs);
+            s.energy = b.energy;
+            s.in_contact = b.in_contact;
+            s.awake.copy_from_slice(&b.awake);
+            s.touched.copy_from_slice(&b.touched);
+            s.locked.copy_from_slice(&b.locked);
+            for f in &mut b.forces {
+                f.at_step_start = f.at_start;
+            }
+            for e in 0..b.start_pose.len() {
+                b.start_pose[e] = link_pose(b, e);
+            }
+        }
+        self.saved_t = self.t;
+        self.saved_obstacle_power = self.obstacle_power;
+        self.saved_contacts.clone_from(&self.contacts);
+        self.saved_flesh_contacts.clone_from(&self.flesh_contacts);
+    }
+
+    /// Back to the step's start. (Link poses and obstacle poses are not restored: the retry
+    /// integrates, moves the obstacles and runs the kinematics before anything reads them.)
+    pub(super) fn restore(&mut self) {
+        for b in &mut self.bodies {
+            let s = &b.saved;
+            copy_state(&mut b.state, &s.state);
+            b.prev_len.copy_from_slice(&s.prev_len);
+            copy_inputs(&mut b.inputs, &s.inputs);
+            b.energy = s.energy;
+            b.in_contact = s.in_contact;
+            b.awake.copy_from_slice(&s.awake);
+            b.touched.copy_from_slice(&s.touched);
+            b.locked.copy_from_slice(&s.locked);
+        }
+        self.t = self.saved_t;
+        self.obstacle_power = self.saved_obstacle_power;
+        self.contacts.clone_from(&self.saved_contacts);
+        self.flesh_contacts.clone_from(&self.saved_flesh_contacts);
+    }
+}
