@@ -103,7 +103,12 @@ fn bad_scene_files() {
     );
     scene_error(
         &(GOOD.to_string() + "[[obstacle]]\nname = \"x\"\ntype = \"torus\"\n"),
-        &["obstacle[1] ('x').type", "unknown obstacle type"],
+        // Named by its line in the file (the type is an enum when the scene is read).
+        &[
+            "not a valid scene",
+            "type = \"torus\"",
+            "unknown obstacle type 'torus'",
+        ],
     );
     scene_error(
         &GOOD.replace("name = \"ground\"", "name = \"ground\"\ncolor = 3"),

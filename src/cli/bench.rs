@@ -2,13 +2,16 @@
 //! state, timed like Pinocchio's anchor (`../shared/anchors/pin_bench.sh`): thread CPU time,
 //! median of repeats, one scratch reused.
 
+use super::bundled;
 use super::simulate::load_model;
 use super::CliError;
 use crate::dynamics::aba::aba;
 use crate::dynamics::crba::crba;
 use crate::dynamics::rnea::rnea;
 use crate::dynamics::{Inputs, Integrator, Scratch, State, Stepper};
+use crate::flesh::coating::CoatingFile;
 use crate::model::{JointMotion, Model};
+use crate::sim::scene::{BodySpec, ObstacleKind, ObstacleSpec, SceneFile};
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use nalgebra::DVector;
@@ -846,14 +849,10 @@ fn mujoco_step_ns(a: &StepArgs) -> Result<f64, CliError> {
         .ok_or_else(|| super::runtime_error(anyhow::anyhow!("--mujoco: no mj_step_ns in: {text}")))
 }
 
-/// The median cost of a step of the scene `text` (written to a temporary file next to a copy
-/// of the bundled block), after `warmup` steps, and the mean contact count.
-fn scene_step_cost(dir: &Path, text: &str, coating: &str, steps: usize) -> Result<(f64, f64)> {
+/// The median cost of a step of `scene` after 0.4 s settling, and the mean contact count.
+fn scene_step_cost(scene: &SceneFile, steps: usize) -> Result<(f64, f64)> {
     use crate::sim::world::World;
-    std::fs::write(dir.join("scaling.coating.toml"), coating)?;
-    let path = dir.join("scaling.scene.toml");
-    std::fs::write(&path, text)?;
-    let mut world = World::from_scene(&path)?;
+    let mut world = World::new(scene)?;
     // Settle into contact first.
     while world.t < 0.4 {
         world.step()?;
@@ -896,36 +895,29 @@ fn scaling(a: ScalingArgs) -> Result<(), CliError> {
         tempfile::NamedTempFile::new_in(d)
             .with_context(|| format!("--chart {}: cannot write in {}", p.display(), d.display()))?;
     }
-    let dir = tempfile::Builder::new()
-        .prefix("soft_skin_scaling")
-        .tempdir()
-        .map_err(anyhow::Error::from)?;
-    std::fs::write(
-        dir.path().join("block.urdf"),
-        include_str!("../../urdf/block.urdf"),
-    )
-    .map_err(anyhow::Error::from)?;
-    std::fs::write(
-        dir.path().join("skittle.urdf"),
-        include_str!("../../urdf/skittle.urdf"),
-    )
-    .map_err(anyhow::Error::from)?;
     // The bundled 2 kg block, floating, settled for 0.4 s on the ground: it rests on a patch.
-    let block = |extra: &str| {
-        format!(
-            "dt = 0.001\nadaptive = false\n[[body]]\nname = \"block\"\nurdf = \"block.urdf\"\nfloating = true\n\
-             coating = \"scaling.coating.toml\"\nposition = [0, 0, 0.05]\n\
-             [[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n{extra}"
-        )
+    let ground = ObstacleSpec::new("ground", ObstacleKind::Plane, [0.0; 3]);
+    let block = |coating: CoatingFile, extra: Vec<ObstacleSpec>| SceneFile {
+        adaptive: false,
+        bodies: vec![BodySpec {
+            floating: true,
+            coating_settings: Some(coating),
+            position: [0.0, 0.0, 0.05],
+            ..bundled::body("block", bundled::BLOCK)
+        }],
+        obstacles: [vec![ground.clone()], extra].concat(),
+        ..SceneFile::default()
     };
+    // A grid coordinate as the scene files of this sweep wrote it (3 decimals).
+    let mm = |x: f64| format!("{x:.3}").parse::<f64>().unwrap_or(x);
     let mut rows = Vec::new();
     let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-    let mut sweep = |name: &str, counts: Vec<usize>, make: &dyn Fn(usize) -> (String, String)| {
+    let mut sweep = |name: &str, counts: Vec<usize>, make: &dyn Fn(usize) -> SceneFile| {
         let mut pts = Vec::new();
         for n in counts {
-            let (scene, coating) = make(n);
+            let scene = make(n);
             let steps = (2_000_000 / n.max(1)).clamp(20, 400);
-            let (ns, contacts) = scene_step_cost(dir.path(), &scene, &coating, steps)
+            let (ns, contacts) = scene_step_cost(&scene, steps)
                 .map_err(|e| super::runtime_error(e.context(format!("{name} = {n}"))))?;
             println!("scaling {name}={n} step_ns={ns:.0} contacts={contacts:.1}");
             rows.push(format!("{name},{n},{ns:.0},{contacts:.1}"));
@@ -946,10 +938,10 @@ fn scaling(a: ScalingArgs) -> Result<(), CliError> {
     sweep("samples", counts, &|n| {
         let rings = ((n as f64).sqrt() * 0.8).round().max(2.0) as usize;
         let per = n / rings;
-        (
-            block(""),
-            format!("[defaults]\nrings = {rings}\nsamples = {per}\n"),
-        )
+        let mut coating = CoatingFile::default();
+        coating.defaults.rings = Some(rings);
+        coating.defaults.samples = Some(per);
+        block(coating, Vec::new())
     })?;
     let mut counts = Vec::new();
     let mut n = 1;
@@ -960,17 +952,17 @@ fn scaling(a: ScalingArgs) -> Result<(), CliError> {
     // Spheres on a 0.3 m grid around the block (the first under its edge, in contact).
     sweep("obstacles", counts, &|n| {
         let side = (n as f64).sqrt().ceil() as usize;
-        let mut extra = String::new();
-        for k in 0..n {
-            let (i, j) = ((k % side) as f64, (k / side) as f64);
-            extra += &format!(
-                "[[obstacle]]\nname = \"s{k}\"\ntype = \"sphere\"\nradius = 0.03\n\
-                 position = [{:.3}, {:.3}, 0.0]\n",
-                0.09 + 0.3 * i,
-                0.3 * j
-            );
-        }
-        (block(&extra), String::new())
+        let extra = (0..n)
+            .map(|k| {
+                let (i, j) = ((k % side) as f64, (k / side) as f64);
+                let at = [mm(0.09 + 0.3 * i), mm(0.3 * j), 0.0];
+                ObstacleSpec {
+                    radius: Some(0.03),
+                    ..ObstacleSpec::new(&format!("s{k}"), ObstacleKind::Sphere, at)
+                }
+            })
+            .collect();
+        block(CoatingFile::default(), extra)
     })?;
     // Skittles (the paper's, four elements each) standing on the ground, 0.3 m apart.
     let counts: Vec<usize> = [1, 2, 5, 10, 20, 50, 100, 200, 500]
@@ -979,19 +971,21 @@ fn scaling(a: ScalingArgs) -> Result<(), CliError> {
         .collect();
     sweep("bodies", counts, &|n| {
         let side = (n as f64).sqrt().ceil() as usize;
-        let mut text = String::from(
-            "dt = 0.001\nadaptive = false\n[[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n",
-        );
-        for k in 0..n {
-            let (i, j) = ((k % side) as f64, (k / side) as f64);
-            text += &format!(
-                "[[body]]\nname = \"s{k}\"\nurdf = \"skittle.urdf\"\nfloating = true\n\
-                 position = [{:.3}, {:.3}, 0.0]\n",
-                0.3 * i,
-                0.3 * j
-            );
+        SceneFile {
+            adaptive: false,
+            obstacles: vec![ground.clone()],
+            bodies: (0..n)
+                .map(|k| {
+                    let (i, j) = ((k % side) as f64, (k / side) as f64);
+                    BodySpec {
+                        floating: true,
+                        position: [mm(0.3 * i), mm(0.3 * j), 0.0],
+                        ..bundled::body(&format!("s{k}"), bundled::SKITTLE)
+                    }
+                })
+                .collect(),
+            ..SceneFile::default()
         }
-        (text, String::new())
     })?;
     drop(sweep);
     if let Some(p) = &a.chart {

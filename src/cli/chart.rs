@@ -119,28 +119,27 @@ fn parse_resolution(v: &[String]) -> Result<Vec<(usize, usize)>, CliError> {
 /// The block drop at one step and resolution: the largest net ground force in each 2 ms, the
 /// largest penetration, and CPU s per simulated s.
 fn contact_run(
-    dir: &std::path::Path,
     dt: f64,
     (rings, samples): (usize, usize),
 ) -> Result<(Vec<f64>, f64, f64), CliError> {
-    let coating = dir.join(format!("r{rings}x{samples}.coating.toml"));
-    std::fs::write(
-        &coating,
-        format!("[defaults]\nrings = {rings}\nsamples = {samples}\n"),
-    )
-    .map_err(anyhow::Error::from)?;
-    let scene = dir.join(format!("drop_{rings}x{samples}_{dt}.scene.toml"));
-    std::fs::write(
-        &scene,
-        format!(
-            "dt = {dt}\nadaptive = false\nduration = 0.3\n[[body]]\nname = \"block\"\n\
-             urdf = \"block.urdf\"\nfloating = true\ncoating = {:?}\nposition = [0, 0, 0.09]\n\
-             [[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n",
-            coating.display().to_string()
-        ),
-    )
-    .map_err(anyhow::Error::from)?;
-    let mut w = crate::sim::world::World::from_scene(&scene)?;
+    use crate::sim::scene::{BodySpec, ObstacleKind, ObstacleSpec, SceneFile};
+    let mut coating = crate::flesh::coating::CoatingFile::default();
+    coating.defaults.rings = Some(rings);
+    coating.defaults.samples = Some(samples);
+    let scene = SceneFile {
+        dt,
+        adaptive: false,
+        duration: 0.3,
+        bodies: vec![BodySpec {
+            floating: true,
+            coating_settings: Some(coating),
+            position: [0.0, 0.0, 0.09],
+            ..super::bundled::body("block", super::bundled::BLOCK)
+        }],
+        obstacles: vec![ObstacleSpec::new("ground", ObstacleKind::Plane, [0.0; 3])],
+        ..SceneFile::default()
+    };
+    let mut w = crate::sim::world::World::new(&scene)?;
     let per = (CONTACT_SAMPLE / dt).round() as usize;
     let n = (w.duration / CONTACT_SAMPLE).round() as usize;
     let mut force = Vec::with_capacity(n);
@@ -166,19 +165,13 @@ fn contact(
     a: &ChartArgs,
     res: &[(usize, usize)],
 ) -> Result<(Vec<Point>, Vec<Point>, f64, f64), CliError> {
-    let dir = tempfile::tempdir().map_err(anyhow::Error::from)?;
-    std::fs::write(
-        dir.path().join("block.urdf"),
-        include_str!("../../urdf/block.urdf"),
-    )
-    .map_err(anyhow::Error::from)?;
-    let (f_ref, p_ref, _) = contact_run(dir.path(), CONTACT_REF_DT, CONTACT_REF_RES)?;
+    let (f_ref, p_ref, _) = contact_run(CONTACT_REF_DT, CONTACT_REF_RES)?;
     let bar = indicatif::ProgressBar::new((res.len() * a.contact_dt.len()) as u64);
     let (mut forces, mut depths) = (Vec::new(), Vec::new());
     for &r in res {
         let method: &'static str = Box::leak(format!("{}x{}", r.0, r.1).into_boxed_str());
         for &dt in &a.contact_dt {
-            let (f, p, cost) = contact_run(dir.path(), dt, r)?;
+            let (f, p, cost) = contact_run(dt, r)?;
             // The peak of the impact, not the force's history: a bounce a little early or late
             // would make a pointwise difference measure the timing, not the force.
             let peak = |f: &[f64]| f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -497,10 +490,10 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
         .position(|p| p.method == "6x12" && (p.dt - 1e-3).abs() < 1e-12);
     let sk_default = sk
         .iter()
-        .position(|p| p.method == "rk4" && (p.dt - world.dt).abs() < 1e-12);
+        .position(|p| p.method == "rk4" && (p.dt - world.options.dt).abs() < 1e-12);
     let fl_default = fl
         .iter()
-        .position(|p| p.method == "closed form" && (p.dt - world.dt).abs() < 1e-12);
+        .position(|p| p.method == "closed form" && (p.dt - world.options.dt).abs() < 1e-12);
 
     let sk_cost = "cpu_s_per_sim_s";
     let sk_err = "max_joint_error_rad";

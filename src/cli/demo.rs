@@ -3,9 +3,9 @@
 //! `--duration` seconds, recorded to demo.mcap; then a short summary and how to open the file.
 //! The bundled files are compiled in, so the demo runs from any directory.
 
+use super::bundled;
 use super::node::{self, NodeArgs};
 use super::CliError;
-use anyhow::Context;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -25,44 +25,44 @@ pub struct DemoArgs {
     pub realtime_factor: f64,
 }
 
-const FILES: [(&str, &str); 3] = [
-    ("panda.urdf", include_str!("../../urdf/panda.urdf")),
-    (
-        "panda.coating.toml",
-        include_str!("../../urdf/panda.coating.toml"),
-    ),
-    (
-        "panda_demo.scene.toml",
-        include_str!("../../urdf/panda_demo.scene.toml"),
-    ),
-];
+/// The demo's scene, its Panda and coating taken from the binary.
+fn scene() -> Result<crate::sim::scene::SceneFile, CliError> {
+    let mut scene =
+        crate::sim::scene::SceneFile::parse(bundled::PANDA_DEMO.1, std::path::Path::new("urdf"))?;
+    scene.origin = bundled::PANDA_DEMO.0.into();
+    for b in &mut scene.bodies {
+        b.urdf_text = Some(bundled::PANDA.1.into());
+        b.urdf = bundled::PANDA.0.into();
+        b.coating_settings = Some(bundled::coating(bundled::PANDA_COATING)?);
+    }
+    Ok(scene)
+}
 
 pub fn run(a: DemoArgs) -> Result<(), CliError> {
     if !(a.duration > 0.0) || !a.duration.is_finite() {
         return Err(anyhow::anyhow!("--duration must be > 0 s, got {}", a.duration).into());
     }
-    let dir = tempfile::tempdir().context("cannot make a scratch directory")?;
-    for (name, text) in FILES {
-        std::fs::write(dir.path().join(name), text)
-            .with_context(|| format!("cannot write {name} to {}", dir.path().display()))?;
-    }
+    let world = crate::sim::world::World::new(&scene()?)?;
     eprintln!(
         "demo: the coated Panda pushing a box, a ball coming and going, for {} s; topics live \
          meanwhile (ros2 topic echo /joint_states, /contacts); recording to {}",
         a.duration,
         a.record.display()
     );
-    node::run(NodeArgs {
-        scene: Some(dir.path().join("panda_demo.scene.toml")),
-        urdf: None,
-        record: Some(a.record.clone()),
-        duration: Some(a.duration),
-        loopback: a.loopback,
-        ros_args: vec![
-            "-p".into(),
-            format!("realtime_factor:={}", a.realtime_factor),
-        ],
-    })?;
+    node::serve(
+        world,
+        NodeArgs {
+            scene: None,
+            urdf: None,
+            record: Some(a.record.clone()),
+            duration: Some(a.duration),
+            loopback: a.loopback,
+            ros_args: vec![
+                "-p".into(),
+                format!("realtime_factor:={}", a.realtime_factor),
+            ],
+        },
+    )?;
     println!(
         "open {} in Foxglove (File → Open local file), or `ros2 bag info {}` with ROS 2 installed",
         a.record.display(),

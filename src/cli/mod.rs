@@ -5,6 +5,7 @@
 
 mod accuracy;
 pub mod bench;
+pub mod bundled;
 pub mod chart;
 pub mod coat;
 mod compare;
@@ -121,23 +122,19 @@ pub(crate) fn world_from(
     scene: Option<&std::path::Path>,
     urdf: Option<&std::path::Path>,
 ) -> Result<crate::sim::world::World, CliError> {
+    use crate::sim::scene::{BodySpec, SceneFile};
+    use crate::sim::world::World;
     use anyhow::Context;
     match (scene, urdf) {
-        (Some(s), _) => Ok(crate::sim::world::World::from_scene(s)?),
+        (Some(s), _) => Ok(World::from_scene(s)?),
         (None, Some(u)) => {
-            let dir = tempfile::tempdir().map_err(anyhow::Error::from)?;
-            let p = dir.path().join("robot.scene.toml");
             let urdf =
                 std::fs::canonicalize(u).with_context(|| format!("cannot read {}", u.display()))?;
-            std::fs::write(
-                &p,
-                format!(
-                    "dt = 0.001\n[[body]]\nname = \"robot\"\nurdf = {:?}\n",
-                    urdf.display().to_string()
-                ),
-            )
-            .map_err(anyhow::Error::from)?;
-            Ok(crate::sim::world::World::from_scene(&p)?)
+            let scene = SceneFile {
+                bodies: vec![BodySpec::new("robot", urdf)],
+                ..SceneFile::default()
+            };
+            Ok(World::new(&scene)?)
         }
         (None, None) => Err(anyhow::anyhow!("give --scene FILE or --urdf FILE").into()),
     }

@@ -310,8 +310,15 @@ fn qos(q: Qos) -> QosProfile {
 }
 
 pub fn run(a: NodeArgs) -> Result<(), CliError> {
+    // Bad arguments fail before the world is built.
+    parse_ros_args(&a.ros_args).map_err(|e| anyhow!(e))?;
+    let world = super::world_from(a.scene.as_deref(), a.urdf.as_deref())?;
+    serve(world, a)
+}
+
+/// The node on a world already built (`a.scene`, `a.urdf` unused).
+pub fn serve(mut world: crate::sim::world::World, a: NodeArgs) -> Result<(), CliError> {
     let params = parse_ros_args(&a.ros_args).map_err(|e| anyhow!(e))?;
-    let mut world = super::world_from(a.scene.as_deref(), a.urdf.as_deref())?;
     warn_all(&world.warnings);
     // The physics step from rate_hz when it was given, else the scene's.
     if a.ros_args.iter().any(|s| s.starts_with("rate_hz:=")) {
@@ -360,7 +367,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
                 .map_err(|e| anyhow!("node name/namespace: {e:?}"))?,
             NodeOptions::new()
                 .enable_rosout(true)
-                .declare_parameter("rate_hz", ParameterValue::Double(1.0 / world.dt))
+                .declare_parameter("rate_hz", ParameterValue::Double(1.0 / world.options.dt))
                 .declare_parameter(
                     "publish_rate_hz",
                     ParameterValue::Double(params.publish_rate_hz),
@@ -588,7 +595,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
         format!("/{}", params.node_name),
         world.bodies.len(),
         world.obstacles.len(),
-        world.dt,
+        world.options.dt,
         params.publish_rate_hz,
         params.realtime_factor
     );
@@ -597,7 +604,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
     let mut objects = CollisionObjects::default();
     while !STOP.load(Ordering::SeqCst) {
         // Times closer than this are one (sums of steps round).
-        let snap = 1e-6 * world.dt;
+        let snap = 1e-6 * world.options.dt;
         while let Ok((name, value)) = param_rx.try_recv() {
             eprintln!("parameter {name} = {value:?}");
             apply_parameter(&name, &value, &mut world, &mut cmds, &mut rates);
@@ -714,7 +721,7 @@ pub fn run(a: NodeArgs) -> Result<(), CliError> {
             } else {
                 let lag = (now - due).as_secs_f64();
                 worst_lag = worst_lag.max(lag);
-                if lag > world.dt / rates.realtime_factor {
+                if lag > world.options.dt / rates.realtime_factor {
                     late += 1;
                 }
             }

@@ -173,7 +173,7 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     let t_wall = std::time::Instant::now();
     let (mut next_in, mut next_rec) = (0usize, 0u64);
     let (mut rejected, mut applied) = (0usize, 0usize);
-    let snap = 1e-6 * world.dt;
+    let snap = 1e-6 * world.options.dt;
     let mut warned = 0usize;
     let mut warn = |m: String| {
         // Throttled: a flood of bad commands does not flood the terminal.

@@ -16,7 +16,7 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
     if !(duration >= 0.0) || !duration.is_finite() {
         return Err(anyhow::anyhow!("--duration must be ≥ 0 s, got {duration}").into());
     }
-    let dt = world.dt;
+    let dt = world.options.dt;
     let every = a.output_every.max(1e-12);
     let several = world.bodies.len() > 1;
     let mut out = match &a.csv {
@@ -111,7 +111,7 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
     // there.
     // Times within a millionth of a step of an output time count as there (rollbacks' halved
     // steps add up to it only to rounding; a sliver step would follow).
-    let snap = 1e-6 * world.dt;
+    let snap = 1e-6 * world.options.dt;
     while world.t < duration - snap {
         let next_t = (next_row as f64 * every).min(duration);
         if let Err(e) = world.step_at_most(next_t - world.t) {

@@ -12,13 +12,15 @@
 //! and a heat map (SVG + PNG), one panel per method and speed, with the free spring's critical
 //! step drawn over the fixed-step schemes.
 
+use super::bundled;
 use super::plot::{self, HeatMap};
 use super::CliError;
 use crate::flesh::spring::{critical_step, FleshIntegrator, SpringParams};
+use crate::sim::scene::{BodySpec, ObstacleKind, ObstacleSpec, SceneFile};
 use crate::sim::world::World;
 use anyhow::{anyhow, Context};
 use clap::Args;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Args, Debug)]
 pub struct StabilityArgs {
@@ -186,14 +188,15 @@ pub fn parse_values(name: &str, s: &str) -> Result<Vec<f64>, CliError> {
 }
 
 /// The bundled block's lowest rest flesh point below its centre, m.
-fn lowest_point(dir: &Path) -> Result<f64, CliError> {
-    let scene = dir.join("measure.scene.toml");
-    std::fs::write(
-        &scene,
-        "dt = 0.001\n[[body]]\nname = \"block\"\nurdf = \"block.urdf\"\nfloating = true\n",
-    )
-    .map_err(anyhow::Error::from)?;
-    let w = World::from_scene(&scene)?;
+fn lowest_point() -> Result<f64, CliError> {
+    let scene = SceneFile {
+        bodies: vec![BodySpec {
+            floating: true,
+            ..bundled::body("block", bundled::BLOCK)
+        }],
+        ..SceneFile::default()
+    };
+    let w = World::new(&scene)?;
     let b = &w.bodies[0];
     let mut low = f64::INFINITY;
     for e in &b.model.flesh.elements {
@@ -236,7 +239,6 @@ const MIN_STEPS: f64 = 200.0;
 
 #[allow(clippy::too_many_arguments)]
 fn run_cell(
-    dir: &Path,
     a: &StabilityArgs,
     depth: f64,
     method: Method,
@@ -244,27 +246,27 @@ fn run_cell(
     dt: f64,
     speed: f64,
 ) -> Result<Cell, CliError> {
-    let coating = dir.join("k.coating.toml");
-    std::fs::write(&coating, format!("[defaults]\nstiffness = {stiffness:e}\n"))
-        .map_err(anyhow::Error::from)?;
+    let mut coating = crate::flesh::coating::CoatingFile::default();
+    coating.defaults.stiffness = Some(stiffness);
     let t_end = GAP / speed + a.duration.max(MIN_STEPS * dt);
-    let scene = dir.join("cell.scene.toml");
-    std::fs::write(
-        &scene,
-        format!(
-            "dt = {dt:e}\nduration = {t_end:e}\nadaptive = {}\nflesh_integrator = \"{}\"\n\
-             kernel = {:e}\n[[body]]\nname = \"block\"\nurdf = \"block.urdf\"\nfloating = true\n\
-             coating = \"k.coating.toml\"\nposition = [0, 0, {:e}]\nv0 = {{ base_vz = {:e} }}\n\
-             [[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n",
-            method.rollback,
-            method.flesh.name(),
-            a.kernel,
-            depth + GAP,
-            -speed
-        ),
-    )
-    .map_err(anyhow::Error::from)?;
-    let mut w = World::from_scene(&scene)?;
+    // As the scene files this map was first made from wrote them: shortest round-trip forms.
+    let scene = SceneFile {
+        dt,
+        duration: t_end,
+        adaptive: method.rollback,
+        flesh_integrator: method.flesh,
+        kernel: a.kernel,
+        bodies: vec![BodySpec {
+            floating: true,
+            coating_settings: Some(coating),
+            position: [0.0, 0.0, depth + GAP],
+            v0: [("base_vz".to_string(), -speed)].into(),
+            ..bundled::body("block", bundled::BLOCK)
+        }],
+        obstacles: vec![ObstacleSpec::new("ground", ObstacleKind::Plane, [0.0; 3])],
+        ..SceneFile::default()
+    };
+    let mut w = World::new(&scene)?;
     let spring: SpringParams = w.bodies[0].model.flesh.elements[0].spring;
     let mut held = vec![false; w.bodies[0].model.flesh.cylinders];
     let e0 = energy(&w, &mut held);
@@ -374,13 +376,7 @@ pub fn run(a: StabilityArgs) -> Result<(), CliError> {
             .with_context(|| format!("cannot write in {}", a.out.display()))?,
     );
 
-    let dir = tempfile::tempdir().map_err(anyhow::Error::from)?;
-    std::fs::write(
-        dir.path().join("block.urdf"),
-        include_str!("../../urdf/block.urdf"),
-    )
-    .map_err(anyhow::Error::from)?;
-    let depth = lowest_point(dir.path())?;
+    let depth = lowest_point()?;
     let total = methods.len() * ks.len() * dts.len() * speeds.len();
     let bar = indicatif::ProgressBar::new(total as u64);
     let mut cells = Vec::with_capacity(total);
@@ -388,7 +384,7 @@ pub fn run(a: StabilityArgs) -> Result<(), CliError> {
         for &v in &speeds {
             for &k in &ks {
                 for &dt in &dts {
-                    cells.push(run_cell(dir.path(), &a, depth, m, k, dt, v)?);
+                    cells.push(run_cell(&a, depth, m, k, dt, v)?);
                     bar.inc(1);
                 }
             }

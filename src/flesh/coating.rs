@@ -131,12 +131,17 @@ pub enum CoatError {
 
 impl CoatingFile {
     pub fn read(path: &Path) -> Result<CoatingFile, CoatError> {
-        let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| CoatError::File {
-            file: file.clone(),
+            file: path.display().to_string(),
             msg: format!("cannot read the coating file: {e}"),
         })?;
-        let mut c: CoatingFile = toml::from_str(&text).map_err(|e| CoatError::File {
+        Self::parse(&text, path)
+    }
+
+    /// A coating from TOML text (`path` names it in messages), checked.
+    pub fn parse(text: &str, path: &Path) -> Result<CoatingFile, CoatError> {
+        let file = path.display().to_string();
+        let mut c: CoatingFile = toml::from_str(text).map_err(|e| CoatError::File {
             file: file.clone(),
             msg: format!("not a valid coating file: {}", e.to_string().trim()),
         })?;
@@ -145,7 +150,7 @@ impl CoatingFile {
         Ok(c)
     }
 
-    fn validate(&self) -> Result<(), CoatError> {
+    pub fn validate(&self) -> Result<(), CoatError> {
         let file = self.path.display().to_string();
         let tables = std::iter::once(("defaults".to_string(), &self.defaults))
             .chain(self.links.iter().map(|(k, v)| (format!("links.{k}"), v)));

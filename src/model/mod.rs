@@ -7,7 +7,7 @@ mod paths;
 mod urdf;
 
 pub use paths::PackagePaths;
-pub use urdf::{load_urdf, load_urdf_str, BaseMode, LoadOptions, Loaded};
+pub use urdf::{load_urdf, load_urdf_str, BaseMode, LoadOptions, Loaded, ModelError};
 
 use crate::dynamics::spatial::{Pose, RigidInertia, Vec3};
 use std::path::PathBuf;

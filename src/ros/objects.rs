@@ -204,9 +204,9 @@ impl CollisionObjects {
         }
         if op == CollisionObject::REMOVE {
             let remove: Vec<bool> = world
-                .obstacle_names
+                .obstacles
                 .iter()
-                .map(|n| m.id.is_empty() || *n == m.id)
+                .map(|o| m.id.is_empty() || o.name == m.id)
                 .collect();
             if !remove.contains(&true) {
                 return Err("no such object to remove".into());
@@ -228,13 +228,13 @@ impl CollisionObjects {
         })?;
         let object_pose = frame.compose(&pose_of(&m.pose, "pose", warn)?);
         let existing: Vec<usize> = (0..world.obstacles.len())
-            .filter(|&k| world.obstacle_names[k] == m.id)
+            .filter(|&k| world.obstacles[k].name == m.id)
             .collect();
         // Where the object's frame is now: tracked, or (a scene's obstacle) its first shape.
         let tracked = self.objects.iter().position(|o| o.0 == m.id);
         let current = tracked
             .map(|i| self.objects[i].1)
-            .or_else(|| existing.first().map(|&k| world.paths[k].pose(t)));
+            .or_else(|| existing.first().map(|&k| world.obstacles[k].path.pose(t)));
 
         if op == CollisionObject::MOVE {
             let Some(from) = current.filter(|_| !existing.is_empty()) else {
@@ -251,8 +251,8 @@ impl CollisionObjects {
                 _ => (Vec3::zeros(), f64::INFINITY),
             };
             for &k in &existing {
-                let rel = from.inverse().compose(&world.paths[k].pose(t));
-                let p = &mut world.paths[k];
+                let rel = from.inverse().compose(&world.obstacles[k].path.pose(t));
+                let p = &mut world.obstacles[k].path;
                 *p = ObstaclePath {
                     velocity,
                     t0: t,
@@ -309,7 +309,7 @@ impl CollisionObjects {
             built.push((o, pose));
         }
         if op == CollisionObject::ADD && !existing.is_empty() {
-            let remove: Vec<bool> = world.obstacle_names.iter().map(|n| *n == m.id).collect();
+            let remove: Vec<bool> = world.obstacles.iter().map(|o| o.name == m.id).collect();
             world.remove_obstacles(&remove);
         }
         for (o, pose) in built {
@@ -379,9 +379,10 @@ mod tests {
         m.primitives.push(sphere(0.02));
         m.primitive_poses.push(at(0.06, 0.0, 0.0));
         objs.apply(&mut w, &m, &mut quiet()).unwrap();
-        assert_eq!(w.obstacle_names, vec!["ball".to_string()]);
+        assert_eq!(w.obstacles.len(), 1);
+        assert_eq!(w.obstacles[0].name, "ball");
         // The bob hangs: its centre at (0, 0, 0.5) in the world; the ball's at (0.06, 0, 0.5).
-        let b = w.obstacles[0].aabb.unwrap();
+        let b = w.obstacles[0].solid.aabb.unwrap();
         let c = (b.min + b.max) * 0.5;
         assert!((c - Vec3::new(0.06, 0.0, 0.5)).norm() < 1e-12, "{c}");
         assert!(
@@ -418,12 +419,12 @@ mod tests {
         // A first MOVE has no predecessor: a jump, no velocity.
         w.t = 1.0;
         objs.apply(&mut w, &mv(1.1), &mut quiet()).unwrap();
-        assert_eq!(w.paths[0].velocity(1.0), Vec3::zeros());
-        assert!((w.paths[0].pose(1.0).trans - Vec3::new(1.1, 0.0, 0.1)).norm() < 1e-12);
+        assert_eq!(w.obstacles[0].path.velocity(1.0), Vec3::zeros());
+        assert!((w.obstacles[0].path.pose(1.0).trans - Vec3::new(1.1, 0.0, 0.1)).norm() < 1e-12);
         // 0.1 s later 0.02 m further: 0.2 m/s, gliding for 0.1 s then holding.
         w.t = 1.1;
         objs.apply(&mut w, &mv(1.12), &mut quiet()).unwrap();
-        let p = &w.paths[0];
+        let p = &w.obstacles[0].path;
         assert!((p.velocity(1.15) - Vec3::new(0.2, 0.0, 0.0)).norm() < 1e-9);
         assert!((p.pose(1.15).trans.x - 1.13).abs() < 1e-9);
         assert_eq!(p.velocity(1.25), Vec3::zeros());
@@ -431,7 +432,7 @@ mod tests {
         // Too long a gap: a jump again.
         w.t = 3.0;
         objs.apply(&mut w, &mv(2.0), &mut quiet()).unwrap();
-        assert_eq!(w.paths[0].velocity(3.0), Vec3::zeros());
+        assert_eq!(w.obstacles[0].path.velocity(3.0), Vec3::zeros());
     }
 
     #[test]
@@ -561,7 +562,7 @@ mod tests {
         a.primitive_poses.push(at(0.0, 3.0, 0.0));
         objs.apply(&mut w, &a, &mut quiet()).unwrap();
         assert_eq!(w.obstacles.len(), 3);
-        let cone = w.obstacles[1].aabb.unwrap();
+        let cone = w.obstacles[1].solid.aabb.unwrap();
         assert!(
             (cone.max - Vec3::new(5.1, 3.1, 0.2)).norm() < 1e-9,
             "{cone:?}"

@@ -115,7 +115,7 @@ pub fn contacts(world: &World) -> ContactArray {
         m.contacts.push(Contact {
             body: world.bodies[c.body].name.clone(),
             link: link_of(c.body, c.element),
-            other_body: world.obstacle_names[c.obstacle].clone(),
+            other_body: world.obstacles[c.obstacle].name.clone(),
             other_link: String::new(),
             position: Point::from(&c.point),
             normal: Vector3::from(&c.normal),

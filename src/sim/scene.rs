@@ -1,11 +1,23 @@
-//! Scene files (TOML, kept next to the models as `urdf/<name>.scene.toml`): bodies, obstacles,
-//! gravity and the step. Paths are relative to the scene file.
+//! Scenes: bodies, obstacles, gravity and the step, read from TOML (kept next to the models as
+//! `urdf/<name>.scene.toml`, paths relative to the file) or built in memory. Every string option
+//! is an enum by the time it is deserialised; [`SceneFile::check`] validates the values, whichever
+//! way the scene was made.
 
 use crate::collision::Solid;
 use crate::dynamics::spatial::Vec3;
-use serde::Deserialize;
+use crate::dynamics::Integrator;
+use crate::flesh::coating::CoatingFile;
+use crate::flesh::FleshIntegrator;
+use serde::{Deserialize, Deserializer};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+/// An option given by name (`integrator = "rk4"`): its own `FromStr` says what is valid.
+fn by_name<'de, D: Deserializer<'de>, T: FromStr<Err = String>>(d: D) -> Result<T, D::Error> {
+    let s = String::deserialize(d)?;
+    s.parse().map_err(serde::de::Error::custom)
+}
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -38,25 +50,43 @@ pub struct SceneFile {
     pub restitution: f64,
     /// The skeleton's integrator: `rk4` (default) or `euler` (semi-implicit, one ABA per step,
     /// MuJoCo's default).
-    #[serde(default = "default_integrator")]
-    pub integrator: String,
+    #[serde(default, deserialize_with = "by_name")]
+    pub integrator: Integrator,
     /// The flesh cylinders' free motion: `closed-form` (default, exact at any step),
     /// `explicit-euler`, `semi-implicit-euler` or `rk4` (fixed-step schemes, for comparison:
     /// they blow up above their critical steps; see `soft_skin stability`).
-    #[serde(default = "default_flesh_integrator")]
-    pub flesh_integrator: String,
+    #[serde(default, deserialize_with = "by_name")]
+    pub flesh_integrator: FleshIntegrator,
     /// Model no more than the scene needs (default true): elements at rest and untouched
     /// sleep. `false` updates every cylinder every step (for comparison: `soft_skin bench lod`).
     #[serde(default = "default_true")]
     pub level_of_detail: bool,
+    /// What error messages name it by: its file, or `(scene)` for one built in memory.
+    #[serde(skip)]
+    pub origin: String,
 }
 
-fn default_flesh_integrator() -> String {
-    "closed-form".into()
-}
-
-fn default_integrator() -> String {
-    "rk4".into()
+impl Default for SceneFile {
+    /// The defaults a scene file gets for every key it leaves out (with a 1 ms step and no
+    /// bodies, which [`SceneFile::check`] refuses until one is added).
+    fn default() -> Self {
+        SceneFile {
+            dt: 1e-3,
+            duration: default_duration(),
+            gravity: default_gravity(),
+            bodies: Vec::new(),
+            obstacles: Vec::new(),
+            adaptive: true,
+            dt_min: None,
+            energy_tolerance: default_energy_tolerance(),
+            kernel: default_kernel(),
+            restitution: 0.0,
+            integrator: Integrator::default(),
+            flesh_integrator: FleshIntegrator::default(),
+            level_of_detail: true,
+            origin: "(scene)".into(),
+        }
+    }
 }
 
 fn default_true() -> bool {
@@ -81,8 +111,15 @@ fn default_gravity() -> [f64; 3] {
 pub struct BodySpec {
     pub name: String,
     pub urdf: PathBuf,
+    /// The URDF's text given in memory (a `robot_description`, a bundled model): then `urdf`
+    /// only names it in messages and anchors its relative mesh paths.
+    #[serde(skip)]
+    pub urdf_text: Option<String>,
     #[serde(default)]
     pub coating: Option<PathBuf>,
+    /// A coating given in memory (instead of a `coating` file).
+    #[serde(skip)]
+    pub coating_settings: Option<CoatingFile>,
     /// Give the root 6 DOF (else it is fixed at `position`/`rpy`).
     #[serde(default)]
     pub floating: bool,
@@ -128,6 +165,103 @@ pub struct BodySpec {
     pub hold_damping: BTreeMap<String, f64>,
 }
 
+impl BodySpec {
+    /// A body as a scene file gets it from `name` and `urdf` alone: fixed base at the origin,
+    /// the default coating, joint limits on, everything else zero or off.
+    pub fn new(name: &str, urdf: impl Into<PathBuf>) -> BodySpec {
+        BodySpec {
+            name: name.into(),
+            urdf: urdf.into(),
+            urdf_text: None,
+            coating: None,
+            coating_settings: None,
+            floating: false,
+            position: [0.0; 3],
+            rpy: [0.0; 3],
+            q0: BTreeMap::new(),
+            v0: BTreeMap::new(),
+            torque: BTreeMap::new(),
+            gravity_compensation: false,
+            self_collision: SelfCollision::default(),
+            package_path: Vec::new(),
+            friction: 0.0,
+            joint_limits: true,
+            forces: Vec::new(),
+            hold_stiffness: BTreeMap::new(),
+            hold_damping: BTreeMap::new(),
+        }
+    }
+}
+
+impl BodySpec {
+    /// Whether this body's values are in range and its URDF exists (`i`: its place in the
+    /// scene, `origin`: the scene, for messages).
+    pub fn check(&self, i: usize, origin: &str) -> Result<(), SceneError> {
+        let b = self;
+        let key = |k: &str| format!("body[{i}] ('{}').{k}", b.name);
+        let err = |key: &str, msg: String| SceneError {
+            file: origin.into(),
+            key: key.into(),
+            msg,
+        };
+        if b.urdf_text.is_none() && !b.urdf.is_file() {
+            return Err(err(
+                &key("urdf"),
+                format!("no such file: {}", b.urdf.display()),
+            ));
+        }
+        let finite = b
+            .position
+            .iter()
+            .chain(&b.rpy)
+            .chain(b.q0.values())
+            .chain(b.v0.values())
+            .chain(b.torque.values())
+            .all(|x| x.is_finite());
+        if !finite {
+            return Err(err(&key("(values)"), "NaN or infinity".into()));
+        }
+        if !(b.friction >= 0.0) || !b.friction.is_finite() {
+            return Err(err(
+                &key("friction"),
+                format!("must be ≥ 0, got {}", b.friction),
+            ));
+        }
+        for (name, map) in [
+            ("hold_stiffness", &b.hold_stiffness),
+            ("hold_damping", &b.hold_damping),
+        ] {
+            if let Some((j, x)) = map.iter().find(|(_, x)| !(**x >= 0.0) || !x.is_finite()) {
+                return Err(err(
+                    &key(&format!("{name}.{j}")),
+                    format!("must be a finite gain ≥ 0, got {x}"),
+                ));
+            }
+        }
+        for (k, f) in b.forces.iter().enumerate() {
+            let fk = key(&format!("force[{k}]"));
+            if !f
+                .force
+                .iter()
+                .chain(&f.torque)
+                .chain(&f.point)
+                .all(|x| x.is_finite())
+                || !f.start.is_finite()
+                || f.end.is_nan()
+            {
+                return Err(err(&fk, "NaN or infinity".into()));
+            }
+            if f.end < f.start {
+                return Err(err(
+                    &fk,
+                    format!("end ({}) is before start ({})", f.end, f.start),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// A constant world-frame force (and torque) on a link from `start` to `end` seconds, applied
 /// at `point` (link frame).
 #[derive(Clone, Debug, Deserialize)]
@@ -163,9 +297,9 @@ pub enum SelfCollision {
 #[serde(deny_unknown_fields)]
 pub struct ObstacleSpec {
     pub name: String,
-    /// `plane`, `sphere`, `box`, `cylinder`, `capsule` or `mesh`.
-    #[serde(rename = "type")]
-    pub kind: String,
+    /// `plane`, `sphere`, `box`, `cylinder`, `capsule`, `cone` or `mesh`.
+    #[serde(rename = "type", deserialize_with = "by_name")]
+    pub kind: ObstacleKind,
     #[serde(default)]
     pub position: [f64; 3],
     #[serde(default)]
@@ -190,6 +324,58 @@ pub struct ObstacleSpec {
     pub friction: f64,
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ObstacleKind {
+    Plane,
+    Sphere,
+    Box,
+    Cylinder,
+    Capsule,
+    Cone,
+    Mesh,
+}
+
+impl FromStr for ObstacleKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Ok(match s {
+            "plane" => Self::Plane,
+            "sphere" => Self::Sphere,
+            "box" => Self::Box,
+            "cylinder" => Self::Cylinder,
+            "capsule" => Self::Capsule,
+            "cone" => Self::Cone,
+            "mesh" => Self::Mesh,
+            other => {
+                return Err(format!(
+                    "unknown obstacle type '{other}' (plane, sphere, box, cylinder, capsule, cone, mesh)"
+                ))
+            }
+        })
+    }
+}
+
+impl ObstacleSpec {
+    /// An obstacle of `kind` at rest at `position`, frictionless; its sizes are to be set.
+    pub fn new(name: &str, kind: ObstacleKind, position: [f64; 3]) -> ObstacleSpec {
+        ObstacleSpec {
+            name: name.into(),
+            kind,
+            position,
+            rpy: [0.0; 3],
+            radius: None,
+            length: None,
+            size: None,
+            normal: None,
+            file: None,
+            velocity: [0.0; 3],
+            amplitude: [0.0; 3],
+            frequency: 0.0,
+            friction: 0.0,
+        }
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 #[error("{file}: {key}: {msg}")]
 pub struct SceneError {
@@ -199,22 +385,60 @@ pub struct SceneError {
 }
 
 impl SceneFile {
+    /// Reads a scene file; its relative paths are resolved against its directory.
     pub fn read(path: &Path) -> Result<SceneFile, SceneError> {
-        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+            file: path.display().to_string(),
+            key: "(file)".into(),
+            msg: format!("cannot read the scene: {e}"),
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        Self::parse_named(&text, dir, &path.display().to_string())
+    }
+
+    /// A scene from TOML text, its relative paths resolved against `base_dir`. Its values are
+    /// checked by [`SceneFile::check`], which [`World::new`](crate::sim::world::World::new)
+    /// calls (so that a scene may name models given in memory before it is built).
+    pub fn parse(text: &str, base_dir: &Path) -> Result<SceneFile, SceneError> {
+        Self::parse_named(text, base_dir, "(scene)")
+    }
+
+    fn parse_named(text: &str, dir: &Path, origin: &str) -> Result<SceneFile, SceneError> {
+        let mut s: SceneFile = toml::from_str(text).map_err(|e| SceneError {
+            file: origin.into(),
+            key: "(file)".into(),
+            msg: format!("not a valid scene: {}", e.to_string().trim()),
+        })?;
+        s.origin = origin.into();
+        s.resolve(dir);
+        Ok(s)
+    }
+
+    /// Every relative path (URDFs, coatings, package paths, meshes) made relative to `dir`.
+    pub fn resolve(&mut self, dir: &Path) {
+        for b in &mut self.bodies {
+            b.urdf = dir.join(&b.urdf);
+            if let Some(c) = &b.coating {
+                b.coating = Some(dir.join(c));
+            }
+            b.package_path = b.package_path.iter().map(|p| dir.join(p)).collect();
+        }
+        for o in &mut self.obstacles {
+            if let Some(f) = &o.file {
+                o.file = Some(dir.join(f));
+            }
+        }
+    }
+
+    /// Whether every value is in range and every file named exists: the same checks for a
+    /// scene read from a file and one built in memory.
+    pub fn check(&self) -> Result<(), SceneError> {
+        let s = self;
         let err = |key: &str, msg: String| SceneError {
-            file: file.clone(),
+            file: s.origin.clone(),
             key: key.into(),
             msg,
         };
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| err("(file)", format!("cannot read the scene: {e}")))?;
-        let mut s: SceneFile = toml::from_str(&text).map_err(|e| {
-            err(
-                "(file)",
-                format!("not a valid scene: {}", e.to_string().trim()),
-            )
-        })?;
-        let dir = path.parent().unwrap_or(Path::new("."));
         if !(s.dt > 0.0) || !s.dt.is_finite() {
             return Err(err(
                 "dt",
@@ -253,83 +477,19 @@ impl SceneFile {
                 format!("must be in [0, 1], got {}", s.restitution),
             ));
         }
-        if let Err(m) = s.flesh_integrator.parse::<crate::flesh::FleshIntegrator>() {
-            return Err(err("flesh_integrator", m));
-        }
-        if let Err(m) = s.integrator.parse::<crate::dynamics::Integrator>() {
-            return Err(err("integrator", m));
-        }
         if s.bodies.is_empty() {
             return Err(err("body", "the scene has no [[body]]".into()));
         }
         let mut names = Vec::new();
-        for (i, b) in s.bodies.iter_mut().enumerate() {
-            let key = |k: &str| format!("body[{i}] ('{}').{k}", b.name);
+        for (i, b) in s.bodies.iter().enumerate() {
             if names.contains(&b.name) {
-                return Err(err(&key("name"), "two bodies have this name".into()));
+                let key = format!("body[{i}] ('{}').name", b.name);
+                return Err(err(&key, "two bodies have this name".into()));
             }
             names.push(b.name.clone());
-            b.urdf = dir.join(&b.urdf);
-            if !b.urdf.is_file() {
-                return Err(err(
-                    &key("urdf"),
-                    format!("no such file: {}", b.urdf.display()),
-                ));
-            }
-            if let Some(c) = &b.coating {
-                b.coating = Some(dir.join(c));
-            }
-            b.package_path = b.package_path.iter().map(|p| dir.join(p)).collect();
-            let finite = b
-                .position
-                .iter()
-                .chain(&b.rpy)
-                .chain(b.q0.values())
-                .chain(b.v0.values())
-                .chain(b.torque.values())
-                .all(|x| x.is_finite());
-            if !finite {
-                return Err(err(&key("(values)"), "NaN or infinity".into()));
-            }
-            if !(b.friction >= 0.0) || !b.friction.is_finite() {
-                return Err(err(
-                    &key("friction"),
-                    format!("must be ≥ 0, got {}", b.friction),
-                ));
-            }
-            for (name, map) in [
-                ("hold_stiffness", &b.hold_stiffness),
-                ("hold_damping", &b.hold_damping),
-            ] {
-                if let Some((j, x)) = map.iter().find(|(_, x)| !(**x >= 0.0) || !x.is_finite()) {
-                    return Err(err(
-                        &key(&format!("{name}.{j}")),
-                        format!("must be a finite gain ≥ 0, got {x}"),
-                    ));
-                }
-            }
-            for (k, f) in b.forces.iter().enumerate() {
-                let fk = key(&format!("force[{k}]"));
-                if !f
-                    .force
-                    .iter()
-                    .chain(&f.torque)
-                    .chain(&f.point)
-                    .all(|x| x.is_finite())
-                    || !f.start.is_finite()
-                    || f.end.is_nan()
-                {
-                    return Err(err(&fk, "NaN or infinity".into()));
-                }
-                if f.end < f.start {
-                    return Err(err(
-                        &fk,
-                        format!("end ({}) is before start ({})", f.end, f.start),
-                    ));
-                }
-            }
+            b.check(i, &s.origin)?;
         }
-        for (i, o) in s.obstacles.iter_mut().enumerate() {
+        for (i, o) in s.obstacles.iter().enumerate() {
             let key = |k: &str| format!("obstacle[{i}] ('{}').{k}", o.name);
             let finite = o
                 .position
@@ -358,18 +518,15 @@ impl SceneFile {
                     format!("must be ≥ 0 Hz, got {}", o.frequency),
                 ));
             }
-            if let Some(f) = &o.file {
-                o.file = Some(dir.join(f));
-            }
         }
-        Ok(s)
+        Ok(())
     }
 
     /// The shape of obstacle `i`, checked.
-    pub fn obstacle_shape(&self, i: usize, file: &Path) -> Result<Solid, SceneError> {
+    pub fn obstacle_shape(&self, i: usize) -> Result<Solid, SceneError> {
         let o = &self.obstacles[i];
         let err = |k: &str, msg: String| SceneError {
-            file: file.display().to_string(),
+            file: self.origin.clone(),
             key: format!("obstacle[{i}] ('{}').{k}", o.name),
             msg,
         };
@@ -380,14 +537,14 @@ impl SceneFile {
                 None => Err(err(k, "is required for this type".into())),
             }
         };
-        Ok(match o.kind.as_str() {
-            "plane" => Solid::HalfSpace {
+        Ok(match o.kind {
+            ObstacleKind::Plane => Solid::HalfSpace {
                 normal: Vec3::from(o.normal.unwrap_or([0.0, 0.0, 1.0])),
             },
-            "sphere" => Solid::Sphere {
+            ObstacleKind::Sphere => Solid::Sphere {
                 radius: positive("radius", o.radius)?,
             },
-            "box" => {
+            ObstacleKind::Box => {
                 let s = o
                     .size
                     .ok_or_else(|| err("size", "is required for a box".into()))?;
@@ -401,19 +558,19 @@ impl SceneFile {
                     size: Vec3::from(s),
                 }
             }
-            "cylinder" => Solid::Cylinder {
+            ObstacleKind::Cylinder => Solid::Cylinder {
                 radius: positive("radius", o.radius)?,
                 length: positive("length", o.length)?,
             },
-            "capsule" => Solid::Capsule {
+            ObstacleKind::Capsule => Solid::Capsule {
                 radius: positive("radius", o.radius)?,
                 length: positive("length", o.length)?,
             },
-            "cone" => Solid::Cone {
+            ObstacleKind::Cone => Solid::Cone {
                 radius: positive("radius", o.radius)?,
                 length: positive("length", o.length)?,
             },
-            "mesh" => {
+            ObstacleKind::Mesh => {
                 let f = o
                     .file
                     .as_ref()
@@ -434,14 +591,6 @@ impl SceneFile {
                     vertices,
                     triangles,
                 }
-            }
-            other => {
-                return Err(err(
-                    "type",
-                    format!(
-                    "unknown obstacle type '{other}' (plane, sphere, box, cylinder, capsule, cone, mesh)"
-                ),
-                ))
             }
         })
     }

@@ -2,337 +2,72 @@
 //! (envelopes, spring trees, boxes); obstacles from the scene.
 
 use super::*;
+use crate::flesh::coating::CoatError;
+use crate::model::ModelError;
+
+/// Why a world (or a body added to one) could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error(transparent)]
+    Coat(#[from] CoatError),
+}
+
+/// What every body of a world is built with (kept for the bodies added later).
+#[derive(Clone, Copy, Debug)]
+pub struct BodySettings {
+    pub gravity: Vec3,
+    pub integrator: Integrator,
+    pub flesh_integrator: crate::flesh::FleshIntegrator,
+}
 
 impl World {
     /// Build a world from a scene file: load, place and coat every body, build obstacles.
-    pub fn from_scene(path: &Path) -> Result<World, anyhow::Error> {
-        let scene = SceneFile::read(path)?;
+    pub fn from_scene(path: &Path) -> Result<World, BuildError> {
+        World::new(&SceneFile::read(path)?)
+    }
+
+    /// Build a world from a scene (read from a file or made in memory), checked first.
+    pub fn new(scene: &SceneFile) -> Result<World, BuildError> {
+        scene.check()?;
+        let shared = BodySettings {
+            gravity: Vec3::from(scene.gravity),
+            integrator: scene.integrator,
+            flesh_integrator: scene.flesh_integrator,
+        };
         let mut warnings = Vec::new();
         let mut bodies = Vec::new();
         for (i, b) in scene.bodies.iter().enumerate() {
-            let key = |k: &str| format!("body[{i}] ('{}').{k}", b.name);
-            let serr = |k: &str, msg: String| SceneError {
-                file: path.display().to_string(),
-                key: key(k),
-                msg,
-            };
-            let opts = LoadOptions {
-                base: if b.floating {
-                    BaseMode::Floating
-                } else {
-                    BaseMode::Auto
-                },
-                package_paths: PackagePaths::new(&b.package_path),
-            };
-            let loaded = load_urdf(&b.urdf, &opts)?;
-            warnings.extend(loaded.warnings);
-            let mut model = loaded.model;
-            model.gravity = Vec3::from(scene.gravity);
-            let pose = Pose::from_xyz_rpy(b.position, b.rpy);
-            if !model.floating_base() {
-                model.place_root(&pose);
-            }
-            let file = b.coating.as_deref().map(CoatingFile::read).transpose()?;
-            let coated = coat(&model, file.as_ref())?;
-            warnings.extend(coated.warnings);
-            model.flesh = coated.flesh;
-            let mut state = State::new(&model);
-            if model.floating_base() {
-                let q = nalgebra::UnitQuaternion::from_euler_angles(b.rpy[0], b.rpy[1], b.rpy[2]);
-                let c = q.into_inner();
-                for (k, x) in [
-                    b.position[0],
-                    b.position[1],
-                    b.position[2],
-                    c.i,
-                    c.j,
-                    c.k,
-                    c.w,
-                ]
-                .iter()
-                .enumerate()
-                {
-                    state.q[k] = *x;
-                }
-            }
-            let (qn, vn) = (model.q_names(), model.v_names());
-            let mut inputs = Inputs::new(&model);
-            let set = |key: &str,
-                       values: &BTreeMap<String, f64>,
-                       names: &[String],
-                       target: &mut nalgebra::DVector<f64>| {
-                for (n, x) in values {
-                    let k = names.iter().position(|m| m == n).ok_or_else(|| {
-                        serr(
-                            key,
-                            format!("unknown name '{n}'; valid: {}", names.join(", ")),
-                        )
-                    })?;
-                    target[k] = *x;
-                }
-                Ok::<(), SceneError>(())
-            };
-            set("q0", &b.q0, &qn, &mut state.q)?;
-            set("v0", &b.v0, &vn, &mut state.v)?;
-            set("torque", &b.torque, &vn, &mut inputs.tau)?;
-            // Held joints: 1-DOF joints only (a floating base is not held).
-            let joint_names: Vec<String> = model
-                .bodies
-                .iter()
-                .map(|j| {
-                    if j.nv() == 1 {
-                        j.joint.clone()
-                    } else {
-                        String::new()
-                    }
-                })
-                .collect();
-            let mut hold_kp = nalgebra::DVector::zeros(model.nv);
-            let mut hold_kd = nalgebra::DVector::zeros(model.nv);
-            for (key, map, gains) in [
-                ("hold_stiffness", &b.hold_stiffness, &mut hold_kp),
-                ("hold_damping", &b.hold_damping, &mut hold_kd),
-            ] {
-                for (n, x) in map {
-                    let j = joint_names
-                        .iter()
-                        .position(|m| !m.is_empty() && m == n)
-                        .ok_or_else(|| {
-                            serr(
-                                key,
-                                format!(
-                                    "no 1-DOF joint '{n}'; valid: {}",
-                                    joint_names
-                                        .iter()
-                                        .filter(|m| !m.is_empty())
-                                        .cloned()
-                                        .collect::<Vec<_>>()
-                                        .join(", ")
-                                ),
-                            )
-                        })?;
-                    gains[model.bodies[j].idx_v] = *x;
-                }
-            }
-            // No hold: empty gains (the stepper then skips it).
-            let held = !(b.hold_stiffness.is_empty() && b.hold_damping.is_empty());
-            let control = JointControl {
-                gravity_compensation: b.gravity_compensation,
-                kp: if held { hold_kp } else { Default::default() },
-                kd: if held { hold_kd } else { Default::default() },
-                q_ref: if held {
-                    state.q.clone()
-                } else {
-                    Default::default()
-                },
-            };
-            let mut forces = Vec::new();
-            for (k, f) in b.forces.iter().enumerate() {
-                let frame = model
-                    .frames
-                    .iter()
-                    .position(|fr| fr.name == f.link)
-                    .ok_or_else(|| {
-                        serr(
-                            &format!("force[{k}].link"),
-                            format!("no link '{}' in {}", f.link, b.urdf.display()),
-                        )
-                    })?;
-                forces.push(TimedForce {
-                    frame,
-                    force: Vec3::from(f.force),
-                    torque: Vec3::from(f.torque),
-                    point: Vec3::from(f.point),
-                    start: f.start,
-                    end: f.end,
-                    at_start: None,
-                    at_step_start: None,
-                });
-            }
-            inputs.f_ext = vec![Force::ZERO; model.bodies.len()];
-            inputs.f_ext_world = vec![Force::ZERO; model.bodies.len()];
-            let n = model.flesh.cylinders;
-            let rest_envelope = model
-                .flesh
-                .elements
-                .iter()
-                .map(|e| {
-                    e.rest_envelope().map_err(|m| SceneError {
-                        file: path.display().to_string(),
-                        key: format!("body[{i}] ('{}')", b.name),
-                        msg: format!(
-                            "link '{}': its flesh envelope is not a valid mesh: {m}",
-                            e.link
-                        ),
-                    })
-                })
-                .collect::<Result<Vec<_>, _>>()?;
-            let local_box: Vec<Aabb> = model
-                .flesh
-                .elements
-                .iter()
-                .map(|e| {
-                    let mut pts: Vec<Vec3> = (0..e.cylinders())
-                        .map(|i| e.point(i, 1.25 * e.rest[i]))
-                        .collect();
-                    pts.extend_from_slice(&e.ends);
-                    pts.push(e.anchor);
-                    Aabb::of_points(&pts)
-                })
-                .collect();
-            let saved = Saved {
-                state: state.clone(),
-                prev_len: state.flesh.length.clone(),
-                inputs: inputs.clone(),
-                energy: BodyEnergy::default(),
-                in_contact: false,
-                awake: vec![true; model.flesh.elements.len()],
-                touched: vec![false; model.flesh.elements.len()],
-                locked: vec![false; state.flesh.length.len()],
-            };
-            bodies.push(Body {
-                name: b.name.clone(),
-                torque: inputs.tau.clone(),
-                applied: inputs.tau.clone(),
-                self_collision: b.self_collision,
-                friction: b.friction,
-                joint_limits: b.joint_limits,
-                forces,
-                energy: BodyEnergy::default(),
-                in_contact: false,
-                stepper: Stepper::with_control(
-                    &model,
-                    scene.integrator.parse::<Integrator>().unwrap_or_default(),
-                    control,
-                ),
-                free: FreeUpdate::with_method(
-                    &model.flesh,
-                    scene.flesh_integrator.parse().unwrap_or_default(),
-                ),
-                aux: Scratch::new(&model),
-                impulses: Impulses::new(&model),
-                locked: vec![false; n],
-                envelope: model
-                    .flesh
-                    .elements
-                    .iter()
-                    .map(|e| e.envelope_triangles())
-                    .collect(),
-                rest_envelope,
-                rest_springs: model
-                    .flesh
-                    .elements
-                    .iter()
-                    .map(|e| {
-                        SegmentTree::new(
-                            (0..e.cylinders()).map(|i| (e.anchor, e.point(i, e.rest[i]))),
-                        )
-                    })
-                    .collect(),
-                rest_box: model
-                    .flesh
-                    .elements
-                    .iter()
-                    .map(|e| {
-                        Aabb::of_points(
-                            &(0..e.cylinders() as u32 + 2)
-                                .map(|v| e.rest_vertex(v))
-                                .collect::<Vec<_>>(),
-                        )
-                    })
-                    .collect(),
-                prev_len: state.flesh.length.clone(),
-                reach: local_box
-                    .iter()
-                    .map(|b| b.min.abs().sup(&b.max.abs()).norm())
-                    .collect(),
-                shortest: model
-                    .flesh
-                    .elements
-                    .iter()
-                    .map(|e| e.rest.iter().copied().fold(f64::INFINITY, f64::min))
-                    .collect(),
-                start_pose: vec![Pose::IDENTITY; model.flesh.elements.len()],
-                awake: model
-                    .flesh
-                    .elements
-                    .iter()
-                    .map(|e| !matches!(e.variant, Variant::Fine(_)))
-                    .collect(),
-                touched: vec![false; model.flesh.elements.len()],
-                resting: vec![false; model.flesh.elements.len()],
-                active: model
-                    .flesh
-                    .elements
-                    .iter()
-                    .map(|e| !matches!(e.variant, Variant::Fine(_)))
-                    .collect(),
-                far: vec![0; model.flesh.elements.len()],
-                local_box,
-                work: vec![
-                    0.0;
-                    model
-                        .flesh
-                        .elements
-                        .iter()
-                        .map(|e| e.cylinders())
-                        .max()
-                        .unwrap_or(0)
-                ],
-                saved,
-                model,
-                state,
-                inputs,
-            });
+            bodies.push(Body::build(b, i, &scene.origin, &shared, &mut warnings)?);
         }
         let mut obstacles = Vec::new();
-        let mut paths = Vec::new();
         for (i, o) in scene.obstacles.iter().enumerate() {
-            let shape = scene.obstacle_shape(i, path)?;
+            let shape = scene.obstacle_shape(i)?;
             let pose = Pose::from_xyz_rpy(o.position, o.rpy);
-            obstacles.push(Obstacle::new(&shape, &pose).map_err(|e| SceneError {
-                file: path.display().to_string(),
-                key: format!("obstacle[{i}] ('{}')", o.name),
-                msg: e,
-            })?);
-            paths.push(ObstaclePath {
-                velocity: Vec3::from(o.velocity),
-                amplitude: Vec3::from(o.amplitude),
-                frequency: o.frequency,
-                ..ObstaclePath::fixed(pose, o.friction)
+            obstacles.push(ObstacleEntry {
+                name: o.name.clone(),
+                solid: Obstacle::new(&shape, &pose).map_err(|e| SceneError {
+                    file: scene.origin.clone(),
+                    key: format!("obstacle[{i}] ('{}')", o.name),
+                    msg: e,
+                })?,
+                path: ObstaclePath {
+                    velocity: Vec3::from(o.velocity),
+                    amplitude: Vec3::from(o.amplitude),
+                    frequency: o.frequency,
+                    ..ObstaclePath::fixed(pose, o.friction)
+                },
             });
         }
-        let mut leaves: Vec<(usize, usize)> = Vec::new();
-        let mut welded = Vec::new();
-        for (bi, b) in bodies.iter().enumerate() {
-            for (ei, e) in b.model.flesh.elements.iter().enumerate() {
-                // Only elements that can touch something: not those the coating file says
-                // never collide.
-                if e.collides {
-                    leaves.push((bi, ei));
-                    welded.push(b.model.frames[e.frame].body.is_none());
-                }
-            }
-        }
-        let bounded: Vec<usize> = (0..obstacles.len())
-            .filter(|&k| obstacles[k].aabb.is_some())
-            .collect();
-        let n_leaves = leaves.len() + bounded.len();
-        let dt_min = scene.dt_min.unwrap_or(scene.dt / 1024.0);
         let springs: usize = bodies.iter().map(|b| b.model.flesh.cylinders).sum();
         let mut world = World {
             bodies,
-            obstacle_names: scene.obstacles.iter().map(|o| o.name.clone()).collect(),
             obstacles,
-            paths,
-            dt: scene.dt,
-            dt_min,
+            options: StepOptions::of(scene),
             dt_now: scene.dt,
-            adaptive: scene.adaptive,
-            lod: scene.level_of_detail,
-            energy_tolerance: scene.energy_tolerance,
-            kernel: scene.kernel,
-            restitution: scene.restitution,
             t: 0.0,
             duration: scene.duration,
             // Room for one contact per spring, and one flesh contact per spring, from the start:
@@ -346,17 +81,12 @@ impl World {
                 ..Stats::default()
             },
             broad: BroadPhase::default(),
-            leaves,
-            welded,
-            boxes: vec![
-                Aabb {
-                    min: Vec3::zeros(),
-                    max: Vec3::zeros()
-                };
-                n_leaves
-            ],
+            leaves: Vec::new(),
+            welded: Vec::new(),
+            boxes: Vec::new(),
             candidates: Vec::with_capacity(springs),
-            bounded,
+            bounded: Vec::new(),
+            shared,
             obstacle_power: 0.0,
             saved_t: 0.0,
             saved_obstacle_power: 0.0,
@@ -364,7 +94,8 @@ impl World {
             saved_flesh_contacts: Vec::with_capacity(springs),
             calm: 0,
         };
-        if !world.lod {
+        world.index_leaves();
+        if !world.options.lod {
             world.set_level_of_detail(false);
         }
         // The contacts, forces and energy of the initial state.
@@ -373,5 +104,474 @@ impl World {
         world.stats.max_flesh_contacts = 0;
         world.stats.max_penetration = 0.0;
         Ok(world)
+    }
+
+    /// The broad phase's leaves: every element that can touch something (not those the
+    /// coating says never collide), then every bounded obstacle; and room for their boxes and
+    /// contacts, so that the stepping loop does not allocate.
+    pub(super) fn index_leaves(&mut self) {
+        self.leaves.clear();
+        self.welded.clear();
+        for (bi, b) in self.bodies.iter().enumerate() {
+            for (ei, e) in b.model.flesh.elements.iter().enumerate() {
+                if e.collides {
+                    self.leaves.push((bi, ei));
+                    self.welded.push(b.model.frames[e.frame].body.is_none());
+                }
+            }
+        }
+        self.bounded = (0..self.obstacles.len())
+            .filter(|&k| self.obstacles[k].solid.aabb.is_some())
+            .collect();
+        let n = self.leaves.len() + self.bounded.len();
+        self.boxes.resize(
+            n,
+            Aabb {
+                min: Vec3::zeros(),
+                max: Vec3::zeros(),
+            },
+        );
+        // Room for one contact per spring, and one flesh contact per spring.
+        let springs: usize = self.bodies.iter().map(|b| b.model.flesh.cylinders).sum();
+        for v in [&mut self.contacts, &mut self.saved_contacts] {
+            v.reserve(springs.saturating_sub(v.len()));
+        }
+        for v in [&mut self.flesh_contacts, &mut self.saved_flesh_contacts] {
+            v.reserve(springs.saturating_sub(v.len()));
+        }
+        self.candidates
+            .reserve(springs.saturating_sub(self.candidates.len()));
+    }
+
+    /// A robot spawned between steps, coated as a scene's body would be (its name must be
+    /// new): returns its index and the warnings its loading gave. The contacts, forces and
+    /// energies are found again at the current state, as after any change from outside.
+    pub fn add_body(&mut self, spec: &BodySpec) -> Result<(usize, Vec<String>), BuildError> {
+        let origin = format!("spawned body '{}'", spec.name);
+        let i = self.bodies.len();
+        if self.bodies.iter().any(|b| b.name == spec.name) {
+            return Err(SceneError {
+                file: origin,
+                key: "name".into(),
+                msg: "a body has this name already".into(),
+            }
+            .into());
+        }
+        spec.check(i, &origin)?;
+        let mut warnings = Vec::new();
+        let mut body = Body::build(spec, i, &origin, &self.shared, &mut warnings)?;
+        body.state.t = self.t;
+        self.bodies.push(body);
+        self.index_leaves();
+        if !self.options.lod {
+            self.set_level_of_detail(false);
+        } else {
+            self.detect(0.0);
+        }
+        Ok((i, warnings))
+    }
+
+    /// Deletes the body named `name` between steps (the others' indices shift down); false if
+    /// there is none. Its contacts go with it.
+    pub fn remove_body(&mut self, name: &str) -> bool {
+        let Some(i) = self.bodies.iter().position(|b| b.name == name) else {
+            return false;
+        };
+        self.bodies.remove(i);
+        self.index_leaves();
+        self.detect(0.0);
+        true
+    }
+}
+
+impl Body {
+    /// Body `i` of a scene (`origin` names the scene in messages): its URDF loaded, placed and
+    /// coated, its initial state and inputs set, its contact geometry built. Warnings go to
+    /// `warnings`.
+    pub(super) fn build(
+        b: &BodySpec,
+        i: usize,
+        origin: &str,
+        shared: &BodySettings,
+        warnings: &mut Vec<String>,
+    ) -> Result<Body, BuildError> {
+        let key = |k: &str| format!("body[{i}] ('{}').{k}", b.name);
+        let serr = |k: &str, msg: String| SceneError {
+            file: origin.to_string(),
+            key: key(k),
+            msg,
+        };
+        let opts = LoadOptions {
+            base: if b.floating {
+                BaseMode::Floating
+            } else {
+                BaseMode::Auto
+            },
+            package_paths: PackagePaths::new(&b.package_path),
+        };
+        let loaded = match &b.urdf_text {
+            Some(text) => crate::model::load_urdf_str(text, &b.urdf, &opts)?,
+            None => load_urdf(&b.urdf, &opts)?,
+        };
+        warnings.extend(loaded.warnings);
+        let mut model = loaded.model;
+        model.gravity = shared.gravity;
+        let pose = Pose::from_xyz_rpy(b.position, b.rpy);
+        if !model.floating_base() {
+            model.place_root(&pose);
+        }
+        let file = match (&b.coating_settings, &b.coating) {
+            (Some(c), _) => {
+                c.validate()?;
+                Some(c.clone())
+            }
+            (None, Some(p)) => Some(CoatingFile::read(p)?),
+            (None, None) => None,
+        };
+        let coated = coat(&model, file.as_ref())?;
+        warnings.extend(coated.warnings);
+        model.flesh = coated.flesh;
+        let mut state = State::new(&model);
+        if model.floating_base() {
+            let q = nalgebra::UnitQuaternion::from_euler_angles(b.rpy[0], b.rpy[1], b.rpy[2]);
+            let c = q.into_inner();
+            for (k, x) in [
+                b.position[0],
+                b.position[1],
+                b.position[2],
+                c.i,
+                c.j,
+                c.k,
+                c.w,
+            ]
+            .iter()
+            .enumerate()
+            {
+                state.q[k] = *x;
+            }
+        }
+        let (qn, vn) = (model.q_names(), model.v_names());
+        let mut inputs = Inputs::new(&model);
+        let set = |key: &str,
+                   values: &BTreeMap<String, f64>,
+                   names: &[String],
+                   target: &mut nalgebra::DVector<f64>| {
+            for (n, x) in values {
+                let k = names.iter().position(|m| m == n).ok_or_else(|| {
+                    serr(
+                        key,
+                        format!("unknown name '{n}'; valid: {}", names.join(", ")),
+                    )
+                })?;
+                target[k] = *x;
+            }
+            Ok::<(), SceneError>(())
+        };
+        set("q0", &b.q0, &qn, &mut state.q)?;
+        set("v0", &b.v0, &vn, &mut state.v)?;
+        set("torque", &b.torque, &vn, &mut inputs.tau)?;
+        // Held joints: 1-DOF joints only (a floating base is not held).
+        let joint_names: Vec<String> = model
+            .bodies
+            .iter()
+            .map(|j| {
+                if j.nv() == 1 {
+                    j.joint.clone()
+                } else {
+                    String::new()
+                }
+            })
+            .collect();
+        let mut hold_kp = nalgebra::DVector::zeros(model.nv);
+        let mut hold_kd = nalgebra::DVector::zeros(model.nv);
+        for (key, map, gains) in [
+            ("hold_stiffness", &b.hold_stiffness, &mut hold_kp),
+            ("hold_damping", &b.hold_damping, &mut hold_kd),
+        ] {
+            for (n, x) in map {
+                let j = joint_names
+                    .iter()
+                    .position(|m| !m.is_empty() && m == n)
+                    .ok_or_else(|| {
+                        serr(
+                            key,
+                            format!(
+                                "no 1-DOF joint '{n}'; valid: {}",
+                                joint_names
+                                    .iter()
+                                    .filter(|m| !m.is_empty())
+                                    .cloned()
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            ),
+                        )
+                    })?;
+                gains[model.bodies[j].idx_v] = *x;
+            }
+        }
+        // No hold: empty gains (the stepper then skips it).
+        let held = !(b.hold_stiffness.is_empty() && b.hold_damping.is_empty());
+        let control = JointControl {
+            gravity_compensation: b.gravity_compensation,
+            kp: if held { hold_kp } else { Default::default() },
+            kd: if held { hold_kd } else { Default::default() },
+            q_ref: if held {
+                state.q.clone()
+            } else {
+                Default::default()
+            },
+        };
+        let mut forces = Vec::new();
+        for (k, f) in b.forces.iter().enumerate() {
+            let frame = model
+                .frames
+                .iter()
+                .position(|fr| fr.name == f.link)
+                .ok_or_else(|| {
+                    serr(
+                        &format!("force[{k}].link"),
+                        format!("no link '{}' in {}", f.link, b.urdf.display()),
+                    )
+                })?;
+            forces.push(TimedForce {
+                frame,
+                force: Vec3::from(f.force),
+                torque: Vec3::from(f.torque),
+                point: Vec3::from(f.point),
+                start: f.start,
+                end: f.end,
+                at_start: None,
+                at_step_start: None,
+            });
+        }
+        inputs.f_ext = vec![Force::ZERO; model.bodies.len()];
+        inputs.f_ext_world = vec![Force::ZERO; model.bodies.len()];
+        let n = model.flesh.cylinders;
+        let rest_envelope = model
+            .flesh
+            .elements
+            .iter()
+            .map(|e| {
+                e.rest_envelope().map_err(|m| SceneError {
+                    file: origin.to_string(),
+                    key: format!("body[{i}] ('{}')", b.name),
+                    msg: format!(
+                        "link '{}': its flesh envelope is not a valid mesh: {m}",
+                        e.link
+                    ),
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let local_box: Vec<Aabb> = model
+            .flesh
+            .elements
+            .iter()
+            .map(|e| {
+                let mut pts: Vec<Vec3> = (0..e.cylinders())
+                    .map(|i| e.point(i, 1.25 * e.rest[i]))
+                    .collect();
+                pts.extend_from_slice(&e.ends);
+                pts.push(e.anchor);
+                Aabb::of_points(&pts)
+            })
+            .collect();
+        let saved = Saved {
+            state: state.clone(),
+            prev_len: state.flesh.length.clone(),
+            inputs: inputs.clone(),
+            energy: BodyEnergy::default(),
+            in_contact: false,
+            awake: vec![true; model.flesh.elements.len()],
+            touched: vec![false; model.flesh.elements.len()],
+            locked: vec![false; state.flesh.length.len()],
+        };
+        let body = Body {
+            name: b.name.clone(),
+            torque: inputs.tau.clone(),
+            applied: inputs.tau.clone(),
+            self_collision: b.self_collision,
+            friction: b.friction,
+            joint_limits: b.joint_limits,
+            forces,
+            energy: BodyEnergy::default(),
+            in_contact: false,
+            stepper: Stepper::with_control(&model, shared.integrator, control),
+            free: FreeUpdate::with_method(&model.flesh, shared.flesh_integrator),
+            aux: Scratch::new(&model),
+            impulses: Impulses::new(&model),
+            locked: vec![false; n],
+            envelope: model
+                .flesh
+                .elements
+                .iter()
+                .map(|e| e.envelope_triangles())
+                .collect(),
+            rest_envelope,
+            rest_springs: model
+                .flesh
+                .elements
+                .iter()
+                .map(|e| {
+                    SegmentTree::new((0..e.cylinders()).map(|i| (e.anchor, e.point(i, e.rest[i]))))
+                })
+                .collect(),
+            rest_box: model
+                .flesh
+                .elements
+                .iter()
+                .map(|e| {
+                    Aabb::of_points(
+                        &(0..e.cylinders() as u32 + 2)
+                            .map(|v| e.rest_vertex(v))
+                            .collect::<Vec<_>>(),
+                    )
+                })
+                .collect(),
+            prev_len: state.flesh.length.clone(),
+            reach: local_box
+                .iter()
+                .map(|b| b.min.abs().sup(&b.max.abs()).norm())
+                .collect(),
+            shortest: model
+                .flesh
+                .elements
+                .iter()
+                .map(|e| e.rest.iter().copied().fold(f64::INFINITY, f64::min))
+                .collect(),
+            start_pose: vec![Pose::IDENTITY; model.flesh.elements.len()],
+            awake: model
+                .flesh
+                .elements
+                .iter()
+                .map(|e| !matches!(e.variant, Variant::Fine(_)))
+                .collect(),
+            touched: vec![false; model.flesh.elements.len()],
+            resting: vec![false; model.flesh.elements.len()],
+            active: model
+                .flesh
+                .elements
+                .iter()
+                .map(|e| !matches!(e.variant, Variant::Fine(_)))
+                .collect(),
+            far: vec![0; model.flesh.elements.len()],
+            local_box,
+            work: vec![
+                0.0;
+                model
+                    .flesh
+                    .elements
+                    .iter()
+                    .map(|e| e.cylinders())
+                    .max()
+                    .unwrap_or(0)
+            ],
+            saved,
+            model,
+            state,
+            inputs,
+        };
+        Ok(body)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::PathBuf;
+
+    fn repo(p: &str) -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(p)
+    }
+
+    /// Two blocks of blocks_collide.scene.toml, made in memory.
+    fn block(name: &str, x: f64, vx: f64) -> BodySpec {
+        BodySpec {
+            floating: true,
+            position: [x, if vx < 0.0 { 0.03 } else { 0.0 }, 0.0],
+            v0: [("base_vx".to_string(), vx)].into(),
+            ..BodySpec::new(name, repo("urdf/block.urdf"))
+        }
+    }
+
+    fn scene(bodies: Vec<BodySpec>) -> SceneFile {
+        SceneFile {
+            dt: 0.0005,
+            gravity: [0.0; 3],
+            bodies,
+            ..SceneFile::default()
+        }
+    }
+
+    fn run(w: &mut World, steps: usize) -> Vec<f64> {
+        for _ in 0..steps {
+            w.step().unwrap();
+        }
+        w.bodies
+            .iter()
+            .flat_map(|b| b.state.q.iter().chain(b.state.v.iter()).copied())
+            .collect()
+    }
+
+    #[test]
+    fn a_scene_made_in_memory_steps_as_its_file_does() {
+        let text = "dt = 0.0005\ngravity = [0, 0, 0]\n\
+            [[body]]\nname = \"left\"\nurdf = \"block.urdf\"\nfloating = true\n\
+            position = [-0.25, 0, 0]\nv0 = { base_vx = 1.0 }\n\
+            [[body]]\nname = \"right\"\nurdf = \"block.urdf\"\nfloating = true\n\
+            position = [0.25, 0.03, 0]\nv0 = { base_vx = -1.0 }\n";
+        let parsed = SceneFile::parse(text, &repo("urdf")).unwrap();
+        let built = scene(vec![block("left", -0.25, 1.0), block("right", 0.25, -1.0)]);
+        let (mut a, mut b) = (World::new(&parsed).unwrap(), World::new(&built).unwrap());
+        let (qa, qb) = (run(&mut a, 600), run(&mut b, 600));
+        assert!(a.stats.max_flesh_contacts > 0, "the blocks must collide");
+        assert_eq!(qa, qb);
+    }
+
+    #[test]
+    fn a_body_spawned_before_the_first_step_is_one_that_was_there() {
+        let both = scene(vec![block("left", -0.25, 1.0), block("right", 0.25, -1.0)]);
+        let mut a = World::new(&both).unwrap();
+        let mut b = World::new(&scene(vec![block("left", -0.25, 1.0)])).unwrap();
+        let (i, warnings) = b.add_body(&block("right", 0.25, -1.0)).unwrap();
+        assert_eq!((i, warnings.len()), (1, 0));
+        assert_eq!(b.leaves.len(), a.leaves.len());
+        assert_eq!(run(&mut a, 600), run(&mut b, 600));
+        assert!(b.stats.max_flesh_contacts > 0);
+        // A name in use, a missing URDF: errors naming the body, the world unchanged.
+        let e = b
+            .add_body(&block("right", 0.0, 1.0))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("spawned body 'right'") && e.contains("has this name"),
+            "{e}"
+        );
+        let e = b
+            .add_body(&BodySpec::new("ghost", "/nonexistent.urdf"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no such file: /nonexistent.urdf"), "{e}");
+        assert_eq!(b.bodies.len(), 2);
+    }
+
+    #[test]
+    fn a_removed_body_takes_its_contacts_and_leaves_with_it() {
+        let both = scene(vec![block("left", -0.25, 1.0), block("right", 0.25, -1.0)]);
+        let mut w = World::new(&both).unwrap();
+        let per_body = w.leaves.len() / 2;
+        while w.flesh_contacts.is_empty() {
+            w.step().unwrap();
+        }
+        assert!(!w.remove_body("nobody"));
+        assert!(w.remove_body("left"));
+        assert_eq!(w.bodies.len(), 1);
+        assert_eq!(w.bodies[0].name, "right");
+        assert_eq!(w.leaves.len(), per_body);
+        assert!(w.flesh_contacts.is_empty() && w.contacts.is_empty());
+        // The one left flies on freely: its momentum stays.
+        let before = w.totals();
+        run(&mut w, 100);
+        let after = w.totals();
+        assert!((after.linear - before.linear).norm() < 1e-12 * before.linear.norm());
     }
 }

@@ -54,7 +54,7 @@ impl World {
                 continue;
             }
             let (la, lb) = (self.leaves[a], self.leaves[b]);
-            if (self.lod && self.welded[a] && self.welded[b]) || !self.may_touch(la, lb) {
+            if (self.options.lod && self.welded[a] && self.welded[b]) || !self.may_touch(la, lb) {
                 continue;
             }
             self.element_pair(la.0, la.1, lb.0, lb.1);

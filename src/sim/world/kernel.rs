@@ -9,7 +9,7 @@ impl World {
     /// approach (restitution `restitution`), so that nothing tunnels. At most one per element
     /// and step: the deepest.
     pub fn kernel_impulses(&mut self) {
-        let kf = self.kernel;
+        let kf = self.options.kernel;
         if kf <= 0.0 {
             return;
         }
@@ -41,7 +41,7 @@ impl World {
             }
             if let Some((_, jj)) = best {
                 let cj = self.contacts[jj];
-                let v_obs = self.paths[cj.obstacle].velocity(self.t);
+                let v_obs = self.obstacles[cj.obstacle].path.velocity(self.t);
                 let b = &mut self.bodies[cj.body];
                 let e = &b.model.flesh.elements[cj.element];
                 let w = link_pose(b, cj.element);
@@ -52,7 +52,7 @@ impl World {
                 // measured, a block at 20 m/s crushed through its kernel into the ground).
                 let approach = -(point_velocity(b, cj.element, &kp) - v_obs).dot(&cj.normal);
                 if let (Some(bi), true) = (frame, approach > 0.0) {
-                    let e_rest = self.restitution;
+                    let e_rest = self.options.restitution;
                     let (model, state, imp) = (&b.model, &mut b.state, &mut b.impulses);
                     let (dv, delta) = imp.point_response(model, &state.q, bi, &kp, &cj.normal);
                     if delta > 0.0 {
@@ -103,7 +103,7 @@ impl World {
                     .impulses
                     .pair_response(&b.model, &b.state.q, k1, k2, &kp, &axis);
                 if delta > 0.0 {
-                    let j = (1.0 + self.restitution) * approach / delta;
+                    let j = (1.0 + self.options.restitution) * approach / delta;
                     b.state.v.axpy(j, dv, 1.0);
                     forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
                     self.stats.kernel_impulses += 1;
@@ -125,7 +125,7 @@ impl World {
             // Each side's share of how much a unit impulse cuts the approach speed.
             let delta = d1 + d2;
             if delta > 0.0 {
-                let j = (1.0 + self.restitution) * approach / delta;
+                let j = (1.0 + self.options.restitution) * approach / delta;
                 for bi in [b1, b2] {
                     let b = &mut self.bodies[bi];
                     let dv = b.impulses.last_response();

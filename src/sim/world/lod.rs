@@ -59,8 +59,10 @@ impl World {
             min: self.boxes[k].min.add_scalar(-margin),
             max: self.boxes[k].max.add_scalar(margin),
         };
-        let fixed_pair = |o: usize| self.lod && self.welded[k] && !self.paths[o].moves();
+        let fixed_pair =
+            |o: usize| self.options.lod && self.welded[k] && !self.obstacles[o].path.moves();
         let obstacle = self.obstacles.iter().enumerate().any(|(o, ob)| {
+            let ob = &ob.solid;
             !fixed_pair(o)
                 && match ob.aabb {
                     Some(bx) => bx.intersects(&grown),
@@ -79,7 +81,7 @@ impl World {
     /// Turns the level of detail on or off between steps. Off: every link with an automatic
     /// resolution uses its fine flesh, nothing sleeps, every pair is tested.
     pub fn set_level_of_detail(&mut self, on: bool) {
-        self.lod = on;
+        self.options.lod = on;
         if !on {
             for b in &mut self.bodies {
                 for ei in 0..b.model.flesh.elements.len() {
@@ -100,7 +102,7 @@ impl World {
     /// with no force it would stay exactly there) until a contact or its propagation moves it.
     /// An element with no contact and all its cylinders asleep is skipped whole.
     pub fn free_update(&mut self, dt: f64) {
-        let lod = self.lod;
+        let lod = self.options.lod;
         for b in &mut self.bodies {
             if !lod {
                 b.awake.copy_from_slice(&b.active);

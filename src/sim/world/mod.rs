@@ -22,12 +22,12 @@ mod obstacles;
 mod respond;
 mod rollback;
 
-pub use obstacles::ObstaclePath;
+pub use obstacles::{ObstacleEntry, ObstaclePath};
 use respond::*;
 use rollback::*;
 
 use super::impulse::Impulses;
-use super::scene::{SceneError, SceneFile, SelfCollision};
+use super::scene::{BodySpec, SceneError, SceneFile, SelfCollision};
 use crate::collision::{Aabb, BroadPhase, Envelope, Obstacle, SegmentTree};
 use crate::dynamics::kinematics::{self, energy, forward_kinematics, momentum};
 use crate::dynamics::spatial::{Force, Pose, Vec3};
@@ -36,6 +36,7 @@ use crate::flesh::coating::{coat, CoatingFile};
 use crate::flesh::element::Variant;
 use crate::flesh::FreeUpdate;
 use crate::model::{load_urdf, BaseMode, JointType, LoadOptions, Model, PackagePaths};
+pub use build::{BodySettings, BuildError};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -239,22 +240,47 @@ pub struct Diverged {
     pub dt_min: f64,
 }
 
-pub struct World {
-    pub bodies: Vec<Body>,
-    pub obstacles: Vec<Obstacle>,
-    pub obstacle_names: Vec<String>,
-    pub paths: Vec<ObstaclePath>,
-    /// Nominal step, smallest step, and the step the adaptive rule uses now, s.
+/// How a world is stepped (MuJoCo's mjOption, rapier's IntegrationParameters): set from the
+/// scene, changed only between steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepOptions {
+    /// Nominal step and smallest step, s.
     pub dt: f64,
     pub dt_min: f64,
-    pub dt_now: f64,
+    /// The adaptive step (halving on an energy rise or a possible tunnel, see
+    /// [`World::step_at_most`]).
     pub adaptive: bool,
     /// Level of detail: sleeping elements (see [`World::free_update`]). Off, every cylinder is
     /// updated every step.
     pub lod: bool,
     pub energy_tolerance: f64,
+    /// The rigid kernel's share of each spring's rest length, and the restitution of kernel
+    /// impulses and joint-limit stops.
     pub kernel: f64,
     pub restitution: f64,
+}
+
+impl StepOptions {
+    /// A scene's settings.
+    pub fn of(scene: &SceneFile) -> StepOptions {
+        StepOptions {
+            dt: scene.dt,
+            dt_min: scene.dt_min.unwrap_or(scene.dt / 1024.0),
+            adaptive: scene.adaptive,
+            lod: scene.level_of_detail,
+            energy_tolerance: scene.energy_tolerance,
+            kernel: scene.kernel,
+            restitution: scene.restitution,
+        }
+    }
+}
+
+pub struct World {
+    pub bodies: Vec<Body>,
+    pub obstacles: Vec<ObstacleEntry>,
+    pub options: StepOptions,
+    /// The step the adaptive rule uses now, s.
+    pub dt_now: f64,
     /// Simulated time, s, and the scene's duration.
     pub t: f64,
     pub duration: f64,
@@ -280,6 +306,8 @@ pub struct World {
     saved_contacts: Vec<Contact>,
     saved_flesh_contacts: Vec<FleshContact>,
     calm: u32,
+    /// What bodies are built with (for [`World::add_body`]).
+    shared: BodySettings,
 }
 
 /// The world pose of element `e`'s link (after step 1's kinematics).
@@ -351,7 +379,7 @@ impl World {
 
     /// One accepted step no longer than `max_dt` (to land on an output time).
     pub fn step_at_most(&mut self, max_dt: f64) -> Result<f64, Diverged> {
-        if self.lod {
+        if self.options.lod {
             self.refine();
         }
         self.save();
@@ -378,7 +406,7 @@ impl World {
                     .chain(&b.state.flesh.length)
                     .all(|x| x.is_finite())
             });
-            let excess = if bad.is_none() && self.adaptive {
+            let excess = if bad.is_none() && self.options.adaptive {
                 self.energy_excess(dt)
             } else {
                 0.0
@@ -388,13 +416,13 @@ impl World {
             // the step ends, and a surface carried through a thin obstacle (or all the way
             // through the ground) leaves no contact to see.
             if bad.is_none()
-                && self.adaptive
-                && dt > self.dt_min * (1.0 + 1e-9)
+                && self.options.adaptive
+                && dt > self.options.dt_min * (1.0 + 1e-9)
                 && self.may_tunnel()
             {
                 self.restore();
                 self.stats.rollbacks += 1;
-                self.dt_now = (dt * 0.5).max(self.dt_min);
+                self.dt_now = (dt * 0.5).max(self.options.dt_min);
                 self.calm = 0;
                 continue;
             }
@@ -404,7 +432,8 @@ impl World {
             // size removes: accept it rather than halve down to dt_min for nothing.
             let converging = last_excess.is_none_or(|e: f64| excess < 0.7 * e);
             last_excess = Some(excess);
-            let can_halve = self.adaptive && dt > self.dt_min * (1.0 + 1e-9) && converging;
+            let can_halve =
+                self.options.adaptive && dt > self.options.dt_min * (1.0 + 1e-9) && converging;
             if bad.is_none() && (!grew || !can_halve) {
                 if grew {
                     self.stats.forced += 1;
@@ -413,18 +442,18 @@ impl World {
                 return Ok(dt);
             }
             if let Some(bi) = bad {
-                if !(self.adaptive && dt > self.dt_min * (1.0 + 1e-9)) {
+                if !(self.options.adaptive && dt > self.options.dt_min * (1.0 + 1e-9)) {
                     return Err(Diverged {
                         body: self.bodies[bi].name.clone(),
                         step: self.stats.steps + 1,
                         t: self.t,
-                        dt_min: self.dt_min,
+                        dt_min: self.options.dt_min,
                     });
                 }
             }
             self.restore();
             self.stats.rollbacks += 1;
-            self.dt_now = (dt * 0.5).max(self.dt_min);
+            self.dt_now = (dt * 0.5).max(self.options.dt_min);
             self.calm = 0;
         }
     }
@@ -435,8 +464,8 @@ impl World {
         s.dt_min = s.dt_min.min(dt);
         s.dt_max = s.dt_max.max(dt);
         self.calm += 1;
-        if self.calm >= CALM_STEPS && self.dt_now < self.dt {
-            self.dt_now = (self.dt_now * 2.0).min(self.dt);
+        if self.calm >= CALM_STEPS && self.dt_now < self.options.dt {
+            self.dt_now = (self.dt_now * 2.0).min(self.options.dt);
             self.calm = 0;
         }
     }
@@ -486,8 +515,8 @@ impl World {
 
     /// A new nominal step, s (between steps); the smallest step keeps its ratio to it.
     pub fn set_dt(&mut self, dt: f64) {
-        self.dt_min *= dt / self.dt;
-        self.dt = dt;
+        self.options.dt_min *= dt / self.options.dt;
+        self.options.dt = dt;
         self.dt_now = dt;
     }
 

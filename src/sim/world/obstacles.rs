@@ -53,12 +53,22 @@ impl ObstaclePath {
     }
 }
 
+/// A rigid obstacle of the world: what messages call it, its shape where it is now, and its
+/// path.
+pub struct ObstacleEntry {
+    pub name: String,
+    pub solid: Obstacle,
+    pub path: ObstaclePath,
+}
+
 impl World {
     /// A new obstacle at rest at `pose` (between steps; then [`Self::obstacles_changed`]).
     pub fn add_obstacle(&mut self, name: &str, obstacle: Obstacle, pose: &Pose, friction: f64) {
-        self.obstacles.push(obstacle);
-        self.obstacle_names.push(name.to_string());
-        self.paths.push(ObstaclePath::fixed(*pose, friction));
+        self.obstacles.push(ObstacleEntry {
+            name: name.to_string(),
+            solid: obstacle,
+            path: ObstaclePath::fixed(*pose, friction),
+        });
     }
 
     /// Removes the obstacles `remove` says (indices of the others shift down, in order).
@@ -68,41 +78,22 @@ impl World {
             k += 1;
             !remove[k - 1]
         });
-        k = 0;
-        self.obstacle_names.retain(|_| {
-            k += 1;
-            !remove[k - 1]
-        });
-        k = 0;
-        self.paths.retain(|_| {
-            k += 1;
-            !remove[k - 1]
-        });
     }
 
     /// After obstacles were added, removed or moved between steps: the broad phase's leaves
     /// again, and the contacts, forces and energies at the current state, so that the next
     /// step's energy check starts from what the change made (it is work done from outside).
     pub fn obstacles_changed(&mut self) {
-        self.bounded = (0..self.obstacles.len())
-            .filter(|&k| self.obstacles[k].aabb.is_some())
-            .collect();
-        let n = self.leaves.len() + self.bounded.len();
-        self.boxes.resize(
-            n,
-            Aabb {
-                min: Vec3::zeros(),
-                max: Vec3::zeros(),
-            },
-        );
+        self.index_leaves();
         self.move_obstacles();
         self.detect(0.0);
     }
 
     pub fn move_obstacles(&mut self) {
-        for (o, p) in self.obstacles.iter_mut().zip(&self.paths) {
-            if p.moves() {
-                o.set_pose(&p.pose(self.t));
+        let t = self.t;
+        for o in &mut self.obstacles {
+            if o.path.moves() {
+                o.solid.set_pose(&o.path.pose(t));
             }
         }
     }
@@ -125,7 +116,7 @@ impl World {
         }
         let n = self.leaves.len();
         for (j, &o) in self.bounded.iter().enumerate() {
-            self.boxes[n + j] = self.obstacles[o].aabb.expect("bounded obstacle");
+            self.boxes[n + j] = self.obstacles[o].solid.aabb.expect("bounded obstacle");
         }
         self.broad.find_pairs(&self.boxes);
     }
@@ -144,19 +135,19 @@ impl World {
             if a < n && b >= n {
                 let (bi, ei) = self.leaves[a];
                 let o = self.bounded[b - n];
-                if !(self.lod && self.welded[a] && !self.paths[o].moves()) {
+                if !(self.options.lod && self.welded[a] && !self.obstacles[o].path.moves()) {
                     self.element_obstacle(bi, ei, o);
                 }
             }
         }
         for o in 0..self.obstacles.len() {
-            if self.obstacles[o].aabb.is_none() {
-                let fixed = self.lod && !self.paths[o].moves();
+            if self.obstacles[o].solid.aabb.is_none() {
+                let fixed = self.options.lod && !self.obstacles[o].path.moves();
                 for k in 0..n {
                     let (bi, ei) = self.leaves[k];
                     if !self.bodies[bi].active[ei]
                         || (fixed && self.welded[k])
-                        || self.obstacles[o].box_clear_of_plane(&self.boxes[k])
+                        || self.obstacles[o].solid.box_clear_of_plane(&self.boxes[k])
                     {
                         continue;
                     }
@@ -186,8 +177,8 @@ impl World {
         let Some(body_idx) = frame.body else { return };
         let link_world = b.aux.pose_world[body_idx].compose(&frame.placement);
         let anchor_w = link_world.transform_point(&e.anchor);
-        let o = &self.obstacles[oi];
-        let path = &self.paths[oi];
+        let o = &self.obstacles[oi].solid;
+        let path = &self.obstacles[oi].path;
         let v_obs = path.velocity(self.t);
         // Velocity of the anchor against the obstacle, body frame, for the spring's rate.
         let anchor_b = frame.placement.transform_point(&e.anchor);

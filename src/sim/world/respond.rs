@@ -77,7 +77,7 @@ impl World {
             let x = c.depth;
             b.energy.contact += 0.5 * e.spring.stiffness * x * x;
             let axis = link_pose(b, c.element).rot * e.axes[c.cylinder];
-            let path = &self.paths[c.obstacle];
+            let path = &self.obstacles[c.obstacle].path;
             let v_obs = path.velocity(self.t);
             let v_rel = point_velocity(b, c.element, &c.point) - v_obs;
             let push = normal_push(
@@ -169,7 +169,7 @@ impl World {
     /// (gravity compensation and the hold at every stage); integrate;
     /// stop joints at their limits.
     pub fn integrate(&mut self, dt: f64) {
-        let e = self.restitution;
+        let e = self.options.restitution;
         for b in &mut self.bodies {
             b.stepper.step(&b.model, &mut b.state, &b.inputs, dt);
             if b.joint_limits {

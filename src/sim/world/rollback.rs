@@ -81,7 +81,7 @@ impl World {
             return 0.0;
         }
         work += 0.5 * (self.saved_obstacle_power + self.obstacle_power) * dt;
-        let excess = after - before - work - self.energy_tolerance * scale;
+        let excess = after - before - work - self.options.energy_tolerance * scale;
         if excess > 0.0 && std::env::var_os("SOFT_SKIN_DEBUG").is_some() {
             eprintln!(
                 "t={:.6} dt={dt:.3e} before={before:.9e} after={after:.9e} work={work:.3e} scale={scale:.3e} contacts={}",
@@ -104,7 +104,7 @@ impl World {
                 continue;
             }
             let travel = b.travel(ei);
-            let flesh = b.shortest[ei] * (1.0 - self.kernel);
+            let flesh = b.shortest[ei] * (1.0 - self.options.kernel);
             if !(travel > 0.5 * flesh) {
                 continue;
             }
@@ -112,9 +112,9 @@ impl World {
                 min: self.boxes[k].min.add_scalar(-travel),
                 max: self.boxes[k].max.add_scalar(travel),
             };
-            let near_obstacle = self.obstacles.iter().any(|ob| match ob.aabb {
+            let near_obstacle = self.obstacles.iter().any(|ob| match ob.solid.aabb {
                 Some(bx) => bx.intersects(&grown),
-                None => !ob.box_clear_of_plane(&grown),
+                None => !ob.solid.box_clear_of_plane(&grown),
             });
             let near_body =
                 (0..n).any(|j| self.leaves[j].0 != bi && self.boxes[j].intersects(&grown));
