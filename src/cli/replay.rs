@@ -3,11 +3,9 @@
 //! inputs written to another MCAP file. Deterministic: the same input gives the same bytes.
 
 use super::{runtime_error, warn_all, CliError};
-use crate::ros::inputs::Commands;
-use crate::ros::msg::{from_cdr, CollisionObject, Float64MultiArray, JointState};
-use crate::ros::objects::CollisionObjects;
 use crate::ros::outputs::RecordedOutputs;
 use crate::ros::record::{Qos, Recorder, Sink};
+use crate::ros::session::{Input, InputTopic, Session};
 use anyhow::{anyhow, Context};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -38,23 +36,13 @@ pub struct ReplayArgs {
 }
 
 /// One input read from the file: sim time (s, from the file's first message), log time
-/// (ns, as in the file), topic index (0 joint commands, 1 effort array, 2 collision object)
-/// and payload.
-struct Input {
+/// (ns, as in the file), topic and payload.
+struct Logged {
     t: f64,
     log_ns: u64,
-    topic: usize,
+    topic: InputTopic,
     data: Vec<u8>,
 }
-
-const TOPICS: [(&str, &str); 3] = [
-    ("/joint_commands", "sensor_msgs/msg/JointState"),
-    (
-        "/effort_controller/commands",
-        "std_msgs/msg/Float64MultiArray",
-    ),
-    ("/collision_object", "moveit_msgs/msg/CollisionObject"),
-];
 
 /// The commands of `path`, in log-time order; a truncated or corrupt tail ends the list with a
 /// warning saying where.
@@ -62,7 +50,7 @@ fn read_inputs(
     path: &Path,
     warnings: &mut Vec<String>,
     may_be_empty: bool,
-) -> Result<Vec<Input>, CliError> {
+) -> Result<Vec<Logged>, CliError> {
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
     let stream = mcap::MessageStream::new(&bytes)
         .map_err(|e| anyhow!("{}: not an MCAP file: {e}", path.display()))?;
@@ -87,7 +75,7 @@ fn read_inputs(
         if !topics_seen.contains(&m.channel.topic) {
             topics_seen.push(m.channel.topic.clone());
         }
-        let Some(i) = TOPICS.iter().position(|(t, _)| *t == m.channel.topic) else {
+        let Some(i) = InputTopic::of(&m.channel.topic) else {
             continue;
         };
         let ty = m
@@ -96,13 +84,13 @@ fn read_inputs(
             .as_ref()
             .map(|s| s.name.as_str())
             .unwrap_or("");
-        if ty != TOPICS[i].1 || m.channel.message_encoding != "cdr" {
+        if ty != i.type_name() || m.channel.message_encoding != "cdr" {
             warnings.push(format!(
                 "{}: topic {} has type '{ty}' ({}), not {} in CDR: ignored",
                 path.display(),
-                TOPICS[i].0,
+                i.topic(),
                 m.channel.message_encoding,
-                TOPICS[i].1
+                i.type_name()
             ));
             continue;
         }
@@ -133,7 +121,7 @@ fn read_inputs(
     raw.sort_by_key(|r| r.0);
     Ok(raw
         .into_iter()
-        .map(|(log_ns, topic, data)| Input {
+        .map(|(log_ns, topic, data)| Logged {
             t: (log_ns - t0) as f64 * 1e-9,
             log_ns: log_ns - t0,
             topic,
@@ -150,30 +138,28 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     // With --duration a recording without inputs replays too (the scene on its own).
     let inputs = read_inputs(&a.input, &mut warnings, a.duration.is_some())?;
     warn_all(&warnings);
-    let mut world = super::world_from(a.scene.as_deref(), a.urdf.as_deref())?;
+    let world = super::world_from(a.scene.as_deref(), a.urdf.as_deref())?;
     warn_all(&world.warnings);
     let last = inputs.last().map(|i| i.t).unwrap_or(0.0);
     let duration = a.duration.unwrap_or(last);
     if !(duration >= 0.0) || !duration.is_finite() {
         return Err(anyhow!("--duration must be ≥ 0 s, got {duration}").into());
     }
-    let mut cmds = Commands::new(&world, a.command_timeout);
+    let mut session = Session::new(world, a.command_timeout);
     let mut rec = Recorder::create(&a.output).map_err(anyhow::Error::from)?;
     let outputs = RecordedOutputs::new(&mut rec).map_err(anyhow::Error::from)?;
     let mut in_channels = Vec::new();
-    for (topic, ty) in TOPICS {
+    for topic in InputTopic::ALL {
         in_channels.push(
-            rec.channel(topic, ty, Qos::DEFAULT)
+            rec.channel(topic.topic(), topic.type_name(), Qos::DEFAULT)
                 .map_err(anyhow::Error::from)?,
         );
     }
-    let mut objects = CollisionObjects::default();
     let bar = indicatif::ProgressBar::hidden();
     bar.set_length(inputs.len() as u64);
     let t_wall = std::time::Instant::now();
     let (mut next_in, mut next_rec) = (0usize, 0u64);
     let (mut rejected, mut applied) = (0usize, 0usize);
-    let snap = 1e-6 * world.options.dt;
     let mut warned = 0usize;
     let mut warn = |m: String| {
         // Throttled: a flood of bad commands does not flood the terminal.
@@ -186,18 +172,11 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
     };
     loop {
         // Inputs due by now, in order.
-        while next_in < inputs.len() && inputs[next_in].t <= world.t + snap {
+        while next_in < inputs.len() && session.due(inputs[next_in].t) {
             let i = &inputs[next_in];
-            rec.write_raw(in_channels[i.topic], i.log_ns, &i.data)
+            rec.write_raw(in_channels[i.topic as usize], i.log_ns, &i.data)
                 .map_err(anyhow::Error::from)?;
-            let r = match i.topic {
-                0 => from_cdr::<JointState>(&i.data)
-                    .and_then(|m| cmds.joint_state(world.t, &m, &mut warn)),
-                1 => from_cdr::<Float64MultiArray>(&i.data)
-                    .and_then(|m| cmds.effort_array(world.t, &m, &mut warn)),
-                _ => from_cdr::<CollisionObject>(&i.data)
-                    .and_then(|m| objects.apply(&mut world, &m, &mut warn)),
-            };
+            let r = Input::from_cdr(i.topic, &i.data).and_then(|m| session.apply(&m, &mut warn));
             match r {
                 Ok(()) => applied += 1,
                 Err(e) => {
@@ -213,30 +192,21 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
                 bar.set_position(next_in as u64);
             }
         }
-        // The torques for the next step, so that a state recorded now shows them as applied.
-        cmds.apply(&mut world);
-        let t_rec = next_rec as f64 * a.record_every;
-        if t_rec <= world.t + snap {
+        session.set_torques();
+        if session.due(next_rec as f64 * a.record_every) {
             outputs
-                .write(&mut rec, &world)
+                .write(&mut rec, &session.world)
                 .map_err(anyhow::Error::from)?;
             next_rec += 1;
         }
-        if world.t >= duration - snap {
+        if session.reached(duration) {
             break;
         }
         let t_in = inputs.get(next_in).map(|i| i.t).unwrap_or(f64::INFINITY);
-        // Steps land on output times (and on input times); the time is set exactly to an output
-        // time it lands on, as the node does, but never to an input's (ns-rounded) log time:
-        // a node's recording then replays bit for bit.
         let t_out = (next_rec as f64 * a.record_every).min(duration);
-        let target = t_out.min(t_in);
-        if let Err(e) = world.step_at_most((target - world.t).max(snap)) {
+        if let Err(e) = session.advance_to(t_out, t_in) {
             rec.finish().map_err(anyhow::Error::from)?;
             return Err(runtime_error(anyhow!("{e} (the output ends before it)")));
-        }
-        if world.t >= t_out - snap {
-            world.t = t_out;
         }
     }
     bar.finish_and_clear();
@@ -245,10 +215,10 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
         "replayed {} inputs ({applied} applied, {rejected} rejected) over {:.3} s in {:.3} s: \
          {} steps, {} rollbacks; wrote {}",
         inputs.len(),
-        world.t,
+        session.world.t,
         t_wall.elapsed().as_secs_f64(),
-        world.stats.steps,
-        world.stats.rollbacks,
+        session.world.stats.steps,
+        session.world.stats.rollbacks,
         a.output.display()
     );
     Ok(())

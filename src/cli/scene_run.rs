@@ -3,6 +3,7 @@
 use super::csv::fmt_f64;
 use super::simulate::SimulateArgs;
 use super::{runtime_error, warn_all, CliError};
+use crate::ros::session::Session;
 use crate::sim::world::World;
 use anyhow::Context;
 use serde_json::json;
@@ -10,7 +11,7 @@ use std::io::Write;
 use std::path::Path;
 
 pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
-    let mut world = World::from_scene(scene)?;
+    let world = World::from_scene(scene)?;
     warn_all(&world.warnings);
     let duration = a.duration.unwrap_or(world.duration);
     if !(duration >= 0.0) || !duration.is_finite() {
@@ -105,16 +106,15 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
             }
             Ok::<(), anyhow::Error>(())
         };
-    row(&mut world, &mut out, &mut rec)?;
+    // No inputs: the scene on its own, through the node's and replay's stepping driver.
+    let mut session = Session::new(world, f64::INFINITY);
+    row(&mut session.world, &mut out, &mut rec)?;
     let mut next_row = 1u64;
     // Time ends on the duration and on every output time exactly: steps are shortened to land
     // there.
-    // Times within a millionth of a step of an output time count as there (rollbacks' halved
-    // steps add up to it only to rounding; a sliver step would follow).
-    let snap = 1e-6 * world.options.dt;
-    while world.t < duration - snap {
+    while !session.reached(duration) {
         let next_t = (next_row as f64 * every).min(duration);
-        if let Err(e) = world.step_at_most(next_t - world.t) {
+        if let Err(e) = session.advance_to(next_t, next_t) {
             if let Some(w) = out.as_mut() {
                 w.flush()?;
             }
@@ -126,19 +126,19 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
                 "{e} (try a smaller dt or dt_min)"
             )));
         }
-        if world.stats.steps % 256 == 0 {
+        if session.world.stats.steps % 256 == 0 {
             if !bar_shown && t0.elapsed().as_secs_f64() > 2.0 {
                 bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
                 bar_shown = true;
             }
-            bar.set_position((world.t * 1e3) as u64);
+            bar.set_position((session.world.t * 1e3) as u64);
         }
-        if world.t >= next_t - snap {
-            world.t = next_t;
-            row(&mut world, &mut out, &mut rec)?;
+        if session.reached(next_t) {
+            row(&mut session.world, &mut out, &mut rec)?;
             next_row += 1;
         }
     }
+    let world = session.world;
     bar.finish_and_clear();
     if let Some(w) = out.as_mut() {
         w.flush()?;
