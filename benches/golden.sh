@@ -3,13 +3,14 @@
 #
 #   benches/golden.sh [BASE_REV]    outputs of BASE_REV (default HEAD) against the work tree's
 #   benches/golden.sh --make DIR    only writes the work tree's outputs into DIR
+#   benches/golden.sh --outputs BIN DIR   BIN's outputs into DIR (no build)
 #
 # The outputs: for every bundled scene (urdf/*.scene.toml) `simulate --scene` with its CSV,
 # summary and MCAP recording; `simulate --urdf` (the skeleton alone) and `coat --json`; a replay
 # of commands written by an independent MCAP writer (tests/py/write_commands.py: joint commands,
-# effort arrays, collision objects); and the node's recording of a scripted run (unpaced,
-# loopback, no peer). Compared: CSVs and MCAPs byte for byte, summaries less `wall_s` and
-# `realtime_factor`, the node's recording message by message per topic (its recorder thread
+# effort arrays, collision objects); the node's recording of a scripted run (unpaced,
+# loopback, no peer); and small sweeps of `chart`, `stability` and `bench scaling`. Compared: CSVs and MCAPs byte for byte, summaries less `wall_s` and
+# `realtime_factor`, sweep CSVs less their CPU-time columns, the node's recording message by message per topic (its recorder thread
 # interleaves the physics and skin threads' writes by timing, so chunk bytes may differ between
 # two runs of one build; /skin is compared where both runs drew the same time, as the skin
 # thread drops a snapshot while busy). BASE_REV is built once in target/golden/ (a worktree
@@ -86,6 +87,17 @@ EOF
   ROS_DOMAIN_ID=${GOLDEN_DOMAIN:-77} "$bin" node --scene urdf/panda_push.scene.toml --loopback \
     --duration 1.0 --record "$out/node_push.mcap" --ros-args -p realtime_factor:=0 \
     > /dev/null 2> "$out/node_push.stderr"
+  # Small sweeps of the chart, the stability map and the scaling bench (their accuracy columns;
+  # CPU time and what depends on it are not compared).
+  "$bin" chart --scene urdf/panda_demo.scene.toml --dt 1e-2,5e-3 --duration 0.2 \
+    --contact-dt 2e-3,1e-3 --resolution 4x8,6x12 --flesh-dt 1e-2,1e-3 --out "$out/chart" > /dev/null 2>&1
+  "$bin" stability --stiffness 1e3,1e5 --dt 1e-4,1e-3 --speed 1,5 --out "$out/stability" > /dev/null 2>&1
+  "$bin" bench scaling --max-samples 1000 --max-obstacles 10 --max-bodies 2 \
+    --csv "$out/scaling.csv" > /dev/null 2>&1
+  for f in "$out"/chart/*.csv "$out"/stability/*.csv; do
+    mv "$f" "$out/$(basename "$(dirname "$f")")_$(basename "$f")"
+  done
+  rm -rf "$out/chart" "$out/stability"
   # The node's recordings as per-topic message digests.
   for n in node_blocks node_push; do
     py "$ROOT/benches/golden_mcap.py" "$out/$n.mcap" > "$out/$n.digest"
@@ -93,6 +105,11 @@ EOF
   done
 }
 
+if [ "${1:-}" = "--outputs" ]; then
+  # --outputs BIN DIR: BIN's outputs into DIR, run from this tree (no build).
+  make_outputs "$2" "$3"
+  exit 0
+fi
 if [ "${1:-}" = "--make" ]; then
   cargo build --release --quiet
   make_outputs "$ROOT/target/release/soft_skin" "$2"

@@ -19,6 +19,16 @@ def summary(p):
     return j
 
 
+# CPU-time columns of the sweeps' CSVs, and the Pareto flags that follow from them.
+CPU_COLUMNS = {"cpu_s_per_sim_s", "ns_per_spring_step", "cpu_s", "step_ns", "pareto"}
+
+
+def sweep_csv(p):
+    import csv
+    rows = list(csv.DictReader(p.open()))
+    return [{k: v for k, v in r.items() if k not in CPU_COLUMNS} for r in rows]
+
+
 def digest(p):
     """topic -> {log_time: line}; the /skin lines only where present."""
     out = {}
@@ -50,6 +60,8 @@ def compare(a, b):
                 n = sum(1 for k in set(da[t]) | set(db[t]) if da[t].get(k) != db[t].get(k))
                 return False, f"{t}: {n} messages differ"
         return True, "per message"
+    if a.suffix == ".csv" and a.name.startswith(("chart_", "stability_", "scaling")):
+        return sweep_csv(a) == sweep_csv(b), "less CPU columns"
     if a.suffix == ".stdout":
         return True, "not compared (wall time)"
     return a.read_bytes() == b.read_bytes(), "bytes"

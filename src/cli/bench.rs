@@ -175,7 +175,7 @@ pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
         BenchCommand::Flesh(a) => flesh(a),
         BenchCommand::Step(a) => step(a),
         BenchCommand::Scaling(a) => scaling(a),
-        BenchCommand::Latency(a) => super::node::latency(a),
+        BenchCommand::Latency(a) => super::latency::latency(a),
         BenchCommand::Outputs(a) => outputs(a),
         BenchCommand::Lod(a) => lod(a),
     }

@@ -11,6 +11,7 @@ pub mod coat;
 mod compare;
 pub mod csv;
 mod demo;
+mod latency;
 mod names;
 mod node;
 mod plot;
@@ -87,8 +88,37 @@ enum Command {
     Replay(replay::ReplayArgs),
 }
 
+/// The library's messages on stderr: warnings as `warning: …`, notes as they are, the energy
+/// rule's debug lines with SOFT_SKIN_DEBUG set. Only soft_skin's own (not its DDS stack's).
+struct StderrLog;
+
+impl log::Log for StderrLog {
+    fn enabled(&self, m: &log::Metadata) -> bool {
+        m.target().starts_with("soft_skin") && m.level() <= log::max_level()
+    }
+    fn log(&self, r: &log::Record) {
+        if !self.enabled(r.metadata()) {
+            return;
+        }
+        match r.level() {
+            log::Level::Error | log::Level::Warn => eprintln!("warning: {}", r.args()),
+            _ => eprintln!("{}", r.args()),
+        }
+    }
+    fn flush(&self) {}
+}
+
+static LOG: StderrLog = StderrLog;
+
 /// Parses arguments, runs, prints errors; returns the process exit status.
 pub fn main() -> i32 {
+    if log::set_logger(&LOG).is_ok() {
+        log::set_max_level(if std::env::var_os("SOFT_SKIN_DEBUG").is_some() {
+            log::LevelFilter::Debug
+        } else {
+            log::LevelFilter::Info
+        });
+    }
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

@@ -4,6 +4,7 @@
 
 pub mod inputs;
 pub mod msg;
+pub mod node;
 pub mod objects;
 pub mod outputs;
 pub mod record;

@@ -82,8 +82,9 @@ impl World {
         }
         work += 0.5 * (self.saved_obstacle_power + self.obstacle_power) * dt;
         let excess = after - before - work - self.options.energy_tolerance * scale;
-        if excess > 0.0 && std::env::var_os("SOFT_SKIN_DEBUG").is_some() {
-            eprintln!(
+        if excess > 0.0 {
+            // Shown by the binary with SOFT_SKIN_DEBUG set.
+            log::debug!(
                 "t={:.6} dt={dt:.3e} before={before:.9e} after={after:.9e} work={work:.3e} scale={scale:.3e} contacts={}",
                 self.t,
                 self.contacts.len() + self.flesh_contacts.len()
