@@ -746,36 +746,31 @@ fn step(a: StepArgs) -> Result<(), CliError> {
         contacts += world.contacts.len() + world.flesh_contacts.len();
     }
     let rollbacks = world.stats.rollbacks - start.rollbacks;
-    // The stages one by one (the same work as a step without the adaptive rule's save and
-    // check).
-    let mut stages: [Vec<f64>; 6] = Default::default();
+    // The stages, from the pipeline's own timers over as many further steps (the whole step
+    // above is timed with them off).
+    use crate::sim::world::{Stage, Timers};
+    world.time_stages(true);
+    let n = Stage::ALL.len();
+    let mut stages: Vec<Vec<f64>> = vec![Vec::with_capacity(a.steps); n + 1];
+    let mut last = Timers::default();
     for _ in 0..a.steps {
-        let dt = world.dt_now;
-        let t0 = thread_cpu_s();
-        world.move_obstacles();
-        world.kinematics();
-        let t1 = thread_cpu_s();
-        world.free_update(dt);
-        let t2 = thread_cpu_s();
-        world.broad_phase();
-        let t3 = thread_cpu_s();
-        world.flesh_vs_obstacles();
-        let t4 = thread_cpu_s();
-        world.flesh_vs_flesh();
-        world.wake_touched();
-        let t5 = thread_cpu_s();
-        world.kernel_impulses();
-        world.respond();
-        world.integrate(dt);
-        world.t += dt;
-        let t6 = thread_cpu_s();
-        for (k, d) in [t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5]
-            .into_iter()
-            .enumerate()
-        {
-            stages[k].push(d * 1e9);
+        world.step().map_err(|e| super::runtime_error(e.into()))?;
+        let now = *world.timers().expect("timers on");
+        for k in 0..n {
+            stages[k].push((now.ns[k] - last.ns[k]) as f64);
         }
+        // Response + ABA, as this bench has always reported it: kernel impulses, the response
+        // and the integrator.
+        let sum = |t: &Timers| {
+            [Stage::KernelImpulses, Stage::Respond, Stage::Integrate]
+                .map(|s| t.ns(s))
+                .iter()
+                .sum::<u64>()
+        };
+        stages[n].push((sum(&now) - sum(&last)) as f64);
+        last = now;
     }
+    world.time_stages(false);
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
@@ -783,18 +778,17 @@ fn step(a: StepArgs) -> Result<(), CliError> {
     let m: Vec<f64> = stages.iter_mut().map(median).collect();
     let samples: usize = world.bodies.iter().map(|b| b.model.flesh.cylinders).sum();
     let step_ns = median(&mut whole);
+    let per_stage: Vec<String> = Stage::ALL
+        .iter()
+        .map(|s| format!("{}_ns={:.0}", s.name(), m[*s as usize]))
+        .collect();
     println!(
-        "step_ns={:.0} samples={samples} contacts={:.1} rollbacks={rollbacks} kinematics_ns={:.0} \
-         free_update_ns={:.0} broad_phase_ns={:.0} flesh_vs_obstacles_ns={:.0} \
-         flesh_vs_flesh_ns={:.0} response_and_aba_ns={:.0}",
+        "step_ns={:.0} samples={samples} contacts={:.1} rollbacks={rollbacks} {} \
+         response_and_aba_ns={:.0}",
         step_ns,
         contacts as f64 / a.steps as f64,
-        m[0],
-        m[1],
-        m[2],
-        m[3],
-        m[4],
-        m[5]
+        per_stage.join(" "),
+        m[n]
     );
     if a.mujoco {
         let mj = mujoco_step_ns(&a)?;

@@ -87,6 +87,7 @@ impl World {
             candidates: Vec::with_capacity(springs),
             bounded: Vec::new(),
             shared,
+            timers: None,
             obstacle_power: 0.0,
             saved_t: 0.0,
             saved_obstacle_power: 0.0,

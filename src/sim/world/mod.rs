@@ -21,10 +21,12 @@ mod lod;
 mod obstacles;
 mod respond;
 mod rollback;
+mod timers;
 
 pub use obstacles::{ObstacleEntry, ObstaclePath};
 use respond::*;
 use rollback::*;
+pub use timers::{thread_cpu_ns, Stage, Timers};
 
 use super::impulse::Impulses;
 use super::scene::{BodySpec, SceneError, SceneFile, SelfCollision};
@@ -308,6 +310,8 @@ pub struct World {
     calm: u32,
     /// What bodies are built with (for [`World::add_body`]).
     shared: BodySettings,
+    /// Per-stage CPU time, while asked for ([`World::time_stages`]).
+    timers: Option<Timers>,
 }
 
 /// The world pose of element `e`'s link (after step 1's kinematics).
@@ -380,9 +384,9 @@ impl World {
     /// One accepted step no longer than `max_dt` (to land on an output time).
     pub fn step_at_most(&mut self, max_dt: f64) -> Result<f64, Diverged> {
         if self.options.lod {
-            self.refine();
+            self.timed(Stage::Refine, |w| w.refine());
         }
-        self.save();
+        self.timed(Stage::Rollback, |w| w.save());
         let mut last_excess: Option<f64> = None;
         loop {
             // A `max_dt` that falls short of the step by rounding only (time landing on an
@@ -394,9 +398,9 @@ impl World {
             } else {
                 max_dt
             };
-            self.integrate(dt);
+            self.timed(Stage::Integrate, |w| w.integrate(dt));
             self.t = self.saved_t + dt;
-            self.move_obstacles();
+            self.timed(Stage::Kinematics, |w| w.move_obstacles());
             self.detect(dt);
             let bad = self.bodies.iter().position(|b| {
                 !b.state
@@ -407,7 +411,7 @@ impl World {
                     .all(|x| x.is_finite())
             });
             let excess = if bad.is_none() && self.options.adaptive {
-                self.energy_excess(dt)
+                self.timed(Stage::Rollback, |w| w.energy_excess(dt))
             } else {
                 0.0
             };
@@ -418,9 +422,9 @@ impl World {
             if bad.is_none()
                 && self.options.adaptive
                 && dt > self.options.dt_min * (1.0 + 1e-9)
-                && self.may_tunnel()
+                && self.timed(Stage::Rollback, |w| w.may_tunnel())
             {
-                self.restore();
+                self.timed(Stage::Rollback, |w| w.restore());
                 self.stats.rollbacks += 1;
                 self.dt_now = (dt * 0.5).max(self.options.dt_min);
                 self.calm = 0;
@@ -451,7 +455,7 @@ impl World {
                     });
                 }
             }
-            self.restore();
+            self.timed(Stage::Rollback, |w| w.restore());
             self.stats.rollbacks += 1;
             self.dt_now = (dt * 0.5).max(self.options.dt_min);
             self.calm = 0;
@@ -474,14 +478,16 @@ impl World {
     /// step just taken (`dt`; 0 for the initial state), contacts, kernel impulses, contact
     /// forces and energies.
     pub fn detect(&mut self, dt: f64) {
-        self.kinematics();
-        self.free_update(dt);
-        self.broad_phase();
-        self.flesh_vs_obstacles();
-        self.flesh_vs_flesh();
-        self.wake_touched();
-        self.kernel_impulses();
-        self.respond();
+        self.timed(Stage::Kinematics, |w| w.kinematics());
+        self.timed(Stage::FreeUpdate, |w| w.free_update(dt));
+        self.timed(Stage::BroadPhase, |w| w.broad_phase());
+        self.timed(Stage::FleshVsObstacles, |w| w.flesh_vs_obstacles());
+        self.timed(Stage::FleshVsFlesh, |w| {
+            w.flesh_vs_flesh();
+            w.wake_touched();
+        });
+        self.timed(Stage::KernelImpulses, |w| w.kernel_impulses());
+        self.timed(Stage::Respond, |w| w.respond());
         let n = self.contacts.len() + self.flesh_contacts.len();
         self.stats.max_contacts = self.stats.max_contacts.max(n);
         self.stats.max_flesh_contacts =
