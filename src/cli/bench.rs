@@ -4,7 +4,7 @@
 
 use super::bundled;
 use super::simulate::load_model;
-use super::CliError;
+use super::{thread_cpu_s, CliError};
 use crate::dynamics::aba::aba;
 use crate::dynamics::crba::crba;
 use crate::dynamics::rnea::rnea;
@@ -34,7 +34,7 @@ pub enum BenchCommand {
     Scaling(ScalingArgs),
     /// ROS 2 loopback latency: torque command → the first joint state showing it, with the
     /// node at 1 kHz (median, p99), and whether the node held its physics rate.
-    Latency(LatencyArgs),
+    Latency(super::latency::LatencyArgs),
     /// What publishing and recording cost: size and build time of one /skin message, of one
     /// set of 100 Hz outputs, and the recording's overhead per physics step.
     Outputs(OutputsArgs),
@@ -73,25 +73,6 @@ pub struct OutputsArgs {
     /// Physics steps recorded as the node does (outputs every 10 ms, skin every 100 ms).
     #[arg(long, default_value_t = 3000)]
     pub steps: usize,
-}
-
-#[derive(Args, Debug)]
-pub struct LatencyArgs {
-    /// The robot the node simulates.
-    #[arg(long, value_name = "FILE", default_value = "urdf/pendulum.urdf")]
-    pub urdf: PathBuf,
-    /// Or a whole scene (e.g. urdf/panda_demo.scene.toml: the coated Panda, 1.8 MB skins).
-    #[arg(long, value_name = "FILE")]
-    pub scene: Option<PathBuf>,
-    /// Record everything meanwhile (to a scratch file), as `--record` does.
-    #[arg(long)]
-    pub record: bool,
-    /// Commands sent (one every 10 ms).
-    #[arg(long, default_value_t = 300)]
-    pub commands: usize,
-    /// DDS domain for the measurement (kept apart from other traffic).
-    #[arg(long, default_value_t = 77)]
-    pub domain: u16,
 }
 
 #[derive(Args, Debug)]
@@ -470,16 +451,6 @@ fn for_each_cdr(
 }
 
 /// Thread CPU time, s (what the Pinocchio anchor measures: descheduled time left out).
-pub(crate) fn thread_cpu_s() -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes into the timespec we own.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
-}
-
 /// CPU time of the whole process, every thread, s.
 fn process_cpu_s() -> f64 {
     let mut ts = libc::timespec {

@@ -203,17 +203,6 @@ fn contact(
     Ok((forces, depths, peak, p_ref))
 }
 
-/// One point of a sweep.
-#[derive(Clone, Debug)]
-pub struct Point {
-    pub method: &'static str,
-    pub dt: f64,
-    /// Cost (CPU s per simulated s, or ns per spring-step) and error (rad, or m); an error of
-    /// infinity: the run blew up.
-    pub cost: f64,
-    pub error: f64,
-}
-
 /// Indices of the points no other point beats on both cost and error (finite errors only).
 pub fn pareto(points: &[Point]) -> Vec<usize> {
     let ok: Vec<usize> = (0..points.len())
@@ -235,7 +224,8 @@ pub fn pareto(points: &[Point]) -> Vec<usize> {
     front
 }
 
-use super::bench::thread_cpu_s as cpu_s;
+use super::plot::Point;
+use super::thread_cpu_s as cpu_s;
 
 /// Joint positions every SAMPLE s of one skeleton run, and its CPU time.
 fn skeleton_run(

@@ -5,13 +5,34 @@ use crate::ros::msg::JointState;
 use crate::ros::node::qos;
 use crate::ros::record::Qos;
 use anyhow::anyhow;
+use clap::Args;
 use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, Publisher};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
+
+#[derive(Args, Debug)]
+pub struct LatencyArgs {
+    /// The robot the node simulates.
+    #[arg(long, value_name = "FILE", default_value = "urdf/pendulum.urdf")]
+    pub urdf: PathBuf,
+    /// Or a whole scene (e.g. urdf/panda_demo.scene.toml: the coated Panda, 1.8 MB skins).
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<PathBuf>,
+    /// Record everything meanwhile (to a scratch file), as `--record` does.
+    #[arg(long)]
+    pub record: bool,
+    /// Commands sent (one every 10 ms).
+    #[arg(long, default_value_t = 300)]
+    pub commands: usize,
+    /// DDS domain for the measurement (kept apart from other traffic).
+    #[arg(long, default_value_t = 77)]
+    pub domain: u16,
+}
 
 /// `bench latency`: the node in a child process at 1 kHz (physics and joint states), this
 /// process a second ROS 2 participant on loopback that commands a torque and waits for the
 /// first /joint_states whose effort shows it.
-pub fn latency(a: super::bench::LatencyArgs) -> Result<(), CliError> {
+pub fn latency(a: LatencyArgs) -> Result<(), CliError> {
     use std::process::{Command, Stdio};
     if a.commands == 0 {
         return Err(anyhow!("--commands must be ≥ 1").into());

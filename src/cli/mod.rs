@@ -127,7 +127,10 @@ pub fn main() -> i32 {
         }
     };
     let result = match cli.command {
-        Command::Simulate(a) => simulate::run(a),
+        Command::Simulate(a) => match a.scene.clone() {
+            Some(scene) => scene_run::run(&scene, &a),
+            None => simulate::run(a),
+        },
         Command::Bench(b) => bench::run(b),
         Command::Coat(a) => coat::run(a),
         Command::Compare(a) => compare::run(a),
@@ -168,6 +171,11 @@ pub(crate) fn world_from(
         }
         (None, None) => Err(anyhow::anyhow!("give --scene FILE or --urdf FILE").into()),
     }
+}
+
+/// This thread's CPU time, s (the pipeline's own clock).
+pub(crate) fn thread_cpu_s() -> f64 {
+    crate::sim::world::thread_cpu_ns() as f64 * 1e-9
 }
 
 /// Print warnings the way every subcommand does.

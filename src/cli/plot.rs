@@ -2,11 +2,21 @@
 //! Sans Mono through ab_glyph, so no system font is needed), and writing a set of output files
 //! whole or not at all.
 
-use super::chart::Point;
 use super::CliError;
 use anyhow::{anyhow, Context};
 use plotters::prelude::*;
 use std::path::Path;
+
+/// One point of a sweep.
+#[derive(Clone, Debug)]
+pub struct Point {
+    pub method: &'static str,
+    pub dt: f64,
+    /// Cost (CPU s per simulated s, or ns per spring-step) and error (rad, or m); an error of
+    /// infinity: the run blew up.
+    pub cost: f64,
+    pub error: f64,
+}
 
 /// The bundled font (DejaVu Sans Mono; its licence is `fonts/DejaVu-LICENSE.txt`).
 static FONT: &[u8] = include_bytes!("fonts/DejaVuSansMono.ttf");

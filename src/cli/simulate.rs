@@ -189,10 +189,8 @@ fn check_times(a: &SimulateArgs) -> anyhow::Result<(u64, u64)> {
     Ok((steps as u64, every as u64))
 }
 
+/// `simulate --urdf` (`simulate --scene` is [`super::scene_run`]).
 pub fn run(a: SimulateArgs) -> Result<(), CliError> {
-    if let Some(scene) = &a.scene {
-        return super::scene_run::run(scene, &a);
-    }
     let (steps, every) = check_times(&a)?;
     let csv = a.csv.clone().expect("clap requires --csv without --scene");
     let Setup {
@@ -234,7 +232,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
                 csv.display()
             )))
         }
-        Err(RunError::Output(e)) => return Err(e.into()),
+        Err(RunError::Output(e)) => return Err(anyhow::anyhow!(e).into()),
     };
     let wall = started.elapsed().as_secs_f64();
     let simulated = steps as f64 * a.dt;

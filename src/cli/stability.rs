@@ -273,7 +273,7 @@ fn run_cell(
     let impact = w.bodies[0].energy.kinetic;
     let mut outcome = Outcome::Bounded;
     let mut growth: f64 = 0.0;
-    let t0 = super::bench::thread_cpu_s();
+    let t0 = super::thread_cpu_s();
     while w.t < t_end - 1e-12 {
         if w.step().is_err() {
             outcome = Outcome::Diverged;
@@ -295,7 +295,7 @@ fn run_cell(
             break;
         }
     }
-    let cpu_s = super::bench::thread_cpu_s() - t0;
+    let cpu_s = super::thread_cpu_s() - t0;
     Ok(Cell {
         method,
         stiffness,

@@ -1,9 +1,27 @@
 //! Triangle meshes in and out: STL (stl_io) and OBJ (tobj) read, STL/OBJ/PLY written.
 
 use crate::dynamics::spatial::Vec3;
-use anyhow::{bail, Context, Result};
 use std::io::Write;
 use std::path::Path;
+
+/// A mesh file that could not be read or written: what went wrong, naming the file (and the
+/// cause, as `what: cause`).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct MeshError(pub String);
+
+type Result<T> = std::result::Result<T, MeshError>;
+
+macro_rules! bail {
+    ($($t:tt)*) => {
+        return Err(MeshError(format!($($t)*)))
+    };
+}
+
+/// `what: cause`, as an error's context reads.
+fn because(what: String) -> impl FnOnce(std::io::Error) -> MeshError {
+    move |e| MeshError(format!("{what}: {e}"))
+}
 
 /// Read a mesh file (`.stl` ASCII or binary, `.obj`) into vertices and triangles.
 pub fn read_mesh(path: &Path) -> Result<(Vec<Vec3>, Vec<[u32; 3]>)> {
@@ -15,9 +33,9 @@ pub fn read_mesh(path: &Path) -> Result<(Vec<Vec3>, Vec<[u32; 3]>)> {
     let (v, t) = match ext.as_str() {
         "stl" => {
             let mut f = std::fs::File::open(path)
-                .with_context(|| format!("cannot open {}", path.display()))?;
+                .map_err(because(format!("cannot open {}", path.display())))?;
             let m = stl_io::read_stl(&mut f)
-                .with_context(|| format!("{}: not a valid STL file", path.display()))?;
+                .map_err(because(format!("{}: not a valid STL file", path.display())))?;
             let v: Vec<Vec3> = m
                 .vertices
                 .iter()
@@ -37,7 +55,7 @@ pub fn read_mesh(path: &Path) -> Result<(Vec<Vec3>, Vec<[u32; 3]>)> {
                 ..Default::default()
             };
             let (models, _) = tobj::load_obj(path, &opts)
-                .map_err(|e| anyhow::anyhow!("{}: not a valid OBJ file: {e}", path.display()))?;
+                .map_err(|e| MeshError(format!("{}: not a valid OBJ file: {e}", path.display())))?;
             let mut v = Vec::new();
             let mut t = Vec::new();
             for m in models {
@@ -87,73 +105,78 @@ pub fn write_mesh(path: &Path, vertices: &[Vec3], triangles: &[[u32; 3]]) -> Res
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)
         .unwrap_or_default();
+    if !matches!(ext.as_str(), "stl" | "obj" | "ply") {
+        bail!(
+            "{}: unknown mesh format '{ext}' (use .stl, .obj or .ply)",
+            path.display()
+        );
+    }
     let tmp = path.with_extension(format!("{ext}.part"));
     let file =
-        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        std::fs::File::create(&tmp).map_err(because(format!("cannot create {}", tmp.display())))?;
     let mut w = std::io::BufWriter::new(file);
-    match ext.as_str() {
-        "stl" => {
-            let f32v = |p: &Vec3| stl_io::Vertex::new([p.x as f32, p.y as f32, p.z as f32]);
-            let tris: Vec<stl_io::Triangle> = triangles
-                .iter()
-                .map(|t| {
-                    let [a, b, c] = t.map(|i| vertices[i as usize]);
-                    let n = (b - a)
-                        .cross(&(c - a))
-                        .try_normalize(1e-300)
-                        .unwrap_or(Vec3::z());
-                    stl_io::Triangle {
-                        normal: stl_io::Normal::new([n.x as f32, n.y as f32, n.z as f32]),
-                        vertices: [f32v(&a), f32v(&b), f32v(&c)],
-                    }
-                })
-                .collect();
-            stl_io::write_stl(&mut w, tris.iter())?;
-        }
-        "obj" => {
-            writeln!(
-                w,
-                "# soft_skin skin mesh: {} vertices, {} triangles",
-                vertices.len(),
-                triangles.len()
-            )?;
-            for p in vertices {
-                writeln!(w, "v {} {} {}", p.x, p.y, p.z)?;
+    let written = (|| -> std::io::Result<()> {
+        match ext.as_str() {
+            "stl" => {
+                let f32v = |p: &Vec3| stl_io::Vertex::new([p.x as f32, p.y as f32, p.z as f32]);
+                let tris: Vec<stl_io::Triangle> = triangles
+                    .iter()
+                    .map(|t| {
+                        let [a, b, c] = t.map(|i| vertices[i as usize]);
+                        let n = (b - a)
+                            .cross(&(c - a))
+                            .try_normalize(1e-300)
+                            .unwrap_or(Vec3::z());
+                        stl_io::Triangle {
+                            normal: stl_io::Normal::new([n.x as f32, n.y as f32, n.z as f32]),
+                            vertices: [f32v(&a), f32v(&b), f32v(&c)],
+                        }
+                    })
+                    .collect();
+                stl_io::write_stl(&mut w, tris.iter())?;
             }
-            for t in triangles {
-                writeln!(w, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1)?;
+            "obj" => {
+                writeln!(
+                    w,
+                    "# soft_skin skin mesh: {} vertices, {} triangles",
+                    vertices.len(),
+                    triangles.len()
+                )?;
+                for p in vertices {
+                    writeln!(w, "v {} {} {}", p.x, p.y, p.z)?;
+                }
+                for t in triangles {
+                    writeln!(w, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1)?;
+                }
             }
-        }
-        "ply" => {
-            writeln!(w, "ply\nformat ascii 1.0\ncomment soft_skin skin mesh")?;
-            writeln!(
-                w,
-                "element vertex {}\nproperty double x\nproperty double y\nproperty double z",
-                vertices.len()
-            )?;
-            writeln!(
-                w,
-                "element face {}\nproperty list uchar uint vertex_indices\nend_header",
-                triangles.len()
-            )?;
-            for p in vertices {
-                writeln!(w, "{} {} {}", p.x, p.y, p.z)?;
+            "ply" => {
+                writeln!(w, "ply\nformat ascii 1.0\ncomment soft_skin skin mesh")?;
+                writeln!(
+                    w,
+                    "element vertex {}\nproperty double x\nproperty double y\nproperty double z",
+                    vertices.len()
+                )?;
+                writeln!(
+                    w,
+                    "element face {}\nproperty list uchar uint vertex_indices\nend_header",
+                    triangles.len()
+                )?;
+                for p in vertices {
+                    writeln!(w, "{} {} {}", p.x, p.y, p.z)?;
+                }
+                for t in triangles {
+                    writeln!(w, "3 {} {} {}", t[0], t[1], t[2])?;
+                }
             }
-            for t in triangles {
-                writeln!(w, "3 {} {} {}", t[0], t[1], t[2])?;
-            }
+            _ => unreachable!("checked above"),
         }
-        other => {
-            drop(w);
-            let _ = std::fs::remove_file(&tmp);
-            bail!(
-                "{}: unknown mesh format '{other}' (use .stl, .obj or .ply)",
-                path.display()
-            );
-        }
-    }
-    w.flush()?;
+        w.flush()
+    })();
     drop(w);
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(because(format!("cannot write {}", tmp.display()))(e));
+    }
+    std::fs::rename(&tmp, path).map_err(because(format!("cannot write {}", path.display())))?;
     Ok(())
 }

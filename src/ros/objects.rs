@@ -332,9 +332,16 @@ mod tests {
 
     fn pendulum() -> World {
         let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/pendulum.urdf");
-        crate::cli::world_from(None, Some(std::path::Path::new(urdf)))
-            .map_err(|e| e.error)
-            .unwrap()
+        robot(urdf)
+    }
+
+    /// One fixed-base robot named "robot", coated, 1 ms steps, no obstacles.
+    pub(super) fn robot(urdf: &str) -> World {
+        let scene = crate::sim::scene::SceneFile {
+            bodies: vec![crate::sim::scene::BodySpec::new("robot", urdf)],
+            ..Default::default()
+        };
+        World::new(&scene).unwrap()
     }
 
     fn at(x: f64, y: f64, z: f64) -> msg::Pose {
@@ -581,9 +588,7 @@ mod probe_tests {
     #[test]
     fn a_ball_on_link2_of_the_double_pendulum() {
         let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/double_pendulum.urdf");
-        let mut w = crate::cli::world_from(None, Some(std::path::Path::new(urdf)))
-            .map_err(|e| e.error)
-            .unwrap();
+        let mut w = super::tests::robot(urdf);
         let mut objs = CollisionObjects::default();
         let mut m = CollisionObject {
             id: "probe".into(),

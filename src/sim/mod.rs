@@ -1,7 +1,7 @@
-//! The simulation loop shared by the CLI, the benchmarks and (later) the ROS node and replay.
-//!
-//! For now this is the skeleton alone: a fixed step, inputs held constant, a callback at every
-//! output row. Flesh and collisions plug in here as the paper's five-step iteration.
+//! Scenes ([`scene`]) and the world that steps them ([`world`]: flesh, contacts and skeleton, the
+//! paper's five-step iteration), with the articulated impulses they use ([`impulse`]); and
+//! [`run`], the skeleton-only loop of `simulate --urdf` and the accuracy benches (a fixed step,
+//! inputs held constant, a callback at every output row).
 
 pub mod impulse;
 pub mod scene;
@@ -28,8 +28,9 @@ pub struct RunConfig {
 pub enum RunError {
     #[error("the state diverged (NaN or infinity) at t = {t} s, after {rows} output rows")]
     Diverged { t: f64, rows: u64 },
-    #[error(transparent)]
-    Output(#[from] anyhow::Error),
+    /// The row callback failed (e.g. its file could not be written).
+    #[error("{0}")]
+    Output(Box<dyn std::error::Error + Send + Sync>),
 }
 
 /// Steps `state` as configured, calling `on_row(state, energy)` at t = 0 and every output
@@ -39,7 +40,7 @@ pub fn run(
     state: &mut State,
     inputs: &Inputs,
     cfg: &RunConfig,
-    mut on_row: impl FnMut(&State, &Energy) -> anyhow::Result<()>,
+    mut on_row: impl FnMut(&State, &Energy) -> Result<(), Box<dyn std::error::Error + Send + Sync>>,
 ) -> Result<u64, RunError> {
     let control = JointControl {
         gravity_compensation: cfg.gravity_compensation,
@@ -48,9 +49,9 @@ pub fn run(
     let mut stepper = Stepper::with_control(model, cfg.integrator, control);
     let mut aux = Scratch::new(model);
     let t0 = state.t;
-    let mut row = |state: &State, aux: &mut Scratch| -> anyhow::Result<()> {
+    let mut row = |state: &State, aux: &mut Scratch| {
         forward_kinematics(model, &state.q, &state.v, aux);
-        on_row(state, &energy(model, aux))
+        on_row(state, &energy(model, aux)).map_err(RunError::Output)
     };
     row(state, &mut aux)?;
     let mut rows = 1u64;
