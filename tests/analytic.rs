@@ -60,7 +60,11 @@ fn simple_pendulum_small_oscillation_period() {
     println!(
         "pendulum: period {period:.12} s, closed form {expected:.12} s, relative error {rel:.2e}"
     );
-    assert!(rel < 1e-6, "period {period} s vs {expected} s: rel {rel:e}");
+    // Measured 4e-14: well below the θ₀²/16 correction (6e-8), which this tells from none.
+    assert!(
+        rel < 5e-12,
+        "period {period} s vs {expected} s: rel {rel:e}"
+    );
 }
 
 #[test]
@@ -147,9 +151,11 @@ fn free_floating_robot_keeps_momentum_in_zero_gravity() {
             h0.f.norm() > 1.0 && h0.n.norm() > 0.1,
             "{name}: a real tumble"
         );
-        assert!(dl < 1e-9, "{name}: linear momentum drift {dl:e}");
-        assert!(da < 1e-9, "{name}: angular momentum drift {da:e}");
-        assert!((e1 - e0).abs() / e0 < 1e-6, "{name}: energy {e0} -> {e1}");
+        // About 100× the drifts measured (docs/benchmarks.md: 4e-14 and 1e-14), so that a
+        // regression shows.
+        assert!(dl < 4e-12, "{name}: linear momentum drift {dl:e}");
+        assert!(da < 4e-12, "{name}: angular momentum drift {da:e}");
+        assert!((e1 - e0).abs() / e0 < 1e-12, "{name}: energy {e0} -> {e1}");
     }
 }
 
@@ -173,13 +179,18 @@ fn gravity_compensation_holds_the_arm_still() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let t = soft_skin::cli::csv::Table::read(&out).unwrap();
+    // Every joint of the seven stays where it started.
+    let start = [0.0, 0.8, 0.0, -1.1, 0.0, 0.5, 0.0];
+    let mut worst: f64 = 0.0;
+    for (k, q0) in start.iter().enumerate() {
+        let c = t.column(&format!("q_joint{}", k + 1)).unwrap();
+        for r in &t.rows {
+            worst = worst.max((r[c] - q0).abs());
+        }
+    }
+    println!("gravity compensation: every joint within {worst:.2e} rad of its start over 2 s");
+    assert!(worst < 1e-12, "a joint moved by {worst:e} rad");
     let q2 = t.column("q_joint2").unwrap();
-    let worst = t
-        .rows
-        .iter()
-        .map(|r| (r[q2] - 0.8).abs())
-        .fold(0.0, f64::max);
-    assert!(worst < 1e-9, "joint2 moved by {worst:e} rad");
     // Without it the arm falls.
     let o = soft_skin(&[
         "simulate",

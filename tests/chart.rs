@@ -90,7 +90,9 @@ fn the_charts_follow_the_methods_theory() {
     let critical = 2.0 * zeta / omega;
     for r in &fl {
         match r.0.as_str() {
-            "closed form" => assert!(r.3 < 1e-15, "{r:?}"),
+            // The closed form is the sweep's reference, so its error here is zero by
+            // construction; its exactness is checked against an independent RK4 at tiny steps
+            // in src/flesh/spring.rs.
             "explicit Euler" => {
                 assert_eq!(
                     r.3.is_infinite(),
@@ -110,17 +112,32 @@ fn the_charts_follow_the_methods_theory() {
     };
     let r = rk(1e-3) / rk(5e-4);
     assert!(r > 12.0 && r < 1e3, "RK4 flesh ratio {r}");
-    // Contact: at each resolution the peak-force error shrinks from the 2 ms step to the
-    // 0.25 ms one (the step's part of the error; what stays is the resolution's).
+    // Contact, every row of the default sweep: at 4×8, 6×12 and 12×24 the peak-force error
+    // shrinks at every halving of the step (the step's part of the error; what stays is the
+    // resolution's); at 8×16 it does not converge (the peak depends on which samples meet the
+    // ground first): it falls from 2 ms to 1 ms, then rises again (measured 10.9, 6.3, 14.0,
+    // 15.8 N; the contact issue's material stiffness is to fix that).
     let cf = rows(&std::fs::read_to_string(out.join("contact_force.csv")).unwrap());
-    for res in ["4x8", "6x12", "12x24"] {
-        let e = |dt: f64| {
-            cf.iter()
-                .find(|r| r.0 == res && (r.1 - dt).abs() < 1e-12)
-                .unwrap()
-                .3
-        };
-        assert!(e(2.5e-4) < e(2e-3), "{res}: {} vs {}", e(2.5e-4), e(2e-3));
+    let mut resolutions: Vec<&str> = cf.iter().map(|r| r.0.as_str()).collect();
+    resolutions.dedup();
+    assert_eq!(resolutions, ["4x8", "6x12", "8x16", "12x24"]);
+    let dts = [2e-3, 1e-3, 5e-4, 2.5e-4];
+    for res in resolutions {
+        let e: Vec<f64> = dts
+            .iter()
+            .map(|&dt| {
+                cf.iter()
+                    .find(|r| r.0 == res && (r.1 - dt).abs() < 1e-12)
+                    .unwrap()
+                    .3
+            })
+            .collect();
+        println!("{res}: peak-force error {e:?} N at {dts:?} s");
+        if res == "8x16" {
+            assert!(e[1] < e[0] && e[3] > e[1], "{res}: {e:?}");
+        } else {
+            assert!(e.windows(2).all(|w| w[1] < w[0]), "{res}: {e:?}");
+        }
     }
 }
 

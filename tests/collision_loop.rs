@@ -36,15 +36,13 @@ fn run_scene(scene: &Path, extra: &[&str]) -> (serde_json::Value, Table) {
     (summary(&s), Table::read(&c).unwrap())
 }
 
-#[test]
-fn energy_never_increases_in_a_damped_collision_rich_run() {
-    // Three damped coated blocks dropped onto the ground and onto each other, no torques: the
-    // total energy (skeleton + the springs in contact) may only fall, step after step.
-    let dir = tempfile::tempdir().unwrap();
-    let scene = write_scene(
-        dir.path(),
-        "pile.scene.toml",
-        r#"dt = 0.0005
+/// With fixed steps, about 3× what is measured (largest one-step rise 2.8e-5 relative, the
+/// rises summed 3.9e-4 J over 1.5 s, against 11.2 J lost to damping).
+const WORST_FIXED: f64 = 1e-4;
+const RISE_FIXED: f64 = 1e-3;
+
+/// Three damped coated blocks dropped onto the ground and onto each other, no torques.
+const PILE: &str = r#"dt = 0.0005
 duration = 1.5
 energy_tolerance = 1e-10
 [[body]]
@@ -68,8 +66,14 @@ v0 = { base_vx = 0.5 }
 [[obstacle]]
 name = "ground"
 type = "plane"
-"#,
-    );
+"#;
+
+#[test]
+fn energy_never_increases_in_a_damped_collision_rich_run() {
+    // Three damped coated blocks dropped onto the ground and onto each other, no torques: the
+    // total energy (skeleton + the springs in contact) may only fall, step after step.
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(dir.path(), "pile.scene.toml", PILE);
     let mut w = World::from_scene(&scene).unwrap();
     let mut e = w.totals().energy;
     let (mut worst, mut steps, mut flesh) = (f64::NEG_INFINITY, 0, 0usize);
@@ -89,6 +93,47 @@ type = "plane"
     assert!(flesh > 0, "the blocks never touched each other");
     assert!(worst < 1e-9, "energy rose by {worst:.3e} in one step");
     assert!(w.stats.rollbacks > 0);
+    // At most the one step measured was accepted with its energy still growing (a jump of the
+    // contact set that halving does not cure): the bound above is the contacts' passivity,
+    // not the guard accepting whatever it could not halve away.
+    assert!(w.stats.forced <= 1, "{} forced steps", w.stats.forced);
+}
+
+/// The same pile with the adaptive step off (fixed 0.5 ms steps, no rollback to hide a rise):
+/// the contacts themselves are passive up to the integration error.
+#[test]
+fn the_contacts_are_passive_with_the_adaptive_step_off() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = PILE.replace("energy_tolerance = 1e-10", "adaptive = false");
+    let scene = write_scene(dir.path(), "pile_fixed.scene.toml", &text);
+    let mut w = World::from_scene(&scene).unwrap();
+    let mut e = w.totals().energy;
+    let e_start = e;
+    let (mut worst, mut rise, mut flesh) = (f64::NEG_INFINITY, 0.0, 0usize);
+    while w.t < 1.5 {
+        w.step().unwrap();
+        let e1 = w.totals().energy;
+        worst = worst.max((e1 - e) / e.abs());
+        rise += (e1 - e).max(0.0);
+        e = e1;
+        flesh = flesh.max(w.flesh_contacts.len());
+    }
+    println!(
+        "pile, fixed steps: {} steps, largest relative one-step rise {worst:.2e}, rises summed \
+         {rise:.2e} J, energy {e_start:.4} -> {e:.4} J, up to {flesh} flesh contacts",
+        w.stats.steps
+    );
+    assert_eq!(w.stats.rollbacks, 0);
+    assert!(flesh > 0, "the blocks never touched each other");
+    assert!(
+        worst < WORST_FIXED,
+        "energy rose by {worst:.3e} in one step"
+    );
+    assert!(rise < RISE_FIXED, "rises summed {rise:.3e} J");
+    assert!(
+        e < e_start,
+        "a damped pile must lose energy: {e_start} -> {e}"
+    );
 }
 
 #[test]

@@ -119,8 +119,12 @@ fn geometric_modes_keep_volume_or_area_within_one_percent() {
     plain[i] *= 0.9;
     let dv_plain = (vol.volume(&plain) - v0).abs() / v0;
     println!("geometric: 10 % dent: |ΔV|/V = {dv:.2e} (constant volume; {dv_plain:.2e} unpropagated), |ΔA|/A = {da:.2e} (constant area)");
-    assert!(dv < 0.01 && dv < 0.1 * dv_plain, "volume {dv}");
-    assert!(da < 0.01, "area {da}");
+    // Constant to rounding (measured ~1e-16): a regression shows.
+    assert!(
+        dv < 1e-13 && dv_plain > 1e-3,
+        "volume {dv} ({dv_plain} unpropagated)"
+    );
+    assert!(da < 1e-13, "area {da}");
     // And the propagation moved the neighbours (it is not a no-op).
     assert!(vol
         .zone(i)
@@ -241,6 +245,7 @@ fn free_update_of_an_element_is_exact_at_any_step() {
         *l *= 1.0 + 0.05 * (i as f64).cos();
     }
     let mut b = a.clone();
+    let start = a.clone();
     let force: Vec<f64> = (0..flesh.cylinders)
         .map(|i| 0.3 * (i as f64).sin())
         .collect();
@@ -253,6 +258,18 @@ fn free_update_of_an_element_is_exact_at_any_step() {
     for (x, y) in a.length.iter().zip(&b.length) {
         assert!((x - y).abs() < 1e-12 * x.abs(), "{x} vs {y}");
     }
+    // And the step did move them: the comparison is not of two states at rest.
+    let moved = a
+        .length
+        .iter()
+        .zip(&start.length)
+        .map(|(x, l0)| (x - l0).abs())
+        .fold(0.0, f64::max);
+    let rate = a.rate.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    println!(
+        "free update over 0.02 s: lengths moved up to {moved:.3e} m, rates up to {rate:.3e} m/s"
+    );
+    assert!(moved > 1e-4 && rate > 1e-3, "moved {moved}, rate {rate}");
 }
 
 /// Sleeping cylinders: with no force, a cylinder exactly at rest stays exactly there under

@@ -54,8 +54,11 @@ fn aba_matches_pinocchio_at_its_benchmark_states() {
             .expect("check_aba printed")
             .parse()
             .unwrap();
+        println!("{robot}: max |ddq - ddq_pinocchio| = {check:.2e}");
+        // About 10–400× what is measured (2.3e-13 on dpend, 5.3e-15 on the UR5), so that a
+        // regression shows.
         assert!(
-            check < 1e-9,
+            check < 2e-12,
             "{robot}: max |ddq - ddq_pinocchio| = {check:e}"
         );
         for key in ["aba_ns=", "rnea_ns=", "crba_ns=", "step_rk4_ns="] {

@@ -149,6 +149,9 @@ fn floating_talos_in_free_fall_matches_pinocchio() {
     );
     let c = compare_csv(&out, &repo("tests/data/talos_freefall.csv"), None).unwrap();
     assert_eq!(c.rows, 101);
-    assert!(c.q_max <= 1e-6 && c.v_max <= 1e-6, "{c:?}");
-    assert!(c.energy_max <= 1e-6, "{c:?}");
+    println!("talos free fall against Pinocchio: {c:?}");
+    // About 100× what is measured (q 1.9e-13, v 3.3e-13, energy 2.4e-11 J), so that a
+    // regression shows.
+    assert!(c.q_max <= 3e-11 && c.v_max <= 3e-11, "{c:?}");
+    assert!(c.energy_max <= 2e-9, "{c:?}");
 }
