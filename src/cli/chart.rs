@@ -489,28 +489,27 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
     let sk_err = "max_joint_error_rad";
     let fl_cost = "ns_per_spring_step";
     let fl_err = "max_length_error_m";
-    let sk_chart = plot::Chart::of(
-        format!(
-            "{}: skeleton, {} s from its initial pose + {} per joint",
-            body.name, a.duration, a.offset
+    let [sk_chart, fl_chart] = [
+        (
+            format!(
+                "{}: skeleton, {} s from its initial pose + {} per joint",
+                body.name, a.duration, a.offset
+            ),
+            ("CPU s per simulated s", "max joint error, rad"),
+            (&sk, &sk_front, sk_default),
         ),
-        "CPU s per simulated s",
-        "max joint error, rad",
-        &sk,
-        &sk_front,
-        sk_default,
-    );
-    let fl_chart = plot::Chart::of(
-        format!(
-            "flesh spring (k {:.0} N/m, c {:.3} N·s/m, m {:.2e} kg), 1 mm, 0.1 s",
-            spring.stiffness, spring.damping, spring.mass
+        (
+            format!(
+                "flesh spring (k {:.0} N/m, c {:.3} N·s/m, m {:.2e} kg), 1 mm, 0.1 s",
+                spring.stiffness, spring.damping, spring.mass
+            ),
+            ("ns per spring and step", "max length error, m"),
+            (&fl, &fl_front, fl_default),
         ),
-        "ns per spring and step",
-        "max length error, m",
-        &fl,
-        &fl_front,
-        fl_default,
-    );
+    ]
+    .map(|(title, (x, y), (pts, front, default))| {
+        plot::Chart::of(title, x, y, pts, front, default)
+    });
     let contact_chart = |pts: &[Point], front: &[usize], what: &str, unit: &str| {
         plot::Chart::of(
             format!("contact: 2 kg block dropped 2 cm, {what} against 16x32 at {CONTACT_REF_DT} s"),

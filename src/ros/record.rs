@@ -21,27 +21,18 @@ pub struct Qos {
 }
 
 impl Qos {
+    const fn new(reliable: bool, transient_local: bool, depth: u32) -> Qos {
+        Qos {
+            reliable,
+            transient_local,
+            depth,
+        }
+    }
     /// ROS 2's default: reliable, volatile, keep last 10.
-    pub const DEFAULT: Qos = Qos {
-        reliable: true,
-        transient_local: false,
-        depth: 10,
-    };
-    pub const TF: Qos = Qos {
-        reliable: true,
-        transient_local: false,
-        depth: 100,
-    };
-    pub const TF_STATIC: Qos = Qos {
-        reliable: true,
-        transient_local: true,
-        depth: 1,
-    };
-    pub const CLOCK: Qos = Qos {
-        reliable: false,
-        transient_local: false,
-        depth: 1,
-    };
+    pub const DEFAULT: Qos = Qos::new(true, false, 10);
+    pub const TF: Qos = Qos::new(true, false, 100);
+    pub const TF_STATIC: Qos = Qos::new(true, true, 1);
+    pub const CLOCK: Qos = Qos::new(false, false, 1);
 
     /// rosbag2's YAML (enum values as rmw's: reliability 1 reliable / 2 best effort,
     /// durability 1 transient local / 2 volatile, history 1 keep last).
@@ -163,26 +154,6 @@ impl Recorder {
         Ok(Channel(self.channels.len() - 1, id))
     }
 
-    /// Write `msg` on `ch`, logged at `log_ns` (receive or publish time; sim time in replay).
-    fn write_msg<T: Serialize>(
-        &mut self,
-        ch: Channel,
-        log_ns: u64,
-        msg: &T,
-    ) -> Result<(), RecordError> {
-        // The scratch buffer is lent out while write_bytes borrows self (no allocation).
-        let mut buf = std::mem::take(&mut self.buf);
-        let r = to_cdr(msg, &mut buf)
-            .map_err(|m| RecordError::Message {
-                path: self.path.clone(),
-                topic: self.channels[ch.0].0.clone(),
-                msg: m,
-            })
-            .and_then(|()| self.write_bytes(ch, log_ns, &buf));
-        self.buf = buf;
-        r
-    }
-
     /// Write already-encoded CDR bytes on `ch` (a received message, as it came).
     fn write_bytes(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Result<(), RecordError> {
         let (_, seq) = &mut self.channels[ch.0];
@@ -227,7 +198,17 @@ impl Sink for Recorder {
         log_ns: u64,
         msg: &T,
     ) -> Result<(), RecordError> {
-        self.write_msg(ch, log_ns, msg)
+        // The scratch buffer is lent out while write_bytes borrows self (no allocation).
+        let mut buf = std::mem::take(&mut self.buf);
+        let r = to_cdr(msg, &mut buf)
+            .map_err(|m| RecordError::Message {
+                path: self.path.clone(),
+                topic: self.channels[ch.0].0.clone(),
+                msg: m,
+            })
+            .and_then(|()| self.write_bytes(ch, log_ns, &buf));
+        self.buf = buf;
+        r
     }
     fn write_raw(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Result<(), RecordError> {
         self.write_bytes(ch, log_ns, data)

@@ -137,31 +137,45 @@ impl Io {
             node.create_topic(&n, MessageTypeName::new(pkg, ty), &qos(q))
                 .map_err(|e| dds("topic")(format!("{name}: {e:?}")))
         };
-        let t_clock = topic("clock", "rosgraph_msgs", "Clock", Qos::CLOCK)?;
-        let t_js = topic("joint_states", "sensor_msgs", "JointState", Qos::DEFAULT)?;
-        let t_tf = topic("tf", "tf2_msgs", "TFMessage", Qos::TF)?;
-        let t_tf_static = topic("tf_static", "tf2_msgs", "TFMessage", Qos::TF_STATIC)?;
-        let t_contacts = topic("contacts", "soft_skin_msgs", "ContactArray", Qos::DEFAULT)?;
-        let t_wrenches = topic(
-            "contact_wrenches",
-            "soft_skin_msgs",
-            "LinkWrenchArray",
-            Qos::DEFAULT,
-        )?;
-        let t_cmd = topic("joint_commands", "sensor_msgs", "JointState", Qos::DEFAULT)?;
-        let t_eff = topic(
-            "effort_controller/commands",
-            "std_msgs",
-            "Float64MultiArray",
-            Qos::DEFAULT,
-        )?;
-        let t_obj = topic(
-            "collision_object",
-            "moveit_msgs",
-            "CollisionObject",
-            Qos::DEFAULT,
-        )?;
-        let t_skin = topic("skin", "visualization_msgs", "MarkerArray", Qos::DEFAULT)?;
+        // (name, package, type, QoS) of every topic, publishers first.
+        let [t_clock, t_js, t_tf, t_tf_static, t_contacts, t_wrenches, t_cmd, t_eff, t_obj, t_skin] =
+            [
+                ("clock", "rosgraph_msgs", "Clock", Qos::CLOCK),
+                ("joint_states", "sensor_msgs", "JointState", Qos::DEFAULT),
+                ("tf", "tf2_msgs", "TFMessage", Qos::TF),
+                ("tf_static", "tf2_msgs", "TFMessage", Qos::TF_STATIC),
+                ("contacts", "soft_skin_msgs", "ContactArray", Qos::DEFAULT),
+                (
+                    "contact_wrenches",
+                    "soft_skin_msgs",
+                    "LinkWrenchArray",
+                    Qos::DEFAULT,
+                ),
+                ("joint_commands", "sensor_msgs", "JointState", Qos::DEFAULT),
+                (
+                    "effort_controller/commands",
+                    "std_msgs",
+                    "Float64MultiArray",
+                    Qos::DEFAULT,
+                ),
+                (
+                    "collision_object",
+                    "moveit_msgs",
+                    "CollisionObject",
+                    Qos::DEFAULT,
+                ),
+                ("skin", "visualization_msgs", "MarkerArray", Qos::DEFAULT),
+            ]
+            .map(|(name, pkg, ty, q)| topic(name, pkg, ty, q));
+        let (t_clock, t_js, t_tf, t_tf_static, t_contacts, t_wrenches) = (
+            t_clock?,
+            t_js?,
+            t_tf?,
+            t_tf_static?,
+            t_contacts?,
+            t_wrenches?,
+        );
+        let (t_cmd, t_eff, t_obj, t_skin) = (t_cmd?, t_eff?, t_obj?, t_skin?);
         let pe = |e| dds("publisher")(format!("{e:?}"));
         let se = |e| dds("subscription")(format!("{e:?}"));
         let d = Some(qos(Qos::DEFAULT));

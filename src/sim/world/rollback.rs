@@ -16,6 +16,21 @@ pub(super) struct Saved {
     pub(super) locked: Vec<bool>,
 }
 
+/// Every field of a body that a rollback restores, copied from `$src` to `$dst` (a body and its
+/// [`Saved`], either way) without allocating: the one list of them.
+macro_rules! copy_restorable {
+    ($dst:expr, $src:expr) => {
+        copy_state(&mut $dst.state, &$src.state);
+        $dst.prev_len.copy_from_slice(&$src.prev_len);
+        copy_inputs(&mut $dst.inputs, &$src.inputs);
+        $dst.energy = $src.energy;
+        $dst.in_contact = $src.in_contact;
+        $dst.awake.copy_from_slice(&$src.awake);
+        $dst.touched.copy_from_slice(&$src.touched);
+        $dst.locked.copy_from_slice(&$src.locked);
+    };
+}
+
 /// `dst = src` for two states of one model, without allocating.
 pub(super) fn copy_state(dst: &mut State, src: &State) {
     dst.q.copy_from(&src.q);
@@ -128,15 +143,7 @@ impl World {
 
     pub(super) fn save(&mut self) {
         for b in &mut self.bodies {
-            let s = &mut b.saved;
-            copy_state(&mut s.state, &b.state);
-            s.prev_len.copy_from_slice(&b.prev_len);
-            copy_inputs(&mut s.inputs, &b.inputs);
-            s.energy = b.energy;
-            s.in_contact = b.in_contact;
-            s.awake.copy_from_slice(&b.awake);
-            s.touched.copy_from_slice(&b.touched);
-            s.locked.copy_from_slice(&b.locked);
+            copy_restorable!(b.saved, b);
             for f in &mut b.forces {
                 f.at_step_start = f.at_start;
             }
@@ -154,15 +161,7 @@ impl World {
     /// integrates, moves the obstacles and runs the kinematics before anything reads them.)
     pub(super) fn restore(&mut self) {
         for b in &mut self.bodies {
-            let s = &b.saved;
-            copy_state(&mut b.state, &s.state);
-            b.prev_len.copy_from_slice(&s.prev_len);
-            copy_inputs(&mut b.inputs, &s.inputs);
-            b.energy = s.energy;
-            b.in_contact = s.in_contact;
-            b.awake.copy_from_slice(&s.awake);
-            b.touched.copy_from_slice(&s.touched);
-            b.locked.copy_from_slice(&s.locked);
+            copy_restorable!(b, b.saved);
         }
         self.t = self.saved_t;
         self.obstacle_power = self.saved_obstacle_power;
