@@ -483,6 +483,78 @@ impl BroadPhase {
     }
 }
 
+/// How a segment `a → p` lies inside a closed envelope (its facets `triangles` over vertices
+/// `vertex(i)`, with the BVH `env`), from the first facet it crosses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Overlap {
+    /// The fraction of `a → p` that is not inside the envelope (so `(1 − outside) |p − a|` is
+    /// the overlap): where the segment would enter if it went straight in.
+    pub outside: f64,
+    /// The barycentric coordinates and the facet of the first crossing.
+    pub bary: [f64; 3],
+    pub triangle: [u32; 3],
+    /// How fast the overlap grows as the envelope moves (in its frame): the sum over the facets
+    /// crossed of the outward unit normal over |cos| (the cosine floored at `cos_min`).
+    pub grad: Vec3,
+}
+
+/// The part of the segment `a → p` inside the envelope: the length from the entry to `p` less
+/// the stretches outside when the segment leaves and comes back (through a chamfered corner,
+/// past a thin part), a few times at most (the envelopes are near convex). Continuous as the
+/// shapes move: a corner reaching the segment starts an overlap at 0, not at its distance to
+/// `p`. `None` when the segment crosses no facet.
+pub fn segment_inside(
+    env: &Envelope,
+    triangles: &[[u32; 3]],
+    vertex: impl Fn(u32) -> Vec3,
+    a: &Vec3,
+    p: &Vec3,
+    cos_min: f64,
+) -> Option<Overlap> {
+    let crossing = |from: f64| {
+        let start = a + (p - a) * from;
+        env.first_crossed_triangle(&start, p).and_then(|t| {
+            let tri = triangles[t as usize];
+            let [u, v, w] = tri.map(&vertex);
+            segment_triangle(a, p, &u, &v, &w).map(|(f, bary)| (f, bary, tri))
+        })
+    };
+    let slope = |tri: [u32; 3]| {
+        let [u, v, w] = tri.map(&vertex);
+        let n = (v - u).cross(&(w - u)).try_normalize(1e-300)?;
+        let d = (p - a).try_normalize(1e-300)?;
+        Some(n / n.dot(&d).abs().max(cos_min))
+    };
+    crossing(0.0).map(|(f, bary, tri)| {
+        let mut inside = 1.0 - f;
+        let mut grad = slope(tri).unwrap_or_else(Vec3::zeros);
+        let mut at = f;
+        for _ in 0..3 {
+            let Some((out, _, t_out)) = crossing(at + 1e-9).filter(|h| h.0 > at) else {
+                break;
+            };
+            grad += slope(t_out).unwrap_or_else(Vec3::zeros);
+            match crossing(out + 1e-9).filter(|h| h.0 > out) {
+                Some((back, _, t_back)) => {
+                    inside -= back - out;
+                    grad += slope(t_back).unwrap_or_else(Vec3::zeros);
+                    at = back;
+                }
+                None => {
+                    inside -= 1.0 - out;
+                    break;
+                }
+            }
+        }
+        Overlap {
+            outside: 1.0 - inside.max(0.0),
+            bary,
+            triangle: tri,
+            grad,
+        }
+    })
+}
+
 /// Where segment `a → b` crosses triangle `(p0, p1, p2)` (either side): the fraction along the
 /// segment and the barycentric coordinates `(w0, w1, w2)` of the crossing (Möller–Trumbore).
 #[inline]
@@ -537,5 +609,56 @@ mod tests {
         assert!(cross(-0.19).is_some());
         assert!(cross(0.19).is_none());
         assert!((cone.volume() - std::f64::consts::PI * 0.01 * 0.4 / 3.0).abs() < 1e-12);
+    }
+
+    /// The unit cube [0, 1]³ as an envelope, facets wound outward.
+    fn cube() -> (Envelope, Vec<Vec3>, Vec<[u32; 3]>) {
+        let v: Vec<Vec3> = (0..8)
+            .map(|i| Vec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
+            .collect();
+        let quads = [
+            [0, 2, 3, 1], // z = 0, normal −z
+            [4, 5, 7, 6], // z = 1, +z
+            [0, 1, 5, 4], // y = 0, −y
+            [2, 6, 7, 3], // y = 1, +y
+            [0, 4, 6, 2], // x = 0, −x
+            [1, 3, 7, 5], // x = 1, +x
+        ];
+        let t: Vec<[u32; 3]> = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        (Envelope::new(&v, &t).unwrap(), v, t)
+    }
+
+    fn inside(a: Vec3, p: Vec3) -> Option<Overlap> {
+        let (env, v, t) = cube();
+        segment_inside(&env, &t, |i| v[i as usize], &a, &p, 0.25)
+    }
+
+    #[test]
+    fn a_segment_ending_inside_overlaps_by_its_inside_length() {
+        // From x = −1 to x = 0.3 through the x = 0 face: 0.3 of 1.3 inside.
+        let o = inside(Vec3::new(-1.0, 0.4, 0.6), Vec3::new(0.3, 0.4, 0.6)).unwrap();
+        assert!((o.outside - (1.0 - 0.3 / 1.3)).abs() < 1e-12, "{o:?}");
+        assert!((o.grad - Vec3::new(-1.0, 0.0, 0.0)).norm() < 1e-12, "{o:?}");
+        assert!((o.bary.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        // At a slant of 60° to the face normal the overlap's rate is 1/cos = 2.
+        let (c, s) = (0.5, 0.75f64.sqrt());
+        let p = Vec3::new(0.1, 0.5, 0.5);
+        let o = inside(p - Vec3::new(c, s, 0.0) * 0.4, p).unwrap();
+        assert!((o.grad.norm() - 2.0).abs() < 1e-9, "{o:?}");
+        assert!(((1.0 - o.outside) * 0.4 - 0.1 / c).abs() < 1e-12, "{o:?}");
+    }
+
+    #[test]
+    fn a_segment_through_and_out_counts_only_what_is_inside() {
+        // Through the whole cube: 1 of 3 inside; the two faces' normals cancel.
+        let o = inside(Vec3::new(-1.0, 0.5, 0.5), Vec3::new(2.0, 0.5, 0.5)).unwrap();
+        assert!((o.outside - 2.0 / 3.0).abs() < 1e-9, "{o:?}");
+        assert!(o.grad.norm() < 1e-12, "{o:?}");
+        // Missing it, or wholly outside: none.
+        assert!(inside(Vec3::new(-1.0, 2.0, 0.5), Vec3::new(2.0, 2.0, 0.5)).is_none());
+        assert!(inside(Vec3::new(-2.0, 0.5, 0.5), Vec3::new(-1.0, 0.5, 0.5)).is_none());
     }
 }

@@ -103,53 +103,15 @@ impl World {
                 if !seg.intersects(&body.rest_box[e2]) {
                     continue;
                 }
-                let env = &body.rest_envelope[e2];
-                let crossing = |from: f64| {
-                    let start = a_2 + (p_2 - a_2) * from;
-                    env.first_crossed_triangle(&start, &p_2).and_then(|t| {
-                        let tri = body.envelope[e2][t as usize];
-                        let [a, b, c] = tri.map(|v| el.rest_vertex(v));
-                        crate::collision::segment_triangle(&a_2, &p_2, &a, &b, &c)
-                            .map(|(f, w)| (f, w, tri))
-                    })
-                };
-                // The overlap is the length of segment inside the envelope: from the entry to
-                // P, less the stretches outside when the segment leaves and comes back (through
-                // a chamfered corner, past a thin part). Continuous as the shapes move: a corner
-                // reaching the segment starts a contact at 0, not at its distance to P (which
-                // made contacts start centimetres deep: +1.6e-2 of a pile's energy in one step).
-                // Each crossing's outward unit normal over |cos| (e2's frame): their sum is how
-                // fast the inside length grows as e2 moves (the gradient the push follows).
-                let slope = |tri: [u32; 3]| {
-                    let [a, b, c] = tri.map(|v| el.rest_vertex(v));
-                    let n = (b - a).cross(&(c - a)).try_normalize(1e-300)?;
-                    let d = (p_2 - a_2).try_normalize(1e-300)?;
-                    Some(n / n.dot(&d).abs().max(COS_MIN))
-                };
-                let hit = crossing(0.0).map(|(f, w, tri)| {
-                    let mut inside = 1.0 - f;
-                    let mut grad = slope(tri).unwrap_or_else(Vec3::zeros);
-                    let mut at = f;
-                    // Out and in again, a few times at most (the envelopes are near convex).
-                    for _ in 0..3 {
-                        let Some((out, _, t_out)) = crossing(at + 1e-9).filter(|h| h.0 > at) else {
-                            break;
-                        };
-                        grad += slope(t_out).unwrap_or_else(Vec3::zeros);
-                        match crossing(out + 1e-9).filter(|h| h.0 > out) {
-                            Some((back, _, t_back)) => {
-                                inside -= back - out;
-                                grad += slope(t_back).unwrap_or_else(Vec3::zeros);
-                                at = back;
-                            }
-                            None => {
-                                inside -= 1.0 - out;
-                                break;
-                            }
-                        }
-                    }
-                    (1.0 - inside.max(0.0), w, tri, w2.rot * grad)
-                });
+                let hit = crate::collision::segment_inside(
+                    &body.rest_envelope[e2],
+                    &body.envelope[e2],
+                    |v| el.rest_vertex(v),
+                    &a_2,
+                    &p_2,
+                    COS_MIN,
+                )
+                .map(|o| (o.outside, o.bary, o.triangle, w2.rot * o.grad));
                 (hit, el.cylinders())
             };
             let (anchor, p) = (w1.transform_point(&anchor_l), w1.transform_point(&p_l));
