@@ -202,179 +202,23 @@ impl Body {
             key: key(k),
             msg,
         };
-        let opts = LoadOptions {
-            base: if b.floating {
-                BaseMode::Floating
-            } else {
-                BaseMode::Auto
-            },
-            package_paths: PackagePaths::new(&b.package_path),
-        };
-        let loaded = match &b.urdf_text {
-            Some(text) => crate::model::load_urdf_str(text, &b.urdf, &opts)?,
-            None => load_urdf(&b.urdf, &opts)?,
-        };
-        warnings.extend(loaded.warnings);
-        let mut model = loaded.model;
-        model.gravity = shared.gravity;
-        let pose = Pose::from_xyz_rpy(b.position, b.rpy);
-        if !model.floating_base() {
-            model.place_root(&pose);
-        }
-        let file = match (&b.coating_settings, &b.coating) {
-            (Some(c), _) => {
-                c.validate()?;
-                Some(c.clone())
-            }
-            (None, Some(p)) => Some(CoatingFile::read(p)?),
-            (None, None) => None,
-        };
-        let coated = coat(&model, file.as_ref())?;
-        warnings.extend(coated.warnings);
-        model.flesh = coated.flesh;
-        let mut state = State::new(&model);
-        if model.floating_base() {
-            let q = nalgebra::UnitQuaternion::from_euler_angles(b.rpy[0], b.rpy[1], b.rpy[2]);
-            let c = q.into_inner();
-            for (k, x) in [
-                b.position[0],
-                b.position[1],
-                b.position[2],
-                c.i,
-                c.j,
-                c.k,
-                c.w,
-            ]
-            .iter()
-            .enumerate()
-            {
-                state.q[k] = *x;
-            }
-        }
-        let (qn, vn) = (model.q_names(), model.v_names());
-        let mut inputs = Inputs::new(&model);
-        let set = |key: &str,
-                   values: &BTreeMap<String, f64>,
-                   names: &[String],
-                   target: &mut nalgebra::DVector<f64>| {
-            for (n, x) in values {
-                let k = names.iter().position(|m| m == n).ok_or_else(|| {
-                    serr(
-                        key,
-                        format!("unknown name '{n}'; valid: {}", names.join(", ")),
-                    )
-                })?;
-                target[k] = *x;
-            }
-            Ok::<(), SceneError>(())
-        };
-        set("q0", &b.q0, &qn, &mut state.q)?;
-        set("v0", &b.v0, &vn, &mut state.v)?;
-        set("torque", &b.torque, &vn, &mut inputs.tau)?;
-        // Held joints: 1-DOF joints only (a floating base is not held).
-        let joint_names: Vec<String> = model
-            .bodies
-            .iter()
-            .map(|j| {
-                if j.nv() == 1 {
-                    j.joint.clone()
-                } else {
-                    String::new()
-                }
-            })
-            .collect();
-        let mut hold_kp = nalgebra::DVector::zeros(model.nv);
-        let mut hold_kd = nalgebra::DVector::zeros(model.nv);
-        for (key, map, gains) in [
-            ("hold_stiffness", &b.hold_stiffness, &mut hold_kp),
-            ("hold_damping", &b.hold_damping, &mut hold_kd),
-        ] {
-            for (n, x) in map {
-                let j = joint_names
-                    .iter()
-                    .position(|m| !m.is_empty() && m == n)
-                    .ok_or_else(|| {
-                        serr(
-                            key,
-                            format!(
-                                "no 1-DOF joint '{n}'; valid: {}",
-                                joint_names
-                                    .iter()
-                                    .filter(|m| !m.is_empty())
-                                    .cloned()
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            ),
-                        )
-                    })?;
-                gains[model.bodies[j].idx_v] = *x;
-            }
-        }
-        // No hold: empty gains (the stepper then skips it).
-        let held = !(b.hold_stiffness.is_empty() && b.hold_damping.is_empty());
-        let control = JointControl {
-            gravity_compensation: b.gravity_compensation,
-            kp: if held { hold_kp } else { Default::default() },
-            kd: if held { hold_kd } else { Default::default() },
-            q_ref: if held {
-                state.q.clone()
-            } else {
-                Default::default()
-            },
-        };
-        let mut forces = Vec::new();
-        for (k, f) in b.forces.iter().enumerate() {
-            let frame = model
-                .frames
-                .iter()
-                .position(|fr| fr.name == f.link)
-                .ok_or_else(|| {
-                    serr(
-                        &format!("force[{k}].link"),
-                        format!("no link '{}' in {}", f.link, b.urdf.display()),
-                    )
-                })?;
-            forces.push(TimedForce {
-                frame,
-                force: Vec3::from(f.force),
-                torque: Vec3::from(f.torque),
-                point: Vec3::from(f.point),
-                start: f.start,
-                end: f.end,
-                at_start: None,
-                at_step_start: None,
-            });
-        }
+        let model = coated_model(b, shared, warnings)?;
+        let (state, mut inputs) = initial_state(b, &model, &serr)?;
+        let control = joint_control(b, &model, &state, &serr)?;
+        let forces = timed_forces(b, &model, &serr)?;
         inputs.f_ext = vec![Force::ZERO; model.bodies.len()];
         inputs.f_ext_world = vec![Force::ZERO; model.bodies.len()];
-        let n = model.flesh.cylinders;
-        let rest_envelope = model
-            .flesh
-            .elements
+        let shape = BodyShape::of(&model.flesh).map_err(|(link, m)| SceneError {
+            file: origin.to_string(),
+            key: format!("body[{i}] ('{}')", b.name),
+            msg: format!("link '{link}': its flesh envelope is not a valid mesh: {m}"),
+        })?;
+        let elements = &model.flesh.elements;
+        let (n_el, n) = (elements.len(), model.flesh.cylinders);
+        // A fine element of an automatic-resolution pair starts unused (and asleep).
+        let in_use: Vec<bool> = elements
             .iter()
-            .map(|e| {
-                e.rest_envelope().map_err(|m| SceneError {
-                    file: origin.to_string(),
-                    key: format!("body[{i}] ('{}')", b.name),
-                    msg: format!(
-                        "link '{}': its flesh envelope is not a valid mesh: {m}",
-                        e.link
-                    ),
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let local_box: Vec<Aabb> = model
-            .flesh
-            .elements
-            .iter()
-            .map(|e| {
-                let mut pts: Vec<Vec3> = (0..e.cylinders())
-                    .map(|i| e.point(i, 1.25 * e.rest[i]))
-                    .collect();
-                pts.extend_from_slice(&e.ends);
-                pts.push(e.anchor);
-                Aabb::of_points(&pts)
-            })
+            .map(|e| !matches!(e.variant, Variant::Fine(_)))
             .collect();
         let saved = Saved {
             state: state.clone(),
@@ -382,11 +226,11 @@ impl Body {
             inputs: inputs.clone(),
             energy: BodyEnergy::default(),
             in_contact: false,
-            awake: vec![true; model.flesh.elements.len()],
-            touched: vec![false; model.flesh.elements.len()],
+            awake: vec![true; n_el],
+            touched: vec![false; n_el],
             locked: vec![false; state.flesh.length.len()],
         };
-        let body = Body {
+        Ok(Body {
             name: b.name.clone(),
             torque: inputs.tau.clone(),
             applied: inputs.tau.clone(),
@@ -401,24 +245,235 @@ impl Body {
             aux: Scratch::new(&model),
             impulses: Impulses::new(&model),
             locked: vec![false; n],
-            envelope: model
-                .flesh
-                .elements
+            shape,
+            prev_len: state.flesh.length.clone(),
+            start_pose: vec![Pose::IDENTITY; n_el],
+            awake: in_use.clone(),
+            touched: vec![false; n_el],
+            resting: vec![false; n_el],
+            active: in_use,
+            far: vec![0; n_el],
+            work: vec![0.0; elements.iter().map(|e| e.cylinders()).max().unwrap_or(0)],
+            saved,
+            model,
+            state,
+            inputs,
+        })
+    }
+}
+
+type SpecError<'a> = &'a dyn Fn(&str, String) -> SceneError;
+
+/// The body's URDF loaded (from its file or its text), its root placed, every link coated.
+fn coated_model(
+    b: &BodySpec,
+    shared: &BodySettings,
+    warnings: &mut Vec<String>,
+) -> Result<Model, BuildError> {
+    let opts = LoadOptions {
+        base: if b.floating {
+            BaseMode::Floating
+        } else {
+            BaseMode::Auto
+        },
+        package_paths: PackagePaths::new(&b.package_path),
+    };
+    let loaded = match &b.urdf_text {
+        Some(text) => crate::model::load_urdf_str(text, &b.urdf, &opts)?,
+        None => load_urdf(&b.urdf, &opts)?,
+    };
+    warnings.extend(loaded.warnings);
+    let mut model = loaded.model;
+    model.gravity = shared.gravity;
+    let pose = Pose::from_xyz_rpy(b.position, b.rpy);
+    if !model.floating_base() {
+        model.place_root(&pose);
+    }
+    let file = match (&b.coating_settings, &b.coating) {
+        (Some(c), _) => {
+            c.validate()?;
+            Some(c.clone())
+        }
+        (None, Some(p)) => Some(CoatingFile::read(p)?),
+        (None, None) => None,
+    };
+    let coated = coat(&model, file.as_ref())?;
+    warnings.extend(coated.warnings);
+    model.flesh = coated.flesh;
+    Ok(model)
+}
+
+/// The initial state (a floating base at the body's pose; `q0`, `v0` by name) and the
+/// constant torques.
+fn initial_state(
+    b: &BodySpec,
+    model: &Model,
+    serr: SpecError,
+) -> Result<(State, Inputs), SceneError> {
+    let mut state = State::new(model);
+    if model.floating_base() {
+        let q = nalgebra::UnitQuaternion::from_euler_angles(b.rpy[0], b.rpy[1], b.rpy[2]);
+        let c = q.into_inner();
+        for (k, x) in [
+            b.position[0],
+            b.position[1],
+            b.position[2],
+            c.i,
+            c.j,
+            c.k,
+            c.w,
+        ]
+        .iter()
+        .enumerate()
+        {
+            state.q[k] = *x;
+        }
+    }
+    let (qn, vn) = (model.q_names(), model.v_names());
+    let mut inputs = Inputs::new(model);
+    let set = |key: &str,
+               values: &BTreeMap<String, f64>,
+               names: &[String],
+               target: &mut nalgebra::DVector<f64>| {
+        for (n, x) in values {
+            let k = names.iter().position(|m| m == n).ok_or_else(|| {
+                serr(
+                    key,
+                    format!("unknown name '{n}'; valid: {}", names.join(", ")),
+                )
+            })?;
+            target[k] = *x;
+        }
+        Ok::<(), SceneError>(())
+    };
+    set("q0", &b.q0, &qn, &mut state.q)?;
+    set("v0", &b.v0, &vn, &mut state.v)?;
+    set("torque", &b.torque, &vn, &mut inputs.tau)?;
+    Ok((state, inputs))
+}
+
+/// Gravity compensation and the joint-space hold (`hold_stiffness`, `hold_damping` by joint
+/// name, about the initial `q`).
+fn joint_control(
+    b: &BodySpec,
+    model: &Model,
+    state: &State,
+    serr: SpecError,
+) -> Result<JointControl, SceneError> {
+    // Held joints: 1-DOF joints only (a floating base is not held).
+    let joint_names: Vec<String> = model
+        .bodies
+        .iter()
+        .map(|j| {
+            if j.nv() == 1 {
+                j.joint.clone()
+            } else {
+                String::new()
+            }
+        })
+        .collect();
+    let mut hold_kp = nalgebra::DVector::zeros(model.nv);
+    let mut hold_kd = nalgebra::DVector::zeros(model.nv);
+    for (key, map, gains) in [
+        ("hold_stiffness", &b.hold_stiffness, &mut hold_kp),
+        ("hold_damping", &b.hold_damping, &mut hold_kd),
+    ] {
+        for (n, x) in map {
+            let j = joint_names
                 .iter()
-                .map(|e| e.envelope_triangles())
-                .collect(),
-            rest_envelope,
-            rest_springs: model
-                .flesh
-                .elements
+                .position(|m| !m.is_empty() && m == n)
+                .ok_or_else(|| {
+                    serr(
+                        key,
+                        format!(
+                            "no 1-DOF joint '{n}'; valid: {}",
+                            joint_names
+                                .iter()
+                                .filter(|m| !m.is_empty())
+                                .cloned()
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    )
+                })?;
+            gains[model.bodies[j].idx_v] = *x;
+        }
+    }
+    // No hold: empty gains (the stepper then skips it).
+    let held = !(b.hold_stiffness.is_empty() && b.hold_damping.is_empty());
+    Ok(JointControl {
+        gravity_compensation: b.gravity_compensation,
+        kp: if held { hold_kp } else { Default::default() },
+        kd: if held { hold_kd } else { Default::default() },
+        q_ref: if held {
+            state.q.clone()
+        } else {
+            Default::default()
+        },
+    })
+}
+
+/// The body's external forces over time intervals, on links named in its URDF.
+fn timed_forces(
+    b: &BodySpec,
+    model: &Model,
+    serr: SpecError,
+) -> Result<Vec<TimedForce>, SceneError> {
+    let mut forces = Vec::new();
+    for (k, f) in b.forces.iter().enumerate() {
+        let frame = model
+            .frames
+            .iter()
+            .position(|fr| fr.name == f.link)
+            .ok_or_else(|| {
+                serr(
+                    &format!("force[{k}].link"),
+                    format!("no link '{}' in {}", f.link, b.urdf.display()),
+                )
+            })?;
+        forces.push(TimedForce {
+            frame,
+            force: Vec3::from(f.force),
+            torque: Vec3::from(f.torque),
+            point: Vec3::from(f.point),
+            start: f.start,
+            end: f.end,
+            at_start: None,
+            at_step_start: None,
+        });
+    }
+    Ok(forces)
+}
+
+impl BodyShape {
+    /// The contact geometry of every element; `Err((link, why))` for an envelope that is not a
+    /// valid mesh.
+    fn of(flesh: &crate::flesh::Flesh) -> Result<BodyShape, (String, String)> {
+        let els = &flesh.elements;
+        let local_box: Vec<Aabb> = els
+            .iter()
+            .map(|e| {
+                let mut pts: Vec<Vec3> = (0..e.cylinders())
+                    .map(|i| e.point(i, 1.25 * e.rest[i]))
+                    .collect();
+                pts.extend_from_slice(&e.ends);
+                pts.push(e.anchor);
+                Aabb::of_points(&pts)
+            })
+            .collect();
+        Ok(BodyShape {
+            envelope: els.iter().map(|e| e.envelope_triangles()).collect(),
+            rest_envelope: els
+                .iter()
+                .map(|e| e.rest_envelope().map_err(|m| (e.link.clone(), m)))
+                .collect::<Result<Vec<_>, _>>()?,
+            rest_springs: els
                 .iter()
                 .map(|e| {
                     SegmentTree::new((0..e.cylinders()).map(|i| (e.anchor, e.point(i, e.rest[i]))))
                 })
                 .collect(),
-            rest_box: model
-                .flesh
-                .elements
+            rest_box: els
                 .iter()
                 .map(|e| {
                     Aabb::of_points(
@@ -428,50 +483,16 @@ impl Body {
                     )
                 })
                 .collect(),
-            prev_len: state.flesh.length.clone(),
             reach: local_box
                 .iter()
                 .map(|b| b.min.abs().sup(&b.max.abs()).norm())
                 .collect(),
-            shortest: model
-                .flesh
-                .elements
+            shortest: els
                 .iter()
                 .map(|e| e.rest.iter().copied().fold(f64::INFINITY, f64::min))
                 .collect(),
-            start_pose: vec![Pose::IDENTITY; model.flesh.elements.len()],
-            awake: model
-                .flesh
-                .elements
-                .iter()
-                .map(|e| !matches!(e.variant, Variant::Fine(_)))
-                .collect(),
-            touched: vec![false; model.flesh.elements.len()],
-            resting: vec![false; model.flesh.elements.len()],
-            active: model
-                .flesh
-                .elements
-                .iter()
-                .map(|e| !matches!(e.variant, Variant::Fine(_)))
-                .collect(),
-            far: vec![0; model.flesh.elements.len()],
             local_box,
-            work: vec![
-                0.0;
-                model
-                    .flesh
-                    .elements
-                    .iter()
-                    .map(|e| e.cylinders())
-                    .max()
-                    .unwrap_or(0)
-            ],
-            saved,
-            model,
-            state,
-            inputs,
-        };
-        Ok(body)
+        })
     }
 }
 

@@ -72,8 +72,8 @@ impl World {
         // Only P's springs that may reach e2's rest envelope: a box query in e1's link frame.
         let mut candidates = std::mem::take(&mut self.candidates);
         {
-            let in_1 = self.bodies[b2].rest_box[e2].transformed(&to_2.inverse());
-            self.bodies[b1].rest_springs[e1].overlapping(&in_1, &mut candidates);
+            let in_1 = self.bodies[b2].shape.rest_box[e2].transformed(&to_2.inverse());
+            self.bodies[b1].shape.rest_springs[e1].overlapping(&in_1, &mut candidates);
         }
         for &i in &candidates {
             let i = i as usize;
@@ -100,12 +100,12 @@ impl World {
                     min: a_2.inf(&p_2),
                     max: a_2.sup(&p_2),
                 };
-                if !seg.intersects(&body.rest_box[e2]) {
+                if !seg.intersects(&body.shape.rest_box[e2]) {
                     continue;
                 }
                 let hit = crate::collision::segment_inside(
-                    &body.rest_envelope[e2],
-                    &body.envelope[e2],
+                    &body.shape.rest_envelope[e2],
+                    &body.shape.envelope[e2],
                     |v| el.rest_vertex(v),
                     &a_2,
                     &p_2,

@@ -118,26 +118,12 @@ pub struct Body {
     /// detections, those the last detection deformed (in contact: they do not sleep).
     locked: Vec<bool>,
     work: Vec<f64>,
-    /// Envelope triangles of each element (topology, fixed: `0..n` its sample points, `n`,
-    /// `n + 1` its end points).
-    envelope: Vec<Vec<[u32; 3]>>,
-    /// Each element's rest envelope in its link frame with its BVH: the narrow phase finds
-    /// the facet a spring crosses in O(log facets).
-    rest_envelope: Vec<Envelope>,
-    /// Each element's springs at rest (link frame) in a BVH, and the box of its rest envelope:
-    /// the springs of one element that may cross another's envelope are found by box query.
-    rest_springs: Vec<SegmentTree>,
-    rest_box: Vec<Aabb>,
+    /// Fixed contact geometry of each element (link frame).
+    shape: BodyShape,
     /// Each cylinder's length at the end of the previous step. A contact propagates only what
     /// it changed since then: the free update's relaxation that the contact undoes every step
     /// is not propagated again (that would pump the neighbours a little more each step).
     prev_len: Vec<f64>,
-    /// Per element, the link-frame box of its points up to 1.25 × rest length and its ends.
-    local_box: Vec<Aabb>,
-    /// Per element: how far from its link's origin its box reaches, and its shortest rest
-    /// spring, m (for the per-step motion bound against tunnelling).
-    reach: Vec<f64>,
-    shortest: Vec<f64>,
     /// Per element, its link's world pose when the step began.
     start_pose: Vec<Pose>,
     /// Per element: its cylinders are updated (else asleep: at rest, untouched, skipped by
@@ -152,6 +138,25 @@ pub struct Body {
     active: Vec<bool>,
     far: Vec<u32>,
     saved: Saved,
+}
+
+/// A body's contact geometry, fixed once it is coated: per element, in its link frame.
+pub(super) struct BodyShape {
+    /// Envelope triangles (topology: `0..n` the sample points, `n`, `n + 1` the end points).
+    pub(super) envelope: Vec<Vec<[u32; 3]>>,
+    /// The rest envelope with its BVH: the narrow phase finds the facet a spring crosses in
+    /// O(log facets).
+    pub(super) rest_envelope: Vec<Envelope>,
+    /// The springs at rest in a BVH, and the box of the rest envelope: the springs of one
+    /// element that may cross another's envelope are found by box query.
+    pub(super) rest_springs: Vec<SegmentTree>,
+    pub(super) rest_box: Vec<Aabb>,
+    /// The box of the points up to 1.25 × rest length and the ends.
+    pub(super) local_box: Vec<Aabb>,
+    /// How far from the link's origin the box reaches, and the shortest rest spring, m (for
+    /// the per-step motion bound against tunnelling).
+    pub(super) reach: Vec<f64>,
+    pub(super) shortest: Vec<f64>,
 }
 
 /// A sample point of one element that entered another element's envelope, this step.
@@ -339,7 +344,7 @@ impl Body {
     fn travel(&self, e: usize) -> f64 {
         let (p0, p1) = (self.start_pose[e], link_pose(self, e));
         let turn = nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();
-        (p1.trans - p0.trans).norm() + turn * self.reach[e]
+        (p1.trans - p0.trans).norm() + turn * self.shape.reach[e]
     }
 
     /// Per element: whether it is in use (false for the unused one of an automatic-resolution

@@ -111,7 +111,7 @@ impl World {
                 continue;
             }
             let w = link_pose(b, ei);
-            let lb = &b.local_box[ei];
+            let lb = &b.shape.local_box[ei];
             self.boxes[k] = lb.transformed(&w);
         }
         let n = self.leaves.len();
@@ -189,9 +189,8 @@ impl World {
         // A bounded obstacle: only the springs whose rest boxes meet its box (a query of the
         // element's spring tree in its link frame); a half-space: all of them.
         match o.aabb {
-            Some(bx) => {
-                b.rest_springs[ei].overlapping(&bx.transformed(&link_world.inverse()), candidates)
-            }
+            Some(bx) => b.shape.rest_springs[ei]
+                .overlapping(&bx.transformed(&link_world.inverse()), candidates),
             None => {
                 candidates.clear();
                 candidates.extend(0..e.cylinders() as u32);

@@ -120,7 +120,7 @@ impl World {
                 continue;
             }
             let travel = b.travel(ei);
-            let flesh = b.shortest[ei] * (1.0 - self.options.kernel);
+            let flesh = b.shape.shortest[ei] * (1.0 - self.options.kernel);
             if !(travel > 0.5 * flesh) {
                 continue;
             }
