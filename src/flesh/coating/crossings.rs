@@ -1,0 +1,62 @@
+//! Where elements cross at rest (the coating's check that none do).
+
+use super::*;
+
+/// A spring of one element that crosses another element's envelope at rest.
+#[derive(Clone, Copy, Debug)]
+pub struct Crossing {
+    pub element: usize,
+    pub cylinder: usize,
+    pub other: usize,
+    /// Where along the spring (anchor → sample point, 0..1) it first enters.
+    pub fraction: f64,
+}
+
+/// Every spring (anchor → sample point) of each element that crosses another element's
+/// envelope in the rest pose. Elements on the same rigid body never move relative to each
+/// other and are not tested against each other.
+pub fn rest_crossings(model: &Model, elements: &[Element], world: &[Pose]) -> Vec<Crossing> {
+    let placed: Vec<(Vec<Vec3>, Vec3, Vec<Vec3>)> = elements
+        .iter()
+        .map(|e| {
+            let p = world[e.frame];
+            let samples: Vec<Vec3> = (0..e.cylinders())
+                .map(|i| p.transform_point(&e.point(i, e.rest[i])))
+                .collect();
+            let mut verts = samples.clone();
+            verts.push(p.transform_point(&e.ends[0]));
+            verts.push(p.transform_point(&e.ends[1]));
+            (samples, p.transform_point(&e.anchor), verts)
+        })
+        .collect();
+    let envelopes: Vec<Option<Envelope>> = elements
+        .iter()
+        .zip(&placed)
+        .map(|(e, (_, _, v))| Envelope::new(v, &e.envelope_triangles()).ok())
+        .collect();
+    let boxes: Vec<Aabb> = placed.iter().map(|(_, _, v)| Aabb::of_points(v)).collect();
+    let body = |e: &Element| model.frames[e.frame].body;
+    let mut out = Vec::new();
+    for a in 0..elements.len() {
+        for b in 0..elements.len() {
+            if a == b || body(&elements[a]) == body(&elements[b]) || !boxes[a].intersects(&boxes[b])
+            {
+                continue;
+            }
+            let Some(env) = &envelopes[b] else { continue };
+            let (samples, anchor, _) = &placed[a];
+            for (i, p) in samples.iter().enumerate() {
+                // A spring that starts on the other envelope (a shared anchor) only touches it.
+                if let Some(fraction) = env.segment_crossing(anchor, p).filter(|f| *f > 1e-9) {
+                    out.push(Crossing {
+                        element: a,
+                        cylinder: i,
+                        other: b,
+                        fraction,
+                    });
+                }
+            }
+        }
+    }
+    out
+}

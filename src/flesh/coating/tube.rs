@@ -1,0 +1,418 @@
+//! A link's tube: its axis and extent fitted to the link's geometry (`plan_tube`), then sampled
+//! into a flesh element (`build_element`).
+
+use super::*;
+
+/// A link's tube before it becomes an element: where it is and how to sample it.
+#[derive(Clone)]
+pub(super) struct Tube {
+    pub(super) frame: usize,
+    pub(super) link: String,
+    pub(super) source: CoatSource,
+    pub(super) geometry: Geometry,
+    pub(super) geometry_volume: f64,
+    pub(super) origin: Vec3,
+    pub(super) axis: Vec3,
+    pub(super) u: Vec3,
+    pub(super) w: Vec3,
+    pub(super) t_min: f64,
+    pub(super) t_max: f64,
+    pub(super) reach: f64,
+    pub(super) radius_scale: f64,
+    /// See [`LinkSettings::thicken`] (zero: none).
+    pub(super) thicken: Vec3,
+    pub(super) settings: LinkSettings,
+    pub(super) mass: f64,
+    pub(super) anchor: Vec3,
+    /// Half-spaces `n · x ≤ d` (link frame) the element must keep to (see `coat`).
+    pub(super) planes: Vec<(Vec3, f64)>,
+    /// Centre of the geometry's points, link frame.
+    pub(super) centroid: Vec3,
+    /// The coating file its settings came from (for messages).
+    pub(super) coating_file: String,
+}
+
+/// A unit vector orthogonal to `a`.
+pub(super) fn orthogonal(a: &Vec3) -> Vec3 {
+    let pick = if a.x.abs() < 0.6 {
+        Vec3::x()
+    } else if a.y.abs() < 0.6 {
+        Vec3::y()
+    } else {
+        Vec3::z()
+    };
+    (pick - a * a.dot(&pick)).normalize()
+}
+
+/// Decide a link's source, axis and extent.
+pub(super) fn plan_tube(
+    model: &Model,
+    fi: usize,
+    s: LinkSettings,
+    warnings: &mut Vec<String>,
+) -> Result<Tube, CoatError> {
+    let frame = &model.frames[fi];
+    let link_err = |msg: String| CoatError::Link {
+        link: frame.name.clone(),
+        msg,
+    };
+    let mut geometry = Geometry::new();
+    let mut points: Vec<Vec3> = Vec::new();
+    let mut volume = 0.0;
+    let mut source = None;
+    // Primitives first, then meshes.
+    for c in model.collisions.iter().filter(|c| c.frame == fi) {
+        let Shape::Primitive(part) = &c.shape else {
+            continue;
+        };
+        if !part.is_proper() {
+            warnings.push(format!(
+                "link '{}': a degenerate collision primitive is ignored",
+                frame.name
+            ));
+            continue;
+        }
+        geometry.add(&c.origin, part).map_err(link_err)?;
+        part.surface_points(&c.origin, &mut points);
+        volume += part.volume();
+        source = Some(CoatSource::Primitive);
+    }
+    if source.is_none() {
+        for c in model.collisions.iter().filter(|c| c.frame == fi) {
+            let Shape::Mesh { uri, path, scale } = &c.shape else {
+                continue;
+            };
+            let Some(path) = path else { continue };
+            match read_mesh(path) {
+                Ok((v, t)) => {
+                    let v: Vec<Vec3> = v.iter().map(|p| p.component_mul(scale)).collect();
+                    let mesh_volume = crate::flesh::SkinMesh {
+                        vertices: v.clone(),
+                        normals: Vec::new(),
+                        triangles: t.clone(),
+                    }
+                    .volume()
+                    .abs();
+                    if let Err(e) = geometry.add(
+                        &c.origin,
+                        &Solid::Mesh {
+                            vertices: v.clone(),
+                            triangles: t.clone(),
+                        },
+                    ) {
+                        warnings.push(format!(
+                            "link '{}': mesh {uri}: {e}; trying the next source",
+                            frame.name
+                        ));
+                        continue;
+                    }
+                    points.extend(v.iter().map(|p| c.origin.transform_point(p)));
+                    volume += mesh_volume;
+                    source = Some(CoatSource::Mesh);
+                }
+                Err(e) => warnings.push(format!(
+                    "link '{}': {e:#}; trying the next source",
+                    frame.name
+                )),
+            }
+        }
+    }
+    let inertia = frame.inertia;
+    if source.is_none() {
+        // The box with the link's mass and inertia, at its CoG along its principal axes.
+        let eig = inertia.inertia_com.symmetric_eigen();
+        let m = inertia.mass.max(1e-9);
+        let i = eig.eigenvalues;
+        let mut dims = Vec3::new(
+            (6.0 * (i[1] + i[2] - i[0]) / m).max(0.0).sqrt(),
+            (6.0 * (i[0] + i[2] - i[1]) / m).max(0.0).sqrt(),
+            (6.0 * (i[0] + i[1] - i[2]) / m).max(0.0).sqrt(),
+        );
+        // A point mass (zero tensor) gets the cube of water of its mass.
+        let cube = (m / 1000.0).cbrt();
+        for d in dims.iter_mut() {
+            *d = d.max(0.25 * cube);
+        }
+        if dims.max() < 1e-6 {
+            dims = Vec3::repeat(cube);
+        }
+        // Inertias inflated beyond any solid (placeholder values are common: the UR5's wrists
+        // have the inertia of a 0.5 m box of 1.2 kg, 9 kg/m³) do not describe the shape: keep
+        // the proportions, at the density of water.
+        let density = m / (dims.x * dims.y * dims.z);
+        if density < 100.0 {
+            dims *= (density / 1000.0).cbrt();
+            warnings.push(format!(
+                "link '{}': its inertia is that of a {:.2} m box at {density:.0} kg/m³, too light for \
+                 a solid: coated from a box of the same proportions at 1000 kg/m³ instead",
+                frame.name,
+                dims.max() * (1000.0 / density).cbrt()
+            ));
+        }
+        let mut rot: Mat3 = eig.eigenvectors;
+        if rot.determinant() < 0.0 {
+            rot.column_mut(2).neg_mut();
+        }
+        let pose = Pose::new(rot, inertia.com);
+        let solid = Solid::Box { size: dims };
+        geometry.add(&pose, &solid).map_err(link_err)?;
+        solid.surface_points(&pose, &mut points);
+        volume = dims.x * dims.y * dims.z;
+        source = Some(CoatSource::Inertia);
+    }
+    let source = source.unwrap();
+
+    // The main axis: joint to the joint of the child continuing the chain (heaviest subtree).
+    let children: Vec<usize> = (0..model.frames.len())
+        .filter(|&c| model.frames[c].parent == Some(fi))
+        .collect();
+    let subtree_mass = |root: usize| -> f64 {
+        let mut m = 0.0;
+        let mut st = vec![root];
+        while let Some(f) = st.pop() {
+            m += model.frames[f].inertia.mass;
+            st.extend((0..model.frames.len()).filter(|&c| model.frames[c].parent == Some(f)));
+        }
+        m
+    };
+    let continuation = children
+        .iter()
+        .copied()
+        .filter(|&c| subtree_mass(c) > 0.0)
+        .max_by(|&a, &b| subtree_mass(a).total_cmp(&subtree_mass(b)).then(b.cmp(&a)));
+    // Several primitives usually overlap (a capsule made of a cylinder and two spheres): count
+    // their union once.
+    let primitives = model
+        .collisions
+        .iter()
+        .filter(|c| c.frame == fi && matches!(c.shape, Shape::Primitive(_)))
+        .count();
+    if source == CoatSource::Primitive && primitives > 1 {
+        let b = Aabb::of_points(&points);
+        let pad = (b.max - b.min) * 0.02;
+        volume = geometry.union_volume(&(b.min - pad), &(b.max + pad), 48);
+    }
+    let centroid = points.iter().sum::<Vec3>() / points.len().max(1) as f64;
+    let size = points
+        .iter()
+        .map(|p| (p - centroid).norm())
+        .fold(0.0, f64::max)
+        .max(1e-4);
+    let (origin, axis) = match continuation.map(|c| model.frames[c].joint_origin.trans) {
+        // The joint-to-joint line, when it is long enough and runs through the geometry.
+        Some(d)
+            if d.norm() > 0.25 * size && {
+                let a = d.normalize();
+                (centroid - a * centroid.dot(&a)).norm() < 0.25 * size
+            } =>
+        {
+            (Vec3::zeros(), d.normalize())
+        }
+        _ => {
+            // Principal axis of the geometry's points.
+            let mut cov = Mat3::zeros();
+            for p in &points {
+                let d = p - centroid;
+                cov += d * d.transpose();
+            }
+            let eig = cov.symmetric_eigen();
+            let k = eig.eigenvalues.imax();
+            (
+                centroid,
+                eig.eigenvectors.column(k).into_owned().normalize(),
+            )
+        }
+    };
+    let (mut t_min, mut t_max) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut reach: f64 = 0.0;
+    for p in &points {
+        let t = (p - origin).dot(&axis);
+        t_min = t_min.min(t);
+        t_max = t_max.max(t);
+        reach = reach.max(((p - origin) - axis * t).norm());
+    }
+    if !(t_max - t_min > 1e-6) {
+        return Err(link_err("its geometry has no extent along any axis".into()));
+    }
+    let u = orthogonal(&axis);
+    let w = axis.cross(&u);
+    Ok(Tube {
+        frame: fi,
+        link: frame.name.clone(),
+        source,
+        geometry,
+        geometry_volume: volume,
+        origin,
+        axis,
+        u,
+        w,
+        t_min,
+        t_max,
+        reach: 2.0 * reach + 1e-3,
+        radius_scale: s.radius_scale.unwrap_or(1.0),
+        thicken: s.thicken.map(Vec3::from).unwrap_or_else(Vec3::zeros),
+        planes: Vec::new(),
+        centroid,
+        coating_file: String::new(),
+        mass: inertia.mass,
+        anchor: inertia.com,
+        settings: s,
+    })
+}
+
+impl Tube {
+    /// Pull `p` towards the anchor, along its spring, until it is inside every half-space.
+    pub(super) fn clip(&self, p: Vec3) -> Vec3 {
+        let g = self.anchor;
+        let mut s: f64 = 1.0;
+        for (n, d) in &self.planes {
+            let (ng, np) = (n.dot(&g), n.dot(&p));
+            if np > *d && ng <= *d {
+                s = s.min((d - ng) / (np - ng));
+            }
+        }
+        g + (p - g) * s
+    }
+}
+
+/// Sample a tube into an element.
+pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
+    let s = &t.settings;
+    let rings = s.rings.unwrap_or(DEFAULT_RINGS);
+    let samples = s.samples.unwrap_or(DEFAULT_SAMPLES);
+    let n = rings * samples;
+    let mut radii = vec![f64::NAN; n];
+    let mut centers = Vec::with_capacity(rings);
+    let mut dirs = Vec::with_capacity(samples);
+    for k in 0..samples {
+        let a = k as f64 * std::f64::consts::TAU / samples as f64;
+        dirs.push(t.u * a.cos() + t.w * a.sin());
+    }
+    for r in 0..rings {
+        let tt = t.t_min + (r as f64 + 0.5) / rings as f64 * (t.t_max - t.t_min);
+        let c = t.origin + t.axis * tt;
+        centers.push(c);
+        for (k, d) in dirs.iter().enumerate() {
+            radii[r * samples + k] = t.geometry.outermost(&c, d, t.reach).unwrap_or(f64::NAN);
+        }
+    }
+    // Rays that missed the geometry take their ring's mean (or the whole tube's).
+    let mean = |xs: &[f64]| {
+        let v: Vec<f64> = xs
+            .iter()
+            .copied()
+            .filter(|x| x.is_finite() && *x > 0.0)
+            .collect();
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    };
+    let all = mean(&radii).unwrap_or(0.1 * (t.t_max - t.t_min));
+    for r in 0..rings {
+        let ring_mean = mean(&radii[r * samples..(r + 1) * samples]).unwrap_or(all);
+        for x in &mut radii[r * samples..(r + 1) * samples] {
+            if !(x.is_finite() && *x > 0.0) {
+                *x = ring_mean;
+            }
+        }
+    }
+    let mut axes = Vec::with_capacity(n);
+    let mut rest = Vec::with_capacity(n);
+    for r in 0..rings {
+        for k in 0..samples {
+            let side = 1.0 + dirs[k].dot(&t.thicken).max(0.0);
+            let p = t.clip(centers[r] + dirs[k] * (radii[r * samples + k] * t.radius_scale * side));
+            let d = p - t.anchor;
+            let l = d.norm();
+            let tiny = 1e-4 * (t.t_max - t.t_min);
+            if l > tiny {
+                axes.push(d / l);
+                rest.push(l);
+            } else {
+                // Clipped onto the anchor (a split through a shared anchor): a stub pointing
+                // into the element's own side.
+                let inward = -t.planes.iter().map(|(n, _)| *n).sum::<Vec3>();
+                let dir = inward
+                    .try_normalize(1e-12)
+                    .or_else(|| (centers[r] - t.anchor).try_normalize(1e-12))
+                    .unwrap_or(t.axis);
+                axes.push(dir);
+                rest.push(tiny);
+            }
+        }
+    }
+    let ends = [
+        t.clip(t.origin + t.axis * t.t_min),
+        t.clip(t.origin + t.axis * t.t_max),
+    ];
+    let mean_radius = radii.iter().sum::<f64>() / n as f64 * t.radius_scale;
+    let mass = s.mass.unwrap_or(0.1 * t.mass.max(1e-6) / n as f64);
+    let stiffness = s.stiffness.unwrap_or_else(|| {
+        let support = (n as f64 / 8.0).max(1.0);
+        (t.mass.max(1e-6) * 9.81 / (support * 0.05 * mean_radius.max(1e-4))).max(1.0)
+    });
+    let damping = s
+        .damping
+        .unwrap_or_else(|| s.damping_ratio.unwrap_or(0.5) * 2.0 * (stiffness * mass).sqrt());
+    let mode = match s.mode.as_deref() {
+        Some("geometric") => PropagationMode::Geometric {
+            area_weight: s.area_weight.unwrap_or(0.0),
+        },
+        _ => PropagationMode::Intuitive {
+            kappa: s.kappa.unwrap_or(-0.3),
+        },
+    };
+    let (mut zone_start, mut zone_index) =
+        Element::default_zones(rings, samples, s.zone_size.unwrap_or(4));
+    if let Some(zones) = &s.zones {
+        // Rebuild the CSR with the explicit lists in place of the defaults.
+        let mut lists: Vec<Vec<u32>> = (0..n)
+            .map(|i| zone_index[zone_start[i] as usize..zone_start[i + 1] as usize].to_vec())
+            .collect();
+        for (key, list) in zones {
+            let bad = |msg: String| CoatError::Field {
+                file: t.coating_file.clone(),
+                table: format!("links.{}", t.link),
+                field: format!("zones.{key}"),
+                msg,
+            };
+            let i: usize = key
+                .parse()
+                .map_err(|_| bad("the key must be a cylinder index".into()))?;
+            if i >= n {
+                return Err(bad(format!("cylinder {i} does not exist ({n} cylinders)")));
+            }
+            if let Some(j) = list.iter().find(|&&j| j >= n || j == i) {
+                return Err(bad(format!("{j} is not another cylinder of this element")));
+            }
+            lists[i] = list.iter().map(|&j| j as u32).collect();
+        }
+        zone_start.clear();
+        zone_index.clear();
+        for l in &lists {
+            zone_start.push(zone_index.len() as u32);
+            zone_index.extend_from_slice(l);
+        }
+        zone_start.push(zone_index.len() as u32);
+    }
+    Ok(Element {
+        link: t.link.clone(),
+        frame: t.frame,
+        source: t.source,
+        rings,
+        samples,
+        offset: 0,
+        anchor: t.anchor,
+        axes,
+        rest,
+        ends,
+        spring: SpringParams {
+            stiffness,
+            damping,
+            mass,
+        },
+        mode,
+        zone_start,
+        zone_index,
+        collides: t.settings.collides.unwrap_or(true),
+        variant: crate::flesh::element::Variant::Only,
+    })
+}
