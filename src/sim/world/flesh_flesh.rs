@@ -173,55 +173,8 @@ impl World {
                 }
             };
             // A, B, C move along their axes so that the facet passes through Mc.
-            {
-                let w = link_pose(&self.bodies[b2], e2);
-                let mut rates = [0.0; 3];
-                for j in 0..3 {
-                    if let Some(cj) = corners[j] {
-                        let el = &self.bodies[b2].model.flesh.elements[e2];
-                        let a_w = w.transform_point(&el.anchor);
-                        rates[j] = (point_velocity(&self.bodies[b1], e1, &mc)
-                            - point_velocity(&self.bodies[b2], e2, &a_w))
-                        .dot(&(w.rot * el.axes[cj]));
-                    }
-                }
-                let body = &mut self.bodies[b2];
-                let el = &body.model.flesh.elements[e2];
-                let i_pt = anchor + (p - anchor) * f;
-                let need = normal.dot(&(mc - i_pt));
-                let mut denom = 0.0;
-                for j in 0..3 {
-                    if let Some(cj) = corners[j] {
-                        let u = w.rot * el.axes[cj];
-                        denom += bary[j] * bary[j] * normal.dot(&u) / k2;
-                    }
-                }
-                if denom.abs() > 1e-300 {
-                    let s = need / denom;
-                    for j in 0..3 {
-                        if let Some(cj) = corners[j] {
-                            let g = el.offset + cj;
-                            if body.locked[g] {
-                                continue;
-                            }
-                            let d = s * bary[j] / k2;
-                            let new = (el.rest[cj] + d).max(0.0);
-                            body.state.flesh.length[g] = new;
-                            body.state.flesh.rate[g] = rates[j];
-                            body.locked[g] = true;
-                            let r = el.offset..el.offset + el.cylinders();
-                            let since = new - body.prev_len[g];
-                            el.propagate(
-                                cj,
-                                since,
-                                &mut body.state.flesh.length[r.clone()],
-                                &body.locked[r],
-                                &mut body.work,
-                            );
-                        }
-                    }
-                }
-            }
+            let i_pt = anchor + (p - anchor) * f;
+            self.move_corners((b1, e1), (b2, e2), &corners, &bary, k2, &mc, &i_pt, &normal);
             self.bodies[b1].in_contact = true;
             self.bodies[b2].in_contact = true;
             self.flesh_contacts.push(FleshContact {
@@ -236,5 +189,71 @@ impl World {
             });
         }
         self.candidates = candidates;
+    }
+
+    /// The facet's sample corners A, B, C (element `e2` of body `b2`; `None` for its end
+    /// points, which have no spring) move along their axes, in proportion to their compliance,
+    /// so that the facet passes through Mc (P's point, of element `e1` of body `b1`; `i_pt`,
+    /// where P's spring crossed the facet); each then propagates. A spring deformed this step is
+    /// not deformed again.
+    #[allow(clippy::too_many_arguments)]
+    fn move_corners(
+        &mut self,
+        (b1, e1): (usize, usize),
+        (b2, e2): (usize, usize),
+        corners: &[Option<usize>; 3],
+        bary: &[f64; 3],
+        k2: f64,
+        mc: &Vec3,
+        i_pt: &Vec3,
+        normal: &Vec3,
+    ) {
+        let mc = *mc;
+        let w = link_pose(&self.bodies[b2], e2);
+        let mut rates = [0.0; 3];
+        for j in 0..3 {
+            if let Some(cj) = corners[j] {
+                let el = &self.bodies[b2].model.flesh.elements[e2];
+                let a_w = w.transform_point(&el.anchor);
+                rates[j] = (point_velocity(&self.bodies[b1], e1, &mc)
+                    - point_velocity(&self.bodies[b2], e2, &a_w))
+                .dot(&(w.rot * el.axes[cj]));
+            }
+        }
+        let body = &mut self.bodies[b2];
+        let el = &body.model.flesh.elements[e2];
+        let need = normal.dot(&(mc - i_pt));
+        let mut denom = 0.0;
+        for j in 0..3 {
+            if let Some(cj) = corners[j] {
+                let u = w.rot * el.axes[cj];
+                denom += bary[j] * bary[j] * normal.dot(&u) / k2;
+            }
+        }
+        if denom.abs() > 1e-300 {
+            let s = need / denom;
+            for j in 0..3 {
+                if let Some(cj) = corners[j] {
+                    let g = el.offset + cj;
+                    if body.locked[g] {
+                        continue;
+                    }
+                    let d = s * bary[j] / k2;
+                    let new = (el.rest[cj] + d).max(0.0);
+                    body.state.flesh.length[g] = new;
+                    body.state.flesh.rate[g] = rates[j];
+                    body.locked[g] = true;
+                    let r = el.offset..el.offset + el.cylinders();
+                    let since = new - body.prev_len[g];
+                    el.propagate(
+                        cj,
+                        since,
+                        &mut body.state.flesh.length[r.clone()],
+                        &body.locked[r],
+                        &mut body.work,
+                    );
+                }
+            }
+        }
     }
 }

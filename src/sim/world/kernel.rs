@@ -13,7 +13,12 @@ impl World {
         if kf <= 0.0 {
             return;
         }
-        // Obstacles.
+        self.kernel_impulses_on_obstacles(kf);
+        self.kernel_impulses_between_bodies(kf);
+    }
+
+    /// The deepest crushed spring of each element in contact with an obstacle.
+    fn kernel_impulses_on_obstacles(&mut self, kf: f64) {
         let mut k = 0;
         while k < self.contacts.len() {
             let c = self.contacts[k];
@@ -65,7 +70,10 @@ impl World {
             }
             k = j;
         }
-        // Flesh against flesh: P's spring crushed to its kernel.
+    }
+
+    /// Flesh against flesh: P's spring crushed to its kernel.
+    fn kernel_impulses_between_bodies(&mut self, kf: f64) {
         for k in 0..self.flesh_contacts.len() {
             let fc = self.flesh_contacts[k];
             let (b1, e1, i) = fc.p;
