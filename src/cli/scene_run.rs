@@ -4,7 +4,7 @@ use super::csv::fmt_f64;
 use super::simulate::SimulateArgs;
 use super::{runtime_error, warn_all, CliError};
 use crate::ros::session::Session;
-use crate::sim::world::World;
+use crate::sim::world::{Totals, World};
 use anyhow::Context;
 use serde_json::json;
 use std::io::Write;
@@ -19,24 +19,12 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
     }
     let dt = world.options.dt;
     let every = a.output_every.max(1e-12);
-    let several = world.bodies.len() > 1;
     let mut out = match &a.csv {
         Some(p) => {
             let f = std::fs::File::create(p)
                 .with_context(|| format!("cannot create {}", p.display()))?;
             let mut w = std::io::BufWriter::new(f);
-            let mut header = vec!["t".to_string()];
-            for b in &world.bodies {
-                let pre = if several {
-                    format!("{}/", b.name)
-                } else {
-                    String::new()
-                };
-                header.extend(b.model.q_names().iter().map(|n| format!("{pre}q_{n}")));
-                header.extend(b.model.v_names().iter().map(|n| format!("{pre}v_{n}")));
-            }
-            header.extend(["contacts", "contact_force_z", "energy"].map(String::from));
-            writeln!(w, "{}", header.join(","))?;
+            writeln!(w, "{}", csv_header(&world))?;
             Some(w)
         }
         None => None,
@@ -89,20 +77,7 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
             }
             rows_written += 1;
             if let Some(w) = w.as_mut() {
-                write!(w, "{}", fmt_f64(world.t, &mut buf))?;
-                for b in &world.bodies {
-                    for x in b.state.q.iter().chain(b.state.v.iter()) {
-                        write!(w, ",{}", fmt_f64(*x, &mut buf))?;
-                    }
-                }
-                let fz: f64 = world.contacts.iter().map(|c| c.force.z).sum();
-                write!(
-                    w,
-                    ",{},{}",
-                    world.contacts.len() + world.flesh_contacts.len(),
-                    fmt_f64(fz, &mut buf)
-                )?;
-                writeln!(w, ",{}", fmt_f64(tot.energy, &mut buf))?;
+                write_row(w, world, tot.energy, &mut buf)?;
             }
             Ok::<(), anyhow::Error>(())
         };
@@ -163,59 +138,113 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
         simulated / wall.max(1e-9)
     );
     if let Some(p) = &a.summary {
-        let bodies: serde_json::Map<String, serde_json::Value> = world
-            .bodies
-            .iter()
-            .map(|b| {
-                let q: serde_json::Map<_, _> = b
-                    .model
-                    .q_names()
-                    .into_iter()
-                    .zip(b.state.q.iter())
-                    .map(|(n, x)| (n, json!(x)))
-                    .collect();
-                let v: serde_json::Map<_, _> = b
-                    .model
-                    .v_names()
-                    .into_iter()
-                    .zip(b.state.v.iter())
-                    .map(|(n, x)| (n, json!(x)))
-                    .collect();
-                (b.name.clone(), json!({ "q": q, "v": v }))
-            })
-            .collect();
-        let m = |t: &crate::sim::world::Totals| {
-            json!([
-                t.linear.x,
-                t.linear.y,
-                t.linear.z,
-                t.angular.x,
-                t.angular.y,
-                t.angular.z
-            ])
-        };
-        let summary = json!({
-            "steps": st.steps,
-            "rollbacks": st.rollbacks,
-            "forced_steps": st.forced,
-            "kernel_impulses": st.kernel_impulses,
-            "joint_limit_stops": st.limit_stops,
-            "dt_min": dt_lo,
-            "dt_max": dt_hi,
-            "max_penetration_m": st.max_penetration,
-            "max_contacts": st.max_contacts,
-            "max_flesh_contacts": st.max_flesh_contacts,
-            "energy_start": start.energy,
-            "energy_end": end.energy,
-            "energy_max": e_max,
-            "wall_s": wall,
-            "realtime_factor": simulated / wall.max(1e-9),
-            "momentum_start": m(&start),
-            "momentum_end": m(&end),
-            "bodies": bodies,
-        });
+        let timing = (wall, simulated / wall.max(1e-9));
+        let summary = summary_json(&world, (&start, &end, e_max), (dt_lo, dt_hi), timing);
         std::fs::write(p, serde_json::to_string_pretty(&summary)?)
             .with_context(|| format!("cannot write {}", p.display()))?;
     }
     Ok(())
+}
+
+/// The CSV's columns: `t`, each body's `q_` and `v_` (prefixed `<body>/` when there are
+/// several), then contacts, the net vertical contact force and the energy.
+fn csv_header(world: &World) -> String {
+    let several = world.bodies.len() > 1;
+    let mut header = vec!["t".to_string()];
+    for b in &world.bodies {
+        let pre = if several {
+            format!("{}/", b.name)
+        } else {
+            String::new()
+        };
+        header.extend(b.model.q_names().iter().map(|n| format!("{pre}q_{n}")));
+        header.extend(b.model.v_names().iter().map(|n| format!("{pre}v_{n}")));
+    }
+    header.extend(["contacts", "contact_force_z", "energy"].map(String::from));
+    header.join(",")
+}
+
+/// One CSV row of the world now (shortest round-trip numbers).
+fn write_row(
+    w: &mut impl Write,
+    world: &World,
+    energy: f64,
+    buf: &mut ryu::Buffer,
+) -> std::io::Result<()> {
+    write!(w, "{}", fmt_f64(world.t, buf))?;
+    for b in &world.bodies {
+        for x in b.state.q.iter().chain(b.state.v.iter()) {
+            write!(w, ",{}", fmt_f64(*x, buf))?;
+        }
+    }
+    let fz: f64 = world.contacts.iter().map(|c| c.force.z).sum();
+    write!(
+        w,
+        ",{},{}",
+        world.contacts.len() + world.flesh_contacts.len(),
+        fmt_f64(fz, buf)
+    )?;
+    writeln!(w, ",{}", fmt_f64(energy, buf))
+}
+
+/// `--summary`: the run's counters, energies (start, end, max), momenta, the final state by
+/// name, and (`timing`) wall seconds and the real-time factor.
+fn summary_json(
+    world: &World,
+    (start, end, e_max): (&Totals, &Totals, f64),
+    (dt_lo, dt_hi): (f64, f64),
+    timing: (f64, f64),
+) -> serde_json::Value {
+    let st = world.stats;
+    let bodies: serde_json::Map<String, serde_json::Value> = world
+        .bodies
+        .iter()
+        .map(|b| {
+            let q: serde_json::Map<_, _> = b
+                .model
+                .q_names()
+                .into_iter()
+                .zip(b.state.q.iter())
+                .map(|(n, x)| (n, json!(x)))
+                .collect();
+            let v: serde_json::Map<_, _> = b
+                .model
+                .v_names()
+                .into_iter()
+                .zip(b.state.v.iter())
+                .map(|(n, x)| (n, json!(x)))
+                .collect();
+            (b.name.clone(), json!({ "q": q, "v": v }))
+        })
+        .collect();
+    let m = |t: &Totals| {
+        json!([
+            t.linear.x,
+            t.linear.y,
+            t.linear.z,
+            t.angular.x,
+            t.angular.y,
+            t.angular.z
+        ])
+    };
+    json!({
+        "steps": st.steps,
+        "rollbacks": st.rollbacks,
+        "forced_steps": st.forced,
+        "kernel_impulses": st.kernel_impulses,
+        "joint_limit_stops": st.limit_stops,
+        "dt_min": dt_lo,
+        "dt_max": dt_hi,
+        "max_penetration_m": st.max_penetration,
+        "max_contacts": st.max_contacts,
+        "max_flesh_contacts": st.max_flesh_contacts,
+        "energy_start": start.energy,
+        "energy_end": end.energy,
+        "energy_max": e_max,
+        "wall_s": timing.0,
+        "realtime_factor": timing.1,
+        "momentum_start": m(&start),
+        "momentum_end": m(&end),
+        "bodies": bodies,
+    })
 }
