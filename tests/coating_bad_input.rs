@@ -98,7 +98,11 @@ fn missing_link_negative_values_kappa_and_zero_samples() {
     );
     expect(
         "[defaults]\nmode = \"springy\"\n",
-        &["defaults.mode", "springy"],
+        // An enum when the file is read: named by its line.
+        &[
+            "mode = \"springy\"",
+            "'springy' is not 'intuitive' or 'geometric'",
+        ],
     );
     expect(
         "[defaults]\nstiffnes = 3\n",

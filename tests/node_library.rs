@@ -49,10 +49,20 @@ fn a_node_runs_in_process_for_its_duration_and_records_it() {
         serde_json::from_str(&run_py("read_mcap.py", &[rec.to_str().unwrap()])).unwrap();
     assert_eq!(j["agree"], true, "the two readers disagree");
     // 100 Hz over 0.3 s, both ends: 31 of each output.
-    for topic in ["/clock", "/joint_states", "/tf", "/contacts", "/contact_wrenches"] {
+    for topic in [
+        "/clock",
+        "/joint_states",
+        "/tf",
+        "/contacts",
+        "/contact_wrenches",
+    ] {
         assert_eq!(j["channels"][topic]["count"], 31, "{topic}");
     }
-    let last = j["rosbags"]["/joint_states"].as_array().unwrap().last().unwrap();
+    let last = j["rosbags"]["/joint_states"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap();
     assert_eq!(last["msg"]["header"]["stamp"]["sec"], 0);
     assert_eq!(last["msg"]["header"]["stamp"]["nanosec"], 300_000_000);
 }

@@ -4,6 +4,33 @@ use super::*;
 use serde::{Deserialize, Serialize};
 
 /// Per-link settings of a coating file; every field optional (defaults below).
+/// How a dent propagates through an element's zone (the coating's `mode`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Propagation {
+    Intuitive,
+    Geometric,
+}
+
+impl std::str::FromStr for Propagation {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "intuitive" => Ok(Self::Intuitive),
+            "geometric" => Ok(Self::Geometric),
+            m => Err(format!("'{m}' is not 'intuitive' or 'geometric'")),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Propagation {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        String::deserialize(d)?
+            .parse()
+            .map_err(serde::de::Error::custom)
+    }
+}
+
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LinkSettings {
@@ -33,7 +60,7 @@ pub struct LinkSettings {
     /// Mass per cylinder, kg (default: 10 % of the link's mass, shared).
     pub mass: Option<f64>,
     /// `intuitive` (default) or `geometric`.
-    pub mode: Option<String>,
+    pub mode: Option<Propagation>,
     /// Intuitive mode's coefficient, |kappa| < 1 (default -0.3: volume-preserving bulge).
     pub kappa: Option<f64>,
     /// Geometric mode's blend, 0 = constant volume … 1 = constant area (default 0).
@@ -190,14 +217,6 @@ impl CoatingFile {
             if let Some(n) = s.fine_rings {
                 if n < 1 {
                     return Err(err("fine_rings", format!("must be at least 1, got {n}")));
-                }
-            }
-            if let Some(m) = &s.mode {
-                if m != "intuitive" && m != "geometric" {
-                    return Err(err(
-                        "mode",
-                        format!("'{m}' is not 'intuitive' or 'geometric'"),
-                    ));
                 }
             }
         }

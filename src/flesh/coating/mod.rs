@@ -28,7 +28,7 @@ mod file;
 mod tube;
 
 pub use crossings::{rest_crossings, Crossing};
-pub use file::{CoatError, CoatingFile, LinkSettings};
+pub use file::{CoatError, CoatingFile, LinkSettings, Propagation};
 use tube::*;
 
 /// What was coated, per link.

@@ -352,8 +352,8 @@ pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
     let damping = s
         .damping
         .unwrap_or_else(|| s.damping_ratio.unwrap_or(0.5) * 2.0 * (stiffness * mass).sqrt());
-    let mode = match s.mode.as_deref() {
-        Some("geometric") => PropagationMode::Geometric {
+    let mode = match s.mode {
+        Some(Propagation::Geometric) => PropagationMode::Geometric {
             area_weight: s.area_weight.unwrap_or(0.0),
         },
         _ => PropagationMode::Intuitive {
