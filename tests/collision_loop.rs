@@ -370,11 +370,11 @@ fn panda_pushing_a_box_balances_its_torque() {
     }
     assert!(!w.contacts.is_empty(), "the hand is off the box");
     let b = &w.bodies[0];
-    let q1 = b.state.q[0];
+    let q1 = b.now.state.q[0];
     let hold = b.control().kp[0] * (b.control().q_ref[0] - q1);
     let cmd = b.torque[0];
     let contact: f64 = w.contacts.iter().map(|c| c.point.cross(&c.force).z).sum();
-    let v = b.state.v.amax();
+    let v = b.now.state.v.amax();
     println!(
         "panda on the box: q1 {q1:.5} rad, command {cmd} N·m, hold {hold:.4} N·m, contacts \
          {contact:.4} N·m ({} springs), |v| max {v:.1e}, {} steps, {} rollbacks",
@@ -406,15 +406,15 @@ fn checked_energy_is_the_skeletons_with_gravity_compensation() {
     }
     let b = &w.bodies[0];
     let mut s = soft_skin::dynamics::Scratch::new(&b.model);
-    forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut s);
+    forward_kinematics(&b.model, &b.now.state.q, &b.now.state.v, &mut s);
     let e = energy(&b.model, &s);
     println!(
         "kinetic {:.6e} J (checked {:.6e})",
-        e.kinetic, b.energy.kinetic
+        e.kinetic, b.now.energy.kinetic
     );
     assert!(e.kinetic > 1e-6, "the arm moves: {}", e.kinetic);
-    assert!((b.energy.kinetic - e.kinetic).abs() <= 1e-12 * e.kinetic);
-    assert!((b.energy.potential - e.potential).abs() <= 1e-12 * e.potential.abs());
+    assert!((b.now.energy.kinetic - e.kinetic).abs() <= 1e-12 * e.kinetic);
+    assert!((b.now.energy.potential - e.potential).abs() <= 1e-12 * e.potential.abs());
 }
 
 /// Only elements that can touch something are tested: a link whose coating says
@@ -517,7 +517,13 @@ fn automatic_resolution_refines_before_contact_and_changes_no_trajectory() {
         if !fine && !on.contacts.is_empty() {
             contacts_while_coarse += 1;
         }
-        for (a, b) in on.bodies[0].state.q.iter().zip(&off.bodies[0].state.q) {
+        for (a, b) in on.bodies[0]
+            .now
+            .state
+            .q
+            .iter()
+            .zip(&off.bodies[0].now.state.q)
+        {
             max_diff = max_diff.max((a - b).abs());
         }
     }
@@ -535,7 +541,7 @@ fn automatic_resolution_refines_before_contact_and_changes_no_trajectory() {
     // One skin marker for the link, numbered by its coarse element, drawn at the resolution in
     // use.
     let src = soft_skin::ros::outputs::SkinSource::new(&on);
-    let lengths = [&on.bodies[0].state.flesh.length[..]];
+    let lengths = [&on.bodies[0].now.state.flesh.length[..]];
     let active = [on.bodies[0].active()];
     let mut mesh = Default::default();
     let m = src.markers(on.t, &lengths, &active, Default::default(), &mut mesh);
@@ -598,7 +604,13 @@ fn cylinders_at_rest_and_untouched_sleep_until_a_contact_moves_them() {
             on.step().unwrap();
             off.step().unwrap();
             assert_eq!(on.t, off.t, "the two take the same steps");
-            for (a, b) in on.bodies[0].state.q.iter().zip(&off.bodies[0].state.q) {
+            for (a, b) in on.bodies[0]
+                .now
+                .state
+                .q
+                .iter()
+                .zip(&off.bodies[0].now.state.q)
+            {
                 *max_diff = max_diff.max((a - b).abs());
             }
         }
@@ -625,7 +637,7 @@ fn cylinders_at_rest_and_untouched_sleep_until_a_contact_moves_them() {
     assert_eq!(off.stats.cylinder_updates_asleep, 0);
     // The sleepers are exactly at rest, and none is in contact.
     let e = &on.bodies[0].model.flesh.elements[0];
-    let fl = &on.bodies[0].state.flesh;
+    let fl = &on.bodies[0].now.state.flesh;
     let sleepers: Vec<usize> = (0..e.cylinders())
         .filter(|&i| fl.length[e.offset + i] == e.rest[i] && fl.rate[e.offset + i] == 0.0)
         .collect();
@@ -641,7 +653,7 @@ fn cylinders_at_rest_and_untouched_sleep_until_a_contact_moves_them() {
     // the level of detail off still gives the same trajectory.
     let names = on.bodies[0].model.v_names();
     for w in [&mut on, &mut off] {
-        let v = &mut w.bodies[0].state.v;
+        let v = &mut w.bodies[0].now.state.v;
         v[names.iter().position(|n| n == "base_vz").unwrap()] = 1.5;
         v[names.iter().position(|n| n == "base_wx").unwrap()] = 12.0;
     }
@@ -700,7 +712,7 @@ fn rk4_stays_fourth_order_with_gravity_compensation_and_a_hold() {
             w.stats.limit_stops, 0,
             "no joint reaches a limit (a stop is not smooth)"
         );
-        w.bodies[0].state.q.clone()
+        w.bodies[0].now.state.q.clone()
     };
     let reference = at(1.0 / 16_000.0);
     let err = |dt: f64| (at(dt) - &reference).amax();

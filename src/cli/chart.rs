@@ -235,14 +235,14 @@ fn skeleton_run(
     a: &ChartArgs,
 ) -> (Vec<Vec<f64>>, f64) {
     let duration = a.duration;
-    let mut state: State = body.state.clone();
+    let mut state: State = body.now.state.clone();
     state.t = 0.0;
     for j in &body.model.bodies {
         if j.nv() == 1 {
             state.q[j.idx_q] += a.offset;
         }
     }
-    let mut inputs = body.inputs.clone();
+    let mut inputs = body.now.inputs.clone();
     inputs.tau.copy_from(&body.torque);
     let steps = (duration / dt).round() as u64;
     let cfg = RunConfig {
@@ -261,7 +261,7 @@ fn skeleton_run(
     let cpu = cpu_s() - t0;
     if r.is_err() {
         // Diverged: what was written stands; the error is infinite.
-        rows.push(vec![f64::INFINITY; body.state.q.len()]);
+        rows.push(vec![f64::INFINITY; body.now.state.q.len()]);
     }
     (rows, cpu)
 }

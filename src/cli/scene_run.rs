@@ -173,7 +173,7 @@ fn write_row(
 ) -> std::io::Result<()> {
     write!(w, "{}", fmt_f64(world.t, buf))?;
     for b in &world.bodies {
-        for x in b.state.q.iter().chain(b.state.v.iter()) {
+        for x in b.now.state.q.iter().chain(b.now.state.v.iter()) {
             write!(w, ",{}", fmt_f64(*x, buf))?;
         }
     }
@@ -204,14 +204,14 @@ fn summary_json(
                 .model
                 .q_names()
                 .into_iter()
-                .zip(b.state.q.iter())
+                .zip(b.now.state.q.iter())
                 .map(|(n, x)| (n, json!(x)))
                 .collect();
             let v: serde_json::Map<_, _> = b
                 .model
                 .v_names()
                 .into_iter()
-                .zip(b.state.v.iter())
+                .zip(b.now.state.v.iter())
                 .map(|(n, x)| (n, json!(x)))
                 .collect();
             (b.name.clone(), json!({ "q": q, "v": v }))

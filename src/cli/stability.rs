@@ -216,14 +216,14 @@ fn energy(w: &World, held: &mut [bool]) -> f64 {
     for c in &w.contacts {
         held[b.model.flesh.elements[c.element].offset + c.cylinder] = true;
     }
-    let mut e = b.energy.total();
+    let mut e = b.now.energy.total();
     for el in &b.model.flesh.elements {
         let p = el.spring;
         for i in 0..el.cylinders() {
             let g = el.offset + i;
             if !held[g] {
-                let x = b.state.flesh.length[g] - el.rest[i];
-                let v = b.state.flesh.rate[g];
+                let x = b.now.state.flesh.length[g] - el.rest[i];
+                let v = b.now.state.flesh.rate[g];
                 e += 0.5 * p.stiffness * x * x + 0.5 * p.mass * v * v;
             }
         }
@@ -270,7 +270,7 @@ fn run_cell(
     let spring: SpringParams = w.bodies[0].model.flesh.elements[0].spring;
     let mut held = vec![false; w.bodies[0].model.flesh.cylinders];
     let e0 = energy(&w, &mut held);
-    let impact = w.bodies[0].energy.kinetic;
+    let impact = w.bodies[0].now.energy.kinetic;
     let mut outcome = Outcome::Bounded;
     let mut growth: f64 = 0.0;
     let t0 = super::thread_cpu_s();

@@ -41,8 +41,8 @@ pub fn joint_states(world: &World) -> JointState {
                 continue;
             }
             m.name.push(link_frame(world, bi, &j.joint));
-            m.position.push(b.state.q[j.idx_q]);
-            m.velocity.push(b.state.v[j.idx_v]);
+            m.position.push(b.now.state.q[j.idx_q]);
+            m.velocity.push(b.now.state.v[j.idx_v]);
             m.effort.push(b.applied[j.idx_v]);
         }
     }
@@ -376,7 +376,7 @@ impl RecordedOutputs {
             let lengths: Vec<&[f64]> = world
                 .bodies
                 .iter()
-                .map(|b| &b.state.flesh.length[..])
+                .map(|b| &b.now.state.flesh.length[..])
                 .collect();
             let active: Vec<&[bool]> = world.bodies.iter().map(|b| b.active()).collect();
             let m = self

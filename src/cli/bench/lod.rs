@@ -72,7 +72,11 @@ fn lod_run(scene: &std::path::Path, duration: f64, lod: bool) -> Result<LodRun, 
             }
         }
         if i % 10 == 0 {
-            let lengths: Vec<&[f64]> = w.bodies.iter().map(|b| &b.state.flesh.length[..]).collect();
+            let lengths: Vec<&[f64]> = w
+                .bodies
+                .iter()
+                .map(|b| &b.now.state.flesh.length[..])
+                .collect();
             let active: Vec<&[bool]> = w.bodies.iter().map(|b| b.active()).collect();
             let t0 = thread_cpu_s();
             let m = src.markers(w.t, &lengths, &active, Default::default(), &mut mesh);
@@ -83,7 +87,7 @@ fn lod_run(scene: &std::path::Path, duration: f64, lod: bool) -> Result<LodRun, 
         qs.push(
             w.bodies
                 .iter()
-                .flat_map(|b| b.state.q.iter().copied())
+                .flat_map(|b| b.now.state.q.iter().copied())
                 .collect(),
         );
         fs.push(peak);

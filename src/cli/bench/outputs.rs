@@ -48,7 +48,7 @@ pub(super) fn outputs(a: OutputsArgs) -> Result<(), CliError> {
         let lengths: Vec<&[f64]> = world
             .bodies
             .iter()
-            .map(|b| &b.state.flesh.length[..])
+            .map(|b| &b.now.state.flesh.length[..])
             .collect();
         let t0 = thread_cpu_s();
         let m = src.markers(world.t, &lengths, &[], Default::default(), &mut mesh);
@@ -98,7 +98,7 @@ pub(super) fn outputs(a: OutputsArgs) -> Result<(), CliError> {
             let lengths: Vec<&[f64]> = world
                 .bodies
                 .iter()
-                .map(|b| &b.state.flesh.length[..])
+                .map(|b| &b.now.state.flesh.length[..])
                 .collect();
             let m = src.markers(world.t, &lengths, &[], Default::default(), &mut mesh);
             rec.write(

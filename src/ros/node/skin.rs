@@ -27,7 +27,7 @@ fn lengths_of(world: &World) -> Lengths {
     world
         .bodies
         .iter()
-        .map(|b| (b.state.flesh.length.clone(), b.active().to_vec()))
+        .map(|b| (b.now.state.flesh.length.clone(), b.active().to_vec()))
         .collect()
 }
 
@@ -75,7 +75,7 @@ impl SkinWorker {
             return;
         };
         for (dst, b) in set.iter_mut().zip(&world.bodies) {
-            dst.0.copy_from_slice(&b.state.flesh.length);
+            dst.0.copy_from_slice(&b.now.state.flesh.length);
             dst.1.copy_from_slice(b.active());
         }
         match tx.try_send((world.t, set)) {

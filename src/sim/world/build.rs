@@ -161,7 +161,7 @@ impl World {
         spec.check(i, &origin)?;
         let mut warnings = Vec::new();
         let mut body = Body::build(spec, i, &origin, &self.shared, &mut warnings)?;
-        body.state.t = self.t;
+        body.now.state.t = self.t;
         self.bodies.push(body);
         self.index_leaves();
         if !self.options.lod {
@@ -220,15 +220,15 @@ impl Body {
             .iter()
             .map(|e| !matches!(e.variant, Variant::Fine(_)))
             .collect();
-        let saved = Saved {
-            state: state.clone(),
+        let now = BodyState {
             prev_len: state.flesh.length.clone(),
+            state,
             inputs: inputs.clone(),
             energy: BodyEnergy::default(),
             in_contact: false,
-            awake: vec![true; n_el],
+            awake: in_use.clone(),
             touched: vec![false; n_el],
-            locked: vec![false; state.flesh.length.len()],
+            locked: vec![false; n],
         };
         Ok(Body {
             name: b.name.clone(),
@@ -238,26 +238,19 @@ impl Body {
             friction: b.friction,
             joint_limits: b.joint_limits,
             forces,
-            energy: BodyEnergy::default(),
-            in_contact: false,
             stepper: Stepper::with_control(&model, shared.integrator, control),
             free: FreeUpdate::with_method(&model.flesh, shared.flesh_integrator),
             aux: Scratch::new(&model),
             impulses: Impulses::new(&model),
-            locked: vec![false; n],
             shape,
-            prev_len: state.flesh.length.clone(),
             start_pose: vec![Pose::IDENTITY; n_el],
-            awake: in_use.clone(),
-            touched: vec![false; n_el],
             resting: vec![false; n_el],
             active: in_use,
             far: vec![0; n_el],
             work: vec![0.0; elements.iter().map(|e| e.cylinders()).max().unwrap_or(0)],
-            saved,
+            saved: now.clone(),
+            now,
             model,
-            state,
-            inputs,
         })
     }
 }
@@ -530,7 +523,7 @@ mod tests {
         }
         w.bodies
             .iter()
-            .flat_map(|b| b.state.q.iter().chain(b.state.v.iter()).copied())
+            .flat_map(|b| b.now.state.q.iter().chain(b.now.state.v.iter()).copied())
             .collect()
     }
 

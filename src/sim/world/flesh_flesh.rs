@@ -85,7 +85,7 @@ impl World {
                     el.point(i, el.rest[i]),
                     el.offset + i,
                     el.spring.stiffness,
-                    self.bodies[b1].locked[el.offset + i],
+                    self.bodies[b1].now.locked[el.offset + i],
                     el.rest[i],
                 )
             };
@@ -143,17 +143,17 @@ impl World {
             // function of where the links are, not of the order contacts were found in.
             if !locked {
                 let body = &mut self.bodies[b1];
-                body.state.flesh.length[g1] = new_len;
-                body.state.flesh.rate[g1] = rate_p;
-                body.locked[g1] = true;
+                body.now.state.flesh.length[g1] = new_len;
+                body.now.state.flesh.rate[g1] = rate_p;
+                body.now.locked[g1] = true;
                 let el = &body.model.flesh.elements[e1];
                 let r = el.offset..el.offset + el.cylinders();
-                let since = new_len - body.prev_len[g1];
+                let since = new_len - body.now.prev_len[g1];
                 el.propagate(
                     i,
                     since,
-                    &mut body.state.flesh.length[r.clone()],
-                    &body.locked[r],
+                    &mut body.now.state.flesh.length[r.clone()],
+                    &body.now.locked[r],
                     &mut body.work,
                 );
             }
@@ -175,8 +175,8 @@ impl World {
             // A, B, C move along their axes so that the facet passes through Mc.
             let i_pt = anchor + (p - anchor) * f;
             self.move_corners((b1, e1), (b2, e2), &corners, &bary, k2, &mc, &i_pt, &normal);
-            self.bodies[b1].in_contact = true;
-            self.bodies[b2].in_contact = true;
+            self.bodies[b1].now.in_contact = true;
+            self.bodies[b2].now.in_contact = true;
             self.flesh_contacts.push(FleshContact {
                 p: (b1, e1, i),
                 q: (b2, e2),
@@ -235,21 +235,21 @@ impl World {
             for j in 0..3 {
                 if let Some(cj) = corners[j] {
                     let g = el.offset + cj;
-                    if body.locked[g] {
+                    if body.now.locked[g] {
                         continue;
                     }
                     let d = s * bary[j] / k2;
                     let new = (el.rest[cj] + d).max(0.0);
-                    body.state.flesh.length[g] = new;
-                    body.state.flesh.rate[g] = rates[j];
-                    body.locked[g] = true;
+                    body.now.state.flesh.length[g] = new;
+                    body.now.state.flesh.rate[g] = rates[j];
+                    body.now.locked[g] = true;
                     let r = el.offset..el.offset + el.cylinders();
-                    let since = new - body.prev_len[g];
+                    let since = new - body.now.prev_len[g];
                     el.propagate(
                         cj,
                         since,
-                        &mut body.state.flesh.length[r.clone()],
-                        &body.locked[r],
+                        &mut body.now.state.flesh.length[r.clone()],
+                        &body.now.locked[r],
                         &mut body.work,
                     );
                 }

@@ -34,7 +34,7 @@ impl World {
                 let cj = self.contacts[j];
                 let b = &self.bodies[cj.body];
                 let e = &b.model.flesh.elements[cj.element];
-                let l = b.state.flesh.length[e.offset + cj.cylinder];
+                let l = b.now.state.flesh.length[e.offset + cj.cylinder];
                 // How far the kernel point went into the obstacle, along its normal (a
                 // spring crushed at a slant has its kernel point less deep).
                 let axis = rot * e.axes[cj.cylinder];
@@ -58,12 +58,12 @@ impl World {
                 let approach = -(point_velocity(b, cj.element, &kp) - v_obs).dot(&cj.normal);
                 if let (Some(bi), true) = (frame, approach > 0.0) {
                     let e_rest = self.options.restitution;
-                    let (model, state, imp) = (&b.model, &mut b.state, &mut b.impulses);
+                    let (model, state, imp) = (&b.model, &mut b.now.state, &mut b.impulses);
                     let (dv, delta) = imp.point_response(model, &state.q, bi, &kp, &cj.normal);
                     if delta > 0.0 {
                         let j = (1.0 + e_rest) * approach / delta;
                         state.v.axpy(j, dv, 1.0);
-                        forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+                        forward_kinematics(&b.model, &b.now.state.q, &b.now.state.v, &mut b.aux);
                         self.stats.kernel_impulses += 1;
                     }
                 }
@@ -82,7 +82,7 @@ impl World {
                 let b = &self.bodies[b1];
                 let e = &b.model.flesh.elements[e1];
                 let w = link_pose(b, e1);
-                let l = b.state.flesh.length[e.offset + i];
+                let l = b.now.state.flesh.length[e.offset + i];
                 (
                     w.transform_point(&e.point(i, kf * e.rest[i])),
                     w.rot * e.axes[i],
@@ -107,13 +107,13 @@ impl World {
             if b1 == b2 {
                 // One body: both sides through the same articulated body.
                 let b = &mut self.bodies[b1];
-                let (dv, delta) = b
-                    .impulses
-                    .pair_response(&b.model, &b.state.q, k1, k2, &kp, &axis);
+                let (dv, delta) =
+                    b.impulses
+                        .pair_response(&b.model, &b.now.state.q, k1, k2, &kp, &axis);
                 if delta > 0.0 {
                     let j = (1.0 + self.options.restitution) * approach / delta;
-                    b.state.v.axpy(j, dv, 1.0);
-                    forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+                    b.now.state.v.axpy(j, dv, 1.0);
+                    forward_kinematics(&b.model, &b.now.state.q, &b.now.state.v, &mut b.aux);
                     self.stats.kernel_impulses += 1;
                 }
                 continue;
@@ -121,13 +121,13 @@ impl World {
             let d1 = {
                 let b = &mut self.bodies[b1];
                 b.impulses
-                    .point_response(&b.model, &b.state.q, k1, &kp, &(-axis))
+                    .point_response(&b.model, &b.now.state.q, k1, &kp, &(-axis))
                     .1
             };
             let d2 = {
                 let b = &mut self.bodies[b2];
                 b.impulses
-                    .point_response(&b.model, &b.state.q, k2, &kp, &axis)
+                    .point_response(&b.model, &b.now.state.q, k2, &kp, &axis)
                     .1
             };
             // Each side's share of how much a unit impulse cuts the approach speed.
@@ -137,8 +137,8 @@ impl World {
                 for bi in [b1, b2] {
                     let b = &mut self.bodies[bi];
                     let dv = b.impulses.last_response();
-                    b.state.v.axpy(j, dv, 1.0);
-                    forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+                    b.now.state.v.axpy(j, dv, 1.0);
+                    forward_kinematics(&b.model, &b.now.state.q, &b.now.state.v, &mut b.aux);
                 }
                 self.stats.kernel_impulses += 1;
             }

@@ -105,7 +105,7 @@ impl World {
         let lod = self.options.lod;
         for b in &mut self.bodies {
             if !lod {
-                b.awake.copy_from_slice(&b.active);
+                b.now.awake.copy_from_slice(&b.active);
             }
             let mut cylinders = 0;
             for (k, e) in b.model.flesh.elements.iter().enumerate() {
@@ -114,10 +114,10 @@ impl World {
                 if b.active[k] {
                     cylinders += e.cylinders() as u64;
                 }
-                if lod && b.awake[k] {
-                    let len = &mut b.state.flesh.length[r.clone()];
-                    let rate = &mut b.state.flesh.rate[r.clone()];
-                    let locked = &b.locked[r.clone()];
+                if lod && b.now.awake[k] {
+                    let len = &mut b.now.state.flesh.length[r.clone()];
+                    let rate = &mut b.now.state.flesh.rate[r.clone()];
+                    let locked = &b.now.locked[r.clone()];
                     let mut still = 0;
                     for (((l, v), l0), in_contact) in
                         len.iter_mut().zip(rate.iter_mut()).zip(&e.rest).zip(locked)
@@ -128,37 +128,37 @@ impl World {
                             still += 1;
                         }
                     }
-                    if still == e.cylinders() && !b.touched[k] {
-                        b.awake[k] = false;
+                    if still == e.cylinders() && !b.now.touched[k] {
+                        b.now.awake[k] = false;
                     } else {
                         b.resting[k] = still > 0;
                     }
                 }
-                if b.awake[k] {
-                    b.prev_len[r.clone()].copy_from_slice(&b.state.flesh.length[r]);
+                if b.now.awake[k] {
+                    b.now.prev_len[r.clone()].copy_from_slice(&b.now.state.flesh.length[r]);
                 } else {
-                    b.prev_len[r].copy_from_slice(&e.rest);
+                    b.now.prev_len[r].copy_from_slice(&e.rest);
                 }
             }
             if dt > 0.0 {
                 let n = b.active.iter().filter(|a| **a).count() as u64;
-                let awake = b.awake.iter().filter(|a| **a).count() as u64;
+                let awake = b.now.awake.iter().filter(|a| **a).count() as u64;
                 self.stats.element_updates += awake;
                 self.stats.element_updates_asleep += n - awake;
                 let updated = b.free.advance_some(
                     &b.model.flesh,
-                    &mut b.state.flesh,
+                    &mut b.now.state.flesh,
                     &[],
                     dt,
-                    &b.awake,
+                    &b.now.awake,
                     &b.resting,
                 );
                 self.stats.cylinder_updates += updated;
                 self.stats.cylinder_updates_asleep += cylinders.saturating_sub(updated);
             }
-            b.locked.fill(false);
-            b.touched.fill(false);
-            b.in_contact = false;
+            b.now.locked.fill(false);
+            b.now.touched.fill(false);
+            b.now.in_contact = false;
         }
     }
 
@@ -166,13 +166,13 @@ impl World {
     pub fn wake_touched(&mut self) {
         for c in &self.contacts {
             let b = &mut self.bodies[c.body];
-            b.awake[c.element] = true;
-            b.touched[c.element] = true;
+            b.now.awake[c.element] = true;
+            b.now.touched[c.element] = true;
         }
         for c in &self.flesh_contacts {
             for (bi, ei) in [(c.p.0, c.p.1), c.q] {
-                self.bodies[bi].awake[ei] = true;
-                self.bodies[bi].touched[ei] = true;
+                self.bodies[bi].now.awake[ei] = true;
+                self.bodies[bi].now.touched[ei] = true;
             }
         }
     }
@@ -188,7 +188,7 @@ impl Body {
             a.offset..a.offset + a.cylinders(),
             z.offset..z.offset + z.cylinders(),
         );
-        let fl = &mut self.state.flesh;
+        let fl = &mut self.now.state.flesh;
         // The two ranges do not overlap: split the arrays between them to borrow both (no
         // copy, no allocation).
         let cut = ra.start.max(rz.start);
@@ -204,14 +204,14 @@ impl Body {
         }
         fl.length[ra.clone()].copy_from_slice(&a.rest);
         fl.rate[ra.clone()].fill(0.0);
-        self.prev_len[rz.clone()].copy_from_slice(&fl.length[rz]);
-        self.prev_len[ra].copy_from_slice(&a.rest);
+        self.now.prev_len[rz.clone()].copy_from_slice(&fl.length[rz]);
+        self.now.prev_len[ra].copy_from_slice(&a.rest);
         self.active[from] = false;
         self.active[to] = true;
-        self.awake[from] = false;
-        self.awake[to] = true;
-        self.touched[to] = self.touched[from];
-        self.touched[from] = false;
+        self.now.awake[from] = false;
+        self.now.awake[to] = true;
+        self.now.touched[to] = self.now.touched[from];
+        self.now.touched[from] = false;
         self.far[to] = 0;
     }
 }

@@ -94,8 +94,8 @@ impl BodyEnergy {
 pub struct Body {
     pub name: String,
     pub model: Model,
-    pub state: State,
-    pub inputs: Inputs,
+    /// The state, inputs, energies and flags of the step (what a rollback restores).
+    pub now: BodyState,
     /// The commanded torques. Gravity compensation and the joint-space hold (the scene's
     /// `hold_stiffness`, about the initial `q`) are the stepper's `control`, evaluated at every
     /// integrator stage.
@@ -107,29 +107,15 @@ pub struct Body {
     pub friction: f64,
     pub joint_limits: bool,
     pub forces: Vec<TimedForce>,
-    pub energy: BodyEnergy,
-    /// Whether any of its elements touched something at the last detection.
-    pub in_contact: bool,
     stepper: Stepper,
     free: FreeUpdate,
     aux: Scratch,
     impulses: Impulses,
-    /// Cylinders already deformed this step (by a contact or its propagation); between
-    /// detections, those the last detection deformed (in contact: they do not sleep).
-    locked: Vec<bool>,
     work: Vec<f64>,
     /// Fixed contact geometry of each element (link frame).
     shape: BodyShape,
-    /// Each cylinder's length at the end of the previous step. A contact propagates only what
-    /// it changed since then: the free update's relaxation that the contact undoes every step
-    /// is not propagated again (that would pump the neighbours a little more each step).
-    prev_len: Vec<f64>,
     /// Per element, its link's world pose when the step began.
     start_pose: Vec<Pose>,
-    /// Per element: its cylinders are updated (else asleep: at rest, untouched, skipped by
-    /// the free update until a contact wakes it); and it had a contact at the last detection.
-    awake: Vec<bool>,
-    touched: Vec<bool>,
     /// Per element, this step: some of its cylinders sleep (exactly at rest, not in contact)
     /// and are skipped by the free update.
     resting: Vec<bool>,
@@ -137,7 +123,57 @@ pub struct Body {
     /// element in use, how many steps in a row nothing was near it.
     active: Vec<bool>,
     far: Vec<u32>,
-    saved: Saved,
+    /// `now` as it was when the step began.
+    saved: BodyState,
+}
+
+/// Everything of a body that a step changes and a rollback restores (`now.clone_from(&saved)`,
+/// allocation-free).
+#[derive(Debug)]
+pub struct BodyState {
+    pub state: State,
+    pub inputs: Inputs,
+    pub energy: BodyEnergy,
+    /// Whether any of its elements touched something at the last detection.
+    pub in_contact: bool,
+    /// Each cylinder's length at the end of the previous step. A contact propagates only what
+    /// it changed since then: the free update's relaxation that the contact undoes every step
+    /// is not propagated again (that would pump the neighbours a little more each step).
+    pub(super) prev_len: Vec<f64>,
+    /// Per element: its cylinders are updated (else asleep: at rest, untouched, skipped by
+    /// the free update until a contact wakes it); and it had a contact at the last detection.
+    pub(super) awake: Vec<bool>,
+    pub(super) touched: Vec<bool>,
+    /// Cylinders already deformed this step (by a contact or its propagation); between
+    /// detections, those the last detection deformed (in contact: they do not sleep).
+    pub(super) locked: Vec<bool>,
+}
+
+impl Clone for BodyState {
+    fn clone(&self) -> Self {
+        BodyState {
+            state: self.state.clone(),
+            inputs: self.inputs.clone(),
+            energy: self.energy,
+            in_contact: self.in_contact,
+            prev_len: self.prev_len.clone(),
+            awake: self.awake.clone(),
+            touched: self.touched.clone(),
+            locked: self.locked.clone(),
+        }
+    }
+
+    /// Into the same model's state: copies only, no allocation (the rollback's restore).
+    fn clone_from(&mut self, src: &Self) {
+        copy_state(&mut self.state, &src.state);
+        copy_inputs(&mut self.inputs, &src.inputs);
+        self.energy = src.energy;
+        self.in_contact = src.in_contact;
+        self.prev_len.copy_from_slice(&src.prev_len);
+        self.awake.copy_from_slice(&src.awake);
+        self.touched.copy_from_slice(&src.touched);
+        self.locked.copy_from_slice(&src.locked);
+    }
 }
 
 /// A body's contact geometry, fixed once it is coated: per element, in its link frame.
@@ -408,11 +444,12 @@ impl World {
             self.timed(Stage::Kinematics, |w| w.move_obstacles());
             self.detect(dt);
             let bad = self.bodies.iter().position(|b| {
-                !b.state
+                !b.now
+                    .state
                     .q
                     .iter()
-                    .chain(b.state.v.iter())
-                    .chain(&b.state.flesh.length)
+                    .chain(b.now.state.v.iter())
+                    .chain(&b.now.state.flesh.length)
                     .all(|x| x.is_finite())
             });
             let excess = if bad.is_none() && self.options.adaptive {
@@ -508,7 +545,7 @@ impl World {
     /// Step 1: poses and velocities of every link.
     pub fn kinematics(&mut self) {
         for b in &mut self.bodies {
-            forward_kinematics(&b.model, &b.state.q, &b.state.v, &mut b.aux);
+            forward_kinematics(&b.model, &b.now.state.q, &b.now.state.v, &mut b.aux);
         }
     }
 
@@ -541,7 +578,7 @@ impl World {
             angular: Vec3::zeros(),
         };
         for b in &self.bodies {
-            t.energy += b.energy.total();
+            t.energy += b.now.energy.total();
             let h = momentum(&b.model, &b.aux);
             t.linear += h.f;
             t.angular += h.n;

@@ -221,19 +221,19 @@ impl World {
                 continue;
             };
             let new_len = f * len;
-            b.in_contact = true;
+            b.now.in_contact = true;
             // The shape: a spring deformed this step (by another obstacle) is not deformed
             // again. The force below comes from each contact's own depth either way.
-            if !b.locked[g] {
-                b.state.flesh.length[g] = new_len;
+            if !b.now.locked[g] {
+                b.now.state.flesh.length[g] = new_len;
                 let axis_b = frame.placement.rot * e.axes[i];
                 // Held on the obstacle's surface, the spring shortens as fast as its anchor
                 // moves towards it.
-                b.state.flesh.rate[g] = -v_anchor_b.dot(&axis_b);
-                b.locked[g] = true;
-                let lens = &mut b.state.flesh.length[range.clone()];
-                let locked = &b.locked[range.clone()];
-                e.propagate(i, new_len - b.prev_len[g], lens, locked, &mut b.work);
+                b.now.state.flesh.rate[g] = -v_anchor_b.dot(&axis_b);
+                b.now.locked[g] = true;
+                let lens = &mut b.now.state.flesh.length[range.clone()];
+                let locked = &b.now.locked[range.clone()];
+                e.propagate(i, new_len - b.now.prev_len[g], lens, locked, &mut b.work);
             }
             self.contacts.push(Contact {
                 body: bi,

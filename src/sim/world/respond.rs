@@ -23,7 +23,7 @@ pub(super) fn friction_force(mu: f64, push: f64, n: &Vec3, v_rel: &Vec3) -> Vec3
 pub(super) fn apply_force(b: &mut Body, e: usize, x: &Vec3, f: &Vec3) {
     let frame = &b.model.frames[b.model.flesh.elements[e].frame];
     let Some(bi) = frame.body else { return };
-    b.inputs.f_ext_world[bi] += Force::new(x.cross(f), *f);
+    b.now.inputs.f_ext_world[bi] += Force::new(x.cross(f), *f);
 }
 
 /// Springs meeting a surface at a grazing angle are taken as if at this cosine: the normal
@@ -44,17 +44,17 @@ pub(super) fn normal_push(k: f64, c: f64, x: f64, cos: f64, approach: f64) -> f6
 /// compensation and the hold at every stage); `applied` is their sum at the current state.
 /// (Gravity compensation's RNEA reuses the scratch.)
 pub(super) fn joint_torques(b: &mut Body) {
-    b.inputs.tau.copy_from(&b.torque);
+    b.now.inputs.tau.copy_from(&b.torque);
     b.applied.copy_from(&b.torque);
     let control = &b.stepper.control;
     if control.gravity_compensation {
-        crate::dynamics::rnea::gravity_torques(&b.model, &b.state.q, &mut b.aux);
+        crate::dynamics::rnea::gravity_torques(&b.model, &b.now.state.q, &mut b.aux);
         b.applied += &b.aux.tau;
     }
     control.add_hold(
         &b.model,
-        b.state.q.as_slice(),
-        b.state.v.as_slice(),
+        b.now.state.q.as_slice(),
+        b.now.state.v.as_slice(),
         &mut b.applied,
     );
 }
@@ -64,9 +64,9 @@ impl World {
     /// compensation, external forces; and each body's energy.
     pub fn respond(&mut self) {
         for b in &mut self.bodies {
-            b.inputs.f_ext.fill(Force::ZERO);
-            b.inputs.f_ext_world.fill(Force::ZERO);
-            b.energy.contact = 0.0;
+            b.now.inputs.f_ext.fill(Force::ZERO);
+            b.now.inputs.f_ext_world.fill(Force::ZERO);
+            b.now.energy.contact = 0.0;
         }
         for c in &mut self.contacts {
             let b = &mut self.bodies[c.body];
@@ -75,7 +75,7 @@ impl World {
                 continue;
             };
             let x = c.depth;
-            b.energy.contact += 0.5 * e.spring.stiffness * x * x;
+            b.now.energy.contact += 0.5 * e.spring.stiffness * x * x;
             let axis = link_pose(b, c.element).rot * e.axes[c.cylinder];
             let path = &self.obstacles[c.obstacle].path;
             let v_obs = path.velocity(self.t);
@@ -89,7 +89,7 @@ impl World {
             );
             let mu = b.friction.max(path.friction);
             let f = c.normal * push + friction_force(mu, push, &c.normal, &v_rel);
-            b.inputs.f_ext_world[bi] += Force::new(c.point.cross(&f), f);
+            b.now.inputs.f_ext_world[bi] += Force::new(c.point.cross(&f), f);
             c.force = f;
             self.obstacle_power += f.dot(&v_obs);
         }
@@ -126,8 +126,8 @@ impl World {
             self.flesh_contacts[k].force = f;
             // ½ k_s d², split between the two bodies as the overlap is.
             let u = 0.5 * kp * fc.x_p * fc.depth;
-            self.bodies[b1].energy.contact += u * share;
-            self.bodies[b2].energy.contact += u * (1.0 - share);
+            self.bodies[b1].now.energy.contact += u * share;
+            self.bodies[b2].now.energy.contact += u * (1.0 - share);
         }
         let t = self.t;
         for b in &mut self.bodies {
@@ -135,12 +135,12 @@ impl World {
             // velocity). Measured before this order was fixed: with gravity compensation the
             // energy check saw no kinetic energy and rolled the Panda back 85 000 times in 2 s.
             let en = energy(&b.model, &b.aux);
-            b.energy.kinetic = en.kinetic;
-            b.energy.potential = en.potential;
-            b.energy.hold = b
+            b.now.energy.kinetic = en.kinetic;
+            b.now.energy.potential = en.potential;
+            b.now.energy.hold = b
                 .stepper
                 .control
-                .hold_energy(&b.model, b.state.q.as_slice());
+                .hold_energy(&b.model, b.now.state.q.as_slice());
             joint_torques(b);
             for k in 0..b.forces.len() {
                 let f = &b.forces[k];
@@ -153,7 +153,7 @@ impl World {
                 let (force, torque, frame) = (f.force, f.torque, f.frame);
                 b.forces[k].at_start = Some((x, pose));
                 if let Some(bi) = b.model.frames[frame].body {
-                    b.inputs.f_ext_world[bi] += Force::new(x.cross(&force) + torque, force);
+                    b.now.inputs.f_ext_world[bi] += Force::new(x.cross(&force) + torque, force);
                 }
             }
         }
@@ -171,9 +171,10 @@ impl World {
     pub fn integrate(&mut self, dt: f64) {
         let e = self.options.restitution;
         for b in &mut self.bodies {
-            b.stepper.step(&b.model, &mut b.state, &b.inputs, dt);
+            b.stepper
+                .step(&b.model, &mut b.now.state, &b.now.inputs, dt);
             if b.joint_limits {
-                self.stats.limit_stops += b.impulses.joint_limits(&b.model, &mut b.state, e);
+                self.stats.limit_stops += b.impulses.joint_limits(&b.model, &mut b.now.state, e);
             }
         }
     }

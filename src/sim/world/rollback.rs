@@ -3,34 +3,6 @@
 
 use super::*;
 
-/// What a rollback restores: a body as it was when the step began.
-#[derive(Clone, Debug)]
-pub(super) struct Saved {
-    pub(super) state: State,
-    pub(super) prev_len: Vec<f64>,
-    pub(super) inputs: Inputs,
-    pub(super) energy: BodyEnergy,
-    pub(super) in_contact: bool,
-    pub(super) awake: Vec<bool>,
-    pub(super) touched: Vec<bool>,
-    pub(super) locked: Vec<bool>,
-}
-
-/// Every field of a body that a rollback restores, copied from `$src` to `$dst` (a body and its
-/// [`Saved`], either way) without allocating: the one list of them.
-macro_rules! copy_restorable {
-    ($dst:expr, $src:expr) => {
-        copy_state(&mut $dst.state, &$src.state);
-        $dst.prev_len.copy_from_slice(&$src.prev_len);
-        copy_inputs(&mut $dst.inputs, &$src.inputs);
-        $dst.energy = $src.energy;
-        $dst.in_contact = $src.in_contact;
-        $dst.awake.copy_from_slice(&$src.awake);
-        $dst.touched.copy_from_slice(&$src.touched);
-        $dst.locked.copy_from_slice(&$src.locked);
-    };
-}
-
 /// `dst = src` for two states of one model, without allocating.
 pub(super) fn copy_state(dst: &mut State, src: &State) {
     dst.q.copy_from(&src.q);
@@ -54,26 +26,26 @@ impl World {
         let (mut before, mut after, mut scale, mut work) = (0.0, 0.0, 1e-12, 0.0);
         let mut any = false;
         for b in &self.bodies {
-            if !(b.in_contact || b.saved.in_contact) {
+            if !(b.now.in_contact || b.saved.in_contact) {
                 continue;
             }
             any = true;
             let gc = b.stepper.control.gravity_compensation;
             before += b.saved.energy.checked(gc);
-            after += b.energy.checked(gc);
+            after += b.now.energy.checked(gc);
             scale += b.saved.energy.kinetic
                 + b.saved.energy.contact
-                + b.energy.kinetic
-                + b.energy.contact;
+                + b.now.energy.kinetic
+                + b.now.energy.contact;
             // Commanded torques held over the step: their work is τ·Δq on every 1-DOF joint;
             // the hold's dampers take energy out.
             for j in &b.model.bodies {
                 if j.joint_type != JointType::Floating {
                     work += b.saved.inputs.tau[j.idx_v]
-                        * (b.state.q[j.idx_q] - b.saved.state.q[j.idx_q]);
+                        * (b.now.state.q[j.idx_q] - b.saved.state.q[j.idx_q]);
                 }
             }
-            let (s0, s1) = (&b.saved.state, &b.state);
+            let (s0, s1) = (&b.saved.state, &b.now.state);
             work += b.stepper.control.damper_work(
                 &b.model,
                 s0.q.as_slice(),
@@ -143,7 +115,7 @@ impl World {
 
     pub(super) fn save(&mut self) {
         for b in &mut self.bodies {
-            copy_restorable!(b.saved, b);
+            b.saved.clone_from(&b.now);
             for f in &mut b.forces {
                 f.at_step_start = f.at_start;
             }
@@ -161,7 +133,7 @@ impl World {
     /// integrates, moves the obstacles and runs the kinematics before anything reads them.)
     pub(super) fn restore(&mut self) {
         for b in &mut self.bodies {
-            copy_restorable!(b, b.saved);
+            b.now.clone_from(&b.saved);
         }
         self.t = self.saved_t;
         self.obstacle_power = self.saved_obstacle_power;
