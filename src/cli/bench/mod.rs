@@ -96,3 +96,13 @@ pub fn time_ns(calls: u64, repeats: usize, mut f: impl FnMut()) -> f64 {
     t.sort_by(f64::total_cmp);
     t[t.len() / 2]
 }
+
+/// The scene's world, stepped through `warmup` s of simulated time (its warnings printed).
+fn warmed_up(scene: &Path, warmup: f64) -> Result<crate::sim::world::World, CliError> {
+    let mut world = crate::sim::world::World::from_scene(scene)?;
+    super::warn_all(&world.warnings);
+    while world.t < warmup - 1e-12 {
+        world.step().map_err(|e| super::runtime_error(e.into()))?;
+    }
+    Ok(world)
+}

@@ -23,17 +23,10 @@ pub struct OutputsArgs {
 pub(super) fn outputs(a: OutputsArgs) -> Result<(), CliError> {
     use crate::ros::msg::to_cdr;
     use crate::ros::outputs::{RecordedOutputs, SkinSource, Snapshot};
-    use crate::sim::world::World;
     if a.steps < 100 || !(a.warmup >= 0.0) {
         return Err(anyhow::anyhow!("--steps must be ≥ 100 and --warmup ≥ 0").into());
     }
-    let mut world = World::from_scene(&a.scene)?;
-    crate::cli::warn_all(&world.warnings);
-    while world.t < a.warmup - 1e-12 {
-        world
-            .step()
-            .map_err(|e| crate::cli::runtime_error(e.into()))?;
-    }
+    let mut world = warmed_up(&a.scene, a.warmup)?;
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]

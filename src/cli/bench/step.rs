@@ -26,17 +26,10 @@ pub struct StepArgs {
 /// Median thread-CPU ns of a whole step (with the adaptive rule's save and check) and of each
 /// stage, over `a.steps` steps each, after a warm-up in simulated time.
 pub(super) fn step(a: StepArgs) -> Result<(), CliError> {
-    use crate::sim::world::World;
     if a.steps == 0 || !(a.warmup >= 0.0) {
         return Err(anyhow::anyhow!("--steps must be ≥ 1 and --warmup ≥ 0").into());
     }
-    let mut world = World::from_scene(&a.scene)?;
-    crate::cli::warn_all(&world.warnings);
-    while world.t < a.warmup - 1e-12 {
-        world
-            .step()
-            .map_err(|e| crate::cli::runtime_error(e.into()))?;
-    }
+    let mut world = warmed_up(&a.scene, a.warmup)?;
     let mut whole = Vec::with_capacity(a.steps);
     let mut contacts = 0usize;
     let start = world.stats;
