@@ -229,7 +229,7 @@ use super::thread_cpu_s as cpu_s;
 
 /// Joint positions every SAMPLE s of one skeleton run, and its CPU time.
 fn skeleton_run(
-    body: &crate::sim::world::Body,
+    body: &crate::sim::world::Robot,
     integrator: Integrator,
     dt: f64,
     a: &ChartArgs,
@@ -284,7 +284,7 @@ fn max_diff(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
 }
 
 /// The skeleton sweep, and the reference's own error estimate (it against RK4 at half its step).
-fn skeleton(a: &ChartArgs, body: &crate::sim::world::Body) -> (Vec<Point>, f64) {
+fn skeleton(a: &ChartArgs, body: &crate::sim::world::Robot) -> (Vec<Point>, f64) {
     let smallest = a.dt.iter().copied().fold(f64::INFINITY, f64::min);
     let (reference, _) = skeleton_run(body, Integrator::Rk4, smallest / 8.0, a);
     let (finer, _) = skeleton_run(body, Integrator::Rk4, smallest / 16.0, a);

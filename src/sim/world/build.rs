@@ -41,7 +41,7 @@ impl World {
         let mut warnings = Vec::new();
         let mut bodies = Vec::new();
         for (i, b) in scene.bodies.iter().enumerate() {
-            bodies.push(Body::build(b, i, &scene.origin, &shared, &mut warnings)?);
+            bodies.push(Robot::build(b, i, &scene.origin, &shared, &mut warnings)?);
         }
         let mut obstacles = Vec::new();
         for (i, o) in scene.obstacles.iter().enumerate() {
@@ -160,7 +160,7 @@ impl World {
         }
         spec.check(i, &origin)?;
         let mut warnings = Vec::new();
-        let mut body = Body::build(spec, i, &origin, &self.shared, &mut warnings)?;
+        let mut body = Robot::build(spec, i, &origin, &self.shared, &mut warnings)?;
         body.now.state.t = self.t;
         self.bodies.push(body);
         self.index_leaves();
@@ -185,7 +185,7 @@ impl World {
     }
 }
 
-impl Body {
+impl Robot {
     /// Body `i` of a scene (`origin` names the scene in messages): its URDF loaded, placed and
     /// coated, its initial state and inputs set, its contact geometry built. Warnings go to
     /// `warnings`.
@@ -195,7 +195,7 @@ impl Body {
         origin: &str,
         shared: &BodySettings,
         warnings: &mut Vec<String>,
-    ) -> Result<Body, BuildError> {
+    ) -> Result<Robot, BuildError> {
         let key = |k: &str| format!("body[{i}] ('{}').{k}", b.name);
         let serr = |k: &str, msg: String| SceneError {
             file: origin.to_string(),
@@ -230,7 +230,7 @@ impl Body {
             touched: vec![false; n_el],
             locked: vec![false; n],
         };
-        Ok(Body {
+        Ok(Robot {
             name: b.name.clone(),
             torque: inputs.tau.clone(),
             applied: inputs.tau.clone(),

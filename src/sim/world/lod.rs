@@ -178,7 +178,7 @@ impl World {
     }
 }
 
-impl Body {
+impl Robot {
     /// Element `from` gives way to `to` (the other resolution of its link), which takes its
     /// state.
     pub(super) fn switch_resolution(&mut self, from: usize, to: usize) {

@@ -90,8 +90,8 @@ impl BodyEnergy {
     }
 }
 
-/// One coated robot of the scene.
-pub struct Body {
+/// One coated robot of the scene (the model's rigid bodies are `model::Body`).
+pub struct Robot {
     pub name: String,
     pub model: Model,
     /// The state, inputs, energies and flags of the step (what a rollback restores).
@@ -319,7 +319,7 @@ impl StepOptions {
 }
 
 pub struct World {
-    pub bodies: Vec<Body>,
+    pub bodies: Vec<Robot>,
     pub obstacles: Vec<ObstacleEntry>,
     pub options: StepOptions,
     /// The step the adaptive rule uses now, s.
@@ -356,15 +356,15 @@ pub struct World {
 }
 
 /// The world pose of element `e`'s link (after step 1's kinematics).
-fn link_pose(b: &Body, e: usize) -> Pose {
+fn link_pose(b: &Robot, e: usize) -> Pose {
     frame_pose(b, b.model.flesh.elements[e].frame)
 }
 
-fn frame_pose(b: &Body, f: usize) -> Pose {
+fn frame_pose(b: &Robot, f: usize) -> Pose {
     b.frame_pose(f)
 }
 
-impl Body {
+impl Robot {
     /// Whether g(q) is added to the commanded torques (at every integrator stage).
     pub fn gravity_compensation(&self) -> bool {
         self.stepper.control.gravity_compensation
@@ -400,7 +400,7 @@ impl Body {
 }
 
 /// World velocity of the point `x` (world) carried by element `e`'s link (zero on the world).
-fn point_velocity(b: &Body, e: usize, x: &Vec3) -> Vec3 {
+fn point_velocity(b: &Robot, e: usize, x: &Vec3) -> Vec3 {
     match b.model.frames[b.model.flesh.elements[e].frame].body {
         Some(bi) => kinematics::point_velocity(&b.aux.pose_world[bi], &b.aux.vel[bi], x),
         None => Vec3::zeros(),

@@ -20,7 +20,7 @@ pub(super) fn friction_force(mu: f64, push: f64, n: &Vec3, v_rel: &Vec3) -> Vec3
 
 /// Add a world force at a world point to the external wrench of element `e`'s link (world
 /// coordinates, about the world origin).
-pub(super) fn apply_force(b: &mut Body, e: usize, x: &Vec3, f: &Vec3) {
+pub(super) fn apply_force(b: &mut Robot, e: usize, x: &Vec3, f: &Vec3) {
     let frame = &b.model.frames[b.model.flesh.elements[e].frame];
     let Some(bi) = frame.body else { return };
     b.now.inputs.f_ext_world[bi] += Force::new(x.cross(f), *f);
@@ -43,7 +43,7 @@ pub(super) fn normal_push(k: f64, c: f64, x: f64, cos: f64, approach: f64) -> f6
 /// The torques for the next step: the commanded ones go to the stepper (which adds gravity
 /// compensation and the hold at every stage); `applied` is their sum at the current state.
 /// (Gravity compensation's RNEA reuses the scratch.)
-pub(super) fn joint_torques(b: &mut Body) {
+pub(super) fn joint_torques(b: &mut Robot) {
     b.now.inputs.tau.copy_from(&b.torque);
     b.applied.copy_from(&b.torque);
     let control = &b.stepper.control;
