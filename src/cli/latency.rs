@@ -64,107 +64,7 @@ pub fn latency(a: LatencyArgs) -> Result<(), CliError> {
         .stderr(Stdio::null())
         .spawn()
         .map_err(|e| runtime_error(anyhow!("cannot start the node: {e}")))?;
-    let result = (|| -> Result<(Vec<f64>, usize), CliError> {
-        let dp = ros2_client::dds::rustdds::DomainParticipantBuilder::new(a.domain)
-            .with_only_networks([std::net::IpAddr::from([127, 0, 0, 1])])
-            .build()
-            .map_err(|e| runtime_error(anyhow!("DDS participant: {e:?}")))?;
-        let context = Context::from_domain_participant(dp)
-            .map_err(|e| runtime_error(anyhow!("ROS 2 context: {e:?}")))?;
-        let mut node = context
-            .new_node(
-                NodeName::new("/", "soft_skin_latency").map_err(|e| anyhow!("{e:?}"))?,
-                NodeOptions::new(),
-            )
-            .map_err(|e| runtime_error(anyhow!("ROS 2 node: {e:?}")))?;
-        let q = qos(Qos::DEFAULT);
-        let t_cmd = node
-            .create_topic(
-                &Name::new("/", "joint_commands").map_err(|e| anyhow!("{e:?}"))?,
-                MessageTypeName::new("sensor_msgs", "JointState"),
-                &q,
-            )
-            .map_err(|e| runtime_error(anyhow!("{e:?}")))?;
-        let t_js = node
-            .create_topic(
-                &Name::new("/", "joint_states").map_err(|e| anyhow!("{e:?}"))?,
-                MessageTypeName::new("sensor_msgs", "JointState"),
-                &q,
-            )
-            .map_err(|e| runtime_error(anyhow!("{e:?}")))?;
-        let pubr: Publisher<JointState> = node
-            .create_publisher(&t_cmd, Some(q.clone()))
-            .map_err(|e| runtime_error(anyhow!("{e:?}")))?;
-        let sub = node
-            .create_subscription::<JointState>(&t_js, Some(q))
-            .map_err(|e| runtime_error(anyhow!("{e:?}")))?;
-        // The first joint state: the node is up and matched.
-        let t0 = Instant::now();
-        let name = loop {
-            if let Ok(Some((m, _))) = sub.take() {
-                if let Some(n) = m.name.first() {
-                    break n.clone();
-                }
-            }
-            if t0.elapsed() > Duration::from_secs(20) {
-                return Err(runtime_error(anyhow!(
-                    "no /joint_states from the node in 20 s"
-                )));
-            }
-            std::thread::sleep(Duration::from_millis(1));
-        };
-        // Let the node's subscription match ours (volatile topics drop earlier samples).
-        std::thread::sleep(Duration::from_millis(500));
-        // Commands alternate ±0.5 N·m on the first joint; a joint state shows one when its
-        // effort moved by the step between them (±1 N·m, within 0.25): the scene's own torques
-        // (gravity compensation, a hold) drift far less than that within a few ms.
-        let effort_of = |m: &JointState| m.effort.first().copied();
-        let send = |x: f64| {
-            let _ = pubr.publish(JointState {
-                name: vec![name.clone()],
-                effort: vec![x],
-                ..Default::default()
-            });
-        };
-        send(-0.5);
-        std::thread::sleep(Duration::from_millis(200));
-        let mut last = None;
-        let mut lat = Vec::with_capacity(a.commands);
-        let mut lost = 0;
-        for k in 0..a.commands {
-            let effort = if k % 2 == 0 { 0.5 } else { -0.5 };
-            while let Ok(Some((m, _))) = sub.take() {
-                last = effort_of(&m).or(last);
-            }
-            let Some(before) = last else {
-                lost += 1;
-                continue;
-            };
-            let sent = Instant::now();
-            send(effort);
-            let step = 2.0 * effort;
-            let got = loop {
-                if let Ok(Some((m, _))) = sub.take() {
-                    if let Some(e) = effort_of(&m) {
-                        last = Some(e);
-                        if (e - before - step).abs() < 0.25 {
-                            break Some(sent.elapsed());
-                        }
-                    }
-                }
-                if sent.elapsed() > Duration::from_millis(200) {
-                    break None;
-                }
-                std::thread::sleep(Duration::from_micros(50));
-            };
-            match got {
-                Some(d) => lat.push(d.as_secs_f64() * 1e3),
-                None => lost += 1,
-            }
-            std::thread::sleep(Duration::from_millis(10));
-        }
-        Ok((lat, lost))
-    })();
+    let result = measure(&a);
     unsafe {
         libc::kill(child.id() as i32, libc::SIGINT);
     }
@@ -186,4 +86,109 @@ pub fn latency(a: LatencyArgs) -> Result<(), CliError> {
         summary.trim()
     );
     Ok(())
+}
+
+/// A second ROS 2 participant on loopback: waits for the node's first joint state, then sends
+/// `a.commands` torque commands 10 ms apart and times each until a joint state shows it.
+/// The latencies (ms) and how many never came back.
+fn measure(a: &LatencyArgs) -> Result<(Vec<f64>, usize), CliError> {
+    let dp = ros2_client::dds::rustdds::DomainParticipantBuilder::new(a.domain)
+        .with_only_networks([std::net::IpAddr::from([127, 0, 0, 1])])
+        .build()
+        .map_err(|e| runtime_error(anyhow!("DDS participant: {e:?}")))?;
+    let context = Context::from_domain_participant(dp)
+        .map_err(|e| runtime_error(anyhow!("ROS 2 context: {e:?}")))?;
+    let mut node = context
+        .new_node(
+            NodeName::new("/", "soft_skin_latency").map_err(|e| anyhow!("{e:?}"))?,
+            NodeOptions::new(),
+        )
+        .map_err(|e| runtime_error(anyhow!("ROS 2 node: {e:?}")))?;
+    let q = qos(Qos::DEFAULT);
+    let t_cmd = node
+        .create_topic(
+            &Name::new("/", "joint_commands").map_err(|e| anyhow!("{e:?}"))?,
+            MessageTypeName::new("sensor_msgs", "JointState"),
+            &q,
+        )
+        .map_err(|e| runtime_error(anyhow!("{e:?}")))?;
+    let t_js = node
+        .create_topic(
+            &Name::new("/", "joint_states").map_err(|e| anyhow!("{e:?}"))?,
+            MessageTypeName::new("sensor_msgs", "JointState"),
+            &q,
+        )
+        .map_err(|e| runtime_error(anyhow!("{e:?}")))?;
+    let pubr: Publisher<JointState> = node
+        .create_publisher(&t_cmd, Some(q.clone()))
+        .map_err(|e| runtime_error(anyhow!("{e:?}")))?;
+    let sub = node
+        .create_subscription::<JointState>(&t_js, Some(q))
+        .map_err(|e| runtime_error(anyhow!("{e:?}")))?;
+    // The first joint state: the node is up and matched.
+    let t0 = Instant::now();
+    let name = loop {
+        if let Ok(Some((m, _))) = sub.take() {
+            if let Some(n) = m.name.first() {
+                break n.clone();
+            }
+        }
+        if t0.elapsed() > Duration::from_secs(20) {
+            return Err(runtime_error(anyhow!(
+                "no /joint_states from the node in 20 s"
+            )));
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    };
+    // Let the node's subscription match ours (volatile topics drop earlier samples).
+    std::thread::sleep(Duration::from_millis(500));
+    // Commands alternate ±0.5 N·m on the first joint; a joint state shows one when its
+    // effort moved by the step between them (±1 N·m, within 0.25): the scene's own torques
+    // (gravity compensation, a hold) drift far less than that within a few ms.
+    let effort_of = |m: &JointState| m.effort.first().copied();
+    let send = |x: f64| {
+        let _ = pubr.publish(JointState {
+            name: vec![name.clone()],
+            effort: vec![x],
+            ..Default::default()
+        });
+    };
+    send(-0.5);
+    std::thread::sleep(Duration::from_millis(200));
+    let mut last = None;
+    let mut lat = Vec::with_capacity(a.commands);
+    let mut lost = 0;
+    for k in 0..a.commands {
+        let effort = if k % 2 == 0 { 0.5 } else { -0.5 };
+        while let Ok(Some((m, _))) = sub.take() {
+            last = effort_of(&m).or(last);
+        }
+        let Some(before) = last else {
+            lost += 1;
+            continue;
+        };
+        let sent = Instant::now();
+        send(effort);
+        let step = 2.0 * effort;
+        let got = loop {
+            if let Ok(Some((m, _))) = sub.take() {
+                if let Some(e) = effort_of(&m) {
+                    last = Some(e);
+                    if (e - before - step).abs() < 0.25 {
+                        break Some(sent.elapsed());
+                    }
+                }
+            }
+            if sent.elapsed() > Duration::from_millis(200) {
+                break None;
+            }
+            std::thread::sleep(Duration::from_micros(50));
+        };
+        match got {
+            Some(d) => lat.push(d.as_secs_f64() * 1e3),
+            None => lost += 1,
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    Ok((lat, lost))
 }
