@@ -438,16 +438,7 @@ fn table(title: &str, points: &[Point], front: &[usize], cost: &str, error: &str
 }
 
 pub fn run(a: ChartArgs) -> Result<(), CliError> {
-    check_steps("dt", &a.dt, SAMPLE)?;
-    check_steps("flesh-dt", &a.flesh_dt, SAMPLE)?;
-    check_steps("contact-dt", &a.contact_dt, CONTACT_SAMPLE)?;
-    let res = parse_resolution(&a.resolution)?;
-    if !a.offset.is_finite() {
-        return Err(anyhow!("--offset must be finite, got {}", a.offset).into());
-    }
-    if !(a.duration >= SAMPLE) || !a.duration.is_finite() {
-        return Err(anyhow!("--duration must be at least {SAMPLE} s, got {}", a.duration).into());
-    }
+    let res = check_args(&a)?;
     let world = super::world_from(a.scene.as_deref(), a.urdf.as_deref())?;
     super::warn_all(&world.warnings);
     let body = world
@@ -485,72 +476,117 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
         .iter()
         .position(|p| p.method == "closed form" && (p.dt - world.options.dt).abs() < 1e-12);
 
-    let sk_cost = "cpu_s_per_sim_s";
-    let sk_err = "max_joint_error_rad";
-    let fl_cost = "ns_per_spring_step";
-    let fl_err = "max_length_error_m";
-    let [sk_chart, fl_chart] = [
-        (
-            format!(
-                "{}: skeleton, {} s from its initial pose + {} per joint",
-                body.name, a.duration, a.offset
-            ),
-            ("CPU s per simulated s", "max joint error, rad"),
-            (&sk, &sk_front, sk_default),
-        ),
-        (
-            format!(
-                "flesh spring (k {:.0} N/m, c {:.3} N·s/m, m {:.2e} kg), 1 mm, 0.1 s",
-                spring.stiffness, spring.damping, spring.mass
-            ),
-            ("ns per spring and step", "max length error, m"),
-            (&fl, &fl_front, fl_default),
-        ),
-    ]
-    .map(|(title, (x, y), (pts, front, default))| {
-        plot::Chart::of(title, x, y, pts, front, default)
-    });
-    let contact_chart = |pts: &[Point], front: &[usize], what: &str, unit: &str| {
-        plot::Chart::of(
-            format!("contact: 2 kg block dropped 2 cm, {what} against 16x32 at {CONTACT_REF_DT} s"),
-            "CPU s per simulated s (lines: one resolution, steps 2 ms → 0.25 ms)",
-            &format!("{what} error, {unit}"),
-            pts,
-            front,
-            c_default,
-        )
+    let cpu = "cpu_s_per_sim_s";
+    let contact_title = |what: &str| {
+        format!("contact: 2 kg block dropped 2 cm, {what} against 16x32 at {CONTACT_REF_DT} s")
     };
-    let cf_chart = contact_chart(&cf, &cf_front, "peak ground force", "N");
-    let cp_chart = contact_chart(&cp, &cp_front, "largest penetration", "m");
-    let svg = |c: &plot::Chart| plot::svg(c).map_err(|e| anyhow!(e));
-    let files: Vec<(String, String)> = vec![
-        ("skeleton.csv".into(), csv(&sk, &sk_front, sk_cost, sk_err)),
-        ("skeleton.svg".into(), svg(&sk_chart)?),
-        ("flesh.csv".into(), csv(&fl, &fl_front, fl_cost, fl_err)),
-        ("flesh.svg".into(), svg(&fl_chart)?),
-        (
-            "contact_force.csv".into(),
-            csv(&cf, &cf_front, sk_cost, "peak_force_error_n"),
-        ),
-        ("contact_force.svg".into(), svg(&cf_chart)?),
-        (
-            "contact_penetration.csv".into(),
-            csv(&cp, &cp_front, sk_cost, "penetration_error_m"),
-        ),
-        ("contact_penetration.svg".into(), svg(&cp_chart)?),
+    let contact_x = "CPU s per simulated s (lines: one resolution, steps 2 ms → 0.25 ms)";
+    // Each sweep: its files' name, points, front, CSV columns, chart and table.
+    let panels = [
+        Panel {
+            name: "skeleton",
+            points: &sk,
+            front: &sk_front,
+            columns: (cpu, "max_joint_error_rad", "max_joint_error_rad"),
+            chart: plot::Chart::of(
+                format!(
+                    "{}: skeleton, {} s from its initial pose + {} per joint",
+                    body.name, a.duration, a.offset
+                ),
+                "CPU s per simulated s",
+                "max joint error, rad",
+                &sk,
+                &sk_front,
+                sk_default,
+            ),
+            heading: format!(
+                "skeleton ({}, {} s; reference RK4 at {:.3e} s, its own error ≈ {:.1e} rad):",
+                body.name,
+                a.duration,
+                a.dt.iter().copied().fold(f64::INFINITY, f64::min) / 8.0,
+                ref_error
+            ),
+        },
+        Panel {
+            name: "flesh",
+            points: &fl,
+            front: &fl_front,
+            columns: (
+                "ns_per_spring_step",
+                "max_length_error_m",
+                "max_length_error_m",
+            ),
+            chart: plot::Chart::of(
+                format!(
+                    "flesh spring (k {:.0} N/m, c {:.3} N·s/m, m {:.2e} kg), 1 mm, 0.1 s",
+                    spring.stiffness, spring.damping, spring.mass
+                ),
+                "ns per spring and step",
+                "max length error, m",
+                &fl,
+                &fl_front,
+                fl_default,
+            ),
+            heading: format!(
+                "flesh (one spring of '{}': ζ = {:.2}, ω = {:.0} rad/s):",
+                body.model.flesh.elements[0].link,
+                spring.damping_ratio(),
+                spring.natural_frequency()
+            ),
+        },
+        Panel {
+            name: "contact_force",
+            points: &cf,
+            front: &cf_front,
+            columns: (cpu, "peak_force_error_n", "peak_force_n"),
+            chart: plot::Chart::of(
+                contact_title("peak ground force"),
+                contact_x,
+                "peak ground force error, N",
+                &cf,
+                &cf_front,
+                c_default,
+            ),
+            heading: format!(
+                "contact, peak ground force (2 kg block dropped 2 cm; method = rings x samples; \
+                 reference peak {ref_peak:.1} N):"
+            ),
+        },
+        Panel {
+            name: "contact_penetration",
+            points: &cp,
+            front: &cp_front,
+            columns: (cpu, "penetration_error_m", "penetration_m"),
+            chart: plot::Chart::of(
+                contact_title("largest penetration"),
+                contact_x,
+                "largest penetration error, m",
+                &cp,
+                &cp_front,
+                c_default,
+            ),
+            heading: format!(
+                "contact, largest penetration (reference {:.2} mm):",
+                ref_pen * 1e3
+            ),
+        },
     ];
-    let drawn = vec![
-        ("skeleton.png".to_string(), plot::png(&sk_chart, &a.out)?),
-        ("flesh.png".to_string(), plot::png(&fl_chart, &a.out)?),
-        (
-            "contact_force.png".to_string(),
-            plot::png(&cf_chart, &a.out)?,
-        ),
-        (
-            "contact_penetration.png".to_string(),
-            plot::png(&cp_chart, &a.out)?,
-        ),
-    ];
+    let mut files: Vec<(String, String)> = Vec::new();
+    for p in &panels {
+        let (cost, error, _) = p.columns;
+        files.push((
+            format!("{}.csv", p.name),
+            csv(p.points, p.front, cost, error),
+        ));
+        files.push((
+            format!("{}.svg", p.name),
+            plot::svg(&p.chart).map_err(|e| anyhow!(e))?,
+        ));
+    }
+    let mut drawn = Vec::new();
+    for p in &panels {
+        drawn.push((format!("{}.png", p.name), plot::png(&p.chart, &a.out)?));
+    }
     // Everything is computed: now the files, each written whole or not at all.
     let names: Vec<String> = files
         .iter()
@@ -558,54 +594,38 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
         .chain(drawn.iter().map(|f| f.0.clone()))
         .collect();
     plot::write_all(&a.out, &files, drawn)?;
-
-    table(
-        &format!(
-            "skeleton ({}, {} s; reference RK4 at {:.3e} s, its own error ≈ {:.1e} rad):",
-            body.name,
-            a.duration,
-            a.dt.iter().copied().fold(f64::INFINITY, f64::min) / 8.0,
-            ref_error
-        ),
-        &sk,
-        &sk_front,
-        sk_cost,
-        sk_err,
-    );
-    table(
-        &format!(
-            "flesh (one spring of '{}': ζ = {:.2}, ω = {:.0} rad/s):",
-            body.model.flesh.elements[0].link,
-            spring.damping_ratio(),
-            spring.natural_frequency()
-        ),
-        &fl,
-        &fl_front,
-        fl_cost,
-        fl_err,
-    );
-    table(
-        &format!(
-            "contact, peak ground force (2 kg block dropped 2 cm; method = rings x samples; \
-             reference peak {ref_peak:.1} N):"
-        ),
-        &cf,
-        &cf_front,
-        sk_cost,
-        "peak_force_n",
-    );
-    table(
-        &format!(
-            "contact, largest penetration (reference {:.2} mm):",
-            ref_pen * 1e3
-        ),
-        &cp,
-        &cp_front,
-        sk_cost,
-        "penetration_m",
-    );
+    for p in &panels {
+        let (cost, _, shown) = p.columns;
+        table(&p.heading, p.points, p.front, cost, shown);
+    }
     println!("wrote {} ({})", a.out.display(), names.join(", "));
     Ok(())
+}
+
+/// One sweep of the chart: what is written (`<name>.csv`, `.svg`, `.png`) and printed.
+struct Panel<'a> {
+    name: &'static str,
+    points: &'a [Point],
+    front: &'a [usize],
+    /// The CSV's cost and error columns, and the table's error heading.
+    columns: (&'static str, &'static str, &'static str),
+    chart: plot::Chart,
+    heading: String,
+}
+
+/// The sweep's arguments checked; the contact sweep's resolutions.
+fn check_args(a: &ChartArgs) -> Result<Vec<(usize, usize)>, CliError> {
+    check_steps("dt", &a.dt, SAMPLE)?;
+    check_steps("flesh-dt", &a.flesh_dt, SAMPLE)?;
+    check_steps("contact-dt", &a.contact_dt, CONTACT_SAMPLE)?;
+    let res = parse_resolution(&a.resolution)?;
+    if !a.offset.is_finite() {
+        return Err(anyhow!("--offset must be finite, got {}", a.offset).into());
+    }
+    if !(a.duration >= SAMPLE) || !a.duration.is_finite() {
+        return Err(anyhow!("--duration must be at least {SAMPLE} s, got {}", a.duration).into());
+    }
+    Ok(res)
 }
 
 #[cfg(test)]
