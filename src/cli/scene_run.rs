@@ -29,43 +29,14 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
         }
         None => None,
     };
-    // Recording: every `stride`-th output time.
-    let stride = (a.record_every / every).round();
-    if a.record.is_some() && !(stride >= 1.0 && (stride * every - a.record_every).abs() < 1e-9) {
-        return Err(anyhow::anyhow!(
-            "--record-every {} s must be a positive multiple of --output-every {} s",
-            a.record_every,
-            every
-        )
-        .into());
-    }
-    let stride = stride.max(1.0) as u64;
-    let mut rec = match &a.record {
-        Some(p) => {
-            let mut r = crate::ros::record::Recorder::create(p).map_err(anyhow::Error::from)?;
-            let o =
-                crate::ros::outputs::RecordedOutputs::new(&mut r).map_err(anyhow::Error::from)?;
-            Some((r, o))
-        }
-        None => None,
-    };
+    let (mut rec, stride) = recording(a, every)?;
     let mut rows_written = 0u64;
     let mut buf = ryu::Buffer::new();
     let start = world.totals();
     let mut e_max = start.energy;
     let t0 = std::time::Instant::now();
-    // A progress bar (on a terminal only) once a run has taken more than two seconds.
-    let bar = indicatif::ProgressBar::hidden();
-    bar.set_length((duration * 1e3).round() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} ms simulated, {eta} left")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = progress_bar(duration);
     let mut bar_shown = false;
-    type Rec = Option<(
-        crate::ros::record::Recorder,
-        crate::ros::outputs::RecordedOutputs,
-    )>;
     let mut row =
         |world: &mut World, w: &mut Option<std::io::BufWriter<std::fs::File>>, rec: &mut Rec| {
             let tot = world.totals();
@@ -144,6 +115,47 @@ pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
             .with_context(|| format!("cannot write {}", p.display()))?;
     }
     Ok(())
+}
+
+type Rec = Option<(
+    crate::ros::record::Recorder,
+    crate::ros::outputs::RecordedOutputs,
+)>;
+
+/// `--record`: the recorder and every how many output rows it records (the stride must make
+/// `--record-every` a whole multiple of `--output-every`).
+fn recording(a: &SimulateArgs, every: f64) -> Result<(Rec, u64), CliError> {
+    let stride = (a.record_every / every).round();
+    if a.record.is_some() && !(stride >= 1.0 && (stride * every - a.record_every).abs() < 1e-9) {
+        return Err(anyhow::anyhow!(
+            "--record-every {} s must be a positive multiple of --output-every {} s",
+            a.record_every,
+            every
+        )
+        .into());
+    }
+    let rec = match &a.record {
+        Some(p) => {
+            let mut r = crate::ros::record::Recorder::create(p).map_err(anyhow::Error::from)?;
+            let o =
+                crate::ros::outputs::RecordedOutputs::new(&mut r).map_err(anyhow::Error::from)?;
+            Some((r, o))
+        }
+        None => None,
+    };
+    Ok((rec, stride.max(1.0) as u64))
+}
+
+/// A progress bar in simulated ms, hidden until shown (on a terminal only, once a run has
+/// taken more than two seconds).
+fn progress_bar(duration: f64) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::hidden();
+    bar.set_length((duration * 1e3).round() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} ms simulated, {eta} left")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
 }
 
 /// The CSV's columns: `t`, each body's `q_` and `v_` (prefixed `<body>/` when there are
