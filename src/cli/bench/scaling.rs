@@ -68,21 +68,6 @@ pub(super) fn scaling(a: ScalingArgs) -> Result<(), CliError> {
         tempfile::NamedTempFile::new_in(d)
             .with_context(|| format!("--chart {}: cannot write in {}", p.display(), d.display()))?;
     }
-    // The bundled 2 kg block, floating, settled for 0.4 s on the ground: it rests on a patch.
-    let ground = ObstacleSpec::new("ground", ObstacleKind::Plane, [0.0; 3]);
-    let block = |coating: CoatingFile, extra: Vec<ObstacleSpec>| SceneFile {
-        adaptive: false,
-        bodies: vec![BodySpec {
-            floating: true,
-            coating_settings: Some(coating),
-            position: [0.0, 0.0, 0.05],
-            ..bundled::body("block", bundled::BLOCK)
-        }],
-        obstacles: [vec![ground.clone()], extra].concat(),
-        ..SceneFile::default()
-    };
-    // A grid coordinate as the scene files of this sweep wrote it (3 decimals).
-    let mm = |x: f64| format!("{x:.3}").parse::<f64>().unwrap_or(x);
     let mut rows = Vec::new();
     let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     let mut sweep = |name: &str, counts: Vec<usize>, make: &dyn Fn(usize) -> SceneFile| {
@@ -101,100 +86,17 @@ pub(super) fn scaling(a: ScalingArgs) -> Result<(), CliError> {
         series.push((format!("{name} (exponent {slope:.2})"), pts));
         Ok::<(), CliError>(())
     };
-    let mut counts = Vec::new();
-    let mut n = 100;
-    while n <= a.max_samples {
-        counts.push(n);
-        n *= 10;
-    }
-    // rings × samples = n, about square.
-    sweep("samples", counts, &|n| {
-        let rings = ((n as f64).sqrt() * 0.8).round().max(2.0) as usize;
-        let per = n / rings;
-        let mut coating = CoatingFile::default();
-        coating.defaults.rings = Some(rings);
-        coating.defaults.samples = Some(per);
-        block(coating, Vec::new())
-    })?;
-    let mut counts = Vec::new();
-    let mut n = 1;
-    while n <= a.max_obstacles {
-        counts.push(n);
-        n *= 10;
-    }
-    // Spheres on a 0.3 m grid around the block (the first under its edge, in contact).
-    sweep("obstacles", counts, &|n| {
-        let side = (n as f64).sqrt().ceil() as usize;
-        let extra = (0..n)
-            .map(|k| {
-                let (i, j) = ((k % side) as f64, (k / side) as f64);
-                let at = [mm(0.09 + 0.3 * i), mm(0.3 * j), 0.0];
-                ObstacleSpec {
-                    radius: Some(0.03),
-                    ..ObstacleSpec::new(&format!("s{k}"), ObstacleKind::Sphere, at)
-                }
-            })
-            .collect();
-        block(CoatingFile::default(), extra)
-    })?;
+    sweep("samples", decades(100, a.max_samples), &samples_scene)?;
+    sweep("obstacles", decades(1, a.max_obstacles), &obstacles_scene)?;
     // Skittles (the paper's, four elements each) standing on the ground, 0.3 m apart.
     let counts: Vec<usize> = [1, 2, 5, 10, 20, 50, 100, 200, 500]
         .into_iter()
         .filter(|&n| n <= a.max_bodies)
         .collect();
-    sweep("bodies", counts, &|n| {
-        let side = (n as f64).sqrt().ceil() as usize;
-        SceneFile {
-            adaptive: false,
-            obstacles: vec![ground.clone()],
-            bodies: (0..n)
-                .map(|k| {
-                    let (i, j) = ((k % side) as f64, (k / side) as f64);
-                    BodySpec {
-                        floating: true,
-                        position: [mm(0.3 * i), mm(0.3 * j), 0.0],
-                        ..bundled::body(&format!("s{k}"), bundled::SKITTLE)
-                    }
-                })
-                .collect(),
-            ..SceneFile::default()
-        }
-    })?;
+    sweep("bodies", counts, &bodies_scene)?;
     drop(sweep);
     if let Some(p) = &a.chart {
-        let chart = crate::cli::plot::Chart {
-            title: "time per step against scene size (fitted log-log exponents)".into(),
-            x_label: "samples / obstacles / bodies".into(),
-            y_label: "ns per step (median)".into(),
-            series: series
-                .into_iter()
-                .map(|(name, points)| crate::cli::plot::Series {
-                    name,
-                    points,
-                    failed: Vec::new(),
-                })
-                .collect(),
-            front: Vec::new(),
-            default: None,
-        };
-        let dir = p
-            .parent()
-            .filter(|d| !d.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        let name = |ext: &str| {
-            p.with_extension(ext)
-                .file_name()
-                .map(|f| f.to_string_lossy().into_owned())
-                .unwrap_or_default()
-        };
-        let svg = crate::cli::plot::svg(&chart).map_err(|e| anyhow::anyhow!(e))?;
-        let png = crate::cli::plot::png(&chart, dir)?;
-        crate::cli::plot::write_all(dir, &[(name("svg"), svg)], vec![(name("png"), png)])?;
-        println!(
-            "wrote {} and {}",
-            p.display(),
-            p.with_extension("png").display()
-        );
+        write_chart(p, series)?;
     }
     if let Some(p) = &a.csv {
         let mut text = String::from("sweep,count,step_ns,contacts\n");
@@ -206,5 +108,124 @@ pub(super) fn scaling(a: ScalingArgs) -> Result<(), CliError> {
             .with_context(|| format!("cannot write {}", p.display()))
             .map_err(crate::cli::runtime_error)?;
     }
+    Ok(())
+}
+
+/// 1, 10, 100 … from `first` up to `max`.
+fn decades(first: usize, max: usize) -> Vec<usize> {
+    let mut counts = Vec::new();
+    let mut n = first;
+    while n <= max {
+        counts.push(n);
+        n *= 10;
+    }
+    counts
+}
+
+/// A grid coordinate as the scene files of this sweep wrote it (3 decimals).
+fn mm(x: f64) -> f64 {
+    format!("{x:.3}").parse::<f64>().unwrap_or(x)
+}
+
+fn ground() -> ObstacleSpec {
+    ObstacleSpec::new("ground", ObstacleKind::Plane, [0.0; 3])
+}
+
+/// The bundled 2 kg block, floating, settled for 0.4 s on the ground: it rests on a patch.
+fn block_scene(coating: CoatingFile, extra: Vec<ObstacleSpec>) -> SceneFile {
+    SceneFile {
+        adaptive: false,
+        bodies: vec![BodySpec {
+            floating: true,
+            coating_settings: Some(coating),
+            position: [0.0, 0.0, 0.05],
+            ..bundled::body("block", bundled::BLOCK)
+        }],
+        obstacles: [vec![ground()], extra].concat(),
+        ..SceneFile::default()
+    }
+}
+
+/// The block coated with `n` samples: rings × samples = n, about square.
+fn samples_scene(n: usize) -> SceneFile {
+    let rings = ((n as f64).sqrt() * 0.8).round().max(2.0) as usize;
+    let per = n / rings;
+    let mut coating = CoatingFile::default();
+    coating.defaults.rings = Some(rings);
+    coating.defaults.samples = Some(per);
+    block_scene(coating, Vec::new())
+}
+
+/// The block among `n` spheres on a 0.3 m grid (the first under its edge, in contact).
+fn obstacles_scene(n: usize) -> SceneFile {
+    let side = (n as f64).sqrt().ceil() as usize;
+    let extra = (0..n)
+        .map(|k| {
+            let (i, j) = ((k % side) as f64, (k / side) as f64);
+            let at = [mm(0.09 + 0.3 * i), mm(0.3 * j), 0.0];
+            ObstacleSpec {
+                radius: Some(0.03),
+                ..ObstacleSpec::new(&format!("s{k}"), ObstacleKind::Sphere, at)
+            }
+        })
+        .collect();
+    block_scene(CoatingFile::default(), extra)
+}
+
+/// `n` skittles standing on the ground on a 0.3 m grid.
+fn bodies_scene(n: usize) -> SceneFile {
+    let side = (n as f64).sqrt().ceil() as usize;
+    SceneFile {
+        adaptive: false,
+        obstacles: vec![ground()],
+        bodies: (0..n)
+            .map(|k| {
+                let (i, j) = ((k % side) as f64, (k / side) as f64);
+                BodySpec {
+                    floating: true,
+                    position: [mm(0.3 * i), mm(0.3 * j), 0.0],
+                    ..bundled::body(&format!("s{k}"), bundled::SKITTLE)
+                }
+            })
+            .collect(),
+        ..SceneFile::default()
+    }
+}
+
+/// The three sweeps on one log-log chart: `p` (SVG) and a PNG beside it.
+fn write_chart(p: &Path, series: Vec<(String, Vec<(f64, f64)>)>) -> Result<(), CliError> {
+    let chart = crate::cli::plot::Chart {
+        title: "time per step against scene size (fitted log-log exponents)".into(),
+        x_label: "samples / obstacles / bodies".into(),
+        y_label: "ns per step (median)".into(),
+        series: series
+            .into_iter()
+            .map(|(name, points)| crate::cli::plot::Series {
+                name,
+                points,
+                failed: Vec::new(),
+            })
+            .collect(),
+        front: Vec::new(),
+        default: None,
+    };
+    let dir = p
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = |ext: &str| {
+        p.with_extension(ext)
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    let svg = crate::cli::plot::svg(&chart).map_err(|e| anyhow::anyhow!(e))?;
+    let png = crate::cli::plot::png(&chart, dir)?;
+    crate::cli::plot::write_all(dir, &[(name("svg"), svg)], vec![(name("png"), png)])?;
+    println!(
+        "wrote {} and {}",
+        p.display(),
+        p.with_extension("png").display()
+    );
     Ok(())
 }
