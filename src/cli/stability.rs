@@ -344,7 +344,9 @@ const OUTCOMES: [Outcome; 4] = [
     Outcome::Diverged,
 ];
 
-pub fn run(a: StabilityArgs) -> Result<(), CliError> {
+/// The map's axes (stiffness, step, speed) and methods, checked.
+#[allow(clippy::type_complexity)]
+fn check_args(a: &StabilityArgs) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<Method>), CliError> {
     let ks = parse_values("stiffness", &a.stiffness)?;
     let dts = parse_values("dt", &a.dt)?;
     let speeds = parse_values("speed", &a.speed)?;
@@ -368,6 +370,11 @@ pub fn run(a: StabilityArgs) -> Result<(), CliError> {
     if !(a.tolerance > 0.0 && a.tolerance.is_finite()) {
         return Err(anyhow!("--tolerance must be positive, got {}", a.tolerance).into());
     }
+    Ok((ks, dts, speeds, methods))
+}
+
+pub fn run(a: StabilityArgs) -> Result<(), CliError> {
+    let (ks, dts, speeds, methods) = check_args(&a)?;
     // The output directory first: a run that cannot write fails before the work.
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create the output directory {}", a.out.display()))?;
