@@ -174,6 +174,43 @@ fn plane(p: &msg::Plane, k: usize) -> Result<(Solid, Pose), String> {
     Ok((Solid::HalfSpace { normal: n }, at))
 }
 
+/// Every shape of an ADD or APPEND (primitives, meshes, planes) with its pose in the object's
+/// frame, each checked; `Err` names the first bad one.
+fn shapes_of(
+    m: &CollisionObject,
+    warn: &mut dyn FnMut(String),
+) -> Result<Vec<(Solid, Pose)>, String> {
+    let counts = [
+        ("primitives", m.primitives.len(), m.primitive_poses.len()),
+        ("meshes", m.meshes.len(), m.mesh_poses.len()),
+        ("planes", m.planes.len(), m.plane_poses.len()),
+    ];
+    for (what, n, poses) in counts {
+        if n != poses {
+            return Err(format!("{n} {what} but {poses} poses"));
+        }
+    }
+    let mut shapes: Vec<(Solid, Pose)> = Vec::new();
+    for (k, (p, at)) in m.primitives.iter().zip(&m.primitive_poses).enumerate() {
+        shapes.push((
+            primitive(p, k)?,
+            pose_of(at, &format!("primitive pose {k}"), warn)?,
+        ));
+    }
+    for (k, (s, at)) in m.meshes.iter().zip(&m.mesh_poses).enumerate() {
+        shapes.push((mesh(s, k)?, pose_of(at, &format!("mesh pose {k}"), warn)?));
+    }
+    for (k, (s, at)) in m.planes.iter().zip(&m.plane_poses).enumerate() {
+        let (solid, off) = plane(s, k)?;
+        let at = pose_of(at, &format!("plane pose {k}"), warn)?.compose(&off);
+        shapes.push((solid, at));
+    }
+    if shapes.is_empty() {
+        return Err("no shapes (primitives, meshes or planes)".into());
+    }
+    Ok(shapes)
+}
+
 impl CollisionObjects {
     /// Applies one message received at the world's time: the world changes only if the whole
     /// object is good. `Err` says why not, naming the object.
@@ -269,34 +306,7 @@ impl CollisionObjects {
         }
 
         // ADD or APPEND: every shape checked before the world changes.
-        let counts = [
-            ("primitives", m.primitives.len(), m.primitive_poses.len()),
-            ("meshes", m.meshes.len(), m.mesh_poses.len()),
-            ("planes", m.planes.len(), m.plane_poses.len()),
-        ];
-        for (what, n, poses) in counts {
-            if n != poses {
-                return Err(format!("{n} {what} but {poses} poses"));
-            }
-        }
-        let mut shapes: Vec<(Solid, Pose)> = Vec::new();
-        for (k, (p, at)) in m.primitives.iter().zip(&m.primitive_poses).enumerate() {
-            shapes.push((
-                primitive(p, k)?,
-                pose_of(at, &format!("primitive pose {k}"), warn)?,
-            ));
-        }
-        for (k, (s, at)) in m.meshes.iter().zip(&m.mesh_poses).enumerate() {
-            shapes.push((mesh(s, k)?, pose_of(at, &format!("mesh pose {k}"), warn)?));
-        }
-        for (k, (s, at)) in m.planes.iter().zip(&m.plane_poses).enumerate() {
-            let (solid, off) = plane(s, k)?;
-            let at = pose_of(at, &format!("plane pose {k}"), warn)?.compose(&off);
-            shapes.push((solid, at));
-        }
-        if shapes.is_empty() {
-            return Err("no shapes (primitives, meshes or planes)".into());
-        }
+        let shapes = shapes_of(m, warn)?;
         // An APPEND to an existing object keeps that object's frame.
         let base = match (op, current) {
             (CollisionObject::APPEND, Some(c)) if !existing.is_empty() => c,
