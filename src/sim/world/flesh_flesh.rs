@@ -78,12 +78,11 @@ impl World {
         for &i in &candidates {
             let i = i as usize;
             // Gather what the test needs (copies: the two bodies may be the same).
-            let (anchor_l, p_l, g1, k1, locked, rest) = {
+            let (anchor_l, p_l, k1, locked, rest) = {
                 let el = &self.bodies[b1].model.flesh.elements[e1];
                 (
                     el.anchor,
                     el.point(i, el.rest[i]),
-                    el.offset + i,
                     el.spring.stiffness,
                     self.bodies[b1].now.locked[el.offset + i],
                     el.rest[i],
@@ -142,20 +141,7 @@ impl World {
             // again); the force comes from this contact's geometry either way, so that it is a
             // function of where the links are, not of the order contacts were found in.
             if !locked {
-                let body = &mut self.bodies[b1];
-                body.now.state.flesh.length[g1] = new_len;
-                body.now.state.flesh.rate[g1] = rate_p;
-                body.now.locked[g1] = true;
-                let el = &body.model.flesh.elements[e1];
-                let r = el.offset..el.offset + el.cylinders();
-                let since = new_len - body.now.prev_len[g1];
-                el.propagate(
-                    i,
-                    since,
-                    &mut body.now.state.flesh.length[r.clone()],
-                    &body.now.locked[r],
-                    &mut body.work,
-                );
+                self.bodies[b1].deform(e1, i, new_len, rate_p);
             }
             // The facet's unit normal, turned towards P's body (its sign does not matter to
             // the corners' move below: `need` and `denom` both change sign with it).
@@ -255,5 +241,26 @@ impl World {
                 }
             }
         }
+    }
+}
+
+impl Robot {
+    /// Cylinder `i` of element `e` put at length `len`, moving at `rate`, and locked for this
+    /// step; its change since the previous step propagates through the element's zone.
+    fn deform(&mut self, e: usize, i: usize, len: f64, rate: f64) {
+        let el = &self.model.flesh.elements[e];
+        let g = el.offset + i;
+        self.now.state.flesh.length[g] = len;
+        self.now.state.flesh.rate[g] = rate;
+        self.now.locked[g] = true;
+        let r = el.offset..el.offset + el.cylinders();
+        let since = len - self.now.prev_len[g];
+        el.propagate(
+            i,
+            since,
+            &mut self.now.state.flesh.length[r.clone()],
+            &self.now.locked[r],
+            &mut self.work,
+        );
     }
 }
