@@ -119,9 +119,11 @@ def main():
     objects.write(box_object(a.link, 0, a.at, a.box))
 
     def touching():
-        # Any message with contacts: the probe may push the link away at once.
+        # The first message whose contacts push: the probe may push the link away at once, and
+        # a contact can carry no force at an instant (its spring's damping cancelling its
+        # compression as the link swings away), which says nothing about the direction.
         for m in contacts.take(N=1000):
-            if m.contacts:
+            if m.contacts and any(c.force.x or c.force.y or c.force.z for c in m.contacts):
                 return m
         return None
 
