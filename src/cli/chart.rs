@@ -488,17 +488,12 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
             points: &sk,
             front: &sk_front,
             columns: (cpu, "max_joint_error_rad", "max_joint_error_rad"),
-            chart: plot::Chart::of(
-                format!(
-                    "{}: skeleton, {} s from its initial pose + {} per joint",
-                    body.name, a.duration, a.offset
-                ),
-                "CPU s per simulated s",
-                "max joint error, rad",
-                &sk,
-                &sk_front,
-                sk_default,
+            title: format!(
+                "{}: skeleton, {} s from its initial pose + {} per joint",
+                body.name, a.duration, a.offset
             ),
+            axes: ("CPU s per simulated s", "max joint error, rad"),
+            default: sk_default,
             heading: format!(
                 "skeleton ({}, {} s; reference RK4 at {:.3e} s, its own error ≈ {:.1e} rad):",
                 body.name,
@@ -516,17 +511,12 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
                 "max_length_error_m",
                 "max_length_error_m",
             ),
-            chart: plot::Chart::of(
-                format!(
-                    "flesh spring (k {:.0} N/m, c {:.3} N·s/m, m {:.2e} kg), 1 mm, 0.1 s",
-                    spring.stiffness, spring.damping, spring.mass
-                ),
-                "ns per spring and step",
-                "max length error, m",
-                &fl,
-                &fl_front,
-                fl_default,
+            title: format!(
+                "flesh spring (k {:.0} N/m, c {:.3} N·s/m, m {:.2e} kg), 1 mm, 0.1 s",
+                spring.stiffness, spring.damping, spring.mass
             ),
+            axes: ("ns per spring and step", "max length error, m"),
+            default: fl_default,
             heading: format!(
                 "flesh (one spring of '{}': ζ = {:.2}, ω = {:.0} rad/s):",
                 body.model.flesh.elements[0].link,
@@ -539,14 +529,9 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
             points: &cf,
             front: &cf_front,
             columns: (cpu, "peak_force_error_n", "peak_force_n"),
-            chart: plot::Chart::of(
-                contact_title("peak ground force"),
-                contact_x,
-                "peak ground force error, N",
-                &cf,
-                &cf_front,
-                c_default,
-            ),
+            title: contact_title("peak ground force"),
+            axes: (contact_x, "peak ground force error, N"),
+            default: c_default,
             heading: format!(
                 "contact, peak ground force (2 kg block dropped 2 cm; method = rings x samples; \
                  reference peak {ref_peak:.1} N):"
@@ -557,14 +542,9 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
             points: &cp,
             front: &cp_front,
             columns: (cpu, "penetration_error_m", "penetration_m"),
-            chart: plot::Chart::of(
-                contact_title("largest penetration"),
-                contact_x,
-                "largest penetration error, m",
-                &cp,
-                &cp_front,
-                c_default,
-            ),
+            title: contact_title("largest penetration"),
+            axes: (contact_x, "largest penetration error, m"),
+            default: c_default,
             heading: format!(
                 "contact, largest penetration (reference {:.2} mm):",
                 ref_pen * 1e3
@@ -572,20 +552,20 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
         },
     ];
     let mut files: Vec<(String, String)> = Vec::new();
+    let mut drawn = Vec::new();
     for p in &panels {
         let (cost, error, _) = p.columns;
+        let (x, y) = p.axes;
+        let chart = plot::Chart::of(p.title.clone(), x, y, p.points, p.front, p.default);
         files.push((
             format!("{}.csv", p.name),
             csv(p.points, p.front, cost, error),
         ));
         files.push((
             format!("{}.svg", p.name),
-            plot::svg(&p.chart).map_err(|e| anyhow!(e))?,
+            plot::svg(&chart).map_err(|e| anyhow!(e))?,
         ));
-    }
-    let mut drawn = Vec::new();
-    for p in &panels {
-        drawn.push((format!("{}.png", p.name), plot::png(&p.chart, &a.out)?));
+        drawn.push((format!("{}.png", p.name), plot::png(&chart, &a.out)?));
     }
     // Everything is computed: now the files, each written whole or not at all.
     let names: Vec<String> = files
@@ -609,7 +589,10 @@ struct Panel<'a> {
     front: &'a [usize],
     /// The CSV's cost and error columns, and the table's error heading.
     columns: (&'static str, &'static str, &'static str),
-    chart: plot::Chart,
+    /// The chart's title, x and y labels, and the default's point.
+    title: String,
+    axes: (&'static str, &'static str),
+    default: Option<usize>,
     heading: String,
 }
 

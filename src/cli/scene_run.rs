@@ -212,21 +212,17 @@ fn summary_json(
         .bodies
         .iter()
         .map(|b| {
-            let q: serde_json::Map<_, _> = b
-                .model
-                .q_names()
-                .into_iter()
-                .zip(b.now.state.q.iter())
-                .map(|(n, x)| (n, json!(x)))
-                .collect();
-            let v: serde_json::Map<_, _> = b
-                .model
-                .v_names()
-                .into_iter()
-                .zip(b.now.state.v.iter())
-                .map(|(n, x)| (n, json!(x)))
-                .collect();
-            (b.name.clone(), json!({ "q": q, "v": v }))
+            let named = |names: Vec<String>, values: &nalgebra::DVector<f64>| {
+                names
+                    .into_iter()
+                    .zip(values.iter())
+                    .map(|(n, x)| (n, json!(x)))
+                    .collect::<serde_json::Map<_, _>>()
+            };
+            let (q, v) = (&b.now.state.q, &b.now.state.v);
+            let body =
+                json!({ "q": named(b.model.q_names(), q), "v": named(b.model.v_names(), v) });
+            (b.name.clone(), body)
         })
         .collect();
     let m = |t: &Totals| {

@@ -199,24 +199,14 @@ impl CoatingFile {
                     return Err(err("area_weight", format!("must be in [0, 1], got {w}")));
                 }
             }
-            if let Some(n) = s.samples {
-                if n < 3 {
-                    return Err(err("samples", format!("must be at least 3, got {n}")));
-                }
-            }
-            if let Some(n) = s.rings {
-                if n < 1 {
-                    return Err(err("rings", format!("must be at least 1, got {n}")));
-                }
-            }
-            if let Some(n) = s.fine_samples {
-                if n < 3 {
-                    return Err(err("fine_samples", format!("must be at least 3, got {n}")));
-                }
-            }
-            if let Some(n) = s.fine_rings {
-                if n < 1 {
-                    return Err(err("fine_rings", format!("must be at least 1, got {n}")));
+            for (key, value, min) in [
+                ("samples", s.samples, 3),
+                ("rings", s.rings, 1),
+                ("fine_samples", s.fine_samples, 3),
+                ("fine_rings", s.fine_rings, 1),
+            ] {
+                if let Some(n) = value.filter(|&n| n < min) {
+                    return Err(err(key, format!("must be at least {min}, got {n}")));
                 }
             }
         }
