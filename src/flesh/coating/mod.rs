@@ -11,7 +11,7 @@
 //! link's centre of gravity. Elements must not intersect at rest: offending ends are shortened
 //! and radii shrunk, and every change is reported.
 
-use super::element::{CoatSource, Element, PropagationMode};
+use super::element::{CoatSource, Element, PropagationMode, Variant};
 use super::mesh_io::read_mesh;
 use super::spring::SpringParams;
 use super::Flesh;
@@ -72,198 +72,31 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
     let mut warnings = Vec::new();
     let empty = CoatingFile::default();
     let file = file.unwrap_or(&empty);
-    for name in file.links.keys() {
-        if model.frame_index(name).is_none() {
-            return Err(CoatError::Field {
-                file: file.path.display().to_string(),
-                table: format!("links.{name}"),
-                field: "(table)".into(),
-                msg: format!("the URDF has no link '{name}'"),
-            });
-        }
-    }
-    let mut tubes: Vec<Tube> = Vec::new();
-    let mut reports: Vec<LinkReport> = Vec::new();
-    for (fi, frame) in model.frames.iter().enumerate() {
-        let s = file
-            .links
-            .get(&frame.name)
-            .cloned()
-            .unwrap_or_default()
-            .over(&file.defaults);
-        let has_mass = frame.inertia.mass > 0.0;
-        if !s.coated.unwrap_or(has_mass) {
-            reports.push(LinkReport {
-                name: frame.name.clone(),
-                coated: false,
-                source: "none".into(),
-                rings: 0,
-                samples_per_ring: 0,
-                cylinders: 0,
-                triangles: 0,
-                volume_m3: 0.0,
-                geometry_volume_m3: 0.0,
-            });
-            continue;
-        }
-        let mut tube = plan_tube(model, fi, s, &mut warnings)?;
-        tube.coating_file = file.path.display().to_string();
-        reports.push(LinkReport {
-            name: frame.name.clone(),
-            coated: true,
-            source: tube.source.name().into(),
-            rings: 0,
-            samples_per_ring: 0,
-            cylinders: 0,
-            triangles: 0,
-            volume_m3: 0.0,
-            geometry_volume_m3: tube.geometry_volume,
-        });
-        tubes.push(tube);
-    }
+    let (mut tubes, mut reports) = plan_tubes(model, file, &mut warnings)?;
 
     // World placement of every frame at the zero configuration: the rest pose.
     let world = rest_frame_poses(model);
-
     let mut elements: Vec<Element> = tubes
         .iter()
         .map(|t| build_element(t))
         .collect::<Result<_, _>>()?;
     let unsplit: Vec<f64> = elements.iter().map(|e| e.volume(&e.rest)).collect();
-    let mut adjustments = Vec::new();
-    // Elements that overlap at rest are split by the plane halfway between their centres of
-    // gravity (their springs' anchors): each keeps to its own side, its sample points and end
-    // points pulled in along their springs. An anchor is on its own side, so every spring and
-    // every envelope (the hull of its vertices' triangles) then stays there: no spring of one
-    // can cross the other's envelope. New overlaps can only involve new pairs, so this ends.
-    let mut split: Vec<(usize, usize)> = Vec::new();
-    let mut remaining = 0;
-    for _round in 0..tubes.len().max(1) {
-        let crossings = rest_crossings(model, &elements, &world);
-        remaining = crossings.len();
-        let mut new_pairs: Vec<(usize, usize)> = crossings
-            .iter()
-            .map(|c| (c.element.min(c.other), c.element.max(c.other)))
-            .filter(|p| !split.contains(p))
-            .collect();
-        new_pairs.sort_unstable();
-        new_pairs.dedup();
-        if new_pairs.is_empty() {
-            break;
-        }
-        let mut rebuild: Vec<usize> = Vec::new();
-        for &(a, b) in &new_pairs {
-            let ga = world[tubes[a].frame].transform_point(&tubes[a].anchor);
-            let gb = world[tubes[b].frame].transform_point(&tubes[b].anchor);
-            let gap = (gb - ga).norm();
-            // The half-spaces, in each link's frame, for a world plane (n, point) that keeps
-            // a on the side n·(x - point) ≤ -margin and b on the other.
-            let (pose_a, pose_b) = (world[tubes[a].frame], world[tubes[b].frame]);
-            let planes_for = |n: &Vec3, point: &Vec3, margin: f64| {
-                [(pose_a, 1.0), (pose_b, -1.0)].map(|(pose, sign)| {
-                    let nl = pose.rot.transpose() * (n * sign);
-                    let pl = pose.inverse().transform_point(point);
-                    (nl, nl.dot(&pl) - margin)
-                })
-            };
-            let chosen = match (gb - ga).try_normalize(1e-9) {
-                Some(n) => {
-                    // The plane between the anchors that leaves the smaller of the two the most
-                    // of its volume (a fair split of what they share).
-                    let margin = (0.01 * gap).min(1e-3);
-                    let full = |t: usize| elements[t].volume(&elements[t].rest).max(1e-300);
-                    let (va, vb) = (full(a), full(b));
-                    let mut best: Option<(f64, [(Vec3, f64); 2])> = None;
-                    for f in [0.15, 0.25, 0.35, 0.5, 0.65, 0.75, 0.85] {
-                        let planes = planes_for(&n, &(ga + (gb - ga) * f), margin);
-                        let mut score = f64::INFINITY;
-                        for (k, t) in [a, b].into_iter().enumerate() {
-                            let mut trial = tubes[t].planes.clone();
-                            std::mem::swap(&mut tubes[t].planes, &mut trial);
-                            tubes[t].planes.push(planes[k]);
-                            let e = build_element(&tubes[t]);
-                            std::mem::swap(&mut tubes[t].planes, &mut trial);
-                            let v = e.map(|e| e.volume(&e.rest)).unwrap_or(0.0);
-                            score = score.min(v / if t == a { va } else { vb });
-                        }
-                        if best.as_ref().is_none_or(|(s, _)| score > *s) {
-                            best = Some((score, planes));
-                        }
-                    }
-                    best.map(|b| b.1)
-                }
-                None => {
-                    // One anchor for both (two fingers closed on each other): split at it,
-                    // across the line between the geometries' centres; the springs then only
-                    // meet at the anchor itself.
-                    let ca = pose_a.transform_point(&tubes[a].centroid);
-                    let cb = pose_b.transform_point(&tubes[b].centroid);
-                    (cb - ca)
-                        .try_normalize(1e-9)
-                        .map(|n| planes_for(&n, &ga, 0.0))
-                }
-            };
-            let Some(planes) = chosen else { continue };
-            tubes[a].planes.push(planes[0]);
-            tubes[b].planes.push(planes[1]);
-            rebuild.extend([a, b]);
-            split.push((a, b));
-        }
-        rebuild.sort_unstable();
-        rebuild.dedup();
-        for t in rebuild {
-            elements[t] = build_element(&tubes[t])?;
-        }
-    }
+    let (split, remaining) = split_overlaps(model, &world, &mut tubes, &mut elements)?;
     let kept = |e: usize| 100.0 * elements[e].volume(&elements[e].rest) / unsplit[e].max(1e-300);
-    for &(a, b) in &split {
-        adjustments.push(format!(
-            "links '{}' and '{}' overlapped at rest: split by a plane between their centres of \
-             gravity (they keep {:.0} % and {:.0} % of their volume after all splits)",
-            elements[a].link,
-            elements[b].link,
-            kept(a),
-            kept(b)
-        ));
-    }
-
-    // Automatic resolution: each such link's fine flesh, from the same tube (its split planes
-    // included), appended after every coarse element.
-    use crate::flesh::element::Variant;
-    let n_coarse = elements.len();
-    for t in 0..n_coarse {
-        let st = &tubes[t].settings;
-        if !st.auto_resolution.unwrap_or(false) {
-            continue;
-        }
-        let (rings, samples) = (elements[t].rings, elements[t].samples);
-        let fine_rings = st.fine_rings.unwrap_or(2 * rings);
-        let fine_samples = st.fine_samples.unwrap_or(2 * samples);
-        if fine_rings * fine_samples <= rings * samples {
-            return Err(CoatError::Field {
-                file: tubes[t].coating_file.clone(),
-                table: format!("links.{} (or defaults)", tubes[t].link),
-                field: "fine_rings".into(),
-                msg: format!(
-                    "the fine flesh ({fine_rings} × {fine_samples}) must have more cylinders \
-                     than the coarse ({rings} × {samples})"
-                ),
-            });
-        }
-        let mut ft = tubes[t].clone();
-        let scale = (rings * samples) as f64 / (fine_rings * fine_samples) as f64;
-        let s = &mut ft.settings;
-        s.rings = Some(fine_rings);
-        s.samples = Some(fine_samples);
-        s.stiffness = s.stiffness.map(|k| k * scale);
-        s.damping = s.damping.map(|c| c * scale);
-        s.mass = s.mass.map(|m| m * scale);
-        s.zones = None;
-        let mut fine = build_element(&ft)?;
-        fine.variant = Variant::Fine(t);
-        elements[t].variant = Variant::Coarse(elements.len());
-        elements.push(fine);
-    }
+    let adjustments = split
+        .iter()
+        .map(|&(a, b)| {
+            format!(
+                "links '{}' and '{}' overlapped at rest: split by a plane between their centres \
+                 of gravity (they keep {:.0} % and {:.0} % of their volume after all splits)",
+                elements[a].link,
+                elements[b].link,
+                kept(a),
+                kept(b)
+            )
+        })
+        .collect();
+    add_fine_elements(&tubes, &mut elements)?;
 
     // Flat offsets, and the report's figures (the coarse flesh of automatic links).
     let mut offset = 0;
@@ -299,4 +132,208 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
         flesh,
         warnings,
     })
+}
+
+/// Each coated link's tube (its settings over the defaults), and a report row for every link.
+fn plan_tubes(
+    model: &Model,
+    file: &CoatingFile,
+    warnings: &mut Vec<String>,
+) -> Result<(Vec<Tube>, Vec<LinkReport>), CoatError> {
+    for name in file.links.keys() {
+        if model.frame_index(name).is_none() {
+            return Err(CoatError::Field {
+                file: file.path.display().to_string(),
+                table: format!("links.{name}"),
+                field: "(table)".into(),
+                msg: format!("the URDF has no link '{name}'"),
+            });
+        }
+    }
+    let mut tubes: Vec<Tube> = Vec::new();
+    let mut reports: Vec<LinkReport> = Vec::new();
+    for (fi, frame) in model.frames.iter().enumerate() {
+        let s = file
+            .links
+            .get(&frame.name)
+            .cloned()
+            .unwrap_or_default()
+            .over(&file.defaults);
+        let has_mass = frame.inertia.mass > 0.0;
+        if !s.coated.unwrap_or(has_mass) {
+            reports.push(LinkReport {
+                name: frame.name.clone(),
+                coated: false,
+                source: "none".into(),
+                rings: 0,
+                samples_per_ring: 0,
+                cylinders: 0,
+                triangles: 0,
+                volume_m3: 0.0,
+                geometry_volume_m3: 0.0,
+            });
+            continue;
+        }
+        let mut tube = plan_tube(model, fi, s, warnings)?;
+        tube.coating_file = file.path.display().to_string();
+        reports.push(LinkReport {
+            name: frame.name.clone(),
+            coated: true,
+            source: tube.source.name().into(),
+            rings: 0,
+            samples_per_ring: 0,
+            cylinders: 0,
+            triangles: 0,
+            volume_m3: 0.0,
+            geometry_volume_m3: tube.geometry_volume,
+        });
+        tubes.push(tube);
+    }
+    Ok((tubes, reports))
+}
+
+/// Elements that overlap at rest are split by the plane halfway between their centres of
+/// gravity (their springs' anchors): each keeps to its own side, its sample points and end
+/// points pulled in along their springs. An anchor is on its own side, so every spring and
+/// every envelope (the hull of its vertices' triangles) then stays there: no spring of one
+/// can cross the other's envelope. New overlaps can only involve new pairs, so this ends.
+/// Returns the pairs split and the crossings left.
+fn split_overlaps(
+    model: &Model,
+    world: &[Pose],
+    tubes: &mut [Tube],
+    elements: &mut [Element],
+) -> Result<(Vec<(usize, usize)>, usize), CoatError> {
+    let mut split: Vec<(usize, usize)> = Vec::new();
+    let mut remaining = 0;
+    for _round in 0..tubes.len().max(1) {
+        let crossings = rest_crossings(model, elements, world);
+        remaining = crossings.len();
+        let mut new_pairs: Vec<(usize, usize)> = crossings
+            .iter()
+            .map(|c| (c.element.min(c.other), c.element.max(c.other)))
+            .filter(|p| !split.contains(p))
+            .collect();
+        new_pairs.sort_unstable();
+        new_pairs.dedup();
+        if new_pairs.is_empty() {
+            break;
+        }
+        let mut rebuild: Vec<usize> = Vec::new();
+        for &(a, b) in &new_pairs {
+            let Some(planes) = split_planes(world, tubes, elements, a, b) else {
+                continue;
+            };
+            tubes[a].planes.push(planes[0]);
+            tubes[b].planes.push(planes[1]);
+            rebuild.extend([a, b]);
+            split.push((a, b));
+        }
+        rebuild.sort_unstable();
+        rebuild.dedup();
+        for t in rebuild {
+            elements[t] = build_element(&tubes[t])?;
+        }
+    }
+    Ok((split, remaining))
+}
+
+/// The half-spaces, in the frames of tubes `a` and `b`, that split their overlap.
+fn split_planes(
+    world: &[Pose],
+    tubes: &mut [Tube],
+    elements: &[Element],
+    a: usize,
+    b: usize,
+) -> Option<[(Vec3, f64); 2]> {
+    let ga = world[tubes[a].frame].transform_point(&tubes[a].anchor);
+    let gb = world[tubes[b].frame].transform_point(&tubes[b].anchor);
+    let gap = (gb - ga).norm();
+    // The half-spaces, in each link's frame, for a world plane (n, point) that keeps
+    // a on the side n·(x - point) ≤ -margin and b on the other.
+    let (pose_a, pose_b) = (world[tubes[a].frame], world[tubes[b].frame]);
+    let planes_for = |n: &Vec3, point: &Vec3, margin: f64| {
+        [(pose_a, 1.0), (pose_b, -1.0)].map(|(pose, sign)| {
+            let nl = pose.rot.transpose() * (n * sign);
+            let pl = pose.inverse().transform_point(point);
+            (nl, nl.dot(&pl) - margin)
+        })
+    };
+    match (gb - ga).try_normalize(1e-9) {
+        Some(n) => {
+            // The plane between the anchors that leaves the smaller of the two the most
+            // of its volume (a fair split of what they share).
+            let margin = (0.01 * gap).min(1e-3);
+            let full = |t: usize| elements[t].volume(&elements[t].rest).max(1e-300);
+            let (va, vb) = (full(a), full(b));
+            let mut best: Option<(f64, [(Vec3, f64); 2])> = None;
+            for f in [0.15, 0.25, 0.35, 0.5, 0.65, 0.75, 0.85] {
+                let planes = planes_for(&n, &(ga + (gb - ga) * f), margin);
+                let mut score = f64::INFINITY;
+                for (k, t) in [a, b].into_iter().enumerate() {
+                    let mut trial = tubes[t].planes.clone();
+                    std::mem::swap(&mut tubes[t].planes, &mut trial);
+                    tubes[t].planes.push(planes[k]);
+                    let e = build_element(&tubes[t]);
+                    std::mem::swap(&mut tubes[t].planes, &mut trial);
+                    let v = e.map(|e| e.volume(&e.rest)).unwrap_or(0.0);
+                    score = score.min(v / if t == a { va } else { vb });
+                }
+                if best.as_ref().is_none_or(|(s, _)| score > *s) {
+                    best = Some((score, planes));
+                }
+            }
+            best.map(|b| b.1)
+        }
+        None => {
+            // One anchor for both (two fingers closed on each other): split at it,
+            // across the line between the geometries' centres; the springs then only
+            // meet at the anchor itself.
+            let ca = pose_a.transform_point(&tubes[a].centroid);
+            let cb = pose_b.transform_point(&tubes[b].centroid);
+            (cb - ca)
+                .try_normalize(1e-9)
+                .map(|n| planes_for(&n, &ga, 0.0))
+        }
+    }
+}
+
+/// Automatic resolution: each such link's fine flesh, from the same tube (its split planes
+/// included), appended after every coarse element.
+fn add_fine_elements(tubes: &[Tube], elements: &mut Vec<Element>) -> Result<(), CoatError> {
+    let n_coarse = elements.len();
+    for t in 0..n_coarse {
+        let st = &tubes[t].settings;
+        if !st.auto_resolution.unwrap_or(false) {
+            continue;
+        }
+        let (rings, samples) = (elements[t].rings, elements[t].samples);
+        let fine_rings = st.fine_rings.unwrap_or(2 * rings);
+        let fine_samples = st.fine_samples.unwrap_or(2 * samples);
+        if fine_rings * fine_samples <= rings * samples {
+            return Err(CoatError::Field {
+                file: tubes[t].coating_file.clone(),
+                table: format!("links.{} (or defaults)", tubes[t].link),
+                field: "fine_rings".into(),
+                msg: format!(
+                    "the fine flesh ({fine_rings} × {fine_samples}) must have more cylinders \
+                     than the coarse ({rings} × {samples})"
+                ),
+            });
+        }
+        let mut ft = tubes[t].clone();
+        let scale = (rings * samples) as f64 / (fine_rings * fine_samples) as f64;
+        let s = &mut ft.settings;
+        s.rings = Some(fine_rings);
+        s.samples = Some(fine_samples);
+        s.stiffness = s.stiffness.map(|k| k * scale);
+        s.damping = s.damping.map(|c| c * scale);
+        s.mass = s.mass.map(|m| m * scale);
+        s.zones = None;
+        let mut fine = build_element(&ft)?;
+        fine.variant = Variant::Fine(t);
+        elements[t].variant = Variant::Coarse(elements.len());
+        elements.push(fine);
+    }
+    Ok(())
 }

@@ -2,6 +2,7 @@
 //! into a flesh element (`build_element`).
 
 use super::*;
+use crate::dynamics::spatial::RigidInertia;
 
 /// A link's tube before it becomes an element: where it is and how to sample it.
 #[derive(Clone)]
@@ -44,13 +45,21 @@ pub(super) fn orthogonal(a: &Vec3) -> Vec3 {
     (pick - a * a.dot(&pick)).normalize()
 }
 
-/// Decide a link's source, axis and extent.
-pub(super) fn plan_tube(
+/// What a link's flesh is fitted to: its collision geometry, points on its surface, its volume
+/// and where it came from.
+struct LinkSurface {
+    geometry: Geometry,
+    points: Vec<Vec3>,
+    volume: f64,
+    source: CoatSource,
+}
+
+/// The link's collision primitives; else its meshes that load; else the box of its inertia.
+fn link_surface(
     model: &Model,
     fi: usize,
-    s: LinkSettings,
     warnings: &mut Vec<String>,
-) -> Result<Tube, CoatError> {
+) -> Result<LinkSurface, CoatError> {
     let frame = &model.frames[fi];
     let link_err = |msg: String| CoatError::Link {
         link: frame.name.clone(),
@@ -117,69 +126,6 @@ pub(super) fn plan_tube(
             }
         }
     }
-    let inertia = frame.inertia;
-    if source.is_none() {
-        // The box with the link's mass and inertia, at its CoG along its principal axes.
-        let eig = inertia.inertia_com.symmetric_eigen();
-        let m = inertia.mass.max(1e-9);
-        let i = eig.eigenvalues;
-        let mut dims = Vec3::new(
-            (6.0 * (i[1] + i[2] - i[0]) / m).max(0.0).sqrt(),
-            (6.0 * (i[0] + i[2] - i[1]) / m).max(0.0).sqrt(),
-            (6.0 * (i[0] + i[1] - i[2]) / m).max(0.0).sqrt(),
-        );
-        // A point mass (zero tensor) gets the cube of water of its mass.
-        let cube = (m / 1000.0).cbrt();
-        for d in dims.iter_mut() {
-            *d = d.max(0.25 * cube);
-        }
-        if dims.max() < 1e-6 {
-            dims = Vec3::repeat(cube);
-        }
-        // Inertias inflated beyond any solid (placeholder values are common: the UR5's wrists
-        // have the inertia of a 0.5 m box of 1.2 kg, 9 kg/m³) do not describe the shape: keep
-        // the proportions, at the density of water.
-        let density = m / (dims.x * dims.y * dims.z);
-        if density < 100.0 {
-            dims *= (density / 1000.0).cbrt();
-            warnings.push(format!(
-                "link '{}': its inertia is that of a {:.2} m box at {density:.0} kg/m³, too light for \
-                 a solid: coated from a box of the same proportions at 1000 kg/m³ instead",
-                frame.name,
-                dims.max() * (1000.0 / density).cbrt()
-            ));
-        }
-        let mut rot: Mat3 = eig.eigenvectors;
-        if rot.determinant() < 0.0 {
-            rot.column_mut(2).neg_mut();
-        }
-        let pose = Pose::new(rot, inertia.com);
-        let solid = Solid::Box { size: dims };
-        geometry.add(&pose, &solid).map_err(link_err)?;
-        solid.surface_points(&pose, &mut points);
-        volume = dims.x * dims.y * dims.z;
-        source = Some(CoatSource::Inertia);
-    }
-    let source = source.unwrap();
-
-    // The main axis: joint to the joint of the child continuing the chain (heaviest subtree).
-    let children: Vec<usize> = (0..model.frames.len())
-        .filter(|&c| model.frames[c].parent == Some(fi))
-        .collect();
-    let subtree_mass = |root: usize| -> f64 {
-        let mut m = 0.0;
-        let mut st = vec![root];
-        while let Some(f) = st.pop() {
-            m += model.frames[f].inertia.mass;
-            st.extend((0..model.frames.len()).filter(|&c| model.frames[c].parent == Some(f)));
-        }
-        m
-    };
-    let continuation = children
-        .iter()
-        .copied()
-        .filter(|&c| subtree_mass(c) > 0.0)
-        .max_by(|&a, &b| subtree_mass(a).total_cmp(&subtree_mass(b)).then(b.cmp(&a)));
     // Several primitives usually overlap (a capsule made of a cylinder and two spheres): count
     // their union once.
     let primitives = model
@@ -187,18 +133,100 @@ pub(super) fn plan_tube(
         .iter()
         .filter(|c| c.frame == fi && matches!(c.shape, Shape::Primitive(_)))
         .count();
-    if source == CoatSource::Primitive && primitives > 1 {
+    if source == Some(CoatSource::Primitive) && primitives > 1 {
         let b = Aabb::of_points(&points);
         let pad = (b.max - b.min) * 0.02;
         volume = geometry.union_volume(&(b.min - pad), &(b.max + pad), 48);
     }
+    if let Some(source) = source {
+        return Ok(LinkSurface {
+            geometry,
+            points,
+            volume,
+            source,
+        });
+    }
+    let (pose, solid) = inertia_box(&frame.name, &frame.inertia, warnings);
+    geometry.add(&pose, &solid).map_err(link_err)?;
+    solid.surface_points(&pose, &mut points);
+    Ok(LinkSurface {
+        geometry,
+        points,
+        volume: match solid {
+            Solid::Box { size } => size.x * size.y * size.z,
+            _ => unreachable!(),
+        },
+        source: CoatSource::Inertia,
+    })
+}
+
+/// The box with the link's mass and inertia, at its CoG along its principal axes.
+fn inertia_box(link: &str, inertia: &RigidInertia, warnings: &mut Vec<String>) -> (Pose, Solid) {
+    // The box with the link's mass and inertia, at its CoG along its principal axes.
+    let eig = inertia.inertia_com.symmetric_eigen();
+    let m = inertia.mass.max(1e-9);
+    let i = eig.eigenvalues;
+    let mut dims = Vec3::new(
+        (6.0 * (i[1] + i[2] - i[0]) / m).max(0.0).sqrt(),
+        (6.0 * (i[0] + i[2] - i[1]) / m).max(0.0).sqrt(),
+        (6.0 * (i[0] + i[1] - i[2]) / m).max(0.0).sqrt(),
+    );
+    // A point mass (zero tensor) gets the cube of water of its mass.
+    let cube = (m / 1000.0).cbrt();
+    for d in dims.iter_mut() {
+        *d = d.max(0.25 * cube);
+    }
+    if dims.max() < 1e-6 {
+        dims = Vec3::repeat(cube);
+    }
+    // Inertias inflated beyond any solid (placeholder values are common: the UR5's wrists
+    // have the inertia of a 0.5 m box of 1.2 kg, 9 kg/m³) do not describe the shape: keep
+    // the proportions, at the density of water.
+    let density = m / (dims.x * dims.y * dims.z);
+    if density < 100.0 {
+        dims *= (density / 1000.0).cbrt();
+        warnings.push(format!(
+            "link '{}': its inertia is that of a {:.2} m box at {density:.0} kg/m³, too light for \
+             a solid: coated from a box of the same proportions at 1000 kg/m³ instead",
+            link,
+            dims.max() * (1000.0 / density).cbrt()
+        ));
+    }
+    let mut rot: Mat3 = eig.eigenvectors;
+    if rot.determinant() < 0.0 {
+        rot.column_mut(2).neg_mut();
+    }
+    (Pose::new(rot, inertia.com), Solid::Box { size: dims })
+}
+
+/// Decide a link's source, axis and extent.
+pub(super) fn plan_tube(
+    model: &Model,
+    fi: usize,
+    s: LinkSettings,
+    warnings: &mut Vec<String>,
+) -> Result<Tube, CoatError> {
+    let frame = &model.frames[fi];
+    let link_err = |msg: String| CoatError::Link {
+        link: frame.name.clone(),
+        msg,
+    };
+    let LinkSurface {
+        geometry,
+        points,
+        volume,
+        source,
+    } = link_surface(model, fi, warnings)?;
+    let inertia = frame.inertia;
+
     let centroid = points.iter().sum::<Vec3>() / points.len().max(1) as f64;
     let size = points
         .iter()
         .map(|p| (p - centroid).norm())
         .fold(0.0, f64::max)
         .max(1e-4);
-    let (origin, axis) = match continuation.map(|c| model.frames[c].joint_origin.trans) {
+    // The main axis: joint to the joint of the child continuing the chain (heaviest subtree).
+    let (origin, axis) = match continuation(model, fi).map(|c| model.frames[c].joint_origin.trans) {
         // The joint-to-joint line, when it is long enough and runs through the geometry.
         Some(d)
             if d.norm() > 0.25 * size && {
@@ -275,7 +303,28 @@ impl Tube {
     }
 }
 
-/// Sample a tube into an element.
+/// The child frame continuing the chain from frame `fi`: the one with the heaviest subtree.
+fn continuation(model: &Model, fi: usize) -> Option<usize> {
+    let children: Vec<usize> = (0..model.frames.len())
+        .filter(|&c| model.frames[c].parent == Some(fi))
+        .collect();
+    let subtree_mass = |root: usize| -> f64 {
+        let mut m = 0.0;
+        let mut st = vec![root];
+        while let Some(f) = st.pop() {
+            m += model.frames[f].inertia.mass;
+            st.extend((0..model.frames.len()).filter(|&c| model.frames[c].parent == Some(f)));
+        }
+        m
+    };
+    children
+        .iter()
+        .copied()
+        .filter(|&c| subtree_mass(c) > 0.0)
+        .max_by(|&a, &b| subtree_mass(a).total_cmp(&subtree_mass(b)).then(b.cmp(&a)))
+}
+
+/// Sample a tube into a flesh element: rings × samples rays cast outward onto its geometry.
 pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
     let s = &t.settings;
     let rings = s.rings.unwrap_or(DEFAULT_RINGS);
@@ -360,6 +409,36 @@ pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
             kappa: s.kappa.unwrap_or(-0.3),
         },
     };
+    let (zone_start, zone_index) = zones(t, rings, samples)?;
+    Ok(Element {
+        link: t.link.clone(),
+        frame: t.frame,
+        source: t.source,
+        rings,
+        samples,
+        offset: 0,
+        anchor: t.anchor,
+        axes,
+        rest,
+        ends,
+        spring: SpringParams {
+            stiffness,
+            damping,
+            mass,
+        },
+        mode,
+        zone_start,
+        zone_index,
+        collides: t.settings.collides.unwrap_or(true),
+        variant: crate::flesh::element::Variant::Only,
+    })
+}
+
+/// The element's zones as CSR: the default neighbourhoods, with the coating file's explicit
+/// lists in their place.
+fn zones(t: &Tube, rings: usize, samples: usize) -> Result<(Vec<u32>, Vec<u32>), CoatError> {
+    let s = &t.settings;
+    let n = rings * samples;
     let (mut zone_start, mut zone_index) =
         Element::default_zones(rings, samples, s.zone_size.unwrap_or(4));
     if let Some(zones) = &s.zones {
@@ -393,26 +472,5 @@ pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
         }
         zone_start.push(zone_index.len() as u32);
     }
-    Ok(Element {
-        link: t.link.clone(),
-        frame: t.frame,
-        source: t.source,
-        rings,
-        samples,
-        offset: 0,
-        anchor: t.anchor,
-        axes,
-        rest,
-        ends,
-        spring: SpringParams {
-            stiffness,
-            damping,
-            mass,
-        },
-        mode,
-        zone_start,
-        zone_index,
-        collides: t.settings.collides.unwrap_or(true),
-        variant: crate::flesh::element::Variant::Only,
-    })
+    Ok((zone_start, zone_index))
 }
