@@ -551,9 +551,14 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
             ),
         },
     ];
+    write_panels(&a.out, &panels)
+}
+
+/// Each panel's CSV, SVG and PNG, written whole or not at all, then its table.
+fn write_panels(out: &std::path::Path, panels: &[Panel]) -> Result<(), CliError> {
     let mut files: Vec<(String, String)> = Vec::new();
     let mut drawn = Vec::new();
-    for p in &panels {
+    for p in panels {
         let (cost, error, _) = p.columns;
         let (x, y) = p.axes;
         let chart = plot::Chart::of(p.title.clone(), x, y, p.points, p.front, p.default);
@@ -565,7 +570,7 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
             format!("{}.svg", p.name),
             plot::svg(&chart).map_err(|e| anyhow!(e))?,
         ));
-        drawn.push((format!("{}.png", p.name), plot::png(&chart, &a.out)?));
+        drawn.push((format!("{}.png", p.name), plot::png(&chart, out)?));
     }
     // Everything is computed: now the files, each written whole or not at all.
     let names: Vec<String> = files
@@ -573,12 +578,12 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
         .map(|f| f.0.clone())
         .chain(drawn.iter().map(|f| f.0.clone()))
         .collect();
-    plot::write_all(&a.out, &files, drawn)?;
-    for p in &panels {
+    plot::write_all(out, &files, drawn)?;
+    for p in panels {
         let (cost, _, shown) = p.columns;
         table(&p.heading, p.points, p.front, cost, shown);
     }
-    println!("wrote {} ({})", a.out.display(), names.join(", "));
+    println!("wrote {} ({})", out.display(), names.join(", "));
     Ok(())
 }
 

@@ -85,38 +85,7 @@ impl Io {
         changes: Sender<(String, ParameterValue)>,
         pending: &Receiver<(String, ParameterValue)>,
     ) -> Result<Io, NodeError> {
-        let record_str = record_path.to_string();
-        let mut node = context
-            .new_node(
-                NodeName::new(&params.namespace, &params.node_name)
-                    .map_err(|e| NodeError::Setup(format!("node name/namespace: {e:?}")))?,
-                NodeOptions::new()
-                    .enable_rosout(true)
-                    .declare_parameter("rate_hz", ParameterValue::Double(1.0 / dt))
-                    .declare_parameter(
-                        "publish_rate_hz",
-                        ParameterValue::Double(params.publish_rate_hz),
-                    )
-                    .declare_parameter("skin_rate_hz", ParameterValue::Double(params.skin_rate_hz))
-                    .declare_parameter(
-                        "realtime_factor",
-                        ParameterValue::Double(params.realtime_factor),
-                    )
-                    .declare_parameter(
-                        "command_timeout_s",
-                        ParameterValue::Double(params.command_timeout_s),
-                    )
-                    .declare_parameter("gravity", ParameterValue::DoubleArray(gravity.to_vec()))
-                    .declare_parameter("record_path", ParameterValue::String(record_str.clone()))
-                    .parameter_validator(Box::new(move |n, v| check_parameter(n, v, &record_str)))
-                    .parameter_set_action(Box::new(move |name, value| {
-                        // The physics loop applies it between steps.
-                        changes
-                            .send((name.to_string(), value.clone()))
-                            .map_err(|_| "the node is stopping".to_string())
-                    })),
-            )
-            .map_err(|e| dds("ROS 2 node")(format!("{e:?}")))?;
+        let mut node = ros_node(context, params, dt, gravity, record_path, changes)?;
         let _ = node.set_parameter("use_sim_time", ParameterValue::Boolean(params.use_sim_time));
         // ros2-client runs the set action for the declared values too: those are in force.
         while pending.try_recv().is_ok() {}
@@ -259,4 +228,48 @@ fn take_all<M: 'static + serde::de::DeserializeOwned>(
             }
         }
     }
+}
+
+/// The ROS 2 node with its parameters declared; a parameter set is checked, then sent on
+/// `changes` for the physics loop to apply between steps.
+fn ros_node(
+    context: &Context,
+    params: &Params,
+    dt: f64,
+    gravity: [f64; 3],
+    record_path: &str,
+    changes: Sender<(String, ParameterValue)>,
+) -> Result<Node, NodeError> {
+    let record_str = record_path.to_string();
+    context
+        .new_node(
+            NodeName::new(&params.namespace, &params.node_name)
+                .map_err(|e| NodeError::Setup(format!("node name/namespace: {e:?}")))?,
+            NodeOptions::new()
+                .enable_rosout(true)
+                .declare_parameter("rate_hz", ParameterValue::Double(1.0 / dt))
+                .declare_parameter(
+                    "publish_rate_hz",
+                    ParameterValue::Double(params.publish_rate_hz),
+                )
+                .declare_parameter("skin_rate_hz", ParameterValue::Double(params.skin_rate_hz))
+                .declare_parameter(
+                    "realtime_factor",
+                    ParameterValue::Double(params.realtime_factor),
+                )
+                .declare_parameter(
+                    "command_timeout_s",
+                    ParameterValue::Double(params.command_timeout_s),
+                )
+                .declare_parameter("gravity", ParameterValue::DoubleArray(gravity.to_vec()))
+                .declare_parameter("record_path", ParameterValue::String(record_str.clone()))
+                .parameter_validator(Box::new(move |n, v| check_parameter(n, v, &record_str)))
+                .parameter_set_action(Box::new(move |name, value| {
+                    // The physics loop applies it between steps.
+                    changes
+                        .send((name.to_string(), value.clone()))
+                        .map_err(|_| "the node is stopping".to_string())
+                })),
+        )
+        .map_err(|e| dds("ROS 2 node")(format!("{e:?}")))
 }
