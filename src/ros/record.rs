@@ -181,23 +181,20 @@ impl Recorder {
     }
 }
 
+/// What a [`Sink`] write returns.
+pub type Written = Result<(), RecordError>;
+
 /// Where messages are recorded: a [`Recorder`] itself, or a [`RecordSender`] to one that writes
 /// on its own thread.
 pub trait Sink {
     /// `msg` on `ch`, logged at `log_ns` (receive or publish time; sim time in replay).
-    fn write<T: Serialize>(&mut self, ch: Channel, log_ns: u64, msg: &T)
-        -> Result<(), RecordError>;
+    fn write<T: Serialize>(&mut self, ch: Channel, log_ns: u64, msg: &T) -> Written;
     /// Already-encoded CDR bytes on `ch` (a received message, as it came).
     fn write_raw(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Result<(), RecordError>;
 }
 
 impl Sink for Recorder {
-    fn write<T: Serialize>(
-        &mut self,
-        ch: Channel,
-        log_ns: u64,
-        msg: &T,
-    ) -> Result<(), RecordError> {
+    fn write<T: Serialize>(&mut self, ch: Channel, log_ns: u64, msg: &T) -> Written {
         // The scratch buffer is lent out while write_bytes borrows self (no allocation).
         let mut buf = std::mem::take(&mut self.buf);
         let r = to_cdr(msg, &mut buf)
@@ -272,12 +269,7 @@ impl RecorderThread {
 }
 
 impl Sink for RecordSender {
-    fn write<T: Serialize>(
-        &mut self,
-        ch: Channel,
-        log_ns: u64,
-        msg: &T,
-    ) -> Result<(), RecordError> {
+    fn write<T: Serialize>(&mut self, ch: Channel, log_ns: u64, msg: &T) -> Written {
         let mut buf = Vec::new();
         to_cdr(msg, &mut buf).map_err(|m| RecordError::Message {
             path: self.path.clone(),

@@ -76,17 +76,12 @@ impl Io {
     /// The node (named and namespaced as `params` say) with its parameters declared (their
     /// changes go to `changes`, for the physics loop), its parameter services spinning on a
     /// thread of their own, and its topics.
+    /// The node's publishers and subscriptions on `node`; `pending` holds the parameter sets
+    /// of the declared values, which are in force already.
     pub(super) fn new(
-        context: &Context,
-        params: &Params,
-        dt: f64,
-        gravity: [f64; 3],
-        record_path: &str,
-        changes: Sender<(String, ParameterValue)>,
+        mut node: Node,
         pending: &Receiver<(String, ParameterValue)>,
     ) -> Result<Io, NodeError> {
-        let mut node = ros_node(context, params, dt, gravity, record_path, changes)?;
-        let _ = node.set_parameter("use_sim_time", ParameterValue::Boolean(params.use_sim_time));
         // ros2-client runs the set action for the declared values too: those are in force.
         while pending.try_recv().is_ok() {}
         // The parameter services (ros2 param list/get/set) run on the node's spinner.
@@ -232,7 +227,7 @@ fn take_all<M: 'static + serde::de::DeserializeOwned>(
 
 /// The ROS 2 node with its parameters declared; a parameter set is checked, then sent on
 /// `changes` for the physics loop to apply between steps.
-fn ros_node(
+pub(super) fn ros_node(
     context: &Context,
     params: &Params,
     dt: f64,
@@ -241,7 +236,7 @@ fn ros_node(
     changes: Sender<(String, ParameterValue)>,
 ) -> Result<Node, NodeError> {
     let record_str = record_path.to_string();
-    context
+    let node = context
         .new_node(
             NodeName::new(&params.namespace, &params.node_name)
                 .map_err(|e| NodeError::Setup(format!("node name/namespace: {e:?}")))?,
@@ -271,5 +266,7 @@ fn ros_node(
                         .map_err(|_| "the node is stopping".to_string())
                 })),
         )
-        .map_err(|e| dds("ROS 2 node")(format!("{e:?}")))
+        .map_err(|e| dds("ROS 2 node")(format!("{e:?}")))?;
+    let _ = node.set_parameter("use_sim_time", ParameterValue::Boolean(params.use_sim_time));
+    Ok(node)
 }

@@ -149,15 +149,15 @@ impl SimNode {
             .as_ref()
             .map(|p| p.display().to_string())
             .unwrap_or_default();
-        let io = Io::new(
+        let node = io::ros_node(
             &context,
             &params,
             world.options.dt,
             [gravity.x, gravity.y, gravity.z],
             &record_str,
             changes,
-            &parameter_changes,
         )?;
+        let io = Io::new(node, &parameter_changes)?;
         // Fixed joints once, for late joiners too (transient local).
         let _ = io.tf_static.publish(outputs::static_transforms(&world));
         let recording = record.as_deref().map(NodeRecording::create).transpose()?;
