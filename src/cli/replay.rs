@@ -6,6 +6,7 @@ use super::{runtime_error, warn_all, CliError};
 use crate::ros::outputs::RecordedOutputs;
 use crate::ros::record::{Qos, Recorder, Sink};
 use crate::ros::session::{Input, InputTopic, Session};
+use crate::ros::Rejected;
 use anyhow::{anyhow, Context};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -176,7 +177,9 @@ pub fn run(a: ReplayArgs) -> Result<(), CliError> {
             let i = &inputs[next_in];
             rec.write_raw(in_channels[i.topic as usize], i.log_ns, &i.data)
                 .map_err(anyhow::Error::from)?;
-            let r = Input::from_cdr(i.topic, &i.data).and_then(|m| session.apply(&m, &mut warn));
+            let r = Input::from_cdr(i.topic, &i.data)
+                .map_err(Rejected::from)
+                .and_then(|m| session.apply(&m, &mut warn));
             match r {
                 Ok(()) => applied += 1,
                 Err(e) => {

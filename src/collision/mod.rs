@@ -119,7 +119,7 @@ impl Geometry {
     }
 
     /// Add a solid placed at `origin` in the link frame. Errors for degenerate meshes.
-    pub fn add(&mut self, origin: &Pose, solid: &Solid) -> Result<(), String> {
+    pub fn add(&mut self, origin: &Pose, solid: &Solid) -> Result<(), ShapeError> {
         let (shape, pose) = parry_shape(solid, origin)?;
         self.shapes.push((pose, shape));
         Ok(())
@@ -174,6 +174,16 @@ impl Default for Geometry {
     }
 }
 
+/// Why a solid has no collision shape.
+#[derive(Debug, thiserror::Error)]
+pub enum ShapeError {
+    #[error("the plane's normal is zero")]
+    ZeroNormal,
+    /// parry's reason (its Debug form, as before: e.g. `EmptyIndices`).
+    #[error("{0:?}")]
+    Mesh(parry3d_f64::shape::TriMeshBuilderError),
+}
+
 /// A closed triangle mesh (an element's envelope, placed in the world) for segment tests.
 pub struct Envelope {
     mesh: TriMesh,
@@ -181,10 +191,10 @@ pub struct Envelope {
 }
 
 impl Envelope {
-    pub fn new(vertices: &[Vec3], triangles: &[[u32; 3]]) -> Result<Self, String> {
+    pub fn new(vertices: &[Vec3], triangles: &[[u32; 3]]) -> Result<Self, ShapeError> {
         let aabb = Aabb::of_points(vertices);
         let v: Vec<PVec> = vertices.iter().map(to_parry).collect();
-        let mesh = TriMesh::new(v, triangles.to_vec()).map_err(|e| format!("{e:?}"))?;
+        let mesh = TriMesh::new(v, triangles.to_vec()).map_err(ShapeError::Mesh)?;
         Ok(Self { mesh, aabb })
     }
 
@@ -315,7 +325,7 @@ impl Solid {
 
 /// The parry shape of a solid placed at `pose`, and the pose parry needs (its cylinders run
 /// along y, URDF's along z).
-fn parry_shape(solid: &Solid, pose: &Pose) -> Result<(SharedShape, PPose), String> {
+fn parry_shape(solid: &Solid, pose: &Pose) -> Result<(SharedShape, PPose), ShapeError> {
     let mut at = *pose;
     let shape = match solid {
         Solid::Sphere { radius } => SharedShape::ball(*radius),
@@ -330,9 +340,7 @@ fn parry_shape(solid: &Solid, pose: &Pose) -> Result<(SharedShape, PPose), Strin
             SharedShape::cone(0.5 * length, *radius)
         }
         Solid::HalfSpace { normal } => {
-            let n = normal
-                .try_normalize(1e-12)
-                .ok_or("the plane's normal is zero")?;
+            let n = normal.try_normalize(1e-12).ok_or(ShapeError::ZeroNormal)?;
             SharedShape::halfspace(to_parry(&n))
         }
         Solid::Mesh {
@@ -340,7 +348,7 @@ fn parry_shape(solid: &Solid, pose: &Pose) -> Result<(SharedShape, PPose), Strin
             triangles,
         } => {
             let v: Vec<PVec> = vertices.iter().map(to_parry).collect();
-            SharedShape::new(TriMesh::new(v, triangles.clone()).map_err(|e| format!("{e:?}"))?)
+            SharedShape::new(TriMesh::new(v, triangles.clone()).map_err(ShapeError::Mesh)?)
         }
     };
     Ok((shape, pose_to_parry(&at)))
@@ -372,7 +380,7 @@ impl Obstacle {
         }
     }
 
-    pub fn new(shape: &Solid, pose: &Pose) -> Result<Self, String> {
+    pub fn new(shape: &Solid, pose: &Pose) -> Result<Self, ShapeError> {
         let (s, pp) = parry_shape(shape, pose)?;
         let mut o = Self {
             shape: s,

@@ -213,7 +213,9 @@ impl Element {
     }
 
     /// The envelope at rest (link frame), for the narrow phase.
-    pub fn rest_envelope(&self) -> Result<crate::collision::Envelope, String> {
+    pub fn rest_envelope(
+        &self,
+    ) -> Result<crate::collision::Envelope, crate::collision::ShapeError> {
         let n = self.cylinders() as u32 + 2;
         let v: Vec<Vec3> = (0..n).map(|i| self.rest_vertex(i)).collect();
         crate::collision::Envelope::new(&v, &self.envelope_triangles())

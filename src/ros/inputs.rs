@@ -11,6 +11,7 @@
 //! - a value beyond the URDF's effort limit: clamped to the limit (a warning names the joint).
 
 use super::msg::{Float64MultiArray, JointState};
+use super::Rejected;
 use crate::sim::world::World;
 
 /// Where each commandable joint lives: (body, velocity index, effort limit, its name as
@@ -68,12 +69,12 @@ impl Commands {
         pairs: &[(usize, f64)],
         what: &str,
         warn: &mut dyn FnMut(String),
-    ) -> Result<(), String> {
+    ) -> Result<(), Rejected> {
         if let Some((j, x)) = pairs.iter().find(|(_, x)| !x.is_finite()) {
-            return Err(format!(
+            return Err(Rejected(format!(
                 "{what}: joint '{}' has effort {x}: rejected",
                 self.joints[*j].name
-            ));
+            )));
         }
         for &(j, x) in pairs {
             let jt = &self.joints[j];
@@ -100,14 +101,14 @@ impl Commands {
         t: f64,
         m: &JointState,
         warn: &mut dyn FnMut(String),
-    ) -> Result<(), String> {
+    ) -> Result<(), Rejected> {
         let what = "/joint_commands";
         if m.effort.len() != m.name.len() {
-            return Err(format!(
+            return Err(Rejected(format!(
                 "{what}: {} names but {} efforts: rejected",
                 m.name.len(),
                 m.effort.len()
-            ));
+            )));
         }
         let mut pairs = Vec::with_capacity(m.name.len());
         for (n, x) in m.name.iter().zip(&m.effort) {
@@ -137,15 +138,15 @@ impl Commands {
         t: f64,
         m: &Float64MultiArray,
         warn: &mut dyn FnMut(String),
-    ) -> Result<(), String> {
+    ) -> Result<(), Rejected> {
         let what = "/effort_controller/commands";
         if m.data.len() != self.joints.len() {
-            return Err(format!(
+            return Err(Rejected(format!(
                 "{what}: {} values for {} joints: rejected (ros2_control's effort controller \
                  drops these too)",
                 m.data.len(),
                 self.joints.len()
-            ));
+            )));
         }
         let pairs: Vec<(usize, f64)> = m.data.iter().copied().enumerate().collect();
         self.set(t, &pairs, what, warn)

@@ -324,36 +324,41 @@ impl CollisionObject {
     pub const MOVE: u8 = 3;
 }
 
+/// A message that would not encode, or bytes that are not a message of the type.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct CdrError(pub String);
+
 /// CDR of a message as ROS 2 puts it on the wire and rosbag2 in a recording: the 4-byte
 /// encapsulation header (CDR, little endian), then the body, aligned from after the header.
-pub fn to_cdr<T: Serialize>(msg: &T, out: &mut Vec<u8>) -> Result<(), String> {
+pub fn to_cdr<T: Serialize>(msg: &T, out: &mut Vec<u8>) -> Result<(), CdrError> {
     out.clear();
     out.extend_from_slice(&[0, 1, 0, 0]);
     cdr_encoding::to_writer::<T, byteorder::LittleEndian, _>(&mut *out, msg)
-        .map_err(|e| format!("CDR encoding failed: {e}"))
+        .map_err(|e| CdrError(format!("CDR encoding failed: {e}")))
 }
 
 /// A message from its CDR bytes (encapsulation header first); a clear error for garbage.
-pub fn from_cdr<T: for<'de> Deserialize<'de>>(bytes: &[u8]) -> Result<T, String> {
+pub fn from_cdr<T: for<'de> Deserialize<'de>>(bytes: &[u8]) -> Result<T, CdrError> {
     if bytes.len() < 4 {
-        return Err(format!(
+        return Err(CdrError(format!(
             "{} bytes: shorter than the 4-byte CDR header",
             bytes.len()
-        ));
+        )));
     }
     let body = &bytes[4..];
     let r = match bytes[..2] {
         [0, 1] => cdr_encoding::from_bytes::<T, byteorder::LittleEndian>(body),
         [0, 0] => cdr_encoding::from_bytes::<T, byteorder::BigEndian>(body),
         _ => {
-            return Err(format!(
+            return Err(CdrError(format!(
                 "encapsulation {:02x} {:02x} is not plain CDR",
                 bytes[0], bytes[1]
-            ))
+            )))
         }
     };
     r.map(|(m, _)| m)
-        .map_err(|e| format!("bad CDR payload ({} bytes): {e}", bytes.len()))
+        .map_err(|e| CdrError(format!("bad CDR payload ({} bytes): {e}", bytes.len())))
 }
 
 #[cfg(test)]

@@ -23,6 +23,7 @@
 //! warning naming the object id; the world is left as it was.
 
 use super::msg::{self, CollisionObject, SolidPrimitive};
+use super::Rejected;
 use crate::collision::{Obstacle, Solid};
 use crate::dynamics::spatial::{Pose, Vec3};
 use crate::sim::world::{ObstaclePath, World};
@@ -219,10 +220,10 @@ impl CollisionObjects {
         world: &mut World,
         m: &CollisionObject,
         warn: &mut dyn FnMut(String),
-    ) -> Result<(), String> {
+    ) -> Result<(), Rejected> {
         let name = format!("/collision_object '{}'", m.id);
         self.apply_inner(world, m, &name, warn)
-            .map_err(|e| format!("{name}: {e}: rejected"))
+            .map_err(|e| Rejected(format!("{name}: {e}: rejected")))
     }
 
     fn apply_inner(
@@ -519,7 +520,7 @@ mod tests {
         let r = object("ghost", "", CollisionObject::REMOVE, at(0.0, 0.0, 0.0));
         cases.push((r, "no such object"));
         for (m, why) in &cases {
-            let e = objs.apply(&mut w, m, &mut quiet()).unwrap_err();
+            let e = objs.apply(&mut w, m, &mut quiet()).unwrap_err().0;
             assert!(
                 e.contains(&format!("'{}'", m.id)) && e.contains(why) && e.ends_with("rejected"),
                 "{e} (wanted {why})"

@@ -190,7 +190,7 @@ pub trait Sink {
     /// `msg` on `ch`, logged at `log_ns` (receive or publish time; sim time in replay).
     fn write<T: Serialize>(&mut self, ch: Channel, log_ns: u64, msg: &T) -> Written;
     /// Already-encoded CDR bytes on `ch` (a received message, as it came).
-    fn write_raw(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Result<(), RecordError>;
+    fn write_raw(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Written;
 }
 
 impl Sink for Recorder {
@@ -201,13 +201,13 @@ impl Sink for Recorder {
             .map_err(|m| RecordError::Message {
                 path: self.path.clone(),
                 topic: self.channels[ch.0].0.clone(),
-                msg: m,
+                msg: m.0,
             })
             .and_then(|()| self.write_bytes(ch, log_ns, &buf));
         self.buf = buf;
         r
     }
-    fn write_raw(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Result<(), RecordError> {
+    fn write_raw(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Written {
         self.write_bytes(ch, log_ns, data)
     }
 }
@@ -274,11 +274,11 @@ impl Sink for RecordSender {
         to_cdr(msg, &mut buf).map_err(|m| RecordError::Message {
             path: self.path.clone(),
             topic: format!("channel {}", ch.1),
-            msg: m,
+            msg: m.0,
         })?;
         self.send(ch, log_ns, buf)
     }
-    fn write_raw(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Result<(), RecordError> {
+    fn write_raw(&mut self, ch: Channel, log_ns: u64, data: &[u8]) -> Written {
         self.send(ch, log_ns, data.to_vec())
     }
 }

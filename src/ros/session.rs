@@ -3,8 +3,9 @@
 //! on output times. Replay's bit-for-bit promise rests on these three sharing this code.
 
 use super::inputs::Commands;
-use super::msg::{from_cdr, CollisionObject, Float64MultiArray, JointState};
+use super::msg::{from_cdr, CdrError, CollisionObject, Float64MultiArray, JointState};
 use super::objects::CollisionObjects;
+use super::Rejected;
 use crate::sim::world::{Diverged, World};
 
 /// The topics a session takes input from (the recorder's input channels, in this order).
@@ -56,7 +57,7 @@ pub enum Input {
 
 impl Input {
     /// Decodes a CDR payload of `topic`.
-    pub fn from_cdr(topic: InputTopic, data: &[u8]) -> Result<Input, String> {
+    pub fn from_cdr(topic: InputTopic, data: &[u8]) -> Result<Input, CdrError> {
         Ok(match topic {
             InputTopic::JointCommands => Input::JointCommands(from_cdr(data)?),
             InputTopic::EffortCommands => Input::EffortCommands(from_cdr(data)?),
@@ -106,7 +107,7 @@ impl Session {
     }
 
     /// One input, at the world's time: `Err` says why it was rejected (the world unchanged).
-    pub fn apply(&mut self, input: &Input, warn: &mut dyn FnMut(String)) -> Result<(), String> {
+    pub fn apply(&mut self, input: &Input, warn: &mut dyn FnMut(String)) -> Result<(), Rejected> {
         let t = self.world.t;
         match input {
             Input::JointCommands(m) => self.commands.joint_state(t, m, warn),

@@ -141,7 +141,7 @@ fn for_each_cdr(
     f: &mut dyn FnMut(&[u8]),
 ) -> Result<(), CliError> {
     use crate::ros::msg::to_cdr;
-    let e = |e: String| anyhow::anyhow!(e);
+    let e = |e: crate::ros::msg::CdrError| anyhow::anyhow!(e);
     to_cdr(&s.clock, buf).map_err(e)?;
     f(buf);
     to_cdr(&s.joint_states, buf).map_err(e)?;

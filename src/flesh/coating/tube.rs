@@ -81,7 +81,9 @@ fn link_surface(
             ));
             continue;
         }
-        geometry.add(&c.origin, part).map_err(link_err)?;
+        geometry
+            .add(&c.origin, part)
+            .map_err(|e| link_err(e.to_string()))?;
         part.surface_points(&c.origin, &mut points);
         volume += part.volume();
         source = Some(CoatSource::Primitive);
@@ -147,7 +149,9 @@ fn link_surface(
         });
     }
     let (pose, solid) = inertia_box(&frame.name, &frame.inertia, warnings);
-    geometry.add(&pose, &solid).map_err(link_err)?;
+    geometry
+        .add(&pose, &solid)
+        .map_err(|e| link_err(e.to_string()))?;
     solid.surface_points(&pose, &mut points);
     Ok(LinkSurface {
         geometry,

@@ -285,7 +285,7 @@ impl SimNode {
             let warned = &mut self.warned;
             let mut warn = |m: String| throttled(warned, m);
             if let Err(e) = self.session.apply(&m, &mut warn) {
-                warn(e);
+                warn(e.0);
             }
         }
         Ok(())

@@ -41,7 +41,11 @@ impl Default for Params {
 
 /// Parses `--ros-args` (`-p name:=value`, `-r __node:=x`, `-r __ns:=/y`, `--param`,
 /// `--remap`); unknown parameters and malformed arguments are errors naming them.
-pub fn parse_ros_args(args: &[String]) -> Result<Params, String> {
+pub fn parse_ros_args(args: &[String]) -> Result<Params, super::NodeError> {
+    parse_args(args).map_err(super::NodeError::Setup)
+}
+
+fn parse_args(args: &[String]) -> Result<Params, String> {
     let mut p = Params::default();
     let mut it = args.iter();
     while let Some(a) = it.next() {

@@ -44,7 +44,9 @@ impl NodeRecording {
 
     /// A received input, as received, at `ns`.
     pub(super) fn input(&mut self, ns: u64, m: &Input) -> Result<(), NodeError> {
-        let to = |e: String| NodeError::Setup(format!("encoding an input to record it: {e}"));
+        let to = |e: crate::ros::msg::CdrError| {
+            NodeError::Setup(format!("encoding an input to record it: {e}"))
+        };
         let ch = self.inputs[m.topic() as usize];
         match m {
             Input::JointCommands(m) => crate::ros::msg::to_cdr(m, &mut self.buf).map_err(to)?,

@@ -52,7 +52,7 @@ impl World {
                 solid: Obstacle::new(&shape, &pose).map_err(|e| SceneError {
                     file: scene.origin.clone(),
                     key: format!("obstacle[{i}] ('{}')", o.name),
-                    msg: e,
+                    msg: e.to_string(),
                 })?,
                 path: ObstaclePath {
                     velocity: Vec3::from(o.velocity),
@@ -458,7 +458,10 @@ impl BodyShape {
             envelope: els.iter().map(|e| e.envelope_triangles()).collect(),
             rest_envelope: els
                 .iter()
-                .map(|e| e.rest_envelope().map_err(|m| (e.link.clone(), m)))
+                .map(|e| {
+                    e.rest_envelope()
+                        .map_err(|m| (e.link.clone(), m.to_string()))
+                })
                 .collect::<Result<Vec<_>, _>>()?,
             rest_springs: els
                 .iter()
