@@ -141,7 +141,9 @@ impl World {
             // again); the force comes from this contact's geometry either way, so that it is a
             // function of where the links are, not of the order contacts were found in.
             if !locked {
-                self.bodies[b1].deform(e1, i, new_len, rate_p);
+                let b = &mut self.bodies[b1];
+                let el = &b.model.flesh.elements[e1];
+                b.now.deform(el, i, new_len, rate_p, &mut b.work);
             }
             // The facet's unit normal, turned towards P's body (its sign does not matter to
             // the corners' move below: `need` and `denom` both change sign with it).
@@ -226,41 +228,36 @@ impl World {
                     }
                     let d = s * bary[j] / k2;
                     let new = (el.rest[cj] + d).max(0.0);
-                    body.now.state.flesh.length[g] = new;
-                    body.now.state.flesh.rate[g] = rates[j];
-                    body.now.locked[g] = true;
-                    let r = el.offset..el.offset + el.cylinders();
-                    let since = new - body.now.prev_len[g];
-                    el.propagate(
-                        cj,
-                        since,
-                        &mut body.now.state.flesh.length[r.clone()],
-                        &body.now.locked[r],
-                        &mut body.work,
-                    );
+                    body.now.deform(el, cj, new, rates[j], &mut body.work);
                 }
             }
         }
     }
 }
 
-impl Robot {
-    /// Cylinder `i` of element `e` put at length `len`, moving at `rate`, and locked for this
+impl BodyState {
+    /// Cylinder `i` of element `el` put at length `len`, moving at `rate`, and locked for this
     /// step; its change since the previous step propagates through the element's zone.
-    fn deform(&mut self, e: usize, i: usize, len: f64, rate: f64) {
-        let el = &self.model.flesh.elements[e];
+    pub(super) fn deform(
+        &mut self,
+        el: &crate::flesh::Element,
+        i: usize,
+        len: f64,
+        rate: f64,
+        work: &mut Vec<f64>,
+    ) {
         let g = el.offset + i;
-        self.now.state.flesh.length[g] = len;
-        self.now.state.flesh.rate[g] = rate;
-        self.now.locked[g] = true;
+        self.state.flesh.length[g] = len;
+        self.state.flesh.rate[g] = rate;
+        self.locked[g] = true;
         let r = el.offset..el.offset + el.cylinders();
-        let since = len - self.now.prev_len[g];
+        let since = len - self.prev_len[g];
         el.propagate(
             i,
             since,
-            &mut self.now.state.flesh.length[r.clone()],
-            &self.now.locked[r],
-            &mut self.work,
+            &mut self.state.flesh.length[r.clone()],
+            &self.locked[r],
+            work,
         );
     }
 }

@@ -185,7 +185,6 @@ impl World {
         let vel = b.aux.vel[body_idx];
         let rot_w = b.aux.pose_world[body_idx].rot;
         let v_anchor_b = vel.v + vel.w.cross(&anchor_b) - rot_w.transpose() * v_obs;
-        let range = e.offset..e.offset + e.cylinders();
         // A bounded obstacle: only the springs whose rest boxes meet its box (a query of the
         // element's spring tree in its link frame); a half-space: all of them.
         match o.aabb {
@@ -225,15 +224,10 @@ impl World {
             // The shape: a spring deformed this step (by another obstacle) is not deformed
             // again. The force below comes from each contact's own depth either way.
             if !b.now.locked[g] {
-                b.now.state.flesh.length[g] = new_len;
-                let axis_b = frame.placement.rot * e.axes[i];
                 // Held on the obstacle's surface, the spring shortens as fast as its anchor
                 // moves towards it.
-                b.now.state.flesh.rate[g] = -v_anchor_b.dot(&axis_b);
-                b.now.locked[g] = true;
-                let lens = &mut b.now.state.flesh.length[range.clone()];
-                let locked = &b.now.locked[range.clone()];
-                e.propagate(i, new_len - b.now.prev_len[g], lens, locked, &mut b.work);
+                let rate = -v_anchor_b.dot(&(frame.placement.rot * e.axes[i]));
+                b.now.deform(e, i, new_len, rate, &mut b.work);
             }
             self.contacts.push(Contact {
                 body: bi,
