@@ -143,7 +143,8 @@ impl World {
             if !locked {
                 let b = &mut self.bodies[b1];
                 let el = &b.model.flesh.elements[e1];
-                b.now.deform(el, i, new_len, rate_p, &mut b.work);
+                b.now
+                    .deform(el, i, new_len, rate_p, &mut b.scratch.propagate);
             }
             // The facet's unit normal, turned towards P's body (its sign does not matter to
             // the corners' move below: `need` and `denom` both change sign with it).
@@ -228,7 +229,8 @@ impl World {
                     }
                     let d = s * bary[j] / k2;
                     let new = (el.rest[cj] + d).max(0.0);
-                    body.now.deform(el, cj, new, rates[j], &mut body.work);
+                    body.now
+                        .deform(el, cj, new, rates[j], &mut body.scratch.propagate);
                 }
             }
         }

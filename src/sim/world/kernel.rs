@@ -58,12 +58,17 @@ impl World {
                 let approach = -(point_velocity(b, cj.element, &kp) - v_obs).dot(&cj.normal);
                 if let (Some(bi), true) = (frame, approach > 0.0) {
                     let e_rest = self.options.restitution;
-                    let (model, state, imp) = (&b.model, &mut b.now.state, &mut b.impulses);
+                    let (model, state, imp) = (&b.model, &mut b.now.state, &mut b.scratch.impulses);
                     let (dv, delta) = imp.point_response(model, &state.q, bi, &kp, &cj.normal);
                     if delta > 0.0 {
                         let j = (1.0 + e_rest) * approach / delta;
                         state.v.axpy(j, dv, 1.0);
-                        forward_kinematics(&b.model, &b.now.state.q, &b.now.state.v, &mut b.aux);
+                        forward_kinematics(
+                            &b.model,
+                            &b.now.state.q,
+                            &b.now.state.v,
+                            &mut b.scratch.kinematics,
+                        );
                         self.stats.kernel_impulses += 1;
                     }
                 }
@@ -108,25 +113,33 @@ impl World {
                 // One body: both sides through the same articulated body.
                 let b = &mut self.bodies[b1];
                 let (dv, delta) =
-                    b.impulses
+                    b.scratch
+                        .impulses
                         .pair_response(&b.model, &b.now.state.q, k1, k2, &kp, &axis);
                 if delta > 0.0 {
                     let j = (1.0 + self.options.restitution) * approach / delta;
                     b.now.state.v.axpy(j, dv, 1.0);
-                    forward_kinematics(&b.model, &b.now.state.q, &b.now.state.v, &mut b.aux);
+                    forward_kinematics(
+                        &b.model,
+                        &b.now.state.q,
+                        &b.now.state.v,
+                        &mut b.scratch.kinematics,
+                    );
                     self.stats.kernel_impulses += 1;
                 }
                 continue;
             }
             let d1 = {
                 let b = &mut self.bodies[b1];
-                b.impulses
+                b.scratch
+                    .impulses
                     .point_response(&b.model, &b.now.state.q, k1, &kp, &(-axis))
                     .1
             };
             let d2 = {
                 let b = &mut self.bodies[b2];
-                b.impulses
+                b.scratch
+                    .impulses
                     .point_response(&b.model, &b.now.state.q, k2, &kp, &axis)
                     .1
             };
@@ -136,9 +149,14 @@ impl World {
                 let j = (1.0 + self.options.restitution) * approach / delta;
                 for bi in [b1, b2] {
                     let b = &mut self.bodies[bi];
-                    let dv = b.impulses.last_response();
+                    let dv = b.scratch.impulses.last_response();
                     b.now.state.v.axpy(j, dv, 1.0);
-                    forward_kinematics(&b.model, &b.now.state.q, &b.now.state.v, &mut b.aux);
+                    forward_kinematics(
+                        &b.model,
+                        &b.now.state.q,
+                        &b.now.state.v,
+                        &mut b.scratch.kinematics,
+                    );
                 }
                 self.stats.kernel_impulses += 1;
             }

@@ -110,7 +110,7 @@ impl World {
             let mut cylinders = 0;
             for (k, e) in b.model.flesh.elements.iter().enumerate() {
                 let r = e.offset..e.offset + e.cylinders();
-                b.resting[k] = false;
+                b.scratch.resting[k] = false;
                 if b.active[k] {
                     cylinders += e.cylinders() as u64;
                 }
@@ -131,7 +131,7 @@ impl World {
                     if still == e.cylinders() && !b.now.touched[k] {
                         b.now.awake[k] = false;
                     } else {
-                        b.resting[k] = still > 0;
+                        b.scratch.resting[k] = still > 0;
                     }
                 }
                 if b.now.awake[k] {
@@ -151,7 +151,7 @@ impl World {
                     &[],
                     dt,
                     &b.now.awake,
-                    &b.resting,
+                    &b.scratch.resting,
                 );
                 self.stats.cylinder_updates += updated;
                 self.stats.cylinder_updates_asleep += cylinders.saturating_sub(updated);

@@ -109,22 +109,30 @@ pub struct Robot {
     pub forces: Vec<TimedForce>,
     stepper: Stepper,
     free: FreeUpdate,
-    aux: Scratch,
-    impulses: Impulses,
-    work: Vec<f64>,
+    scratch: BodyScratch,
     /// Fixed contact geometry of each element (link frame).
     shape: BodyShape,
-    /// Per element, its link's world pose when the step began.
-    start_pose: Vec<Pose>,
-    /// Per element, this step: some of its cylinders sleep (exactly at rest, not in contact)
-    /// and are skipped by the free update.
-    resting: Vec<bool>,
     /// Per element: in use (one of each automatic-resolution pair is); and, for a fine
     /// element in use, how many steps in a row nothing was near it.
     active: Vec<bool>,
     far: Vec<u32>,
     /// `now` as it was when the step began.
     saved: BodyState,
+}
+
+/// A body's scratch space: what a step computes and uses within itself, never read across
+/// steps or restored by a rollback (sized once, at build).
+struct BodyScratch {
+    /// Forward kinematics, RNEA and energies of the current state.
+    kinematics: Scratch,
+    impulses: Impulses,
+    /// One element's worth of cylinders, for the contact propagation.
+    propagate: Vec<f64>,
+    /// Per element, its link's world pose when the step began.
+    start_pose: Vec<Pose>,
+    /// Per element, this step: some of its cylinders sleep (exactly at rest, not in contact)
+    /// and are skipped by the free update.
+    resting: Vec<bool>,
 }
 
 /// Everything of a body that a step changes and a rollback restores (`now.clone_from(&saved)`,
@@ -378,7 +386,7 @@ impl Robot {
     /// How far any point of element `e` may have moved since the step began: its link
     /// origin's travel plus the rotation angle times the element's reach.
     fn travel(&self, e: usize) -> f64 {
-        let (p0, p1) = (self.start_pose[e], link_pose(self, e));
+        let (p0, p1) = (self.scratch.start_pose[e], link_pose(self, e));
         let turn = nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();
         (p1.trans - p0.trans).norm() + turn * self.shape.reach[e]
     }
@@ -393,7 +401,7 @@ impl Robot {
     pub fn frame_pose(&self, f: usize) -> Pose {
         let frame = &self.model.frames[f];
         match frame.body {
-            Some(bi) => self.aux.pose_world[bi].compose(&frame.placement),
+            Some(bi) => self.scratch.kinematics.pose_world[bi].compose(&frame.placement),
             None => frame.placement,
         }
     }
@@ -402,7 +410,11 @@ impl Robot {
 /// World velocity of the point `x` (world) carried by element `e`'s link (zero on the world).
 fn point_velocity(b: &Robot, e: usize, x: &Vec3) -> Vec3 {
     match b.model.frames[b.model.flesh.elements[e].frame].body {
-        Some(bi) => kinematics::point_velocity(&b.aux.pose_world[bi], &b.aux.vel[bi], x),
+        Some(bi) => kinematics::point_velocity(
+            &b.scratch.kinematics.pose_world[bi],
+            &b.scratch.kinematics.vel[bi],
+            x,
+        ),
         None => Vec3::zeros(),
     }
 }
@@ -545,7 +557,12 @@ impl World {
     /// Step 1: poses and velocities of every link.
     pub fn kinematics(&mut self) {
         for b in &mut self.bodies {
-            forward_kinematics(&b.model, &b.now.state.q, &b.now.state.v, &mut b.aux);
+            forward_kinematics(
+                &b.model,
+                &b.now.state.q,
+                &b.now.state.v,
+                &mut b.scratch.kinematics,
+            );
         }
     }
 
@@ -579,7 +596,7 @@ impl World {
         };
         for b in &self.bodies {
             t.energy += b.now.energy.total();
-            let h = momentum(&b.model, &b.aux);
+            let h = momentum(&b.model, &b.scratch.kinematics);
             t.linear += h.f;
             t.angular += h.n;
         }

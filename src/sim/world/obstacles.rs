@@ -175,15 +175,15 @@ impl World {
         let e = &b.model.flesh.elements[ei];
         let frame = &b.model.frames[e.frame];
         let Some(body_idx) = frame.body else { return };
-        let link_world = b.aux.pose_world[body_idx].compose(&frame.placement);
+        let link_world = b.scratch.kinematics.pose_world[body_idx].compose(&frame.placement);
         let anchor_w = link_world.transform_point(&e.anchor);
         let o = &self.obstacles[oi].solid;
         let path = &self.obstacles[oi].path;
         let v_obs = path.velocity(self.t);
         // Velocity of the anchor against the obstacle, body frame, for the spring's rate.
         let anchor_b = frame.placement.transform_point(&e.anchor);
-        let vel = b.aux.vel[body_idx];
-        let rot_w = b.aux.pose_world[body_idx].rot;
+        let vel = b.scratch.kinematics.vel[body_idx];
+        let rot_w = b.scratch.kinematics.pose_world[body_idx].rot;
         let v_anchor_b = vel.v + vel.w.cross(&anchor_b) - rot_w.transpose() * v_obs;
         // A bounded obstacle: only the springs whose rest boxes meet its box (a query of the
         // element's spring tree in its link frame); a half-space: all of them.
@@ -227,7 +227,7 @@ impl World {
                 // Held on the obstacle's surface, the spring shortens as fast as its anchor
                 // moves towards it.
                 let rate = -v_anchor_b.dot(&(frame.placement.rot * e.axes[i]));
-                b.now.deform(e, i, new_len, rate, &mut b.work);
+                b.now.deform(e, i, new_len, rate, &mut b.scratch.propagate);
             }
             self.contacts.push(Contact {
                 body: bi,

@@ -48,8 +48,8 @@ pub(super) fn joint_torques(b: &mut Robot) {
     b.applied.copy_from(&b.torque);
     let control = &b.stepper.control;
     if control.gravity_compensation {
-        crate::dynamics::rnea::gravity_torques(&b.model, &b.now.state.q, &mut b.aux);
-        b.applied += &b.aux.tau;
+        crate::dynamics::rnea::gravity_torques(&b.model, &b.now.state.q, &mut b.scratch.kinematics);
+        b.applied += &b.scratch.kinematics.tau;
     }
     control.add_hold(
         &b.model,
@@ -134,7 +134,7 @@ impl World {
             // The energy first: gravity compensation's RNEA below reuses the scratch (at zero
             // velocity). Measured before this order was fixed: with gravity compensation the
             // energy check saw no kinetic energy and rolled the Panda back 85 000 times in 2 s.
-            let en = energy(&b.model, &b.aux);
+            let en = energy(&b.model, &b.scratch.kinematics);
             b.now.energy.kinetic = en.kinetic;
             b.now.energy.potential = en.potential;
             b.now.energy.hold = b
@@ -174,7 +174,10 @@ impl World {
             b.stepper
                 .step(&b.model, &mut b.now.state, &b.now.inputs, dt);
             if b.joint_limits {
-                self.stats.limit_stops += b.impulses.joint_limits(&b.model, &mut b.now.state, e);
+                self.stats.limit_stops +=
+                    b.scratch
+                        .impulses
+                        .joint_limits(&b.model, &mut b.now.state, e);
             }
         }
     }

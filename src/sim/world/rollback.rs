@@ -119,8 +119,8 @@ impl World {
             for f in &mut b.forces {
                 f.at_step_start = f.at_start;
             }
-            for e in 0..b.start_pose.len() {
-                b.start_pose[e] = link_pose(b, e);
+            for e in 0..b.scratch.start_pose.len() {
+                b.scratch.start_pose[e] = link_pose(b, e);
             }
         }
         self.saved_t = self.t;
