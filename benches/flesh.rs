@@ -15,6 +15,7 @@ fn flesh(c: &mut Criterion) {
         package_paths: PackagePaths {
             dirs: vec![shared.clone()],
         },
+        strict: false,
     };
     let Ok(panda) = load_urdf(&shared.join("panda/panda.urdf"), &opts) else {
         eprintln!("skipping: ../shared/urdf/panda not found");

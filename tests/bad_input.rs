@@ -137,12 +137,13 @@ fn negative_or_zero_mass() {
     let neg = GOOD.replace("<mass value=\"0.5\"/>", "<mass value=\"-0.5\"/>");
     expect_error(&neg, &[], &["{file}:", "link 'l2'", "negative mass"]);
     let zero = GOOD.replace("<mass value=\"0.5\"/>", "<mass value=\"0\"/>");
-    expect_error(&zero, &[], &["link 'l2'", "no mass"]);
+    // Repaired with a warning by default (tests/urdf_tolerance.rs); refused when strict.
+    expect_error(&zero, &["--strict"], &["link 'l2'", "no mass"]);
     // No <inertial> at all on the leaf is the same thing.
     let start = GOOD.find("<link name=\"l2\">").unwrap();
     let end = GOOD[start..].find("</link>").unwrap() + start + "</link>".len();
     let none = format!("{}<link name=\"l2\"/>{}", &GOOD[..start], &GOOD[end..]);
-    expect_error(&none, &[], &["link 'l2'", "no mass"]);
+    expect_error(&none, &["--strict"], &["link 'l2'", "no mass"]);
 }
 
 #[test]
@@ -153,8 +154,13 @@ fn non_positive_definite_inertia() {
     );
     expect_error(
         &bad,
-        &[],
-        &["{file}:", "link 'l2'", "not positive semi-definite"],
+        &["--strict"],
+        &[
+            "{file}:",
+            "link 'l2'",
+            "not positive semi-definite",
+            "(strict)",
+        ],
     );
 }
 

@@ -57,6 +57,7 @@ fn every_urdf_coats_with_no_rest_intersection_and_closed_envelopes() {
             package_paths: PackagePaths {
                 dirs: vec![pkg.clone()],
             },
+            strict: false,
         };
         let model = load_urdf(&urdf, &opts).unwrap().model;
         let coated = coat(&model, None).unwrap();

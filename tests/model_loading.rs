@@ -185,6 +185,7 @@ fn package_paths_resolve_the_panda_meshes() {
         package_paths: soft_skin::model::PackagePaths {
             dirs: vec![shared("urdf")],
         },
+        strict: false,
     };
     let l = load_urdf(&shared("urdf/panda/panda.urdf"), &o).unwrap();
     let meshes: Vec<_> = l

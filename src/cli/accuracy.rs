@@ -87,7 +87,7 @@ pub fn read_cases(path: &Path) -> Result<Vec<Case>> {
                 .with_context(|| format!("{ctx}: no 'urdf'"))?,
         );
         let floating = c["floating_base"].as_bool().unwrap_or(false);
-        let mut model = load_model(&urdf, !floating, floating, &[]).map_err(|e| e.error)?;
+        let mut model = load_model(&urdf, !floating, floating, &[], false).map_err(|e| e.error)?;
         model.joint_damping = false;
         if let Some(g) = c["gravity"].as_array() {
             model.gravity = Vec3::new(num(&g[0], &ctx)?, num(&g[1], &ctx)?, num(&g[2], &ctx)?);

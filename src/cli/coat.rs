@@ -19,6 +19,10 @@ pub struct CoatArgs {
     pub coating: Option<PathBuf>,
     #[arg(long, value_name = "DIR")]
     pub package_path: Vec<PathBuf>,
+    /// Refuse a URDF that is otherwise repaired with a warning (an inertia tensor that is not
+    /// positive semi-definite, a massless link on a movable joint).
+    #[arg(long)]
+    pub strict: bool,
     /// Write the tessellated skin of the whole robot at rest (.stl, .obj or .ply).
     #[arg(long, value_name = "OUT")]
     pub mesh: Option<PathBuf>,
@@ -65,7 +69,7 @@ pub fn run(a: CoatArgs) -> Result<(), CliError> {
     if a.skin_resolution == 0 {
         return Err(anyhow::anyhow!("--skin-resolution must be at least 1").into());
     }
-    let mut model = load_model(&a.urdf, false, false, &a.package_path)?;
+    let mut model = load_model(&a.urdf, false, false, &a.package_path, a.strict)?;
     let file = a.coating.as_deref().map(CoatingFile::read).transpose()?;
     let started = std::time::Instant::now();
     let coated = coat(&model, file.as_ref())?;

@@ -34,6 +34,10 @@ pub struct SimulateArgs {
     /// Give the root link 6 DOF (position + unit quaternion; twist in the base frame).
     #[arg(long)]
     pub floating_base: bool,
+    /// Refuse a URDF that is otherwise repaired with a warning (an inertia tensor that is not
+    /// positive semi-definite, a massless link on a movable joint).
+    #[arg(long)]
+    pub strict: bool,
     /// rk4 (4th-order Runge-Kutta, Munthe-Kaas on the base orientation) or euler (semi-implicit).
     #[arg(long, default_value = "rk4", value_name = "rk4|euler")]
     pub integrator: Integrator,
@@ -107,6 +111,7 @@ pub fn load_model(
     fixed: bool,
     floating: bool,
     package_path: &[PathBuf],
+    strict: bool,
 ) -> Result<Model, CliError> {
     let opts = LoadOptions {
         base: if floating {
@@ -117,6 +122,7 @@ pub fn load_model(
             BaseMode::Auto
         },
         package_paths: PackagePaths::new(package_path),
+        strict,
     };
     let loaded = load_urdf(urdf, &opts)?;
     warn_all(&loaded.warnings);
@@ -128,7 +134,13 @@ fn setup(a: &SimulateArgs) -> Result<Setup, CliError> {
         .urdf
         .as_deref()
         .expect("clap requires --urdf without --scene");
-    let mut model = load_model(urdf, a.fixed_base, a.floating_base, &a.package_path)?;
+    let mut model = load_model(
+        urdf,
+        a.fixed_base,
+        a.floating_base,
+        &a.package_path,
+        a.strict,
+    )?;
     model.gravity = Vec3::from(parse_vec3("--gravity", &a.gravity)?);
     model.joint_damping = !a.no_joint_damping;
     let mut state = State::new(&model);

@@ -145,6 +145,10 @@ pub struct BodySpec {
     pub self_collision: SelfCollision,
     #[serde(default)]
     pub package_path: Vec<PathBuf>,
+    /// Refuse a URDF that is otherwise repaired with a warning (an inertia tensor that is not
+    /// positive semi-definite, a massless link on a movable joint).
+    #[serde(default)]
+    pub strict: bool,
     /// Coulomb friction coefficient of this body's flesh (a contact uses the larger of its two
     /// sides'; 0, the default, is the paper's frictionless model).
     #[serde(default)]
@@ -184,6 +188,7 @@ impl BodySpec {
             gravity_compensation: false,
             self_collision: SelfCollision::default(),
             package_path: Vec::new(),
+            strict: false,
             friction: 0.0,
             joint_limits: true,
             forces: Vec::new(),

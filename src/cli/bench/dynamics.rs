@@ -137,7 +137,7 @@ pub(super) fn dynamics(a: DynamicsArgs) -> Result<(), CliError> {
     if a.calls == 0 || a.repeats == 0 {
         return Err(anyhow::anyhow!("--calls and --repeats must be ≥ 1").into());
     }
-    let model = load_model(&a.urdf, false, a.floating_base, &a.package_path)?;
+    let model = load_model(&a.urdf, false, a.floating_base, &a.package_path, false)?;
     // Pinocchio's benchmark model has no joint damping; compare like with like.
     let mut model = model;
     model.joint_damping = false;
@@ -201,7 +201,7 @@ pub(super) fn flesh(a: FleshArgs) -> Result<(), CliError> {
     if a.steps == 0 || a.repeats == 0 {
         return Err(anyhow::anyhow!("--steps and --repeats must be ≥ 1").into());
     }
-    let mut model = load_model(&a.urdf, false, false, &a.package_path)?;
+    let mut model = load_model(&a.urdf, false, false, &a.package_path, false)?;
     // Coating: median of a few runs (it is a one-off cost, timed on the wall clock).
     let mut coat_ms = Vec::new();
     let mut coated = None;

@@ -16,6 +16,8 @@ pub(super) struct Builder<'a> {
     pub robot: &'a urdf_rs::Robot,
     pub opts: &'a LoadOptions,
     pub warnings: Vec<String>,
+    /// Each link's inertia as used: the URDF's, repaired where it is not physical.
+    pub inertias: Vec<RigidInertia>,
 }
 
 fn rigid_inertia(l: &urdf_rs::Link) -> RigidInertia {
@@ -28,6 +30,25 @@ fn rigid_inertia(l: &urdf_rs::Link) -> RigidInertia {
         mass: l.inertial.mass.value,
         com: o.trans,
         inertia_com: o.rot * local * o.rot.transpose(),
+    }
+}
+
+/// Below this, kg·m², a negative eigenvalue is rounding (a 1 g sphere of water has 1.5e-8).
+const INERTIA_NOISE: f64 = 1e-15;
+
+/// The repaired eigenvalues' floor, as a share of the largest.
+const INERTIA_FLOOR: f64 = 1e-3;
+
+/// What a massless link on a movable joint is given (MuJoCo's `boundmass`): 1 g, with the
+/// inertia of a sphere of water of that mass (radius 6.2 mm), at the joint.
+const BOUND_MASS: f64 = 1e-3;
+
+fn bound_inertia() -> RigidInertia {
+    let r = (3.0 * BOUND_MASS / (4.0 * std::f64::consts::PI * 1000.0)).cbrt();
+    RigidInertia {
+        mass: BOUND_MASS,
+        com: Vec3::zeros(),
+        inertia_com: Mat3::identity() * (0.4 * BOUND_MASS * r * r),
     }
 }
 
@@ -68,9 +89,9 @@ impl<'a> Builder<'a> {
         let mut sk = self.skeleton(&tree, &base);
         let (joint_order, nq, nv) = q_layout(self.robot, &mut sk, base.root_floats);
         let pinocchio_order = self.pinocchio_order(&tree, &sk, base.root_floats);
-        self.check_leaf_masses(&sk.bodies)?;
+        self.bound_masses(&mut sk.bodies)?;
         let collisions = self.collisions(&sk.link_frame);
-        let model = Model {
+        let mut model = Model {
             name: self.robot.name.clone(),
             source: PathBuf::from(&self.file),
             bodies: sk.bodies,
@@ -85,7 +106,7 @@ impl<'a> Builder<'a> {
             pinocchio_order,
             flesh: Default::default(),
         };
-        self.check_singular(&model)?;
+        self.bound_singular(&mut model)?;
         Ok(Loaded {
             model,
             warnings: self.warnings,
@@ -268,7 +289,7 @@ impl<'a> Builder<'a> {
                 motion: JointMotion::Free,
                 parent: None,
                 tree: Pose::IDENTITY,
-                inertia: rigid_inertia(&robot.links[root]),
+                inertia: self.inertias[root],
                 idx_q: 0,
                 idx_v: 0,
                 limits: JointLimits::NONE,
@@ -289,7 +310,7 @@ impl<'a> Builder<'a> {
                 name: robot.links[li].name.clone(),
                 body,
                 placement,
-                inertia: rigid_inertia(&robot.links[li]),
+                inertia: self.inertias[li],
                 parent: parent_frame,
                 joint_origin,
             });
@@ -300,7 +321,7 @@ impl<'a> Builder<'a> {
                 let origin = placement.compose(&joint_pose(j));
                 if base.treat_as_fixed[ji] {
                     if let Some(b) = body {
-                        let add = rigid_inertia(&robot.links[c]).transformed(&origin);
+                        let add = self.inertias[c].transformed(&origin);
                         sk.bodies[b].inertia = sk.bodies[b].inertia.add(&add);
                     }
                     stack.push((c, body, origin, Some(this_frame), joint_pose(j)));
@@ -308,7 +329,7 @@ impl<'a> Builder<'a> {
                 }
                 let bi = sk.bodies.len();
                 sk.bodies
-                    .push(moving_body(j, &robot.links[c], body, origin));
+                    .push(moving_body(j, self.inertias[c], body, origin));
                 if let Some(p) = body {
                     sk.bodies[p].children.push(bi);
                 }
@@ -347,71 +368,121 @@ impl<'a> Builder<'a> {
         order
     }
 
-    /// Leaves that move must carry mass, or their joint has nothing to accelerate.
-    fn check_leaf_masses(&self, bodies: &[Body]) -> Result<(), ModelError> {
-        for b in bodies {
-            if b.children.is_empty() && b.inertia.mass <= 0.0 {
-                return Err(self.link_err(
-                    &b.link,
-                    format!(
-                        "moves on joint '{}' but it and the links fixed to it have no mass \
-                         (add an <inertial> with mass > 0)",
-                        b.joint
-                    ),
-                ));
+    /// Leaves that move must carry mass, or their joint has nothing to accelerate: each
+    /// massless one is given a bounded mass (see [`BOUND_MASS`]) with a warning, or refused
+    /// when strict.
+    fn bound_masses(&mut self, bodies: &mut [Body]) -> Result<(), ModelError> {
+        for b in bodies.iter_mut() {
+            if !(b.children.is_empty() && b.inertia.mass <= 0.0) {
+                continue;
             }
+            let what = format!(
+                "moves on joint '{}' but it and the links fixed to it have no mass",
+                b.joint
+            );
+            if self.opts.strict {
+                return Err(
+                    self.link_err(&b.link, format!("{what} (add an <inertial> with mass > 0)"))
+                );
+            }
+            self.warnings.push(format!(
+                "{}: {what}: given {} g at the joint (the inertia of a sphere of water)",
+                self.link_at(&b.link),
+                BOUND_MASS * 1e3
+            ));
+            b.inertia = bound_inertia();
         }
         Ok(())
     }
 
-    /// Every joint must see some inertia along its motion, or ABA divides by zero.
-    fn check_singular(&self, model: &Model) -> Result<(), ModelError> {
-        let Some((b, d)) = crate::dynamics::aba::singular_joint(model) else {
-            return Ok(());
-        };
-        let body = &model.bodies[b];
-        if body.motion == JointMotion::Free {
-            return Err(self.joint_err(
-                &body.joint,
-                format!(
-                    "the floating base '{}' and what it carries have a singular inertia: some \
-                     motion of the base moves no mass (give the root link an <inertial>)",
-                    body.link
-                ),
-            ));
-        }
-        Err(self.joint_err(
-            &body.joint,
-            format!(
+    /// Every joint must see some inertia along its motion, or ABA divides by zero: a joint
+    /// that sees none has the bounded inertia added to its body, with a warning (refused when
+    /// strict); a floating base that sees none is refused.
+    fn bound_singular(&mut self, model: &mut Model) -> Result<(), ModelError> {
+        // Each repair makes its body's articulated inertia definite: at most one per body.
+        for _ in 0..=model.bodies.len() {
+            let Some((b, d)) = crate::dynamics::aba::singular_joint(model) else {
+                return Ok(());
+            };
+            let body = &model.bodies[b];
+            if body.motion == JointMotion::Free {
+                return Err(self.joint_err(
+                    &body.joint,
+                    format!(
+                        "the floating base '{}' and what it carries have a singular inertia: \
+                         some motion of the base moves no mass (give the root link an \
+                         <inertial>)",
+                        body.link
+                    ),
+                ));
+            }
+            let what = format!(
                 "the links it moves have no inertia along its axis (articulated inertia {d:e} \
                  at the zero configuration)"
-            ),
-        ))
+            );
+            if self.opts.strict {
+                return Err(self.joint_err(&body.joint, what));
+            }
+            self.warnings.push(format!(
+                "{}: joint '{}': {what}: its link '{}' given {} g more at the joint",
+                self.file,
+                body.joint,
+                body.link,
+                BOUND_MASS * 1e3
+            ));
+            model.bodies[b].inertia = model.bodies[b].inertia.add(&bound_inertia());
+        }
+        Ok(())
     }
 
+    /// Each link's inertia, checked: a negative mass is refused; a tensor that is not
+    /// positive semi-definite is repaired (its eigenvalues raised to a floor, as MuJoCo's
+    /// `boundinertia`; urdfdom and Pinocchio load it as it is) with a warning, or refused when
+    /// strict.
     fn check_inertials(&mut self) -> Result<(), ModelError> {
         for l in &self.robot.links {
             let m = l.inertial.mass.value;
             if m < 0.0 {
                 return Err(self.link_err(&l.name, format!("negative mass {m} kg")));
             }
-            let i = rigid_inertia(l).inertia_com;
-            let scale = i.abs().max().max(1e-300);
-            let eig = i.symmetric_eigenvalues();
-            let min = eig.min();
-            if min < -1e-12 * scale {
-                return Err(self.link_err(
-                    &l.name,
-                    format!(
-                        "its inertia tensor is not positive semi-definite (eigenvalues {:.3e}, \
-                         {:.3e}, {:.3e} kg·m²)",
-                        eig[0], eig[1], eig[2]
-                    ),
+            let mut inertia = rigid_inertia(l);
+            let i = inertia.inertia_com;
+            let eig = i.symmetric_eigen();
+            let ev = eig.eigenvalues;
+            let largest = ev.max().max(0.0);
+            // Rounding in a tensor given to a few digits (and the 1e-20 kg·m² entries some
+            // exporters write for zero) stays below this: clamped to zero without a word.
+            let noise = 1e-12 * i.abs().max() + INERTIA_NOISE;
+            if ev.min() < 0.0 && ev.min() >= -noise {
+                let v = eig.eigenvectors;
+                inertia.inertia_com =
+                    v * Mat3::from_diagonal(&ev.map(|x| x.max(0.0))) * v.transpose();
+            } else if ev.min() < -noise {
+                let floor = (INERTIA_FLOOR * largest).max(f64::MIN_POSITIVE);
+                let fixed = ev.map(|x| x.max(floor));
+                let what = format!(
+                    "its inertia tensor is not positive semi-definite (eigenvalues {:.3e}, \
+                     {:.3e}, {:.3e} kg·m²)",
+                    ev[0], ev[1], ev[2]
+                );
+                if self.opts.strict {
+                    return Err(self.link_err(&l.name, format!("{what} (strict)")));
+                }
+                self.warnings.push(format!(
+                    "{}: {what}: repaired to eigenvalues {:.3e}, {:.3e}, {:.3e} kg·m² (those \
+                     below {INERTIA_FLOOR:e} of the largest raised to it)",
+                    self.link_at(&l.name),
+                    fixed[0],
+                    fixed[1],
+                    fixed[2]
                 ));
+                let v = eig.eigenvectors;
+                inertia.inertia_com = v * Mat3::from_diagonal(&fixed) * v.transpose();
             }
             // Principal moments of a real body obey the triangle inequality.
-            let (a, b, c) = (eig[0].max(0.0), eig[1].max(0.0), eig[2].max(0.0));
-            let tol = 1e-9 * scale;
+            let e = inertia.inertia_com.symmetric_eigenvalues();
+            let (a, b, c) = (e[0].max(0.0), e[1].max(0.0), e[2].max(0.0));
+            let tol = 1e-9 * largest;
             if a + b < c - tol || b + c < a - tol || a + c < b - tol {
                 self.warnings.push(format!(
                     "{}: link '{}': principal moments {a:.3e}, {b:.3e}, {c:.3e} break the \
@@ -419,8 +490,17 @@ impl<'a> Builder<'a> {
                     self.file, l.name
                 ));
             }
+            self.inertias.push(inertia);
         }
         Ok(())
+    }
+
+    /// `file:line: link 'name'`, for warnings.
+    fn link_at(&self, link: &str) -> String {
+        match self.lines.links.get(link) {
+            Some(l) => format!("{}:{l}: link '{link}'", self.file),
+            None => format!("{}: link '{link}'", self.file),
+        }
     }
 
     fn collisions(&mut self, link_frame: &[usize]) -> Vec<Collision> {
@@ -519,7 +599,7 @@ struct Skeleton {
 /// The body that a movable joint `j` moves: its child link, placed at `origin` in `parent`.
 fn moving_body(
     j: &urdf_rs::Joint,
-    child: &urdf_rs::Link,
+    inertia: RigidInertia,
     parent: Option<usize>,
     origin: Pose,
 ) -> Body {
@@ -560,7 +640,7 @@ fn moving_body(
         motion,
         parent,
         tree: origin,
-        inertia: rigid_inertia(child),
+        inertia,
         idx_q: 0,
         idx_v: 0,
         limits,

@@ -28,6 +28,9 @@ pub enum BaseMode {
 pub struct LoadOptions {
     pub base: BaseMode,
     pub package_paths: PackagePaths,
+    /// Refuse what is otherwise repaired with a warning: an inertia tensor that is not
+    /// positive semi-definite, a massless link on a movable joint.
+    pub strict: bool,
 }
 
 /// A loaded model and what the user should be told about it.
@@ -82,11 +85,13 @@ pub fn load_urdf_str(text: &str, path: &Path, opts: &LoadOptions) -> Result<Load
         }
     })?;
     let lines = prevalidate(&doc, &file)?;
-    let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Invalid {
-        file: file.clone(),
-        at: String::new(),
-        what: "robot".into(),
-        msg: format!("urdf-rs could not read it: {e}"),
+    let robot = urdf_rs::read_from_string(&validate::urdf_only(&doc, text)).map_err(|e| {
+        ModelError::Invalid {
+            file: file.clone(),
+            at: String::new(),
+            what: "robot".into(),
+            msg: format!("urdf-rs could not read it: {e}"),
+        }
     })?;
     Builder {
         file,
@@ -95,6 +100,7 @@ pub fn load_urdf_str(text: &str, path: &Path, opts: &LoadOptions) -> Result<Load
         robot: &robot,
         opts,
         warnings: Vec::new(),
+        inertias: Vec::new(),
     }
     .build()
 }

@@ -11,30 +11,79 @@ pub(super) struct Lines {
     pub joints: BTreeMap<String, u32>,
 }
 
-const NUMERIC_ATTRS: &[&str] = &[
-    "xyz",
-    "rpy",
-    "quat_xyzw",
-    "value",
-    "ixx",
-    "ixy",
-    "ixz",
-    "iyy",
-    "iyz",
-    "izz",
-    "lower",
-    "upper",
-    "effort",
-    "velocity",
-    "damping",
-    "friction",
-    "radius",
-    "length",
-    "size",
-    "scale",
-    "multiplier",
-    "offset",
+/// URDF's numeric attributes, by element (as urdfdom reads them); other elements' attributes
+/// are not URDF's (a `<collision>`'s `<verbose value="Yes"/>` is ignored by urdfdom).
+const NUMERIC_ATTRS: &[(&str, &[&str])] = &[
+    ("origin", &["xyz", "rpy", "quat_xyzw"]),
+    ("mass", &["value"]),
+    ("inertia", &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]),
+    ("axis", &["xyz"]),
+    ("limit", &["lower", "upper", "effort", "velocity"]),
+    ("dynamics", &["damping", "friction"]),
+    (
+        "safety_controller",
+        &[
+            "soft_lower_limit",
+            "soft_upper_limit",
+            "k_position",
+            "k_velocity",
+        ],
+    ),
+    ("calibration", &["rising", "falling"]),
+    ("mimic", &["multiplier", "offset"]),
+    ("box", &["size"]),
+    ("cylinder", &["radius", "length"]),
+    ("capsule", &["radius", "length"]),
+    ("sphere", &["radius"]),
+    ("mesh", &["scale"]),
+    ("color", &["rgba"]),
 ];
+
+fn numeric_attrs(tag: &str) -> &'static [&'static str] {
+    NUMERIC_ATTRS
+        .iter()
+        .find(|(t, _)| *t == tag)
+        .map_or(&[], |(_, a)| a)
+}
+
+/// URDF's own top-level elements; the others (`<gazebo>`, `<transmission>`, `<ros2_control>`,
+/// …) belong to other schemas, and urdfdom ignores them.
+const URDF_ELEMENTS: &[&str] = &["link", "joint", "material"];
+
+fn is_urdf_element(n: &roxmltree::Node) -> bool {
+    n.is_element() && URDF_ELEMENTS.contains(&n.tag_name().name())
+}
+
+/// The document as urdf-rs should read it: what urdfdom ignores and urdf-rs would refuse
+/// blanked out (other schemas' top-level elements; a `<texture/>` without a `filename`),
+/// every newline kept so that lines stay where they were. The text itself when nothing is.
+pub(super) fn urdf_only<'t>(doc: &roxmltree::Document, text: &'t str) -> std::borrow::Cow<'t, str> {
+    let root = doc.root_element();
+    let foreign = root
+        .children()
+        .filter(|n| n.is_element() && !is_urdf_element(n));
+    let bare_textures = root
+        .descendants()
+        .filter(|n| n.has_tag_name("texture") && n.attribute("filename").is_none());
+    let mut ranges: Vec<std::ops::Range<usize>> =
+        foreign.chain(bare_textures).map(|n| n.range()).collect();
+    if ranges.is_empty() {
+        return text.into();
+    }
+    ranges.sort_by_key(|r| r.start);
+    let mut bytes = text.as_bytes().to_vec();
+    for r in ranges {
+        for b in &mut bytes[r] {
+            if *b != b'\n' {
+                *b = b' ';
+            }
+        }
+    }
+    // Only whole elements were blanked, each byte to an ASCII space: still UTF-8.
+    String::from_utf8(bytes)
+        .expect("blanking whole elements keeps UTF-8")
+        .into()
+}
 
 fn line_of(doc: &roxmltree::Document, n: &roxmltree::Node) -> u32 {
     doc.text_pos_at(n.range().start).row
@@ -56,10 +105,17 @@ pub(super) fn prevalidate(doc: &roxmltree::Document, file: &str) -> Result<Lines
             "the top element of a URDF must be <robot>".into(),
         ));
     }
-    // NaN or infinity in any numeric attribute (infinity is allowed in <limit>: no limit).
-    for n in root.descendants().filter(|n| n.is_element()) {
+    // NaN or infinity in any numeric attribute (infinity is allowed in <limit>: no limit), in
+    // URDF's own elements (a <gazebo> block's `<material value="PR2/wheel_l">` is not one).
+    let urdf_elements = root
+        .children()
+        .filter(|n| is_urdf_element(n))
+        .flat_map(|n| n.descendants())
+        .filter(|n| n.is_element());
+    for n in urdf_elements {
+        let numeric = numeric_attrs(n.tag_name().name());
         for a in n.attributes() {
-            if !NUMERIC_ATTRS.contains(&a.name()) {
+            if !numeric.contains(&a.name()) {
                 continue;
             }
             for tok in a.value().split_whitespace() {

@@ -272,6 +272,7 @@ fn coated_model(
             BaseMode::Auto
         },
         package_paths: PackagePaths::new(&b.package_path),
+        strict: b.strict,
     };
     let loaded = match &b.urdf_text {
         Some(text) => crate::model::load_urdf_str(text, &b.urdf, &opts)?,
