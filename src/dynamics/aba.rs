@@ -9,6 +9,43 @@ use super::{joint_frame_and_velocity, Inputs, Scratch, State};
 use crate::model::{JointMotion, Model};
 use nalgebra::{Matrix6, Vector6};
 
+/// How much of each joint's viscous damping `b` ABA takes implicitly over a step `h`: it adds
+/// `h·b·w` to the joint's articulated inertia along its axis (as armature is added), which
+/// solves `(M + h·B·W) a = τ − c − B v`: MuJoCo's implicit damping, exact in O(n) because `B` is
+/// diagonal in joint space. `w = 1` for every joint (semi-implicit Euler), or, with `blend`,
+/// `w = s⁴/(1 + s⁴)`, `s = r/2`, with `r = h·b/d` the joint's stiffness (`d` its articulated
+/// inertia): ~0 where the damping is not stiff (RK4 keeps its order: the change is O(h⁵)),
+/// → 1 where it is. The damping's effective `h·λ = r/(1 + r·w)` then stays below 1.1 for every
+/// `r`, inside RK4's stability interval (2.78): stable at any `h·b/d`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImplicitDamping {
+    pub h: f64,
+    pub blend: bool,
+}
+
+impl ImplicitDamping {
+    /// Damping explicit (as the plain dynamics).
+    pub const NONE: ImplicitDamping = ImplicitDamping {
+        h: 0.0,
+        blend: false,
+    };
+
+    /// What is added to a joint's articulated inertia `d` for damping `b`.
+    #[inline]
+    fn added(&self, b: f64, d: f64) -> f64 {
+        let hb = self.h * b;
+        if !(hb > 0.0) {
+            return 0.0;
+        }
+        if !self.blend {
+            return hb;
+        }
+        let r = 0.5 * hb / d;
+        let r4 = (r * r) * (r * r);
+        hb * if r4.is_finite() { r4 / (1.0 + r4) } else { 1.0 }
+    }
+}
+
 /// Joint accelerations for state `(q, v)`, generalised forces `inputs.tau` and external forces
 /// `inputs.f_ext`, written to `scratch.qdd` (laid out like `v`). Gravity is `model.gravity`.
 /// Also leaves body poses (`pose_up`), velocities and accelerations in `scratch`.
@@ -21,12 +58,14 @@ pub fn aba(model: &Model, state: &State, inputs: &Inputs, scratch: &mut Scratch)
         inputs.tau.as_slice(),
         &inputs.f_ext,
         &inputs.f_ext_world,
+        ImplicitDamping::NONE,
         scratch,
     )
 }
 
 /// [`aba`] on slices, with gravity `gravity` (the model's, or zero where gravity compensation
-/// cancels it on every coordinate).
+/// cancels it on every coordinate), and damping taken implicitly as `implicit` says (the
+/// damping torques themselves are in `tau`).
 pub(crate) fn aba_parts(
     model: &Model,
     gravity: &Vec3,
@@ -35,6 +74,7 @@ pub(crate) fn aba_parts(
     tau: &[f64],
     f_ext: &[Force],
     f_ext_world: &[Force],
+    implicit: ImplicitDamping,
     s: &mut Scratch,
 ) {
     let n = model.bodies.len();
@@ -94,7 +134,8 @@ pub(crate) fn aba_parts(
             // A free body is a root: nothing to project, solved in pass 3.
             JointMotion::Free => continue,
         };
-        let d_inv = 1.0 / d;
+        let damping = if model.joint_damping { b.damping } else { 0.0 };
+        let d_inv = 1.0 / (d + b.armature + implicit.added(damping, d));
         s.u_col[i] = u_col;
         s.d_inv[i] = d_inv;
         s.u_scalar[i] = u;
@@ -173,6 +214,7 @@ pub fn singular_joint(model: &Model) -> Option<(usize, f64)> {
         &z,
         &[],
         &[],
+        ImplicitDamping::NONE,
         &mut s,
     );
     for (i, b) in model.bodies.iter().enumerate() {

@@ -6,7 +6,8 @@
 //! angular velocity is pulled back to `R0`'s Lie algebra with the truncated inverse of `dexp`,
 //! which keeps the method fourth order and the quaternion unit.
 
-use super::aba::aba_parts;
+use super::aba::{aba_parts, ImplicitDamping};
+use super::friction::DryFriction;
 use super::spatial::Vec3;
 use super::{base_quaternion, passive_forces, Inputs, Scratch, State};
 use crate::model::{JointMotion, Model};
@@ -121,6 +122,10 @@ pub struct Stepper {
     v_stage: DVector<f64>,
     tau_total: DVector<f64>,
     passive: DVector<f64>,
+    /// The joints' dry friction (a constant torque over the step; impulses that stop them).
+    friction: DryFriction,
+    /// The positions when the step began (for the joints friction holds).
+    q_start: DVector<f64>,
     /// Stage derivatives: `dq` is a tangent vector laid out like `v` (base: world-frame
     /// position rate, then the Lie-algebra increment of the orientation), `dv` the accelerations.
     dq: [DVector<f64>; 4],
@@ -138,6 +143,8 @@ impl Stepper {
             v_stage: z(),
             tau_total: z(),
             passive: z(),
+            friction: DryFriction::new(model),
+            q_start: DVector::zeros(model.nq),
             dq: [z(), z(), z(), z()],
             dv: [z(), z(), z(), z()],
         }
@@ -153,6 +160,10 @@ impl Stepper {
     /// One step of `dt` seconds with inputs held constant (and `control` evaluated at every
     /// stage).
     pub fn step(&mut self, model: &Model, state: &mut State, inputs: &Inputs, dt: f64) {
+        if self.friction.active(model) {
+            self.friction.begin(&state.v);
+            self.q_start.copy_from(&state.q);
+        }
         match self.integrator {
             Integrator::Rk4 => self.step_rk4(model, state, inputs, dt),
             Integrator::SemiImplicitEuler => self.step_euler(model, state, inputs, dt),
@@ -160,7 +171,8 @@ impl Stepper {
         state.t += dt;
     }
 
-    /// Accelerations at (q, v) into `dv[k]`, configuration rates into `dq[k]`.
+    /// Accelerations at (q, v) into `dv[k]`, configuration rates into `dq[k]`, the joints'
+    /// damping taken implicitly over a step `h` (see [`ImplicitDamping`]).
     fn derivative(
         &mut self,
         model: &Model,
@@ -168,6 +180,7 @@ impl Stepper {
         use_stage: bool,
         state: &State,
         inputs: &Inputs,
+        h: f64,
     ) {
         let (q, v) = if use_stage {
             (&self.q_stage, &self.v_stage)
@@ -177,6 +190,9 @@ impl Stepper {
         passive_forces(model, v, &mut self.passive);
         self.tau_total.copy_from(&inputs.tau);
         self.tau_total += &self.passive;
+        if self.friction.active(model) {
+            self.friction.add_torques(&mut self.tau_total);
+        }
         self.control
             .add_hold(model, q.as_slice(), v.as_slice(), &mut self.tau_total);
         let gravity = if self.control.gravity_compensation {
@@ -192,6 +208,10 @@ impl Stepper {
             self.tau_total.as_slice(),
             &inputs.f_ext,
             &inputs.f_ext_world,
+            ImplicitDamping {
+                h,
+                blend: self.integrator == Integrator::Rk4,
+            },
             &mut self.scratch,
         );
         self.dv[k].copy_from(&self.scratch.qdd);
@@ -211,12 +231,12 @@ impl Stepper {
 
     fn step_rk4(&mut self, model: &Model, state: &mut State, inputs: &Inputs, dt: f64) {
         let h = dt;
-        self.derivative(model, 0, false, state, inputs);
+        self.derivative(model, 0, false, state, inputs, h);
         for (k, c) in [(1usize, 0.5), (2, 0.5), (3, 1.0)] {
             retract(model, &state.q, &self.dq[k - 1], c * h, &mut self.q_stage);
             self.v_stage.copy_from(&state.v);
             self.v_stage.axpy(c * h, &self.dv[k - 1], 1.0);
-            self.derivative(model, k, true, state, inputs);
+            self.derivative(model, k, true, state, inputs, h);
             // Pull the stage's body rate back to R0's algebra: u' = w + u×w/2 + u×(u×w)/12.
             for b in &model.bodies {
                 if b.motion == JointMotion::Free {
@@ -247,11 +267,27 @@ impl Stepper {
         retract(model, &state.q, &self.dq[0], h / 6.0, &mut self.q_stage);
         state.q.copy_from(&self.q_stage);
         state.v.axpy(h / 6.0, &self.dv[0], 1.0);
+        // A velocity change from dry friction over the step moves the positions by h/2 of it
+        // (exact for a constant force: a joint held at rest does not creep).
+        if self.friction.active(model) && self.friction.stick(model, state, h) {
+            retract(
+                model,
+                &state.q,
+                &self.friction.dv,
+                0.5 * h,
+                &mut self.q_stage,
+            );
+            state.q.copy_from(&self.q_stage);
+            self.friction.pin_held(&self.q_start, &mut state.q);
+        }
     }
 
     fn step_euler(&mut self, model: &Model, state: &mut State, inputs: &Inputs, dt: f64) {
-        self.derivative(model, 0, false, state, inputs);
+        self.derivative(model, 0, false, state, inputs, dt);
         state.v.axpy(dt, &self.dv[0], 1.0);
+        if self.friction.active(model) {
+            self.friction.stick(model, state, dt);
+        }
         // Positions move with the new velocity (the symplectic variant).
         self.v_stage.copy_from(&state.v);
         self.dq[1].copy_from(&state.v);

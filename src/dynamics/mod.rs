@@ -10,6 +10,7 @@
 
 pub mod aba;
 pub mod crba;
+pub mod friction;
 pub mod integrate;
 pub mod kinematics;
 pub mod rnea;
@@ -192,7 +193,8 @@ pub(crate) fn joint_velocity(motion: &JointMotion, v: &[f64]) -> Motion {
     }
 }
 
-/// Joint friction and damping as generalised forces (added to the commanded `tau`).
+/// Joint viscous damping as generalised forces (added to the commanded `tau`; dry friction is
+/// [`friction::DryFriction`]'s).
 pub fn passive_forces(model: &Model, v: &DVector<f64>, out: &mut DVector<f64>) {
     out.fill(0.0);
     if !model.joint_damping {
@@ -203,6 +205,6 @@ pub fn passive_forces(model: &Model, v: &DVector<f64>, out: &mut DVector<f64>) {
             continue;
         }
         let qd = v[b.idx_v];
-        out[b.idx_v] = -b.damping * qd - b.friction * (qd / model.friction_velocity).tanh();
+        out[b.idx_v] = -b.damping * qd;
     }
 }

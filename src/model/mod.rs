@@ -72,6 +72,9 @@ pub struct Body {
     /// URDF `<dynamics damping friction>` (N·m·s/rad or N·s/m; N·m or N).
     pub damping: f64,
     pub friction: f64,
+    /// Rotor inertia reflected through the joint's gearing (kg·m² or kg), added to the joint's
+    /// diagonal of the mass matrix, as MuJoCo's and Pinocchio's `armature` (0 unless set).
+    pub armature: f64,
     /// Bodies whose parent is this one.
     pub children: Vec<usize>,
 }
@@ -143,9 +146,6 @@ pub struct Model {
     pub gravity: Vec3,
     /// Apply URDF joint damping and friction (off: the ideal, conservative model).
     pub joint_damping: bool,
-    /// Coulomb friction is smoothed as `friction * tanh(qd / friction_velocity)` so that the
-    /// right-hand side stays smooth for RK4; rad/s or m/s.
-    pub friction_velocity: f64,
     /// Bodies of the movable joints in URDF file order (floating base, if any, first): the
     /// order of `q`, `v` and of the CSV columns.
     pub joint_order: Vec<usize>,

@@ -101,7 +101,6 @@ impl<'a> Builder<'a> {
             nv,
             gravity: Vec3::new(0.0, 0.0, -9.81),
             joint_damping: true,
-            friction_velocity: 1e-3,
             joint_order,
             pinocchio_order,
             flesh: Default::default(),
@@ -295,6 +294,7 @@ impl<'a> Builder<'a> {
                 limits: JointLimits::NONE,
                 damping: 0.0,
                 friction: 0.0,
+                armature: 0.0,
                 children: Vec::new(),
             });
             stack.push((root, Some(0), Pose::IDENTITY, None, Pose::IDENTITY));
@@ -646,6 +646,7 @@ fn moving_body(
         limits,
         damping,
         friction,
+        armature: 0.0,
         children: Vec::new(),
     }
 }
