@@ -36,6 +36,8 @@ fn simple_pendulum_small_oscillation_period() {
         steps: 100_000,
         output_every: 1,
         gravity_compensation: false,
+        joint_limits: false,
+        adaptive: None,
     };
     // Downward zero crossings of the angle, linearly interpolated.
     let mut prev: Option<(f64, f64)> = None;
@@ -85,6 +87,8 @@ fn undamped_arm_conserves_energy_under_rk4() {
         steps: 10_000,
         output_every: 1,
         gravity_compensation: false,
+        joint_limits: false,
+        adaptive: None,
     };
     let mut e0 = None;
     let mut worst: f64 = 0.0;

@@ -44,6 +44,8 @@ fn simulate(
         "--urdf",
         urdf,
         "--no-joint-damping",
+        // Pinocchio's references ignore joint limits.
+        "--no-joint-limits",
         "--dt",
         dt,
         "--integrator",

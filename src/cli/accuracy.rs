@@ -165,6 +165,9 @@ pub fn simulate_case(case: &Case, integrator: Integrator, dt: f64) -> Result<Tab
         steps: (case.duration / dt).round() as u64,
         output_every: every,
         gravity_compensation: false,
+        // Pinocchio's references ignore limits.
+        joint_limits: false,
+        adaptive: None,
     };
     let mut state = case.state.clone();
     let mut rows = Vec::new();

@@ -251,6 +251,9 @@ fn skeleton_run(
         steps,
         output_every: (SAMPLE / dt).round() as u64,
         gravity_compensation: body.gravity_compensation(),
+        // An integrator comparison from an offset pose (fingers past their limits).
+        joint_limits: false,
+        adaptive: None,
     };
     let mut rows = Vec::new();
     let t0 = cpu_s();

@@ -6,6 +6,7 @@ use super::{runtime_error, warn_all, CliError};
 use crate::dynamics::spatial::Vec3;
 use crate::dynamics::{Inputs, Integrator, State};
 use crate::model::{load_urdf, BaseMode, LoadOptions, Model, PackagePaths};
+use crate::sim::adaptive::Tolerance;
 use crate::sim::{self, RunConfig, RunError};
 use anyhow::{bail, Context};
 use clap::Args;
@@ -83,6 +84,16 @@ pub struct SimulateArgs {
     /// Ignore the URDF's <dynamics damping friction>.
     #[arg(long)]
     pub no_joint_damping: bool,
+    /// Cover each --dt step by substeps sized by an error estimate (step doubling, 1e-6
+    /// relative and absolute on q and v, down to dt/4096), so that fast motion shortens the
+    /// step instead of diverging. Off by default for now (it costs 3 steps per substep, and a
+    /// chain near gimbal lock can hold it at dt/4096: see docs/simulate.md).
+    #[arg(long)]
+    pub adaptive: bool,
+    /// Let joints pass their URDF limits (by default they stop there, as a scene body's do);
+    /// for comparisons with references that ignore limits.
+    #[arg(long)]
+    pub no_joint_limits: bool,
     /// Directory searched for package:// URIs (repeatable; ROS_PACKAGE_PATH is searched after).
     #[arg(long, value_name = "DIR")]
     pub package_path: Vec<PathBuf>,
@@ -221,6 +232,8 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         steps,
         output_every: every,
         gravity_compensation: a.gravity_compensation,
+        joint_limits: !a.no_joint_limits,
+        adaptive: a.adaptive.then(Tolerance::default),
     };
     let started = std::time::Instant::now();
     let result = sim::run(&model, &mut state, &inputs, &cfg, |state, e| {

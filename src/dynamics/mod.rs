@@ -24,13 +24,41 @@ use nalgebra::{DMatrix, DVector, UnitQuaternion};
 use spatial::{ArticulatedInertia, Force, Motion, Pose, Vec3};
 
 /// The changing part of the skeleton: configuration, velocity, time.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct State {
     pub q: DVector<f64>,
     pub v: DVector<f64>,
     pub t: f64,
     /// Lengths and rates of every flesh cylinder (empty for an uncoated model).
     pub flesh: crate::flesh::FleshState,
+}
+
+impl Clone for State {
+    fn clone(&self) -> Self {
+        State {
+            q: self.q.clone(),
+            v: self.v.clone(),
+            t: self.t,
+            flesh: self.flesh.clone(),
+        }
+    }
+
+    /// Copies only, without allocating, when the sizes agree (the same model's states).
+    fn clone_from(&mut self, src: &Self) {
+        let same = self.q.len() == src.q.len()
+            && self.v.len() == src.v.len()
+            && self.flesh.length.len() == src.flesh.length.len()
+            && self.flesh.rate.len() == src.flesh.rate.len();
+        if !same {
+            *self = src.clone();
+            return;
+        }
+        self.q.copy_from(&src.q);
+        self.v.copy_from(&src.v);
+        self.t = src.t;
+        self.flesh.length.copy_from_slice(&src.flesh.length);
+        self.flesh.rate.copy_from_slice(&src.flesh.rate);
+    }
 }
 
 impl State {

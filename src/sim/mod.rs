@@ -3,6 +3,7 @@
 //! [`run`], the skeleton-only loop of `simulate --urdf` and the accuracy benches (a fixed step,
 //! inputs held constant, a callback at every output row).
 
+pub mod adaptive;
 pub mod impulse;
 pub mod scene;
 pub mod world;
@@ -22,6 +23,12 @@ pub struct RunConfig {
     pub output_every: u64,
     /// Add the gravity torques g(q) to the commanded torques (at every integrator stage).
     pub gravity_compensation: bool,
+    /// Stop joints at their URDF limits after every step (an inelastic impulse through the
+    /// articulated body, as a scene body's `joint_limits`).
+    pub joint_limits: bool,
+    /// Cover each step by substeps sized by an error estimate (see [`adaptive`]); `None`: the
+    /// fixed step.
+    pub adaptive: Option<adaptive::Tolerance>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -47,6 +54,8 @@ pub fn run(
         ..Default::default()
     };
     let mut stepper = Stepper::with_control(model, cfg.integrator, control);
+    let mut impulses = impulse::Impulses::new(model);
+    let mut substeps = cfg.adaptive.map(|tol| adaptive::Adaptive::new(model, tol));
     let mut aux = Scratch::new(model);
     let t0 = state.t;
     let mut row = |state: &State, aux: &mut Scratch| {
@@ -56,7 +65,18 @@ pub fn run(
     row(state, &mut aux)?;
     let mut rows = 1u64;
     for k in 1..=cfg.steps {
-        stepper.step(model, state, inputs, cfg.dt);
+        match substeps.as_mut() {
+            Some(a) => {
+                let limits = cfg.joint_limits.then_some(&mut impulses);
+                a.step(model, &mut stepper, state, inputs, cfg.dt, limits);
+            }
+            None => {
+                stepper.step(model, state, inputs, cfg.dt);
+                if cfg.joint_limits {
+                    impulses.joint_limits(model, state, 0.0);
+                }
+            }
+        }
         // Time from the step count, not accumulated, so rows land on exact multiples.
         state.t = t0 + k as f64 * cfg.dt;
         if k % cfg.output_every == 0 || k == cfg.steps {

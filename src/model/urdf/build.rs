@@ -368,12 +368,15 @@ impl<'a> Builder<'a> {
         order
     }
 
-    /// Leaves that move must carry mass, or their joint has nothing to accelerate: each
-    /// massless one is given a bounded mass (see [`BOUND_MASS`]) with a warning, or refused
+    /// Bodies that move must carry mass, or their joint has nothing to accelerate (a leaf), or
+    /// none at some configuration (a link between joints): each massless one is given a
+    /// bounded mass (see [`BOUND_MASS`]) with a warning, or refused
     /// when strict.
     fn bound_masses(&mut self, bodies: &mut [Body]) -> Result<(), ModelError> {
         for b in bodies.iter_mut() {
-            if !(b.children.is_empty() && b.inertia.mass <= 0.0) {
+            // Leaves, and the massless links between joints (a ball joint as three revolute
+            // ones: at gimbal lock the joints between them would see no inertia at all).
+            if !(b.inertia.mass <= 0.0) {
                 continue;
             }
             let what = format!(
