@@ -21,12 +21,14 @@ use std::path::{Path, PathBuf};
 mod dynamics;
 mod lod;
 mod outputs;
+mod robots;
 mod scaling;
 mod step;
 
 pub use dynamics::{random_state, read_pin_state, DynamicsArgs, FleshArgs};
 pub use lod::LodArgs;
 pub use outputs::OutputsArgs;
+pub use robots::{robot_row, RobotRow, RobotsArgs};
 pub use scaling::{loglog_slope, ScalingArgs};
 pub use step::StepArgs;
 
@@ -52,6 +54,9 @@ pub enum BenchCommand {
     /// Level of detail on against off on one scene: CPU per step, the speed-up, and how far
     /// the joint trajectories and contact forces of the two runs differ.
     Lod(LodArgs),
+    /// Every URDF under a directory loaded, coated and simulated at the defaults: per robot
+    /// its warnings, DOF, samples, rest intersections, coating ms and skeleton step µs.
+    Robots(RobotsArgs),
 }
 
 pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
@@ -64,6 +69,7 @@ pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
         BenchCommand::Latency(a) => super::latency::latency(a),
         BenchCommand::Outputs(a) => outputs::outputs(a),
         BenchCommand::Lod(a) => lod::lod(a),
+        BenchCommand::Robots(a) => robots::robots(a),
     }
 }
 
