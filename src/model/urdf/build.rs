@@ -376,7 +376,8 @@ impl<'a> Builder<'a> {
         for b in bodies.iter_mut() {
             // Leaves, and the massless links between joints (a ball joint as three revolute
             // ones: at gimbal lock the joints between them would see no inertia at all).
-            if !(b.inertia.mass <= 0.0) {
+            // A floating base that moves no mass is refused instead (`bound_singular`).
+            if !(b.inertia.mass <= 0.0) || b.motion == JointMotion::Free {
                 continue;
             }
             let what = format!(
