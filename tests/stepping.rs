@@ -126,7 +126,11 @@ fn rk4_is_fourth_order_on_the_floating_base() {
         base: BaseMode::Floating,
         ..Default::default()
     };
-    let model = load_urdf(&repo("urdf/arm7.urdf"), &opts).unwrap().model;
+    let mut model = load_urdf(&repo("urdf/arm7.urdf"), &opts).unwrap().model;
+    // The manifold's order, without the joints' damping: taken partly implicitly where it is
+    // stiff, it adds an O(h⁵) term that at 4 ms is not yet below RK4's own error (ratio 59);
+    // damping's own order is tested in tests/joint_friction.rs.
+    model.joint_damping = false;
     let (state0, inputs) = tumbling(&model);
     let run = |dt: f64, steps: usize| {
         let mut s = state0.clone();

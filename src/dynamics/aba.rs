@@ -16,7 +16,8 @@ use nalgebra::{Matrix6, Vector6};
 /// `w = s⁴/(1 + s⁴)`, `s = r/2`, with `r = h·b/d` the joint's stiffness (`d` its articulated
 /// inertia): ~0 where the damping is not stiff (RK4 keeps its order: the change is O(h⁵)),
 /// → 1 where it is. The damping's effective `h·λ = r/(1 + r·w)` then stays below 1.1 for every
-/// `r`, inside RK4's stability interval (2.78): stable at any `h·b/d`.
+/// `r`, inside RK4's stability interval (2.78), with margin for the joints' coupling (`s = r/4`,
+/// whose bound is 1.9, let TIAGo and the reduced iCub diverge).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImplicitDamping {
     pub h: f64,
