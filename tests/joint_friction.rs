@@ -253,3 +253,71 @@ fn rk4_keeps_its_order_where_damping_is_not_stiff() {
     assert!(order > 3.8, "order {order:.2} ({e1:e}, {e2:e})");
     assert!(e2 < 1e-9, "{e2:e}");
 }
+
+#[test]
+fn armature_adds_to_the_joints_inertia_everywhere() {
+    // A rotor of 0.3 kg·m² on a joint of 0.5: τ = 1 N·m gives 1/0.8 rad/s², and CRBA, RNEA and
+    // the energy agree.
+    let mut model = one_joint("revolute", 1.0, 0.0, 0.5, 0.0, 0.0);
+    model.gravity = soft_skin::dynamics::spatial::Vec3::zeros();
+    model.bodies[0].armature = 0.3;
+    let mut s = soft_skin::dynamics::Scratch::new(&model);
+    let mut state = State::new(&model);
+    let mut inputs = Inputs::new(&model);
+    inputs.tau[0] = 1.0;
+    soft_skin::dynamics::aba::aba(&model, &state, &inputs, &mut s);
+    assert!((s.qdd[0] - 1.0 / 0.8).abs() < 1e-15, "{}", s.qdd[0]);
+    soft_skin::dynamics::crba::crba(&model, &state.q, &mut s);
+    assert!((s.mass_matrix[(0, 0)] - 0.8).abs() < 1e-15);
+    let qdd = s.qdd.clone();
+    soft_skin::dynamics::rnea::rnea(&model, &state.q, &state.v, &qdd, &[], &mut s);
+    assert!((s.tau[0] - 1.0).abs() < 1e-15, "{}", s.tau[0]);
+    state.v[0] = 2.0;
+    soft_skin::dynamics::kinematics::forward_kinematics(&model, &state.q, &state.v, &mut s);
+    let e = soft_skin::dynamics::kinematics::energy(&model, &s);
+    assert!((e.kinetic - 0.5 * 0.8 * 4.0).abs() < 1e-14, "{}", e.kinetic);
+}
+
+#[test]
+fn a_scene_sets_armature_by_joint_name() {
+    use soft_skin::sim::scene::SceneFile;
+    use soft_skin::sim::world::World;
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("p.urdf"),
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/pendulum.urdf"))
+            .unwrap(),
+    )
+    .unwrap();
+    let urdf = std::fs::read_to_string(dir.path().join("p.urdf")).unwrap();
+    let joint = urdf
+        .split("<joint name=\"")
+        .nth(1)
+        .and_then(|s| s.split('"').next())
+        .unwrap()
+        .to_string();
+    let scene = |extra: &str| {
+        SceneFile::parse(
+            &format!("dt = 0.001\n[[body]]\nname = \"p\"\nurdf = \"p.urdf\"\n{extra}\n"),
+            dir.path(),
+        )
+    };
+    let w = World::new(&scene(&format!("armature = {{ {joint} = 0.25 }}")).unwrap()).unwrap();
+    let b = w.bodies[0]
+        .model
+        .bodies
+        .iter()
+        .find(|b| b.joint == joint)
+        .unwrap();
+    assert_eq!(b.armature, 0.25);
+    let e = World::new(&scene("armature = { nope = 0.25 }").unwrap())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("armature") && e.contains("no 1-DOF joint 'nope'"),
+        "{e}"
+    );
+    let e = scene(&format!("armature = {{ {joint} = -1 }}")).and_then(|s| s.check().map(|_| s));
+    assert!(e.is_err(), "a negative armature is refused");
+}

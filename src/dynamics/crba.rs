@@ -32,6 +32,9 @@ pub fn crba(model: &Model, q: &DVector<f64>, s: &mut Scratch) {
             for kk in 0..bi.nv() {
                 m[row * nv + bi.idx_v + kk] = project(&bi.motion, kk, &f);
             }
+            if bi.nv() == 1 {
+                m[row * nv + row] += bi.armature;
+            }
             // Walk up to the root, carrying the force column into each ancestor's frame.
             let mut j = i;
             while let Some(p) = model.bodies[j].parent {

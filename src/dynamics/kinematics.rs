@@ -32,6 +32,9 @@ pub fn forward_kinematics(model: &Model, q: &DVector<f64>, v: &DVector<f64>, s: 
     for (i, b) in model.bodies.iter().enumerate() {
         let (up, vj) = joint_frame_and_velocity(b, q, v);
         s.pose_up[i] = up;
+        if b.nv() == 1 {
+            s.rotor_energy[i] = 0.5 * b.armature * v[b.idx_v] * v[b.idx_v];
+        }
         match b.parent {
             Some(p) => {
                 s.pose_world[i] = s.pose_world[p].compose(&up);
@@ -62,7 +65,7 @@ pub fn energy(model: &Model, s: &Scratch) -> Energy {
     let mut potential = 0.0;
     for (i, b) in model.bodies.iter().enumerate() {
         let vel: Motion = s.vel[i];
-        kinetic += 0.5 * vel.dot(&b.inertia.mul_motion(&vel));
+        kinetic += 0.5 * vel.dot(&b.inertia.mul_motion(&vel)) + s.rotor_energy[i];
         let com = s.pose_world[i].transform_point(&b.inertia.com);
         potential -= b.inertia.mass * model.gravity.dot(&com);
     }

@@ -124,6 +124,8 @@ pub struct Scratch {
     pub mass_matrix: DMatrix<f64>,
     /// Zeros laid out like `v` (for g(q) without allocating).
     pub(crate) zeros: DVector<f64>,
+    /// Each joint's rotor kinetic energy ½·armature·v², from forward kinematics.
+    pub(crate) rotor_energy: Vec<f64>,
 }
 
 impl Scratch {
@@ -150,6 +152,7 @@ impl Scratch {
             tau: DVector::zeros(model.nv),
             mass_matrix: DMatrix::zeros(model.nv, model.nv),
             zeros: DVector::zeros(model.nv),
+            rotor_energy: vec![0.0; n],
         }
     }
 }

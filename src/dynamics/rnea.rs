@@ -46,7 +46,9 @@ pub fn rnea(
                     s.tau[b.idx_v + k] = dof_motion(&b.motion, k).dot(&f);
                 }
             }
-            _ => s.tau[b.idx_v] = dof_motion(&b.motion, 0).dot(&f),
+            _ => {
+                s.tau[b.idx_v] = dof_motion(&b.motion, 0).dot(&f) + b.armature * qdd[b.idx_v];
+            }
         }
         if let Some(p) = b.parent {
             let fp = s.pose_up[i].act_force(&f);

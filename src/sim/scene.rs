@@ -167,6 +167,10 @@ pub struct BodySpec {
     pub hold_stiffness: BTreeMap<String, f64>,
     #[serde(default)]
     pub hold_damping: BTreeMap<String, f64>,
+    /// Rotor inertia reflected through each joint's gearing, by joint name (kg·m² or kg):
+    /// added to the joint's diagonal of the mass matrix, as MuJoCo's `armature`.
+    #[serde(default)]
+    pub armature: BTreeMap<String, f64>,
 }
 
 impl BodySpec {
@@ -194,6 +198,7 @@ impl BodySpec {
             forces: Vec::new(),
             hold_stiffness: BTreeMap::new(),
             hold_damping: BTreeMap::new(),
+            armature: BTreeMap::new(),
         }
     }
 }
@@ -235,6 +240,7 @@ impl BodySpec {
         for (name, map) in [
             ("hold_stiffness", &b.hold_stiffness),
             ("hold_damping", &b.hold_damping),
+            ("armature", &b.armature),
         ] {
             if let Some((j, x)) = map.iter().find(|(_, x)| !(**x >= 0.0) || !x.is_finite()) {
                 return Err(err(

@@ -202,7 +202,11 @@ impl Robot {
             key: key(k),
             msg,
         };
-        let model = coated_model(b, shared, warnings)?;
+        let mut model = coated_model(b, shared, warnings)?;
+        for (n, x) in &b.armature {
+            let j = one_dof_joint(&model, "armature", n, &serr)?;
+            model.bodies[j].armature = *x;
+        }
         let (state, mut inputs) = initial_state(b, &model, &serr)?;
         let control = joint_control(b, &model, &state, &serr)?;
         let forces = timed_forces(b, &model, &serr)?;
@@ -348,6 +352,27 @@ fn initial_state(
     Ok((state, inputs))
 }
 
+/// The body of the 1-DOF joint `name` (a floating base has no single gain), for scene key `key`.
+fn one_dof_joint(
+    model: &Model,
+    key: &str,
+    name: &str,
+    serr: SpecError,
+) -> Result<usize, SceneError> {
+    let one_dof = || model.bodies.iter().filter(|j| j.nv() == 1);
+    model
+        .bodies
+        .iter()
+        .position(|j| j.nv() == 1 && j.joint == name)
+        .ok_or_else(|| {
+            let valid: Vec<&str> = one_dof().map(|j| j.joint.as_str()).collect();
+            serr(
+                key,
+                format!("no 1-DOF joint '{name}'; valid: {}", valid.join(", ")),
+            )
+        })
+}
+
 /// Gravity compensation and the joint-space hold (`hold_stiffness`, `hold_damping` by joint
 /// name, about the initial `q`).
 fn joint_control(
@@ -356,18 +381,6 @@ fn joint_control(
     state: &State,
     serr: SpecError,
 ) -> Result<JointControl, SceneError> {
-    // Held joints: 1-DOF joints only (a floating base is not held).
-    let joint_names: Vec<String> = model
-        .bodies
-        .iter()
-        .map(|j| {
-            if j.nv() == 1 {
-                j.joint.clone()
-            } else {
-                String::new()
-            }
-        })
-        .collect();
     let mut hold_kp = nalgebra::DVector::zeros(model.nv);
     let mut hold_kd = nalgebra::DVector::zeros(model.nv);
     for (key, map, gains) in [
@@ -375,23 +388,7 @@ fn joint_control(
         ("hold_damping", &b.hold_damping, &mut hold_kd),
     ] {
         for (n, x) in map {
-            let j = joint_names
-                .iter()
-                .position(|m| !m.is_empty() && m == n)
-                .ok_or_else(|| {
-                    serr(
-                        key,
-                        format!(
-                            "no 1-DOF joint '{n}'; valid: {}",
-                            joint_names
-                                .iter()
-                                .filter(|m| !m.is_empty())
-                                .cloned()
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
-                    )
-                })?;
+            let j = one_dof_joint(model, key, n, serr)?;
             gains[model.bodies[j].idx_v] = *x;
         }
     }
