@@ -63,12 +63,7 @@ impl World {
                     if delta > 0.0 {
                         let j = (1.0 + e_rest) * approach / delta;
                         state.v.axpy(j, dv, 1.0);
-                        forward_kinematics(
-                            &b.model,
-                            &b.now.state.q,
-                            &b.now.state.v,
-                            &mut b.scratch.kinematics,
-                        );
+                        b.refresh_kinematics();
                         self.stats.kernel_impulses += 1;
                     }
                 }
@@ -119,12 +114,7 @@ impl World {
                 if delta > 0.0 {
                     let j = (1.0 + self.options.restitution) * approach / delta;
                     b.now.state.v.axpy(j, dv, 1.0);
-                    forward_kinematics(
-                        &b.model,
-                        &b.now.state.q,
-                        &b.now.state.v,
-                        &mut b.scratch.kinematics,
-                    );
+                    b.refresh_kinematics();
                     self.stats.kernel_impulses += 1;
                 }
                 continue;
@@ -151,12 +141,7 @@ impl World {
                     let b = &mut self.bodies[bi];
                     let dv = b.scratch.impulses.last_response();
                     b.now.state.v.axpy(j, dv, 1.0);
-                    forward_kinematics(
-                        &b.model,
-                        &b.now.state.q,
-                        &b.now.state.v,
-                        &mut b.scratch.kinematics,
-                    );
+                    b.refresh_kinematics();
                 }
                 self.stats.kernel_impulses += 1;
             }

@@ -373,6 +373,18 @@ fn frame_pose(b: &Robot, f: usize) -> Pose {
 }
 
 impl Robot {
+    /// Forward kinematics of the current state into the body's scratch (poses, velocities).
+    pub(super) fn refresh_kinematics(&mut self) {
+        forward_kinematics(
+            &self.model,
+            &self.now.state.q,
+            &self.now.state.v,
+            &mut self.scratch.kinematics,
+        );
+    }
+}
+
+impl Robot {
     /// Whether g(q) is added to the commanded torques (at every integrator stage).
     pub fn gravity_compensation(&self) -> bool {
         self.stepper.control.gravity_compensation
@@ -557,12 +569,7 @@ impl World {
     /// Step 1: poses and velocities of every link.
     pub fn kinematics(&mut self) {
         for b in &mut self.bodies {
-            forward_kinematics(
-                &b.model,
-                &b.now.state.q,
-                &b.now.state.v,
-                &mut b.scratch.kinematics,
-            );
+            b.refresh_kinematics();
         }
     }
 
