@@ -6,38 +6,7 @@ use common::*;
 use std::path::Path;
 
 /// A valid two-joint robot; each test breaks one thing in it.
-const GOOD: &str = r#"<?xml version="1.0"?>
-<robot name="two_links">
-  <link name="base"/>
-  <joint name="j1" type="revolute">
-    <parent link="base"/>
-    <child link="l1"/>
-    <origin xyz="0 0 0.5" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-1" upper="1" effort="10" velocity="2"/>
-  </joint>
-  <link name="l1">
-    <inertial>
-      <origin xyz="0 0 0.2" rpy="0 0 0"/>
-      <mass value="1.0"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.005"/>
-    </inertial>
-  </link>
-  <joint name="j2" type="continuous">
-    <parent link="l1"/>
-    <child link="l2"/>
-    <origin xyz="0 0 0.4" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-  </joint>
-  <link name="l2">
-    <inertial>
-      <origin xyz="0 0 0.2" rpy="0 0 0"/>
-      <mass value="0.5"/>
-      <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.005" iyz="0" izz="0.002"/>
-    </inertial>
-  </link>
-</robot>
-"#;
+const GOOD: &str = TWO_JOINTS;
 
 /// Run `simulate` on `urdf` text with extra args; return (status, stderr).
 fn run_urdf(urdf: &str, extra: &[&str]) -> (i32, String, String) {

@@ -130,23 +130,21 @@ fn a_pendulum_with_dry_friction_stops_inside_its_band() {
             true,
         );
         r.state.q[0] = 1.2;
-        let mut stopped_at = None;
+        let mut stopped = false;
         for n in 0..20_000 {
             r.step(1e-3);
             assert!(r.state.v[0].is_finite());
-            if r.state.v[0] == 0.0 && stopped_at.is_none() && n > 10 {
-                stopped_at = Some((n, r.state.q[0]));
-            }
+            stopped |= r.state.v[0] == 0.0 && n > 10;
         }
-        let (_, q_stop) = stopped_at.expect("it stops");
+        assert!(stopped, "{integrator:?}: it stops");
         let q_end = r.state.q[0];
         assert_eq!(r.state.v[0], 0.0, "{integrator:?}: at rest at the end");
         assert!(
             q_end.abs() <= band * (1.0 + 1e-9),
             "{integrator:?}: {q_end} outside ±{band}"
         );
-        // It moved, and it stayed where it stopped last.
-        assert!(q_end != 1.2 && q_stop.is_finite());
+        // It moved, and it stays where it stopped.
+        assert!(q_end != 1.2);
         let before = r.state.q[0];
         for _ in 0..1000 {
             r.step(1e-3);
@@ -182,10 +180,8 @@ fn a_spring_with_dry_friction_loses_two_f_over_k_per_half_period() {
         prev_v = v;
     }
     let drop = 2.0 * f / k;
-    let expected: Vec<f64> = (0..)
+    let expected: Vec<f64> = (0..turns.len())
         .map(|n| (a0 - n as f64 * drop) * if n % 2 == 0 { 1.0 } else { -1.0 })
-        .take_while(|x: &f64| x.abs() > -1.0)
-        .take(turns.len())
         .collect();
     assert!(turns.len() >= 6, "turns {turns:?}");
     for (n, (got, want)) in turns.iter().zip(&expected).enumerate() {

@@ -6,41 +6,22 @@
 mod common;
 use common::*;
 
-/// A two-joint arm (a revolute shoulder, a continuous elbow), with a collision box per link.
-const ARM: &str = r#"<?xml version="1.0"?>
-<robot name="arm">
-  <link name="base"/>
-  <joint name="j1" type="revolute">
-    <parent link="base"/>
-    <child link="l1"/>
-    <origin xyz="0 0 0.5" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-1" upper="1" effort="10" velocity="2"/>
-  </joint>
-  <link name="l1">
-    <inertial>
-      <origin xyz="0 0 0.2" rpy="0 0 0"/>
-      <mass value="1.0"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.005"/>
-    </inertial>
-    <collision><origin xyz="0 0 0.2"/><geometry><box size="0.05 0.05 0.4"/></geometry></collision>
-  </link>
-  <joint name="j2" type="continuous">
-    <parent link="l1"/>
-    <child link="l2"/>
-    <origin xyz="0 0 0.4" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-  </joint>
-  <link name="l2">
-    <inertial>
-      <origin xyz="0 0 0.2" rpy="0 0 0"/>
-      <mass value="0.5"/>
-      <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.005" iyz="0" izz="0.002"/>
-    </inertial>
-    <collision><origin xyz="0 0 0.2"/><geometry><box size="0.04 0.04 0.4"/></geometry></collision>
-  </link>
-</robot>
-"#;
+/// The shared two-joint arm with a collision box on each link (so that it is coated from its
+/// geometry).
+fn arm() -> String {
+    let with_box = |size: &str| {
+        format!(
+            "    </inertial>\n    <collision><origin xyz=\"0 0 0.2\"/><geometry>\
+             <box size=\"{size}\"/></geometry></collision>\n  </link>"
+        )
+    };
+    // The first replacement leaves only the second link's closing to match.
+    let arm = TWO_JOINTS
+        .replacen("    </inertial>\n  </link>", &with_box("0.05 0.05 0.4"), 1)
+        .replacen("    </inertial>\n  </link>", &with_box("0.04 0.04 0.4"), 1);
+    assert_eq!(arm.matches("<collision>").count(), 2, "{arm}");
+    arm
+}
 
 /// What Gazebo, ros2_control and exporters put beside the URDF: a `<gazebo>` block with its own
 /// `<material>` (a name where URDF has numbers), a `<transmission>`, a `<ros2_control>`, a
@@ -98,15 +79,15 @@ fn run(urdf: &str, args: &[&str]) -> (i32, String, String, String) {
 
 #[test]
 fn other_schemas_change_nothing() {
-    let (code, plain, err, _) = run(ARM, &["simulate"]);
+    let (code, plain, err, _) = run(&arm(), &["simulate"]);
     assert_eq!(code, 0, "{err}");
-    let (code, foreign, err, _) = run(&with_foreign(ARM), &["simulate"]);
+    let (code, foreign, err, _) = run(&with_foreign(&arm()), &["simulate"]);
     assert_eq!(code, 0, "{err}");
     assert!(!err.contains("warning"), "nothing to warn about: {err}");
     // The same model: the trajectory is bit for bit the plain URDF's.
     assert_eq!(plain, foreign);
-    let (code, plain, _, _) = run(ARM, &["coat", "--json"]);
-    let (code2, foreign, err, _) = run(&with_foreign(ARM), &["coat", "--json"]);
+    let (code, plain, _, _) = run(&arm(), &["coat", "--json"]);
+    let (code2, foreign, err, _) = run(&with_foreign(&arm()), &["coat", "--json"]);
     assert_eq!((code, code2), (0, 0), "{err}");
     let strip = |s: &str| {
         s.lines()
@@ -120,7 +101,7 @@ fn other_schemas_change_nothing() {
 #[test]
 fn lines_stay_where_they_were() {
     // Blanking the foreign elements keeps every line: an error below them names its own line.
-    let bad = with_foreign(ARM).replace("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 nan 0\"/>");
+    let bad = with_foreign(&arm()).replace("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 nan 0\"/>");
     let line = 1 + bad.lines().position(|l| l.contains("0 nan 0")).unwrap();
     let (code, _, err, path) = run(&bad, &["simulate"]);
     assert_eq!(code, 2, "{err}");
@@ -129,7 +110,7 @@ fn lines_stay_where_they_were() {
         "line {line}: {err}"
     );
     // URDF's own elements are still checked inside a link.
-    let bad = ARM.replace("<mass value=\"0.5\"/>", "<mass value=\"heavy\"/>");
+    let bad = arm().replace("<mass value=\"0.5\"/>", "<mass value=\"heavy\"/>");
     let (code, _, err, _) = run(&bad, &["simulate"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("'heavy' is not a number"), "{err}");
@@ -188,7 +169,7 @@ fn a_tensor_that_is_not_positive_semi_definite_is_repaired_or_refused() {
         [0.0, 2.8e-8, 6.3e-8],
         [0.0, 6.3e-8, 2.8e-8],
     ];
-    let bad = ARM.replace(
+    let bad = arm().replace(
         "ixx=\"0.005\" ixy=\"0\" ixz=\"0\" iyy=\"0.005\" iyz=\"0\" izz=\"0.002\"",
         "ixx=\"3.5e-8\" ixy=\"0\" ixz=\"0\" iyy=\"2.8e-8\" iyz=\"6.3e-8\" izz=\"2.8e-8\"",
     );
@@ -265,7 +246,7 @@ fn a_tensor_that_is_not_positive_semi_definite_is_repaired_or_refused() {
 #[test]
 fn rounding_noise_is_not_a_repair() {
     // iCub's exporter writes ±1e-20 kg·m² for zero: no warning, and it runs.
-    let noisy = ARM.replace(
+    let noisy = arm().replace(
         "ixx=\"0.005\" ixy=\"0\" ixz=\"0\" iyy=\"0.005\" iyz=\"0\" izz=\"0.002\"",
         "ixx=\"0.005\" ixy=\"1.355e-20\" ixz=\"0\" iyy=\"0.005\" iyz=\"0\" izz=\"0.002\"",
     );
@@ -276,9 +257,10 @@ fn rounding_noise_is_not_a_repair() {
 
 #[test]
 fn a_massless_moving_link_gets_a_bounded_mass_or_is_refused() {
-    let start = ARM.find("<link name=\"l2\">").unwrap();
-    let end = ARM[start..].find("</link>").unwrap() + start + "</link>".len();
-    let massless = format!("{}<link name=\"l2\"/>{}", &ARM[..start], &ARM[end..]);
+    let arm = arm();
+    let start = arm.find("<link name=\"l2\">").unwrap();
+    let end = arm[start..].find("</link>").unwrap() + start + "</link>".len();
+    let massless = format!("{}<link name=\"l2\"/>{}", &arm[..start], &arm[end..]);
     let line = 1 + massless
         .lines()
         .position(|l| l.contains("<link name=\"l2\"/>"))

@@ -201,6 +201,31 @@ pub(crate) fn aba_parts(
     }
 }
 
+/// Joint accelerations at rest (zero velocity, gravity in) under `tau` and world wrenches
+/// `f_world`, into `s.qdd`. Minus those of `tau = 0` it is `M⁻¹ (τ + Jᵀ f)`: the response to
+/// an impulse, with no mass matrix formed (the gravity terms cancel). `zeros`: `nv` zeros.
+pub(crate) fn at_rest(
+    model: &Model,
+    q: &[f64],
+    zeros: &[f64],
+    tau: &[f64],
+    f_world: &[Force],
+    s: &mut Scratch,
+) {
+    let g = &model.gravity;
+    aba_parts(
+        model,
+        g,
+        q,
+        zeros,
+        tau,
+        &[],
+        f_world,
+        ImplicitDamping::NONE,
+        s,
+    );
+}
+
 /// The first joint (body index) whose articulated inertia along its axis is not positive at the
 /// neutral configuration, with that inertia: ABA would divide by it.
 pub fn singular_joint(model: &Model) -> Option<(usize, f64)> {

@@ -12,7 +12,7 @@
 //! `M⁻¹` columns come from ABA at zero velocity (two calls' difference: gravity cancels), for
 //! the joints solved only; nothing is allocated per step.
 
-use super::aba::{aba_parts, ImplicitDamping};
+use super::aba::at_rest;
 use super::{Scratch, State};
 use crate::model::{JointMotion, Model};
 use nalgebra::{DMatrix, DVector};
@@ -22,10 +22,9 @@ const SWEEPS: usize = 100;
 
 #[derive(Clone, Debug)]
 pub struct DryFriction {
-    /// Velocity index and friction (N·m or N) of each joint that has some.
-    joints: Vec<(usize, f64)>,
-    /// Their position indices.
-    iq: Vec<usize>,
+    /// Each joint that has friction: its velocity and position indices, and its friction
+    /// (N·m or N).
+    joints: Vec<FrictionJoint>,
     /// Per such joint: at rest when the step began and held there by its friction.
     pub(crate) held: Vec<bool>,
     /// Per such joint, the sign of its velocity at the step's start (0: at rest).
@@ -42,23 +41,27 @@ pub struct DryFriction {
     scratch: Scratch,
 }
 
+#[derive(Clone, Copy, Debug)]
+struct FrictionJoint {
+    iv: usize,
+    iq: usize,
+    friction: f64,
+}
+
 impl DryFriction {
     pub fn new(model: &Model) -> Self {
-        let joints: Vec<(usize, f64)> = model
+        let joints: Vec<FrictionJoint> = model
             .bodies
             .iter()
             .filter(|b| b.motion != JointMotion::Free && b.friction > 0.0)
-            .map(|b| (b.idx_v, b.friction))
-            .collect();
-        let iq = model
-            .bodies
-            .iter()
-            .filter(|b| b.motion != JointMotion::Free && b.friction > 0.0)
-            .map(|b| b.idx_q)
+            .map(|b| FrictionJoint {
+                iv: b.idx_v,
+                iq: b.idx_q,
+                friction: b.friction,
+            })
             .collect();
         let n = joints.len();
         DryFriction {
-            iq,
             held: vec![false; n],
             sign: vec![0.0; n],
             solved: vec![false; n],
@@ -80,10 +83,10 @@ impl DryFriction {
 
     /// At the step's start: each joint's direction of motion.
     pub fn begin(&mut self, v: &DVector<f64>) {
-        for (s, &(iv, _)) in self.sign.iter_mut().zip(&self.joints) {
-            *s = if v[iv] > 0.0 {
+        for (s, j) in self.sign.iter_mut().zip(&self.joints) {
+            *s = if v[j.iv] > 0.0 {
                 1.0
-            } else if v[iv] < 0.0 {
+            } else if v[j.iv] < 0.0 {
                 -1.0
             } else {
                 0.0
@@ -93,8 +96,8 @@ impl DryFriction {
 
     /// Adds the step's constant friction torques `−f·sign(v₀)` to `tau`.
     pub fn add_torques(&self, tau: &mut DVector<f64>) {
-        for (&s, &(iv, f)) in self.sign.iter().zip(&self.joints) {
-            tau[iv] -= f * s;
+        for (&s, j) in self.sign.iter().zip(&self.joints) {
+            tau[j.iv] -= j.friction * s;
         }
     }
 
@@ -112,26 +115,16 @@ impl DryFriction {
         for _ in 0..=self.joints.len() {
             let mut added = false;
             for k in 0..self.joints.len() {
-                let (iv, f) = self.joints[k];
+                let FrictionJoint {
+                    iv, friction: f, ..
+                } = self.joints[k];
                 let s = self.sign[k];
                 if self.solved[k] || (s != 0.0 && state.v[iv] * s > 0.0) {
                     continue;
                 }
                 if !any {
                     let z = self.zeros.as_slice();
-                    let none = ImplicitDamping::NONE;
-                    let q = state.q.as_slice();
-                    aba_parts(
-                        model,
-                        &model.gravity,
-                        q,
-                        z,
-                        z,
-                        &[],
-                        &[],
-                        none,
-                        &mut self.scratch,
-                    );
+                    at_rest(model, state.q.as_slice(), z, z, &[], &mut self.scratch);
                     self.a0.copy_from(&self.scratch.qdd);
                     any = true;
                 }
@@ -153,23 +146,10 @@ impl DryFriction {
 
     /// Column `k` of `M⁻¹` (the velocity change of a unit impulse on joint `k`).
     fn column(&mut self, model: &Model, state: &State, k: usize) {
-        let iv = self.joints[k].0;
         self.tau.fill(0.0);
-        self.tau[iv] = 1.0;
-        let z = self.zeros.as_slice();
-        let none = ImplicitDamping::NONE;
-        let (q, tau) = (state.q.as_slice(), self.tau.as_slice());
-        aba_parts(
-            model,
-            &model.gravity,
-            q,
-            z,
-            tau,
-            &[],
-            &[],
-            none,
-            &mut self.scratch,
-        );
+        self.tau[self.joints[k].iv] = 1.0;
+        let (q, z) = (state.q.as_slice(), self.zeros.as_slice());
+        at_rest(model, q, z, self.tau.as_slice(), &[], &mut self.scratch);
         let mut col = self.columns.column_mut(k);
         col.copy_from(&self.scratch.qdd);
         col -= &self.a0;
@@ -183,7 +163,9 @@ impl DryFriction {
                 if !self.solved[k] {
                     continue;
                 }
-                let (iv, f) = self.joints[k];
+                let FrictionJoint {
+                    iv, friction: f, ..
+                } = self.joints[k];
                 let kk = self.columns[(iv, k)];
                 if !(kk > 0.0) {
                     continue;
@@ -204,7 +186,9 @@ impl DryFriction {
         }
         // Those brought to rest are exactly at rest (round-off in the sweeps aside).
         for k in 0..self.joints.len() {
-            let (iv, f) = self.joints[k];
+            let FrictionJoint {
+                iv, friction: f, ..
+            } = self.joints[k];
             if self.solved[k] && self.impulse[k].abs() < h * f {
                 self.dv[iv] -= state.v[iv];
                 state.v[iv] = 0.0;
@@ -217,9 +201,9 @@ impl DryFriction {
     /// step's start): the h/2 carry is exact for a constant force only, and the forces on a
     /// held joint change with the others' motion.
     pub fn pin_held(&self, q0: &DVector<f64>, q: &mut DVector<f64>) {
-        for (k, &iq) in self.iq.iter().enumerate() {
-            if self.held[k] {
-                q[iq] = q0[iq];
+        for (j, &held) in self.joints.iter().zip(&self.held) {
+            if held {
+                q[j.iq] = q0[j.iq];
             }
         }
     }

@@ -9,7 +9,7 @@
 //! discontinuity such as a joint stop never meets a smooth error bound). Deterministic: the
 //! same inputs take the same substeps.
 
-use super::impulse::Impulses;
+use super::{impulse::Impulses, limited_step};
 use crate::dynamics::{Inputs, State, Stepper};
 use crate::model::Model;
 
@@ -39,9 +39,6 @@ pub struct Adaptive {
     whole: State,
     /// Substep size as a power of two below `dt` (0: the whole step).
     level: u32,
-    /// Substeps taken and retried, over the run.
-    pub substeps: u64,
-    pub retries: u64,
 }
 
 impl Adaptive {
@@ -51,8 +48,6 @@ impl Adaptive {
             start: State::new(model),
             whole: State::new(model),
             level: 0,
-            substeps: 0,
-            retries: 0,
         }
     }
 
@@ -76,26 +71,21 @@ impl Adaptive {
             let span = (units >> level).min(units - done);
             let h = dt * span as f64 / units as f64;
             self.start.clone_from(state);
-            let mut sub = |s: &mut State, h: f64, limits: &mut Option<&mut Impulses>| {
-                stepper.step(model, s, inputs, h);
-                if let Some(imp) = limits.as_deref_mut() {
-                    imp.joint_limits(model, s, 0.0);
-                }
+            let mut sub = |s: &mut State, h: f64| {
+                limited_step(model, stepper, s, inputs, h, limits.as_deref_mut());
             };
-            sub(state, h, &mut limits);
+            sub(state, h);
             self.whole.clone_from(state);
             state.clone_from(&self.start);
-            sub(state, 0.5 * h, &mut limits);
-            sub(state, 0.5 * h, &mut limits);
+            sub(state, 0.5 * h);
+            sub(state, 0.5 * h);
             let err = self.error(&self.whole, state);
             if err > 1.0 && level < MAX_HALVINGS {
                 state.clone_from(&self.start);
                 self.level += 1;
-                self.retries += 1;
                 continue;
             }
             done += span;
-            self.substeps += 1;
             // Well within tolerance: try a substep twice as long (RK4's error grows as h⁵).
             if err < 1.0 / 32.0 && self.level > 0 && done % (span * 2) == 0 {
                 self.level -= 1;

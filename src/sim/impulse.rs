@@ -4,7 +4,7 @@
 //! the difference of two ABA calls at zero velocity (the gravity terms cancel), so no mass
 //! matrix is formed and nothing is allocated.
 
-use crate::dynamics::aba::{aba_parts, ImplicitDamping};
+use crate::dynamics::aba::at_rest;
 use crate::dynamics::kinematics::{forward_kinematics, point_velocity};
 use crate::dynamics::spatial::{Force, Vec3};
 use crate::dynamics::{Scratch, State};
@@ -36,21 +36,9 @@ impl Impulses {
     /// `self.f`.
     fn solve(&mut self, model: &Model, q: &DVector<f64>) {
         let (z, s) = (self.zeros.as_slice(), &mut self.scratch);
-        let none = ImplicitDamping::NONE;
-        aba_parts(model, &model.gravity, q.as_slice(), z, z, &[], &[], none, s);
+        at_rest(model, q.as_slice(), z, z, &[], s);
         self.a0.copy_from(&s.qdd);
-        let g = &model.gravity;
-        aba_parts(
-            model,
-            g,
-            q.as_slice(),
-            z,
-            self.tau.as_slice(),
-            &[],
-            &self.f,
-            none,
-            s,
-        );
+        at_rest(model, q.as_slice(), z, self.tau.as_slice(), &self.f, s);
         self.dv.copy_from(&s.qdd);
         self.dv -= &self.a0;
     }

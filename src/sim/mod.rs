@@ -31,6 +31,21 @@ pub struct RunConfig {
     pub adaptive: Option<adaptive::Tolerance>,
 }
 
+/// One step of `h`, then the joints past their limits stopped (inelastically) if `limits`.
+fn limited_step(
+    model: &Model,
+    stepper: &mut Stepper,
+    state: &mut State,
+    inputs: &Inputs,
+    h: f64,
+    limits: Option<&mut impulse::Impulses>,
+) {
+    stepper.step(model, state, inputs, h);
+    if let Some(imp) = limits {
+        imp.joint_limits(model, state, 0.0);
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     #[error("the state diverged (NaN or infinity) at t = {t} s, after {rows} output rows")]
@@ -71,10 +86,8 @@ pub fn run(
                 a.step(model, &mut stepper, state, inputs, cfg.dt, limits);
             }
             None => {
-                stepper.step(model, state, inputs, cfg.dt);
-                if cfg.joint_limits {
-                    impulses.joint_limits(model, state, 0.0);
-                }
+                let limits = cfg.joint_limits.then_some(&mut impulses);
+                limited_step(model, &mut stepper, state, inputs, cfg.dt, limits);
             }
         }
         // Time from the step count, not accumulated, so rows land on exact multiples.

@@ -65,12 +65,12 @@ pub(super) fn urdf_only<'t>(doc: &roxmltree::Document, text: &'t str) -> std::bo
     let bare_textures = root
         .descendants()
         .filter(|n| n.has_tag_name("texture") && n.attribute("filename").is_none());
-    let mut ranges: Vec<std::ops::Range<usize>> =
+    // Blanking is idempotent: nested or overlapping ranges need no order.
+    let ranges: Vec<std::ops::Range<usize>> =
         foreign.chain(bare_textures).map(|n| n.range()).collect();
     if ranges.is_empty() {
         return text.into();
     }
-    ranges.sort_by_key(|r| r.start);
     let mut bytes = text.as_bytes().to_vec();
     for r in ranges {
         for b in &mut bytes[r] {
