@@ -60,7 +60,7 @@ fn every_urdf_coats_with_no_rest_intersection_and_closed_envelopes() {
             strict: false,
         };
         let model = load_urdf(&urdf, &opts).unwrap().model;
-        let coated = coat(&model, None).unwrap();
+        let coated = coat(&model, None, Default::default()).unwrap();
         let mut ratios = Vec::new();
         for f in &model.frames {
             let rep = j["links"]
@@ -238,4 +238,81 @@ fn skin_mesh_files_read_back_closed_with_independent_readers() {
         // touch at a point share it; closure is checked on every edge being used twice.
         assert!(m.is_watertight(), "{ext}: watertight");
     }
+}
+
+/// Only pairs that may touch are kept apart at rest. The bundled Panda at its zero
+/// configuration: at the default (`non-adjacent`) no pair of neighbours is split; links 5 and
+/// 7, 5 and the hand interleave (a plane would cut most of one away) and are left untested, as
+/// MoveIt Setup Assistant does with pairs in collision at the default pose; at `all` the
+/// neighbours' overlaps are split too; an SRDF's pairs are neither split nor reported; and every
+/// setting ends with no rest intersection among the pairs that may touch.
+#[test]
+fn only_pairs_that_may_touch_are_separated() {
+    let coat_json = |extra: &[&str]| -> Value {
+        let mut args = vec!["coat", "--urdf", "urdf/panda.urdf", "--json"];
+        args.extend_from_slice(extra);
+        let o = soft_skin(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_str(&stdout(&o)).unwrap()
+    };
+    let pairs = |j: &Value| -> Vec<String> {
+        j["ignored_pairs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| format!("{}-{}", p[0].as_str().unwrap(), p[1].as_str().unwrap()))
+            .collect()
+    };
+    let splits = |j: &Value| -> Vec<String> {
+        j["adjustments"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| a.as_str().unwrap().to_string())
+            .filter(|a| a.contains("split by a plane"))
+            .collect()
+    };
+    let default = coat_json(&[]);
+    assert_eq!(default["rest_intersections"], 0);
+    let ignored = pairs(&default);
+    assert!(ignored.contains(&"panda_link5-panda_link7".to_string()), "{ignored:?}");
+    assert!(ignored.contains(&"panda_link5-panda_hand".to_string()), "{ignored:?}");
+    // No split between a link and its parent.
+    for s in splits(&default) {
+        for k in 0..7 {
+            let pair = format!("'panda_link{k}' and 'panda_link{}'", k + 1);
+            assert!(!s.contains(&pair), "{s}");
+        }
+    }
+    let all = coat_json(&["--self-collision", "all"]);
+    assert_eq!(all["rest_intersections"], 0);
+    assert!(
+        splits(&all).len() + pairs(&all).len() > splits(&default).len() + ignored.len(),
+        "neighbours are separated too at 'all'"
+    );
+    let none = coat_json(&["--self-collision", "none"]);
+    assert!(splits(&none).is_empty() && pairs(&none).is_empty());
+    let srdf = coat_json(&["--srdf", "urdf/panda.srdf"]);
+    assert_eq!(srdf["rest_intersections"], 0);
+    assert!(!pairs(&srdf).contains(&"panda_leftfinger-panda_rightfinger".to_string()));
+}
+
+/// An SRDF naming a link the URDF lacks, or a malformed one, is refused naming its file and line.
+#[test]
+fn a_bad_srdf_names_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.srdf");
+    std::fs::write(
+        &bad,
+        "<robot name=\"panda\">\n  <disable_collisions link1=\"panda_link1\" link2=\"panda_link3\"/>\n  \
+         <disable_collisions link1=\"panda_link1\" link2=\"no_such_link\"/>\n</robot>\n",
+    )
+    .unwrap();
+    let o = soft_skin(&["coat", "--urdf", "urdf/panda.urdf", "--srdf", bad.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("bad.srdf:3: <disable_collisions>: the URDF") && e.contains("'no_such_link'"), "{e}");
+    std::fs::write(&bad, "<robot><disable_collisions link1=\"a\"></robot>").unwrap();
+    let o = soft_skin(&["coat", "--urdf", "urdf/panda.urdf", "--srdf", bad.to_str().unwrap()]);
+    assert!(!o.status.success() && stderr(&o).contains("bad.srdf:1:"), "{}", stderr(&o));
 }

@@ -79,7 +79,7 @@ proptest! {
     fn coating_never_leaves_a_rest_intersection(links in prop::collection::vec(link_spec(), 2..7)) {
         let text = urdf(&links);
         let model = load_urdf_str(&text, Path::new("random.urdf"), &LoadOptions::default()).unwrap().model;
-        let c = coat(&model, None).unwrap();
+        let c = coat(&model, None, Default::default()).unwrap();
         prop_assert_eq!(c.report.rest_intersections, 0, "{}", text);
         for e in &c.flesh.elements {
             let mut m = SkinMesh::default();

@@ -682,7 +682,8 @@ fn cylinders_at_rest_and_untouched_sleep_until_a_contact_moves_them() {
 /// stays fourth order on a held, compensated arm: the Panda (no obstacles, hold, a torque on
 /// joint 1, an initial swing) at 2, 1 and 0.5 ms against 1/16 ms. (With them computed once per
 /// step and held, RK4 was first order: 0.045 rad in 1 s at 1 ms.) The fingers are held off
-/// their limits: a stop is not smooth.
+/// their limits and self-collision is off: a stop or a contact is not smooth (links 1 and 3's
+/// capsules touch in this pose, as MoveIt's Panda SRDF knows).
 #[test]
 fn rk4_stays_fourth_order_with_gravity_compensation_and_a_hold() {
     let dir = tempfile::tempdir().unwrap();
@@ -693,6 +694,7 @@ fn rk4_stays_fourth_order_with_gravity_compensation_and_a_hold() {
             &format!(
                 "dt = {dt}\nadaptive = false\nduration = 0.5\n[[body]]\nname = \"panda\"\n\
                  urdf = \"URDF/panda.urdf\"\ngravity_compensation = true\n\
+                 self_collision = \"none\"\n\
                  q0 = {{ panda_joint2 = -0.785, panda_joint4 = -2.356, panda_joint6 = 1.571, \
                  panda_finger_joint1 = 0.02, panda_finger_joint2 = 0.02 }}\n\
                  v0 = {{ panda_joint1 = 0.5, panda_joint4 = 0.8 }}\n\
@@ -720,4 +722,35 @@ fn rk4_stays_fourth_order_with_gravity_compensation_and_a_hold() {
     println!("held Panda, RK4: error {e2:.3e} / {e1:.3e} / {e05:.3e} rad at 2 / 1 / 0.5 ms");
     assert!(e1 < 1e-7, "{e1}");
     assert!(e2 / e1 > 10.0 && e1 / e05 > 10.0, "{e2} {e1} {e05}");
+}
+
+/// An SRDF's `<disable_collisions>` pairs are never tested in the world: the bundled Panda in
+/// MoveIt's "ready" pose has links 1 and 3 overlapping (its capsules are fat), a self-contact
+/// at the default `non-adjacent`, gone with `urdf/panda.srdf`, which disables that pair as
+/// MoveIt's panda config does.
+#[test]
+fn srdf_pairs_are_never_in_contact() {
+    let dir = tempfile::tempdir().unwrap();
+    let at = |srdf: bool| {
+        let scene = write_scene(
+            dir.path(),
+            &format!("ready_{srdf}.scene.toml"),
+            &format!(
+                "dt = 1e-3\nduration = 0.01\n[[body]]\nname = \"panda\"\n\
+                 urdf = \"URDF/panda.urdf\"\n{}gravity_compensation = true\n\
+                 q0 = {{ panda_joint2 = -0.785, panda_joint4 = -2.356, panda_joint6 = 1.571, \
+                 panda_joint7 = 0.785 }}\n",
+                if srdf { "srdf = \"URDF/panda.srdf\"\n" } else { "" }
+            ),
+        );
+        let mut w = World::from_scene(&scene).unwrap();
+        let mut most = 0;
+        while w.t < 0.01 - 1e-9 {
+            w.step().unwrap();
+            most = most.max(w.flesh_contacts.len());
+        }
+        most
+    };
+    assert!(at(false) > 0, "links 1 and 3 overlap in the ready pose");
+    assert_eq!(at(true), 0);
 }

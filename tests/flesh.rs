@@ -237,6 +237,7 @@ fn skin_is_watertight_outward_and_c2() {
 fn free_update_of_an_element_is_exact_at_any_step() {
     let e = tube(4, 8, 0.05, 0.2, PropagationMode::Intuitive { kappa: -0.3 });
     let flesh = Flesh {
+        ignored_pairs: Vec::new(),
         cylinders: e.cylinders(),
         elements: vec![e],
     };
@@ -280,6 +281,7 @@ fn skipping_cylinders_at_rest_changes_nothing() {
     use soft_skin::flesh::FleshIntegrator;
     let e = tube(4, 8, 0.05, 0.2, PropagationMode::Intuitive { kappa: -0.3 });
     let flesh = Flesh {
+        ignored_pairs: Vec::new(),
         cylinders: e.cylinders(),
         elements: vec![e],
     };

@@ -11,6 +11,7 @@ pub type Bundled = (&'static str, &'static str);
 pub const BLOCK: Bundled = ("urdf/block.urdf", include_str!("../../urdf/block.urdf"));
 pub const SKITTLE: Bundled = ("urdf/skittle.urdf", include_str!("../../urdf/skittle.urdf"));
 pub const PANDA: Bundled = ("urdf/panda.urdf", include_str!("../../urdf/panda.urdf"));
+pub const PANDA_SRDF: Bundled = ("urdf/panda.srdf", include_str!("../../urdf/panda.srdf"));
 pub const PANDA_COATING: Bundled = (
     "urdf/panda.coating.toml",
     include_str!("../../urdf/panda.coating.toml"),

@@ -23,6 +23,13 @@ pub struct CoatArgs {
     /// positive semi-definite, a massless link on a movable joint).
     #[arg(long)]
     pub strict: bool,
+    /// Which link pairs may touch, and so must not overlap at rest: non-adjacent (a link and its
+    /// parent may overlap, the scene default), all, none (as the scene's `self_collision`).
+    #[arg(long, default_value = "non-adjacent", value_name = "PAIRS")]
+    pub self_collision: crate::model::SelfCollision,
+    /// MoveIt's SRDF of the robot: its `<disable_collisions>` pairs may overlap at rest.
+    #[arg(long, value_name = "FILE")]
+    pub srdf: Option<PathBuf>,
     /// Write the tessellated skin of the whole robot at rest (.stl, .obj or .ply).
     #[arg(long, value_name = "OUT")]
     pub mesh: Option<PathBuf>,
@@ -71,8 +78,12 @@ pub fn run(a: CoatArgs) -> Result<(), CliError> {
     }
     let mut model = load_model(&a.urdf, false, false, &a.package_path, a.strict)?;
     let file = a.coating.as_deref().map(CoatingFile::read).transpose()?;
+    if let Some(srdf) = &a.srdf {
+        let pairs = crate::model::read_srdf(srdf)?;
+        model.disable_collisions(&pairs, &srdf.display().to_string())?;
+    }
     let started = std::time::Instant::now();
-    let coated = coat(&model, file.as_ref())?;
+    let coated = coat(&model, file.as_ref(), a.self_collision)?;
     let coat_s = started.elapsed().as_secs_f64();
     warn_all(&coated.warnings);
     model.flesh = coated.flesh;

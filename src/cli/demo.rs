@@ -34,6 +34,8 @@ fn scene() -> Result<crate::sim::scene::SceneFile, CliError> {
         b.urdf_text = Some(bundled::PANDA.1.into());
         b.urdf = bundled::PANDA.0.into();
         b.coating_settings = Some(bundled::coating(bundled::PANDA_COATING)?);
+        b.srdf = Some(bundled::PANDA_SRDF.0.into());
+        b.srdf_text = Some(bundled::PANDA_SRDF.1.into());
     }
     Ok(scene)
 }

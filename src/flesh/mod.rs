@@ -21,6 +21,9 @@ pub struct Flesh {
     pub elements: Vec<Element>,
     /// Total number of cylinders (length of the per-cylinder state arrays).
     pub cylinders: usize,
+    /// Frame pairs `(a, b)`, `a < b`, sorted, never tested against each other although the
+    /// self-collision setting allows it: their geometries interleave at rest (see `coat`).
+    pub ignored_pairs: Vec<(usize, usize)>,
 }
 
 /// The changing part of the flesh: each cylinder's length (m) and rate (m/s).
@@ -41,6 +44,13 @@ impl Flesh {
             rate: vec![0.0; length.len()],
             length,
         }
+    }
+
+    /// Whether the coating left frames `a` and `b` untested against each other.
+    pub fn ignores(&self, a: usize, b: usize) -> bool {
+        self.ignored_pairs
+            .binary_search(&(a.min(b), a.max(b)))
+            .is_ok()
     }
 
     pub fn element_of_link(&self, link: &str) -> Option<&Element> {

@@ -4,9 +4,11 @@
 //! collision geometry). What changes lives in [`crate::dynamics::State`].
 
 mod paths;
+mod srdf;
 mod urdf;
 
 pub use paths::PackagePaths;
+pub use srdf::{parse_srdf, read_srdf, DisabledPair};
 pub use urdf::{load_urdf, load_urdf_str, BaseMode, LoadOptions, Loaded, ModelError};
 
 use crate::dynamics::spatial::{Pose, RigidInertia, Vec3};
@@ -131,6 +133,55 @@ pub struct Collision {
     pub shape: Shape,
 }
 
+/// Which pairs of one robot's links may touch (each other's flesh): as MoveIt's allowed
+/// collision matrix from an SRDF that disables adjacent links, the default. Links on one rigid
+/// body (joined by fixed joints) never do, nor the pairs an SRDF disables
+/// ([`Model::disabled_pairs`]).
+#[derive(Clone, Copy, Debug, Default, serde::Deserialize, serde::Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum SelfCollision {
+    /// Every pair except a link and its parent (the paper's angle constraints left out).
+    #[default]
+    NonAdjacent,
+    /// Every pair of different bodies (the paper's angle constraints).
+    All,
+    /// No pair.
+    None,
+}
+
+impl SelfCollision {
+    /// Whether frames `a` and `b` of `model` may touch.
+    pub fn allows(self, model: &Model, a: usize, b: usize) -> bool {
+        let (k1, k2) = (model.frames[a].body, model.frames[b].body);
+        if a == b || k1 == k2 || model.disabled_pairs.binary_search(&(a.min(b), a.max(b))).is_ok() {
+            return false;
+        }
+        let adjacent = |a: Option<usize>, b: Option<usize>| match a {
+            Some(a) => model.bodies[a].parent == b,
+            None => false,
+        };
+        match self {
+            SelfCollision::None => false,
+            SelfCollision::NonAdjacent => !(adjacent(k1, k2) || adjacent(k2, k1)),
+            SelfCollision::All => true,
+        }
+    }
+}
+
+impl std::str::FromStr for SelfCollision {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "non-adjacent" => Ok(Self::NonAdjacent),
+            "all" => Ok(Self::All),
+            "none" => Ok(Self::None),
+            _ => Err(format!(
+                "'{s}' is not a self-collision setting (non-adjacent, all, none)"
+            )),
+        }
+    }
+}
+
 /// The whole fixed model.
 #[derive(Clone, Debug)]
 pub struct Model {
@@ -155,6 +206,9 @@ pub struct Model {
     pub pinocchio_order: Vec<usize>,
     /// The deformable flesh coating the links (empty until coated).
     pub flesh: crate::flesh::Flesh,
+    /// Frame pairs `(a, b)`, `a < b`, sorted, never tested against each other (an SRDF's
+    /// `<disable_collisions>`, see [`Model::disable_collisions`]).
+    pub disabled_pairs: Vec<(usize, usize)>,
 }
 
 impl Model {

@@ -8,6 +8,7 @@ use crate::dynamics::spatial::Vec3;
 use crate::dynamics::Integrator;
 use crate::flesh::coating::CoatingFile;
 use crate::flesh::FleshIntegrator;
+pub use crate::model::SelfCollision;
 use serde::{Deserialize, Deserializer};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -143,6 +144,12 @@ pub struct BodySpec {
     /// angle), `all` (the paper's angle constraints: neighbours' flesh stops the bend) or `none`.
     #[serde(default)]
     pub self_collision: SelfCollision,
+    /// MoveIt's SRDF of the robot: its `<disable_collisions>` pairs are never tested against
+    /// each other (relative to the scene file).
+    pub srdf: Option<PathBuf>,
+    /// The SRDF's text given in memory (`srdf` then only names it).
+    #[serde(skip)]
+    pub srdf_text: Option<String>,
     #[serde(default)]
     pub package_path: Vec<PathBuf>,
     /// Refuse a URDF that is otherwise repaired with a warning (an inertia tensor that is not
@@ -191,6 +198,8 @@ impl BodySpec {
             torque: BTreeMap::new(),
             gravity_compensation: false,
             self_collision: SelfCollision::default(),
+            srdf: None,
+            srdf_text: None,
             package_path: Vec::new(),
             strict: false,
             friction: 0.0,
@@ -293,15 +302,6 @@ pub struct ForceSpec {
 
 fn default_end() -> f64 {
     f64::INFINITY
-}
-
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum SelfCollision {
-    #[default]
-    NonAdjacent,
-    All,
-    None,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -429,6 +429,9 @@ impl SceneFile {
     pub fn resolve(&mut self, dir: &Path) {
         for b in &mut self.bodies {
             b.urdf = dir.join(&b.urdf);
+            if let Some(s) = &b.srdf {
+                b.srdf = Some(dir.join(s));
+            }
             if let Some(c) = &b.coating {
                 b.coating = Some(dir.join(c));
             }

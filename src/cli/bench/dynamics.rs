@@ -207,7 +207,7 @@ pub(super) fn flesh(a: FleshArgs) -> Result<(), CliError> {
     let mut coated = None;
     for _ in 0..a.repeats {
         let t0 = std::time::Instant::now();
-        let c = coat(&model, None)?;
+        let c = coat(&model, None, Default::default())?;
         coat_ms.push(t0.elapsed().as_secs_f64() * 1e3);
         coated = Some(c);
     }

@@ -77,7 +77,7 @@ pub fn robot_row(urdf: &Path, package_path: &[PathBuf], duration: f64) -> RobotR
     row.warnings = loaded.warnings.len();
     row.dof = model.nv;
     let t0 = thread_cpu_s();
-    match coat(&model, None) {
+    match coat(&model, None, Default::default()) {
         Ok(c) => {
             row.coating_ms = (thread_cpu_s() - t0) * 1e3;
             row.samples = c.report.cylinders;

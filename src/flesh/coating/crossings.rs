@@ -12,10 +12,17 @@ pub struct Crossing {
     pub fraction: f64,
 }
 
-/// Every spring (anchor → sample point) of each element that crosses another element's
-/// envelope in the rest pose. Elements on the same rigid body never move relative to each
-/// other and are not tested against each other.
-pub fn rest_crossings(model: &Model, elements: &[Element], world: &[Pose]) -> Vec<Crossing> {
+/// Every spring (anchor → sample point) of each element that crosses the envelope of another
+/// element it may touch (`pairs`, less the frame pairs `ignored`) in the rest pose. The others
+/// (on one rigid body, or adjacent links at the default setting) never meet in a contact and
+/// may overlap.
+pub fn rest_crossings(
+    model: &Model,
+    elements: &[Element],
+    world: &[Pose],
+    pairs: SelfCollision,
+    ignored: &[(usize, usize)],
+) -> Vec<Crossing> {
     let placed: Vec<(Vec<Vec3>, Vec3, Vec<Vec3>)> = elements
         .iter()
         .map(|e| {
@@ -35,11 +42,13 @@ pub fn rest_crossings(model: &Model, elements: &[Element], world: &[Pose]) -> Ve
         .map(|(e, (_, _, v))| Envelope::new(v, &e.envelope_triangles()).ok())
         .collect();
     let boxes: Vec<Aabb> = placed.iter().map(|(_, _, v)| Aabb::of_points(v)).collect();
-    let body = |e: &Element| model.frames[e.frame].body;
     let mut out = Vec::new();
     for a in 0..elements.len() {
         for b in 0..elements.len() {
-            if a == b || body(&elements[a]) == body(&elements[b]) || !boxes[a].intersects(&boxes[b])
+            let (fa, fb) = (elements[a].frame, elements[b].frame);
+            if !pairs.allows(model, fa, fb)
+                || ignored.contains(&(fa.min(fb), fa.max(fb)))
+                || !boxes[a].intersects(&boxes[b])
             {
                 continue;
             }

@@ -8,8 +8,9 @@
 //! axis; its radius in each direction is where a ray from outside first meets the geometry:
 //! `<collision>` primitives, else the meshes when they resolve and parse, else the box with
 //! the link's mass and inertia. Each sample point gets a radial cylinder anchored at the
-//! link's centre of gravity. Elements must not intersect at rest: offending ends are shortened
-//! and radii shrunk, and every change is reported.
+//! link's centre of gravity. Elements that may touch (under the robot's self-collision setting)
+//! must not intersect at rest: such pairs are split by a plane, and every change is reported;
+//! the others (a link and its parent, at the default) may overlap, as the real links do.
 
 use super::element::{CoatSource, Element, PropagationMode, Variant};
 use super::mesh_io::read_mesh;
@@ -18,7 +19,7 @@ use super::Flesh;
 use crate::collision::{Aabb, Envelope, Geometry, Solid};
 use crate::dynamics::kinematics::rest_frame_poses;
 use crate::dynamics::spatial::{Mat3, Pose, Vec3};
-use crate::model::{Model, Shape};
+use crate::model::{Model, SelfCollision, Shape};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -54,6 +55,9 @@ pub struct CoatReport {
     pub cylinders: usize,
     pub triangles: usize,
     pub rest_intersections: usize,
+    /// Link pairs the self-collision setting allows but that are never tested: they
+    /// interleave at rest (see `coat`).
+    pub ignored_pairs: Vec<[String; 2]>,
     pub adjustments: Vec<String>,
 }
 
@@ -67,8 +71,13 @@ pub struct Coated {
 const DEFAULT_RINGS: usize = 6;
 const DEFAULT_SAMPLES: usize = 12;
 
-/// Coat every link with mass (or as the coating file says).
-pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatError> {
+/// Coat every link with mass (or as the coating file says); the elements that may touch under
+/// `pairs` (the robot's self-collision setting) are kept apart at rest.
+pub fn coat(
+    model: &Model,
+    file: Option<&CoatingFile>,
+    pairs: SelfCollision,
+) -> Result<Coated, CoatError> {
     let mut warnings = Vec::new();
     let empty = CoatingFile::default();
     let file = file.unwrap_or(&empty);
@@ -81,9 +90,10 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
         .map(|t| build_element(t))
         .collect::<Result<_, _>>()?;
     let unsplit: Vec<f64> = elements.iter().map(|e| e.volume(&e.rest)).collect();
-    let (split, remaining) = split_overlaps(model, &world, &mut tubes, &mut elements)?;
+    let separation = split_overlaps(model, &world, pairs, &mut tubes, &mut elements)?;
     let kept = |e: usize| 100.0 * elements[e].volume(&elements[e].rest) / unsplit[e].max(1e-300);
-    let adjustments = split
+    let mut adjustments: Vec<String> = separation
+        .split
         .iter()
         .map(|&(a, b)| {
             format!(
@@ -96,6 +106,23 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
             )
         })
         .collect();
+    let name = |f: usize| &model.frames[f].name;
+    for &((fa, fb), score) in &separation.ignored {
+        adjustments.push(format!(
+            "links '{}' and '{}' interleave at rest (a plane between them would leave one \
+             {:.0} % of its volume): they are not tested against each other, as MoveIt Setup \
+             Assistant disables pairs in collision at the default pose",
+            name(fa),
+            name(fb),
+            100.0 * score
+        ));
+    }
+    let ignored_pairs: Vec<(usize, usize)> = separation.ignored.iter().map(|p| p.0).collect();
+    let ignored_names: Vec<[String; 2]> = ignored_pairs
+        .iter()
+        .map(|&(a, b)| [name(a).clone(), name(b).clone()])
+        .collect();
+    let remaining = separation.remaining;
     add_fine_elements(&tubes, &mut elements)?;
 
     // Flat offsets, and the report's figures (the coarse flesh of automatic links).
@@ -120,6 +147,7 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
     let flesh = Flesh {
         cylinders: offset,
         elements,
+        ignored_pairs,
     };
     Ok(Coated {
         report: CoatReport {
@@ -127,6 +155,7 @@ pub fn coat(model: &Model, file: Option<&CoatingFile>) -> Result<Coated, CoatErr
             cylinders: offset,
             triangles,
             rest_intersections: remaining,
+            ignored_pairs: ignored_names,
             adjustments,
         },
         flesh,
@@ -192,27 +221,50 @@ fn plan_tubes(
     Ok((tubes, reports))
 }
 
-/// Elements that overlap at rest are split by the plane halfway between their centres of
-/// gravity (their springs' anchors): each keeps to its own side, its sample points and end
-/// points pulled in along their springs. An anchor is on its own side, so every spring and
-/// every envelope (the hull of its vertices' triangles) then stays there: no spring of one
-/// can cross the other's envelope. New overlaps can only involve new pairs, so this ends.
-/// Returns the pairs split and the crossings left.
+/// A plane that leaves each of two overlapping elements at least this share of its volume
+/// separates them; below it they interleave (nested at a joint, closed fingers) and are not
+/// tested against each other instead.
+const MIN_KEPT: f64 = 0.9;
+
+/// What `split_overlaps` did.
+struct Separation {
+    /// Element pairs split by a plane.
+    split: Vec<(usize, usize)>,
+    /// Frame pairs left untested, with the share a plane would have left the smaller.
+    ignored: Vec<((usize, usize), f64)>,
+    /// Crossings left.
+    remaining: usize,
+}
+
+/// Elements that may touch (under `pairs`) and overlap at rest are split by a plane across the
+/// line between their centres of gravity (their springs' anchors), where it leaves each the
+/// most of its volume: each keeps to its own side, its sample points and end points pulled in
+/// along their springs. An anchor is on its own side, so every spring and every envelope (the
+/// hull of its vertices' triangles) then stays there: no spring of one can cross the other's
+/// envelope. A pair that no plane separates at less than `1 − MIN_KEPT` of the volume of
+/// either interleaves at rest: as MoveIt Setup Assistant does with pairs in collision at the
+/// default pose, it is not tested at all, and keeps its shape. New overlaps can only involve
+/// new pairs, so this ends.
 fn split_overlaps(
     model: &Model,
     world: &[Pose],
+    pairs: SelfCollision,
     tubes: &mut [Tube],
     elements: &mut [Element],
-) -> Result<(Vec<(usize, usize)>, usize), CoatError> {
-    let mut split: Vec<(usize, usize)> = Vec::new();
-    let mut remaining = 0;
+) -> Result<Separation, CoatError> {
+    let mut out = Separation {
+        split: Vec::new(),
+        ignored: Vec::new(),
+        remaining: 0,
+    };
+    let mut ignored: Vec<(usize, usize)> = Vec::new();
     for _round in 0..tubes.len().max(1) {
-        let crossings = rest_crossings(model, elements, world);
-        remaining = crossings.len();
+        let crossings = rest_crossings(model, elements, world, pairs, &ignored);
+        out.remaining = crossings.len();
         let mut new_pairs: Vec<(usize, usize)> = crossings
             .iter()
             .map(|c| (c.element.min(c.other), c.element.max(c.other)))
-            .filter(|p| !split.contains(p))
+            .filter(|p| !out.split.contains(p))
             .collect();
         new_pairs.sort_unstable();
         new_pairs.dedup();
@@ -221,13 +273,20 @@ fn split_overlaps(
         }
         let mut rebuild: Vec<usize> = Vec::new();
         for &(a, b) in &new_pairs {
-            let Some(planes) = split_planes(world, tubes, elements, a, b) else {
+            // No plane at all: the two share an anchor.
+            let (kept, planes) =
+                split_planes(world, tubes, elements, a, b).unwrap_or((0.0, Default::default()));
+            if kept < MIN_KEPT {
+                let (fa, fb) = (elements[a].frame, elements[b].frame);
+                let key = (fa.min(fb), fa.max(fb));
+                ignored.push(key);
+                out.ignored.push((key, kept));
                 continue;
-            };
+            }
             tubes[a].planes.push(planes[0]);
             tubes[b].planes.push(planes[1]);
             rebuild.extend([a, b]);
-            split.push((a, b));
+            out.split.push((a, b));
         }
         rebuild.sort_unstable();
         rebuild.dedup();
@@ -235,17 +294,22 @@ fn split_overlaps(
             elements[t] = build_element(&tubes[t])?;
         }
     }
-    Ok((split, remaining))
+    if !ignored.is_empty() {
+        out.remaining = rest_crossings(model, elements, world, pairs, &ignored).len();
+    }
+    out.ignored.sort_by_key(|p| p.0);
+    Ok(out)
 }
 
-/// The half-spaces, in the frames of tubes `a` and `b`, that split their overlap.
+/// The half-spaces, in the frames of tubes `a` and `b`, that split their overlap, and the share
+/// of its volume the split leaves the one that loses more; none when they share an anchor.
 fn split_planes(
     world: &[Pose],
     tubes: &mut [Tube],
     elements: &[Element],
     a: usize,
     b: usize,
-) -> Option<[(Vec3, f64); 2]> {
+) -> Option<(f64, [(Vec3, f64); 2])> {
     let ga = world[tubes[a].frame].transform_point(&tubes[a].anchor);
     let gb = world[tubes[b].frame].transform_point(&tubes[b].anchor);
     let gap = (gb - ga).norm();
@@ -283,18 +347,10 @@ fn split_planes(
                     best = Some((score, planes));
                 }
             }
-            best.map(|b| b.1)
+            best
         }
-        None => {
-            // One anchor for both (two fingers closed on each other): split at it,
-            // across the line between the geometries' centres; the springs then only
-            // meet at the anchor itself.
-            let ca = pose_a.transform_point(&tubes[a].centroid);
-            let cb = pose_b.transform_point(&tubes[b].centroid);
-            (cb - ca)
-                .try_normalize(1e-9)
-                .map(|n| planes_for(&n, &ga, 0.0))
-        }
+        // One anchor for both (two fingers closed on each other): no plane between them.
+        None => None,
     }
 }
 

@@ -27,8 +27,6 @@ pub(super) struct Tube {
     pub(super) anchor: Vec3,
     /// Half-spaces `n · x ≤ d` (link frame) the element must keep to (see `coat`).
     pub(super) planes: Vec<(Vec3, f64)>,
-    /// Centre of the geometry's points, link frame.
-    pub(super) centroid: Vec3,
     /// The coating file its settings came from (for messages).
     pub(super) coating_file: String,
 }
@@ -284,7 +282,6 @@ pub(super) fn plan_tube(
         radius_scale: s.radius_scale.unwrap_or(1.0),
         thicken: s.thicken.map(Vec3::from).unwrap_or_else(Vec3::zeros),
         planes: Vec::new(),
-        centroid,
         coating_file: String::new(),
         mass: inertia.mass,
         anchor: inertia.com,

@@ -104,6 +104,7 @@ impl<'a> Builder<'a> {
             joint_order,
             pinocchio_order,
             flesh: Default::default(),
+            disabled_pairs: Vec::new(),
         };
         self.bound_singular(&mut model)?;
         Ok(Loaded {

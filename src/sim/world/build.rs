@@ -297,7 +297,15 @@ fn coated_model(
         (None, Some(p)) => Some(CoatingFile::read(p)?),
         (None, None) => None,
     };
-    let coated = coat(&model, file.as_ref())?;
+    if let Some(srdf) = &b.srdf {
+        let name = srdf.display().to_string();
+        let pairs = match &b.srdf_text {
+            Some(text) => crate::model::parse_srdf(text, &name)?,
+            None => crate::model::read_srdf(srdf)?,
+        };
+        model.disable_collisions(&pairs, &name)?;
+    }
+    let coated = coat(&model, file.as_ref(), b.self_collision)?;
     warnings.extend(coated.warnings);
     model.flesh = coated.flesh;
     Ok(model)

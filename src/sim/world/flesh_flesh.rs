@@ -12,19 +12,7 @@ impl World {
         let body = &self.bodies[b1];
         let m = &body.model;
         let (f1, f2) = (m.flesh.elements[e1].frame, m.flesh.elements[e2].frame);
-        let (k1, k2) = (m.frames[f1].body, m.frames[f2].body);
-        if e1 == e2 || k1 == k2 {
-            return false;
-        }
-        let adjacent = |a: Option<usize>, b: Option<usize>| match a {
-            Some(a) => m.bodies[a].parent == b,
-            None => false,
-        };
-        match body.self_collision {
-            SelfCollision::None => false,
-            SelfCollision::NonAdjacent => !(adjacent(k1, k2) || adjacent(k2, k1)),
-            SelfCollision::All => true,
-        }
+        e1 != e2 && body.self_collision.allows(m, f1, f2) && !m.flesh.ignores(f1, f2)
     }
 
     /// Step 4: a sample point P of one element whose spring crosses another element's envelope
