@@ -472,7 +472,7 @@ fn automatic_resolution_refines_before_contact_and_changes_no_trajectory() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(
         dir.path().join("auto.toml"),
-        "[defaults]\nauto_resolution = true\n",
+        "[defaults]\nauto_resolution = true\nrings = 6\nsamples = 12\n",
     )
     .unwrap();
     let scene = write_scene(

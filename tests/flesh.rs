@@ -145,6 +145,36 @@ fn envelope_is_closed_and_outward() {
     assert!((m.volume() - e.volume(&e.rest)).abs() < 1e-15);
 }
 
+/// The skin interpolates: it passes through every sample point (at the knot centred on it) and
+/// through both end points, on an irregularly deformed element.
+#[test]
+fn skin_passes_through_every_sample_point() {
+    for (rings, samples) in [(1, 3), (5, 10), (6, 12), (9, 7)] {
+        let e = tube(rings, samples, 0.05, 0.3, PropagationMode::Intuitive { kappa: -0.3 });
+        let len: Vec<f64> = e
+            .rest
+            .iter()
+            .enumerate()
+            .map(|(i, l)| l * (1.0 + 0.3 * ((i * 7) as f64).sin()))
+            .collect();
+        let s = Surface {
+            element: &e,
+            lengths: &len,
+        };
+        let mut worst: f64 = 0.0;
+        for r in 0..rings {
+            for k in 0..samples {
+                let i = e.index(r, k);
+                let at = s.eval((k + samples - 1) % samples, 0.0, r + 2, 0.0)[0];
+                worst = worst.max((at - e.point(i, len[i])).norm());
+            }
+        }
+        assert!(worst < 1e-12, "{rings} × {samples}: {worst:e}");
+        assert!((s.eval(0, 0.0, 0, 0.0)[0] - e.ends[0]).norm() < 1e-12);
+        assert!((s.eval(0, 0.0, rings + 2, 1.0)[0] - e.ends[1]).norm() < 1e-12);
+    }
+}
+
 #[test]
 fn skin_is_watertight_outward_and_c2() {
     let e = tube(5, 10, 0.05, 0.3, PropagationMode::Intuitive { kappa: -0.3 });

@@ -113,13 +113,14 @@ fn a_recording_is_decoded_by_independent_readers_with_the_simulated_values() {
         assert_eq!(m["type"], 11);
         let pts = m["points"].as_array().unwrap();
         assert!(!pts.is_empty() && pts.len() % 3 == 0);
-        // Link-frame points: within the arm's reach of the link's origin.
+        // Link-frame points: within the arm's reach of the link's origin (link 5's capsule ends
+        // 0.40 m from it; the skin passes through points on it).
         for p in pts {
             let r = (p["x"].as_f64().unwrap().powi(2)
                 + p["y"].as_f64().unwrap().powi(2)
                 + p["z"].as_f64().unwrap().powi(2))
             .sqrt();
-            assert!(r < 0.4, "{r}");
+            assert!(r < 0.45, "{r}");
         }
     }
     assert_eq!(j["mcap_ros2_count"], 160, "mcap_ros2 decoded every message");

@@ -12,14 +12,6 @@ use common::*;
 /// `icub` (a zero-inertia head on three neck joints: a joint stop's impulse throws the
 /// ill-conditioned neck; runs with --no-joint-limits).
 const DIVERGING: &[&str] = &["human.urdf", "icub.urdf"];
-/// Coated with elements that cross at rest (issue 14, open: the rest-intersection rule).
-const OVERLAPPING: &[&str] = &[
-    "human.urdf",
-    "icub.urdf",
-    "icub_reduced.urdf",
-    "tiago.urdf",
-    "tiago_dual.urdf",
-];
 
 fn share() -> std::path::PathBuf {
     let py = python();
@@ -92,10 +84,8 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
             _ => {}
         }
         let crossings = r["rest_intersections"].as_u64().unwrap();
-        match (crossings > 0, OVERLAPPING.contains(&n.as_str())) {
-            (true, false) => problems.push(format!("{n}: {crossings} rest intersections")),
-            (false, true) => problems.push(format!("{n} has none now: take it off OVERLAPPING")),
-            _ => {}
+        if crossings > 0 {
+            problems.push(format!("{n}: {crossings} rest intersections"));
         }
         if diverged.is_none() && crossings == 0 && r["coat_error"].is_null() {
             passed += 1;

@@ -3,7 +3,7 @@
 use super::simulate::load_model;
 use super::{warn_all, CliError};
 use crate::dynamics::kinematics::rest_frame_poses;
-use crate::flesh::coating::{coat, CoatingFile};
+use crate::flesh::coating::{coat, fidelity, CoatingFile};
 use crate::flesh::mesh_io::write_mesh;
 use crate::flesh::{SkinMesh, SkinResolution, Surface, Tessellator};
 use crate::model::Model;
@@ -88,11 +88,11 @@ pub fn run(a: CoatArgs) -> Result<(), CliError> {
     warn_all(&coated.warnings);
     model.flesh = coated.flesh;
     let r = &coated.report;
+    let res = SkinResolution {
+        around: a.skin_resolution,
+        along: a.skin_resolution,
+    };
     if let Some(out) = &a.mesh {
-        let res = SkinResolution {
-            around: a.skin_resolution,
-            along: a.skin_resolution,
-        };
         let skin = rest_skin(&model, res);
         write_mesh(out, &skin.vertices, &skin.triangles)?;
         eprintln!(
@@ -102,9 +102,16 @@ pub fn run(a: CoatArgs) -> Result<(), CliError> {
             out.display()
         );
     }
+    let (per_link, robot) = fidelity(&model, res);
     if a.json {
         let mut v = serde_json::to_value(r)?;
         v["coating_s"] = serde_json::json!(coat_s);
+        v["fidelity_mm"] = serde_json::to_value(robot)?;
+        for l in v["links"].as_array_mut().into_iter().flatten() {
+            if let Some((_, f)) = per_link.iter().find(|(n, _)| l["name"] == n.as_str()) {
+                l["fidelity_mm"] = serde_json::to_value(f)?;
+            }
+        }
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         println!(
@@ -136,6 +143,12 @@ pub fn run(a: CoatArgs) -> Result<(), CliError> {
         println!(
             "total: {} cylinders, {} envelope triangles, {} rest-pose intersections, coated in {:.3} s",
             r.cylinders, r.triangles, r.rest_intersections, coat_s
+        );
+        let (sg, gs) = (robot.skin_to_geometry, robot.geometry_to_skin);
+        println!(
+            "fidelity: skin → geometry mean / p95 / max {:.1} / {:.1} / {:.1} mm, geometry → \
+             skin {:.1} / {:.1} / {:.1} mm",
+            sg.mean, sg.p95, sg.max, gs.mean, gs.p95, gs.max
         );
         for adj in &r.adjustments {
             println!("adjusted: {adj}");

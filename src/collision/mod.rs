@@ -8,6 +8,9 @@ use parry3d_f64::math::{Pose as PPose, Vector as PVec};
 use parry3d_f64::query::{Ray, RayCast};
 use parry3d_f64::shape::{SharedShape, TriMesh};
 
+mod surface;
+pub use surface::{closed_pieces, sample_triangles, MeshSurface};
+
 #[inline]
 fn to_parry(v: &Vec3) -> PVec {
     PVec::new(v.x, v.y, v.z)
@@ -42,6 +45,10 @@ pub struct Aabb {
 }
 
 impl Aabb {
+    pub fn contains(&self, p: &Vec3) -> bool {
+        (0..3).all(|k| self.min[k] <= p[k] && p[k] <= self.max[k])
+    }
+
     pub fn of_points<'a>(pts: impl IntoIterator<Item = &'a Vec3>) -> Aabb {
         let mut b = Aabb {
             min: Vec3::repeat(f64::INFINITY),

@@ -1,7 +1,11 @@
-//! The skin layer: a uniform bicubic B-spline surface whose control points are exactly the
-//! sample points (periodic around the tube, C2), closed at each end of the tube by tripling a
-//! row of control points at the element's end point, so that the surface passes through it.
-//! Tessellated into a watertight, outward-oriented triangle mesh with normals.
+//! The skin layer: a uniform bicubic B-spline surface (periodic around the tube, C2) that passes
+//! through every sample point, closed at each end of the tube by tripling a row of control
+//! points at the element's end point, so that the surface passes through it too. Its control
+//! net is solved from the sample points (interpolation: a circulant system around each ring, a
+//! tridiagonal one along each column), so the skin stands where the flesh is; with the sample
+//! points themselves as control points (the paper's reading) the surface shrinks inside them,
+//! by 4.5 % of the radius on a ring of 12. Tessellated into a watertight, outward-oriented
+//! triangle mesh with normals.
 
 use super::element::Element;
 use crate::dynamics::spatial::Vec3;
@@ -101,28 +105,88 @@ impl Surface<'_> {
         (self.element.samples, self.element.rings + 3)
     }
 
-    /// Control point of row `j` (0..rings + 6) and column `k` (periodic).
-    #[inline]
-    fn control(&self, j: usize, k: usize) -> Vec3 {
+    /// The control net, rows (rings + 6) × samples, row-major, into `net`: rows 0–2 the first
+    /// end point, the last three the second, and between them the rows whose surface passes
+    /// through the sample points. `scratch` holds the solver's work (allocation-free once warm).
+    pub fn control_net(&self, net: &mut Vec<Vec3>, scratch: &mut NetScratch) {
         let e = self.element;
-        if j < 3 {
-            e.ends[0]
-        } else if j >= e.rings + 3 {
-            e.ends[1]
-        } else {
-            let i = e.index(j - 3, k);
-            e.point(i, self.lengths[i])
+        let (n, rings) = (e.samples, e.rings);
+        net.clear();
+        net.resize((rings + 6) * n, Vec3::zeros());
+        for j in 0..3 {
+            net[j * n..(j + 1) * n].fill(e.ends[0]);
+            net[(rings + 3 + j) * n..(rings + 4 + j) * n].fill(e.ends[1]);
+        }
+        // Around each ring: the periodic system (c[k-1] + 4 c[k] + c[k+1]) / 6 = s[k], whose
+        // inverse is the circulant with first row w[k] = √3 (λ^k + λ^(n-k)) / (1 - λ^n),
+        // λ = √3 - 2. The point at knot k is centred on control point k + 1 (span k starts
+        // there), so sample k is the point at knot k - 1.
+        if scratch.weights.len() != n {
+            let l = 3f64.sqrt() - 2.0;
+            let ln = l.powi(n as i32);
+            scratch.weights = (0..n)
+                .map(|k| 3f64.sqrt() * (l.powi(k as i32) + l.powi((n - k) as i32)) / (1.0 - ln))
+                .collect();
+        }
+        for r in 0..rings {
+            let row = &mut net[(r + 3) * n..(r + 4) * n];
+            for (k, c) in row.iter_mut().enumerate() {
+                let mut acc = Vec3::zeros();
+                for (m, w) in scratch.weights.iter().enumerate() {
+                    let i = e.index(r, (k + m) % n);
+                    acc += e.point(i, self.lengths[i]) * *w;
+                }
+                *c = acc;
+            }
+        }
+        // Along each column: (q[r-1] + 4 q[r] + q[r+1]) / 6 = c[r], q[-1] and q[rings] the end
+        // points (Thomas' algorithm; the diagonal dominates).
+        scratch.diag.clear();
+        let mut d = 4.0;
+        for _ in 0..rings {
+            scratch.diag.push(d);
+            d = 4.0 - 1.0 / d;
+        }
+        for k in 0..n {
+            let at = |r: usize| (r + 3) * n + k;
+            // Forward: eliminate the sub-diagonal.
+            let mut prev = Vec3::zeros();
+            for r in 0..rings {
+                let mut rhs = net[at(r)] * 6.0;
+                if r == 0 {
+                    rhs -= e.ends[0];
+                }
+                if r + 1 == rings {
+                    rhs -= e.ends[1];
+                }
+                if r > 0 {
+                    rhs -= prev / scratch.diag[r - 1];
+                }
+                net[at(r)] = rhs;
+                prev = rhs;
+            }
+            // Back substitution.
+            let mut next = Vec3::zeros();
+            for r in (0..rings).rev() {
+                let q = (net[at(r)] - next) / scratch.diag[r];
+                net[at(r)] = q;
+                next = q;
+            }
         }
     }
 
     /// Point and derivatives (d/du, d/dv, d²/du², d²/dv²) in span (iu, iv) at (tu, tv).
+    /// Solves the control net each call: for checks, not for loops (see [`Tessellator`]).
     pub fn eval(&self, iu: usize, tu: f64, iv: usize, tv: f64) -> [Vec3; 5] {
+        let mut net = Vec::new();
+        self.control_net(&mut net, &mut NetScratch::default());
+        let n = self.element.samples;
         let (bu, du, ddu) = basis(tu);
         let (bv, dv, ddv) = basis(tv);
         let mut out = [Vec3::zeros(); 5];
         for (j, ((bvj, dvj), ddvj)) in bv.iter().zip(&dv).zip(&ddv).enumerate() {
             for (i, ((bui, dui), ddui)) in bu.iter().zip(&du).zip(&ddu).enumerate() {
-                let p = self.control(iv + j, iu + i);
+                let p = net[(iv + j) * n + (iu + i) % n];
                 out[0] += p * (bui * bvj);
                 out[1] += p * (dui * bvj);
                 out[2] += p * (bui * dvj);
@@ -140,10 +204,20 @@ impl Surface<'_> {
     }
 }
 
+/// The control-net solver's work.
+#[derive(Clone, Debug, Default)]
+pub struct NetScratch {
+    /// First row of the inverse circulant, for the current number of samples.
+    weights: Vec<f64>,
+    /// Thomas' algorithm's eliminated diagonal, per ring.
+    diag: Vec<f64>,
+}
+
 /// Scratch for tessellating skins again and again without allocating (once warm).
 #[derive(Clone, Debug, Default)]
 pub struct Tessellator {
     control: Vec<Vec3>,
+    net: NetScratch,
     row: Vec<Vec3>,
     row_dv: Vec<Vec3>,
 }
@@ -179,12 +253,7 @@ impl Tessellator {
         let nu = su * au;
         let rows = sv * av + 1;
         // The control net once: rows (rings + 6) × samples.
-        self.control.clear();
-        for j in 0..e.rings + 6 {
-            for k in 0..su {
-                self.control.push(surface.control(j, k));
-            }
-        }
+        surface.control_net(&mut self.control, &mut self.net);
         let base = out.vertices.len() as u32;
         let axis = (e.ends[1] - e.ends[0])
             .try_normalize(1e-15)

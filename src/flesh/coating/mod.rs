@@ -25,10 +25,12 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 mod crossings;
+mod fidelity;
 mod file;
 mod tube;
 
 pub use crossings::{rest_crossings, Crossing};
+pub use fidelity::{fidelity, Distances, Fidelity};
 pub use file::{CoatError, CoatingFile, LinkSettings, Propagation};
 use tube::*;
 
@@ -68,8 +70,13 @@ pub struct Coated {
     pub warnings: Vec<String>,
 }
 
-const DEFAULT_RINGS: usize = 6;
-const DEFAULT_SAMPLES: usize = 12;
+/// The automatic resolution (`Tube::resolution`): target spacing of sample points, m, and the
+/// bounds on rings and samples per ring.
+const SPACING: f64 = 0.04;
+const MIN_RINGS: usize = 6;
+const MAX_RINGS: usize = 16;
+const MIN_SAMPLES: usize = 12;
+const MAX_SAMPLES: usize = 24;
 
 /// Coat every link with mass (or as the coating file says); the elements that may touch under
 /// `pairs` (the robot's self-collision setting) are kept apart at rest.

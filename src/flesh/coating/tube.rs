@@ -45,15 +45,15 @@ pub(super) fn orthogonal(a: &Vec3) -> Vec3 {
 
 /// What a link's flesh is fitted to: its collision geometry, points on its surface, its volume
 /// and where it came from.
-struct LinkSurface {
-    geometry: Geometry,
+pub(super) struct LinkSurface {
+    pub(super) geometry: Geometry,
     points: Vec<Vec3>,
     volume: f64,
     source: CoatSource,
 }
 
 /// The link's collision primitives; else its meshes that load; else the box of its inertia.
-fn link_surface(
+pub(super) fn link_surface(
     model: &Model,
     fi: usize,
     warnings: &mut Vec<String>,
@@ -102,17 +102,24 @@ fn link_surface(
                     }
                     .volume()
                     .abs();
-                    if let Err(e) = geometry.add(
-                        &c.origin,
-                        &Solid::Mesh {
-                            vertices: v.clone(),
-                            triangles: t.clone(),
-                        },
-                    ) {
-                        warnings.push(format!(
-                            "link '{}': mesh {uri}: {e}; trying the next source",
-                            frame.name
-                        ));
+                    // Solids that pass through each other: one part each (see closed_pieces).
+                    let pieces = crate::collision::closed_pieces(&v, &t)
+                        .unwrap_or_else(|| vec![(v.clone(), t.clone())]);
+                    let mut added = Vec::new();
+                    for (pv, pt) in pieces {
+                        let part = Solid::Mesh {
+                            vertices: pv,
+                            triangles: pt,
+                        };
+                        match geometry.add(&c.origin, &part) {
+                            Ok(()) => added.push(()),
+                            Err(e) => warnings.push(format!(
+                                "link '{}': mesh {uri}: {e}; trying the next source",
+                                frame.name
+                            )),
+                        }
+                    }
+                    if added.is_empty() {
                         continue;
                     }
                     points.extend(v.iter().map(|p| c.origin.transform_point(p)));
@@ -290,6 +297,62 @@ pub(super) fn plan_tube(
 }
 
 impl Tube {
+    /// Rings and samples per ring where the coating file sets none: one sample every
+    /// `SPACING` of the tube's length and of its widest girth, within the bounds below (a
+    /// fingertip gets the fewest, a forearm more; see docs/flesh.md for the fidelity this buys).
+    pub(super) fn resolution(&self) -> (usize, usize) {
+        let spacing = SPACING;
+        let girth = std::f64::consts::PI * (self.reach - 1e-3);
+        let rings = ((self.t_max - self.t_min) / spacing).ceil() as usize + 1;
+        let samples = 2 * ((girth / spacing / 2.0).ceil() as usize);
+        (
+            rings.clamp(MIN_RINGS, MAX_RINGS),
+            samples.clamp(MIN_SAMPLES, MAX_SAMPLES),
+        )
+    }
+
+    /// The ring centre `c` moved, in its plane, to the middle of the geometry's extent there
+    /// (twice: the extent seen from the new centre), so that an offset part of the link (a
+    /// motor housing beside the axis) is seen from inside rather than missed. Unchanged where
+    /// fewer than three rays hit.
+    fn recentre(&self, mut c: Vec3, dirs: &[Vec3]) -> Vec3 {
+        for _ in 0..2 {
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            let mut hits = 0;
+            for d in dirs {
+                if let Some(r) = self.geometry.outermost(&c, d, self.reach) {
+                    let p = d * r;
+                    for (k, e) in [self.u, self.w].iter().enumerate() {
+                        lo[k] = lo[k].min(p.dot(e));
+                        hi[k] = hi[k].max(p.dot(e));
+                    }
+                    hits += 1;
+                }
+            }
+            if hits < 3 {
+                break;
+            }
+            c += self.u * (0.5 * (lo[0] + hi[0])) + self.w * (0.5 * (lo[1] + hi[1]));
+        }
+        c
+    }
+
+    /// For a ray from `c` along `d` that meets no geometry: the distance along it of the point
+    /// nearest the geometry's surface (scanned at 32 steps up to the reach), so that the skin
+    /// there stands by the link rather than in empty space.
+    fn nearest_along(&self, c: &Vec3, d: &Vec3) -> f64 {
+        let mut best = (f64::INFINITY, f64::NAN);
+        for i in 1..=32 {
+            let r = self.reach * i as f64 / 32.0;
+            if let Some(dist) = self.geometry.distance_to_union_surface(&(c + d * r)) {
+                if dist < best.0 {
+                    best = (dist, r);
+                }
+            }
+        }
+        best.1
+    }
+
     /// Pull `p` towards the anchor, along its spring, until it is inside every half-space.
     pub(super) fn clip(&self, p: Vec3) -> Vec3 {
         let g = self.anchor;
@@ -328,8 +391,9 @@ fn continuation(model: &Model, fi: usize) -> Option<usize> {
 /// Sample a tube into a flesh element: rings × samples rays cast outward onto its geometry.
 pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
     let s = &t.settings;
-    let rings = s.rings.unwrap_or(DEFAULT_RINGS);
-    let samples = s.samples.unwrap_or(DEFAULT_SAMPLES);
+    let (auto_rings, auto_samples) = t.resolution();
+    let rings = s.rings.unwrap_or(auto_rings);
+    let samples = s.samples.unwrap_or(auto_samples);
     let n = rings * samples;
     let mut radii = vec![f64::NAN; n];
     let mut centers = Vec::with_capacity(rings);
@@ -339,14 +403,20 @@ pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
         dirs.push(t.u * a.cos() + t.w * a.sin());
     }
     for r in 0..rings {
-        let tt = t.t_min + (r as f64 + 0.5) / rings as f64 * (t.t_max - t.t_min);
-        let c = t.origin + t.axis * tt;
+        // Chebyshev spacing: rings crowd towards the ends, where the radius changes fastest
+        // (caps, end faces), and the first and last stand close to the end points.
+        let f = 0.5 * (1.0 - (std::f64::consts::PI * (r as f64 + 0.5) / rings as f64).cos());
+        let tt = t.t_min + f * (t.t_max - t.t_min);
+        let c = t.recentre(t.origin + t.axis * tt, &dirs);
         centers.push(c);
         for (k, d) in dirs.iter().enumerate() {
-            radii[r * samples + k] = t.geometry.outermost(&c, d, t.reach).unwrap_or(f64::NAN);
+            radii[r * samples + k] = t
+                .geometry
+                .outermost(&c, d, t.reach)
+                .unwrap_or_else(|| t.nearest_along(&c, d));
         }
     }
-    // Rays that missed the geometry take their ring's mean (or the whole tube's).
+    // Rays that found nothing at all take their ring's mean (or the whole tube's).
     let mean = |xs: &[f64]| {
         let v: Vec<f64> = xs
             .iter()
@@ -389,9 +459,17 @@ pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
             }
         }
     }
+    // Each end closes on the geometry: from the end ring's centre along the axis to the
+    // outermost surface there (else to the extent's plane).
+    let end = |c: Vec3, dir: Vec3, t_end: f64| {
+        let plane = c + t.axis * (t_end - (c - t.origin).dot(&t.axis));
+        let reach = 2.0 * (plane - c).norm() + 1e-3;
+        let d = t.geometry.outermost(&c, &dir, reach);
+        t.clip(d.map_or(plane, |d| c + dir * d))
+    };
     let ends = [
-        t.clip(t.origin + t.axis * t.t_min),
-        t.clip(t.origin + t.axis * t.t_max),
+        end(centers[0], -t.axis, t.t_min),
+        end(centers[rings - 1], t.axis, t.t_max),
     ];
     let mean_radius = radii.iter().sum::<f64>() / n as f64 * t.radius_scale;
     let mass = s.mass.unwrap_or(0.1 * t.mass.max(1e-6) / n as f64);

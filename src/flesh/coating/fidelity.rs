@@ -1,0 +1,209 @@
+//! How closely a coated robot's skin follows its collision geometry at rest: the two-sided
+//! distance between the skin (as `coat --mesh` writes it) and the URDF's collision surface (the
+//! outer surface of the union of every link's primitives or meshes; a link coated from its
+//! inertia box is compared with that box), both sampled uniformly by area.
+//!
+//! Per link: its skin against its own geometry. For the robot: the outer surface of the union of
+//! all skins against that of all geometries (a sample inside another link's skin, or geometry,
+//! is not on the outer surface and is left out): where two links meet at a joint, neither the
+//! hidden parts of their geometry nor those of their skins count.
+
+use super::tube::link_surface;
+use super::*;
+use crate::collision::{sample_triangles, MeshSurface};
+use crate::dynamics::kinematics::rest_frame_poses;
+use crate::flesh::element::Variant;
+use crate::flesh::{SkinResolution, Surface, Tessellator};
+
+/// Mean, 95th percentile and largest of a set of distances, mm.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct Distances {
+    pub mean: f64,
+    pub p95: f64,
+    pub max: f64,
+}
+
+impl Distances {
+    /// Of distances in metres (sorted here).
+    pub fn of(d: &mut [f64]) -> Distances {
+        if d.is_empty() {
+            return Distances::default();
+        }
+        d.sort_by(f64::total_cmp);
+        let n = d.len();
+        Distances {
+            mean: 1e3 * d.iter().sum::<f64>() / n as f64,
+            p95: 1e3 * d[((0.95 * n as f64).ceil() as usize).clamp(1, n) - 1],
+            max: 1e3 * d[n - 1],
+        }
+    }
+}
+
+/// A two-sided distance.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct Fidelity {
+    /// From points of the skin to the geometry's surface.
+    pub skin_to_geometry: Distances,
+    /// From points of the geometry's surface to the skin.
+    pub geometry_to_skin: Distances,
+}
+
+/// Samples per link and side (spread by area, one density for both sides of a link).
+const SAMPLES: f64 = 3000.0;
+
+/// One coated link's two surfaces, placed at rest.
+struct Side {
+    link: String,
+    pose: Pose,
+    geometry: Geometry,
+    skin: MeshSurface,
+    /// Samples, world frame.
+    on_geometry: Vec<Vec3>,
+    on_skin: Vec<Vec3>,
+    /// World boxes of the two surfaces.
+    geometry_box: Aabb,
+    skin_box: Aabb,
+}
+
+impl Side {
+    fn geometry_distance(&self, p: &Vec3) -> Option<f64> {
+        let q = self.pose.inverse().transform_point(p);
+        self.geometry.distance_to_union_surface(&q)
+    }
+    fn skin_distance(&self, p: &Vec3) -> f64 {
+        self.skin.distance(&self.pose.inverse().transform_point(p))
+    }
+}
+
+/// The distance from `p` to the nearest of the surfaces `dist` measures: `own`, its distance to
+/// the surface of side `i` it belongs to, or that of another side whose box is nearer.
+fn nearest(
+    sides: &[Side],
+    i: usize,
+    own: f64,
+    p: &Vec3,
+    boxes: impl Fn(&Side) -> Aabb,
+    dist: impl Fn(&Side, &Vec3) -> Option<f64>,
+) -> f64 {
+    let mut best = own;
+    for (j, s) in sides.iter().enumerate() {
+        let b = boxes(s);
+        let gap = (b.min - p).sup(&(p - b.max)).sup(&Vec3::zeros()).norm();
+        if j == i || gap >= best {
+            continue;
+        }
+        if let Some(d) = dist(s, p) {
+            best = best.min(d);
+        }
+    }
+    best
+}
+
+/// The fidelity of every coated link of `model` (its flesh coated), by link name in element
+/// order, and the robot's (the union's outer surfaces, see the module's doc).
+pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>, Fidelity) {
+    let world = rest_frame_poses(model);
+    let mut tess = Tessellator::default();
+    let mut skin = crate::flesh::SkinMesh::default();
+    let mut sides: Vec<Side> = Vec::new();
+    for e in &model.flesh.elements {
+        if matches!(e.variant, Variant::Fine(_)) {
+            continue;
+        }
+        let mut ignored = Vec::new();
+        let Ok(surface) = link_surface(model, e.frame, &mut ignored) else {
+            continue;
+        };
+        skin.clear();
+        tess.tessellate(
+            &Surface {
+                element: e,
+                lengths: &e.rest,
+            },
+            res,
+            &mut skin,
+        );
+        let Ok(skin_surface) = MeshSurface::new(&skin.vertices, &skin.triangles) else {
+            continue;
+        };
+        let geometry = surface.geometry;
+        let area: f64 = skin
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| skin.vertices[i as usize]);
+                0.5 * (b - a).cross(&(c - a)).norm()
+            })
+            .sum();
+        let density = SAMPLES / area.max(1e-12);
+        let pose = world[e.frame];
+        let on_geometry: Vec<Vec3> = geometry
+            .union_surface_samples(density)
+            .iter()
+            .map(|p| pose.transform_point(p))
+            .collect();
+        let mut on_skin = Vec::new();
+        sample_triangles(&skin.vertices, &skin.triangles, density, &mut on_skin);
+        for p in &mut on_skin {
+            *p = pose.transform_point(p);
+        }
+        sides.push(Side {
+            link: e.link.clone(),
+            pose,
+            geometry,
+            skin: skin_surface,
+            geometry_box: Aabb::of_points(&on_geometry),
+            skin_box: Aabb::of_points(&on_skin),
+            on_geometry,
+            on_skin,
+        });
+    }
+    let mut per_link = Vec::new();
+    let (mut robot_sg, mut robot_gs) = (Vec::new(), Vec::new());
+    for (i, side) in sides.iter().enumerate() {
+        let (mut sg, mut gs) = (Vec::new(), Vec::new());
+        for p in &side.on_skin {
+            // The nearest surface sample stands in deep inside overlapping parts.
+            let own = side.geometry_distance(p).unwrap_or_else(|| {
+                side.on_geometry
+                    .iter()
+                    .map(|g| (g - p).norm())
+                    .fold(f64::INFINITY, f64::min)
+            });
+            sg.push(own);
+            let hidden = sides.iter().enumerate().any(|(j, o)| {
+                j != i && o.skin_box.contains(p) && o.skin.contains(&o.pose.inverse().transform_point(p))
+            });
+            if !hidden {
+                robot_sg.push(nearest(&sides, i, own, p, |s| s.geometry_box, Side::geometry_distance));
+
+            }
+        }
+        for p in &side.on_geometry {
+            let own = side.skin_distance(p);
+            gs.push(own);
+            let hidden = sides.iter().enumerate().any(|(j, o)| {
+                j != i
+                    && o.geometry_box.contains(p)
+                    && o.geometry.contains(&o.pose.inverse().transform_point(p))
+            });
+            if !hidden {
+                robot_gs.push(nearest(&sides, i, own, p, |s| s.skin_box, |s, p| {
+                    Some(s.skin_distance(p))
+                }));
+            }
+        }
+        per_link.push((
+            side.link.clone(),
+            Fidelity {
+                skin_to_geometry: Distances::of(&mut sg),
+                geometry_to_skin: Distances::of(&mut gs),
+            },
+        ));
+    }
+    let robot = Fidelity {
+        skin_to_geometry: Distances::of(&mut robot_sg),
+        geometry_to_skin: Distances::of(&mut robot_gs),
+    };
+    (per_link, robot)
+}
