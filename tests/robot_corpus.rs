@@ -1,8 +1,10 @@
 //! Every robot of example-robot-data 6.0.0 (PyPI, pinned in tests/py/requirements.txt; 69
-//! URDFs with their meshes) loaded, coated and simulated for 2 s at the defaults through
-//! `soft_skin bench robots`, as a new user would. `ur3.urdf` (no links) is the one refusal
-//! allowed. The robots that still fail a point are listed below, each with why: the test fails
-//! when one of them starts to pass too (remove it from its list) as when any other fails.
+//! URDFs with their meshes) loaded, coated (no rest intersection, every skin shell a closed
+//! 2-manifold by trimesh) and simulated for 2 s at the defaults through `soft_skin bench
+//! robots`, as a new user would. `ur3.urdf` (no links) is the one refusal allowed. The robots
+//! that still fail a point are listed below, each with why: the test fails when one of them
+//! starts to pass too (remove it from its list) as when any other fails. And the skin's
+//! fidelity to the collision geometry, measured again with Pinocchio and trimesh.
 
 mod common;
 use common::*;
@@ -36,6 +38,7 @@ fn share() -> std::path::PathBuf {
 fn every_robot_loads_coats_and_runs_two_seconds() {
     let share = share();
     let robots = share.join("example-robot-data/robots");
+    let skins = tempfile::tempdir().unwrap();
     let o = soft_skin(&[
         "bench",
         "robots",
@@ -45,6 +48,8 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
         share.to_str().unwrap(),
         "--duration",
         "2",
+        "--mesh-dir",
+        skins.path().to_str().unwrap(),
         "--json",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -91,8 +96,84 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
             passed += 1;
         }
     }
+    // Every skin shell closed, manifold, outward (trimesh), one per coated link.
+    let check = std::process::Command::new(python())
+        .arg(repo("tests/py/skin_fidelity.py"))
+        .arg("--closed-only")
+        .arg(skins.path())
+        .output()
+        .unwrap();
+    assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
+    let mut checked = 0;
+    for l in String::from_utf8_lossy(&check.stdout).lines() {
+        let j: serde_json::Value = serde_json::from_str(l).unwrap();
+        checked += 1;
+        if j["shells"] != j["coated"] || !j["not_closed"].as_array().unwrap().is_empty() {
+            problems.push(format!("{}: skin shells not all closed: {j}", j["robot"]));
+        }
+    }
+    assert_eq!(checked, 68, "every robot but ur3");
     println!(
-        "example-robot-data 6.0.0: {passed} of 69 load, coat without rest intersections and run 2 s"
+        "example-robot-data 6.0.0: {passed} of 69 load, coat without rest intersections and run 2 s; \
+         {checked} skins checked closed by trimesh"
     );
     assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+/// The skin stands where the robot's collision surface is: on the bundled Panda, UR5 and
+/// Solo12 at the default coating, the two-sided distance between the skin (`coat --mesh`) and
+/// the URDF's collision surface placed by Pinocchio, measured by trimesh
+/// (tests/py/skin_fidelity.py): p95 ≤ 5 mm and mean ≤ 2 mm both ways; and soft_skin's own
+/// `fidelity_mm` agrees with it (same definitions, other code).
+#[test]
+fn the_skin_follows_the_collision_geometry() {
+    let share = share();
+    let robots = share.join("example-robot-data/robots");
+    let dir = tempfile::tempdir().unwrap();
+    for urdf in [
+        repo("urdf/panda.urdf"),
+        robots.join("ur_description/urdf/ur5_robot.urdf"),
+        robots.join("solo_description/robots/solo12.urdf"),
+    ] {
+        let obj = dir.path().join("skin.obj");
+        let o = soft_skin(&[
+            "coat",
+            "--urdf",
+            urdf.to_str().unwrap(),
+            "--package-path",
+            share.to_str().unwrap(),
+            "--mesh",
+            obj.to_str().unwrap(),
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let ours: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        let report = dir.path().join("coat.json");
+        std::fs::write(&report, stdout(&o)).unwrap();
+        let check = std::process::Command::new(python())
+            .arg(repo("tests/py/skin_fidelity.py"))
+            .arg(&urdf)
+            .arg(&obj)
+            .arg(&report)
+            .arg(&share)
+            .output()
+            .unwrap();
+        assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
+        let theirs: serde_json::Value =
+            serde_json::from_slice(&check.stdout).unwrap();
+        let name = urdf.file_name().unwrap().to_string_lossy().to_string();
+        assert!(theirs["not_closed"].as_array().unwrap().is_empty(), "{name}: {theirs}");
+        for way in ["skin_to_geometry", "geometry_to_skin"] {
+            let t = &theirs["robot"][way];
+            let u = &ours["fidelity_mm"][way];
+            let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+            println!(
+                "{name} {way}: trimesh mean {:.2} p95 {:.2} max {:.1} mm; soft_skin {:.2} / {:.2} / {:.1}",
+                f(t, "mean"), f(t, "p95"), f(t, "max"), f(u, "mean"), f(u, "p95"), f(u, "max")
+            );
+            assert!(f(t, "p95") <= 5.0 && f(t, "mean") <= 2.0, "{name} {way}: {t}");
+            assert!((f(t, "mean") - f(u, "mean")).abs() < 0.3, "{name} {way}: {t} vs {u}");
+            assert!((f(t, "p95") - f(u, "p95")).abs() < 0.5, "{name} {way}: {t} vs {u}");
+        }
+    }
 }

@@ -13,7 +13,8 @@ or holds it stepped 1 mm outward (a face two parts share). Same definitions as s
 `fidelity_mm`, computed here with other code and other libraries. Prints one JSON object.
 
 usage: skin_fidelity.py URDF SKIN.obj COAT.json [PACKAGE_DIR ...]
-       skin_fidelity.py --closed-only SKIN.obj COAT.json   (the shells' check alone)
+       skin_fidelity.py --closed-only DIR   (the shells' check alone, for every DIR/NAME.obj
+                                             with its DIR/NAME.json: one JSON line each)
 """
 import json
 import sys
@@ -142,21 +143,24 @@ def stats(d):
     }
 
 
-def closed_only(obj, coat_json):
-    coat = json.load(open(coat_json))
-    coated = [l["name"] for l in coat["links"] if l["coated"]]
-    shell_list = shells(trimesh.load(obj, force="mesh", process=False))
-    bad = [
-        name
-        for name, sh in zip(coated, shell_list)
-        if not (sh.is_watertight and sh.is_winding_consistent and sh.volume > 0)
-    ]
-    print(json.dumps({"shells": len(shell_list), "coated": len(coated), "not_closed": bad}))
+def closed_only(directory):
+    import pathlib
+
+    for obj in sorted(pathlib.Path(directory).glob("*.obj")):
+        coat = json.load(open(obj.with_suffix(".json")))
+        coated = [l["name"] for l in coat["links"] if l["coated"]]
+        shell_list = shells(trimesh.load(obj, force="mesh", process=False))
+        bad = [
+            name
+            for name, sh in zip(coated, shell_list)
+            if not (sh.is_watertight and sh.is_winding_consistent and sh.volume > 0)
+        ]
+        print(json.dumps({"robot": obj.stem, "shells": len(shell_list), "coated": len(coated), "not_closed": bad}))
 
 
 def main():
     if sys.argv[1] == "--closed-only":
-        return closed_only(*sys.argv[2:4])
+        return closed_only(sys.argv[2])
     urdf, obj, coat_json = sys.argv[1:4]
     dirs = sys.argv[4:]
     model = pin.buildModelFromUrdf(urdf)

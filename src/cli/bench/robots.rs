@@ -1,8 +1,11 @@
 //! `bench robots`: every URDF under a directory loaded, coated and simulated at the defaults,
-//! as a new user would (`coat`, then `simulate --urdf --duration 2`), with its figures.
+//! as a new user would (`coat`, then `simulate --urdf --duration 2`), with its figures: the
+//! skin's fidelity to the collision geometry, and, for the robots named with `--drop`, a drop
+//! onto a ground plane with the flesh on.
 
 use super::*;
-use crate::flesh::coating::coat;
+use crate::flesh::coating::{coat, fidelity, Fidelity};
+use crate::flesh::SkinResolution;
 use crate::model::{load_urdf, LoadOptions, PackagePaths};
 use crate::sim::{run as run_skeleton, RunConfig};
 use serde::Serialize;
@@ -22,6 +25,30 @@ pub struct RobotsArgs {
     /// Print one JSON object per robot instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Write each robot's skin at rest (`NAME.obj`, shells in link order) and its coating
+    /// report (`NAME.json`, as `coat --json`) into this directory; NAME is the URDF's path
+    /// under `--dir`, without `.urdf`, with `__` for `/`.
+    #[arg(long, value_name = "DIR")]
+    pub mesh_dir: Option<PathBuf>,
+    /// URDF file names (e.g. `solo12.urdf`) to drop, floating, from 5 cm onto a ground plane
+    /// for `--drop-duration` s with their flesh, at the scene defaults.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub drop: Vec<String>,
+    #[arg(long, default_value_t = 2.0, value_name = "S")]
+    pub drop_duration: f64,
+}
+
+/// A drop onto the ground: how it ended.
+#[derive(Debug, Default, Serialize)]
+pub struct DropRow {
+    /// The step error, if it stopped.
+    pub error: Option<String>,
+    /// Lowest link origin and lowest centre of gravity of a coated link over the run, m
+    /// (above the ground: positive).
+    pub lowest_link_m: f64,
+    pub max_penetration_m: f64,
+    pub steps: u64,
+    pub cpu_s: f64,
 }
 
 /// One robot's row.
@@ -39,6 +66,10 @@ pub struct RobotRow {
     /// Empty when it ran the whole duration; else the error (a divergence's time).
     pub simulate_error: Option<String>,
     pub step_us: f64,
+    /// The skin against the collision geometry at rest (robot: the unions' outer surfaces), mm.
+    pub fidelity_mm: Option<Fidelity>,
+    /// For a robot named in `--drop`.
+    pub drop: Option<DropRow>,
 }
 
 fn urdfs(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -56,8 +87,20 @@ fn urdfs(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// Options of [`robot_row`] beyond the file.
+#[derive(Clone, Debug, Default)]
+pub struct RowOptions {
+    pub package_path: Vec<PathBuf>,
+    pub duration: f64,
+    /// Where to write its skin and report, and the file stem to write them as.
+    pub mesh_dir: Option<(PathBuf, String)>,
+    /// Drop it for this long (s).
+    pub drop: Option<f64>,
+}
+
 /// One robot through load, coat and a run of `duration` s.
-pub fn robot_row(urdf: &Path, package_path: &[PathBuf], duration: f64) -> RobotRow {
+pub fn robot_row(urdf: &Path, o: &RowOptions) -> RobotRow {
+    let (package_path, duration) = (&o.package_path[..], o.duration);
     let mut row = RobotRow {
         urdf: urdf.display().to_string(),
         ..Default::default()
@@ -84,8 +127,23 @@ pub fn robot_row(urdf: &Path, package_path: &[PathBuf], duration: f64) -> RobotR
             row.rest_intersections = c.report.rest_intersections;
             row.warnings += c.warnings.len();
             model.flesh = c.flesh;
+            row.fidelity_mm = Some(fidelity(&model, SkinResolution::default()).1);
+            if let Some((dir, stem)) = &o.mesh_dir {
+                let skin = crate::cli::coat::rest_skin(&model, SkinResolution::default());
+                let obj = dir.join(format!("{stem}.obj"));
+                if let Err(e) = crate::flesh::mesh_io::write_mesh(&obj, &skin.vertices, &skin.triangles) {
+                    row.coat_error = Some(format!("{}: {e:#}", obj.display()));
+                }
+                let report = serde_json::to_string(&c.report).unwrap_or_default();
+                if let Err(e) = std::fs::write(dir.join(format!("{stem}.json")), report) {
+                    row.coat_error = Some(format!("{}: {e}", dir.display()));
+                }
+            }
         }
         Err(e) => row.coat_error = Some(e.to_string()),
+    }
+    if let (Some(t), None) = (o.drop, &row.coat_error) {
+        row.drop = Some(drop_onto_ground(urdf, package_path, t));
     }
     let mut state = State::new(&model);
     let inputs = Inputs::new(&model);
@@ -109,6 +167,65 @@ pub fn robot_row(urdf: &Path, package_path: &[PathBuf], duration: f64) -> RobotR
     row
 }
 
+/// The robot, floating, its lowest skin point 5 cm above a ground plane, let fall for `t` s.
+fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
+    use crate::sim::scene::{BodySpec, ObstacleKind, ObstacleSpec, SceneFile};
+    use crate::sim::world::World;
+    let mut row = DropRow::default();
+    let started = thread_cpu_s();
+    let spec = |z: f64| SceneFile {
+        duration: t,
+        bodies: vec![BodySpec {
+            floating: true,
+            position: [0.0, 0.0, z],
+            package_path: package_path.to_vec(),
+            ..BodySpec::new("robot", urdf)
+        }],
+        obstacles: vec![ObstacleSpec::new("ground", ObstacleKind::Plane, [0.0; 3])],
+        ..SceneFile::default()
+    };
+    let lowest_skin = |w: &World| {
+        let b = &w.bodies[0];
+        let mut low = f64::INFINITY;
+        for e in &b.model.flesh.elements {
+            let pose = b.frame_pose(e.frame);
+            for i in 0..e.cylinders() {
+                low = low.min(pose.transform_point(&e.point(i, b.now.state.flesh.length[e.offset + i])).z);
+            }
+        }
+        low
+    };
+    let lowest_link = |w: &World| {
+        let b = &w.bodies[0];
+        (0..b.model.frames.len())
+            .map(|f| b.frame_pose(f).trans.z)
+            .fold(f64::INFINITY, f64::min)
+    };
+    // Placed once at the origin to find its lowest point, then 5 cm above the ground.
+    let mut w = match World::new(&spec(0.0)).and_then(|w| {
+        let z = 0.05 - lowest_skin(&w);
+        World::new(&spec(z))
+    }) {
+        Ok(w) => w,
+        Err(e) => {
+            row.error = Some(e.to_string());
+            return row;
+        }
+    };
+    row.lowest_link_m = lowest_link(&w);
+    while w.t < t - 1e-9 {
+        if let Err(e) = w.step() {
+            row.error = Some(e.to_string());
+            break;
+        }
+        row.steps += 1;
+        row.lowest_link_m = row.lowest_link_m.min(lowest_link(&w));
+    }
+    row.max_penetration_m = w.stats.max_penetration;
+    row.cpu_s = thread_cpu_s() - started;
+    row
+}
+
 pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
     let mut files = Vec::new();
     urdfs(&a.dir, &mut files);
@@ -124,9 +241,25 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
             "urdf", "warn", "dof", "samples", "rest∩", "coat_ms", "step_us"
         );
     }
+    if let Some(dir) = &a.mesh_dir {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+    }
     let (mut ok, mut n) = (0, 0);
     for f in &files {
-        let r = robot_row(f, &a.package_path, a.duration);
+        let name = f.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+        let o = RowOptions {
+            package_path: a.package_path.clone(),
+            duration: a.duration,
+            // Named by the path under --dir (two robots may share a file name).
+            mesh_dir: a.mesh_dir.clone().map(|d| {
+                let rel = f.strip_prefix(&a.dir).unwrap_or(f).with_extension("");
+                let stem = rel.to_string_lossy().replace(['/', '\\'], "__");
+                (d, stem)
+            }),
+            drop: a.drop.contains(&name).then_some(a.drop_duration),
+        };
+        let r = robot_row(f, &o);
         n += 1;
         let result = match (&r.load_error, &r.coat_error, &r.simulate_error) {
             (Some(e), _, _) => format!("refused: {e}"),
