@@ -22,7 +22,7 @@ fn flesh(c: &mut Criterion) {
         return;
     };
     let mut model = panda.model;
-    model.flesh = coat(&model, None).unwrap().flesh;
+    model.flesh = coat(&model, None, Default::default()).unwrap().flesh;
     let flesh = &model.flesh;
     let mut state = flesh.rest_state();
     for (i, l) in state.length.iter_mut().enumerate() {
@@ -43,7 +43,7 @@ fn flesh(c: &mut Criterion) {
     });
     if let Ok(talos) = load_urdf(&shared.join("talos/talos_reduced.urdf"), &opts) {
         c.bench_function("talos/coating", |b| {
-            b.iter(|| coat(black_box(&talos.model), None).unwrap())
+            b.iter(|| coat(black_box(&talos.model), None, Default::default()).unwrap())
         });
     }
 }

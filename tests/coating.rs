@@ -1,5 +1,5 @@
-//! Coating every bundled URDF and the real ones in ../shared/urdf: every link with mass
-//! coated, no rest-pose intersection, watertight outward envelopes and skins, mesh files that
+//! Coating every bundled URDF and the real ones in ../shared/urdf: every link with mass or
+//! collision geometry coated, no rest-pose intersection, watertight outward envelopes and skins, mesh files that
 //! independent readers (stl_io, tobj) read back closed; volumes reported against the geometry.
 
 mod common;
@@ -69,9 +69,11 @@ fn every_urdf_coats_with_no_rest_intersection_and_closed_envelopes() {
                 .iter()
                 .find(|l| l["name"] == f.name.as_str())
                 .unwrap();
+            let fi = model.frame_index(&f.name).unwrap();
+            let has_geometry = model.collisions.iter().any(|c| c.frame == fi);
             assert_eq!(
                 rep["coated"].as_bool().unwrap(),
-                f.inertia.mass > 0.0,
+                f.inertia.mass > 0.0 || has_geometry,
                 "{}: {}",
                 urdf.display(),
                 f.name

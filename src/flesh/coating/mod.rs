@@ -1,4 +1,5 @@
-//! Automatic coating of a URDF skeleton (paper §3): one deformable element per link with mass.
+//! Automatic coating of a URDF skeleton (paper §3): one deformable element per link with mass
+//! or collision geometry.
 //!
 //! For each link a tube of `rings × samples` sample points is swept around its main axis:
 //! the line from its joint to the joint of the child that continues its chain (the branching
@@ -78,7 +79,7 @@ const MAX_RINGS: usize = 16;
 const MIN_SAMPLES: usize = 12;
 const MAX_SAMPLES: usize = 24;
 
-/// Coat every link with mass (or as the coating file says); the elements that may touch under
+/// Coat every link with mass or collision geometry (or as the coating file says); the elements that may touch under
 /// `pairs` (the robot's self-collision setting) are kept apart at rest.
 pub fn coat(
     model: &Model,
@@ -195,8 +196,11 @@ fn plan_tubes(
             .cloned()
             .unwrap_or_default()
             .over(&file.defaults);
+        // A link with mass, and one with collision geometry but none (a fixed base, a sensor
+        // housing): obstacles and other robots hit it.
         let has_mass = frame.inertia.mass > 0.0;
-        if !s.coated.unwrap_or(has_mass) {
+        let has_geometry = model.collisions.iter().any(|c| c.frame == fi);
+        if !s.coated.unwrap_or(has_mass || has_geometry) {
             reports.push(LinkReport {
                 name: frame.name.clone(),
                 coated: false,

@@ -290,8 +290,18 @@ pub(super) fn plan_tube(
         thicken: s.thicken.map(Vec3::from).unwrap_or_else(Vec3::zeros),
         planes: Vec::new(),
         coating_file: String::new(),
-        mass: inertia.mass,
-        anchor: inertia.com,
+        // A massless link: its springs anchored at its geometry's centre, their parameters those
+        // of a link of water of its geometry's volume.
+        mass: if inertia.mass > 0.0 {
+            inertia.mass
+        } else {
+            1000.0 * volume
+        },
+        anchor: if inertia.mass > 0.0 {
+            inertia.com
+        } else {
+            centroid
+        },
         settings: s,
     })
 }
