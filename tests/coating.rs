@@ -277,8 +277,14 @@ fn only_pairs_that_may_touch_are_separated() {
     let default = coat_json(&[]);
     assert_eq!(default["rest_intersections"], 0);
     let ignored = pairs(&default);
-    assert!(ignored.contains(&"panda_link5-panda_link7".to_string()), "{ignored:?}");
-    assert!(ignored.contains(&"panda_link5-panda_hand".to_string()), "{ignored:?}");
+    assert!(
+        ignored.contains(&"panda_link5-panda_link7".to_string()),
+        "{ignored:?}"
+    );
+    assert!(
+        ignored.contains(&"panda_link5-panda_hand".to_string()),
+        "{ignored:?}"
+    );
     // No split between a link and its parent.
     for s in splits(&default) {
         for k in 0..7 {
@@ -310,11 +316,30 @@ fn a_bad_srdf_names_its_line() {
          <disable_collisions link1=\"panda_link1\" link2=\"no_such_link\"/>\n</robot>\n",
     )
     .unwrap();
-    let o = soft_skin(&["coat", "--urdf", "urdf/panda.urdf", "--srdf", bad.to_str().unwrap()]);
+    let o = soft_skin(&[
+        "coat",
+        "--urdf",
+        "urdf/panda.urdf",
+        "--srdf",
+        bad.to_str().unwrap(),
+    ]);
     assert!(!o.status.success());
     let e = stderr(&o);
-    assert!(e.contains("bad.srdf:3: <disable_collisions>: the URDF") && e.contains("'no_such_link'"), "{e}");
+    assert!(
+        e.contains("bad.srdf:3: <disable_collisions>: the URDF") && e.contains("'no_such_link'"),
+        "{e}"
+    );
     std::fs::write(&bad, "<robot><disable_collisions link1=\"a\"></robot>").unwrap();
-    let o = soft_skin(&["coat", "--urdf", "urdf/panda.urdf", "--srdf", bad.to_str().unwrap()]);
-    assert!(!o.status.success() && stderr(&o).contains("bad.srdf:1:"), "{}", stderr(&o));
+    let o = soft_skin(&[
+        "coat",
+        "--urdf",
+        "urdf/panda.urdf",
+        "--srdf",
+        bad.to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("bad.srdf:1:"),
+        "{}",
+        stderr(&o)
+    );
 }

@@ -740,7 +740,11 @@ fn srdf_pairs_are_never_in_contact() {
                  urdf = \"URDF/panda.urdf\"\n{}gravity_compensation = true\n\
                  q0 = {{ panda_joint2 = -0.785, panda_joint4 = -2.356, panda_joint6 = 1.571, \
                  panda_joint7 = 0.785 }}\n",
-                if srdf { "srdf = \"URDF/panda.srdf\"\n" } else { "" }
+                if srdf {
+                    "srdf = \"URDF/panda.srdf\"\n"
+                } else {
+                    ""
+                }
             ),
         );
         let mut w = World::from_scene(&scene).unwrap();

@@ -150,7 +150,13 @@ fn envelope_is_closed_and_outward() {
 #[test]
 fn skin_passes_through_every_sample_point() {
     for (rings, samples) in [(1, 3), (5, 10), (6, 12), (9, 7)] {
-        let e = tube(rings, samples, 0.05, 0.3, PropagationMode::Intuitive { kappa: -0.3 });
+        let e = tube(
+            rings,
+            samples,
+            0.05,
+            0.3,
+            PropagationMode::Intuitive { kappa: -0.3 },
+        );
         let len: Vec<f64> = e
             .rest
             .iter()

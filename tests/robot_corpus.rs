@@ -9,11 +9,10 @@
 mod common;
 use common::*;
 
-/// Diverge within 2 s with joint limits on (issue 14, open): `human` (ball joints as three
-/// revolute ones through massless links: fast near gimbal lock, runs with --dt 1e-4),
-/// `icub` (a zero-inertia head on three neck joints: a joint stop's impulse throws the
-/// ill-conditioned neck; runs with --no-joint-limits).
-const DIVERGING: &[&str] = &["human.urdf", "icub.urdf"];
+/// Diverge within 2 s with joint limits on: none (`human`, ball joints as three revolute ones
+/// through massless links, ran since those joints get an armature; `icub`, a point-mass head on
+/// three neck joints, since a zero tensor gets a sphere's inertia).
+const DIVERGING: &[&str] = &[];
 
 fn share() -> std::path::PathBuf {
     let py = python();
@@ -103,7 +102,11 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
         .arg(skins.path())
         .output()
         .unwrap();
-    assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
     let mut checked = 0;
     for l in String::from_utf8_lossy(&check.stdout).lines() {
         let j: serde_json::Value = serde_json::from_str(l).unwrap();
@@ -158,11 +161,17 @@ fn the_skin_follows_the_collision_geometry() {
             .arg(&share)
             .output()
             .unwrap();
-        assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
-        let theirs: serde_json::Value =
-            serde_json::from_slice(&check.stdout).unwrap();
+        assert!(
+            check.status.success(),
+            "{}",
+            String::from_utf8_lossy(&check.stderr)
+        );
+        let theirs: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
         let name = urdf.file_name().unwrap().to_string_lossy().to_string();
-        assert!(theirs["not_closed"].as_array().unwrap().is_empty(), "{name}: {theirs}");
+        assert!(
+            theirs["not_closed"].as_array().unwrap().is_empty(),
+            "{name}: {theirs}"
+        );
         for way in ["skin_to_geometry", "geometry_to_skin"] {
             let t = &theirs["robot"][way];
             let u = &ours["fidelity_mm"][way];
@@ -171,9 +180,18 @@ fn the_skin_follows_the_collision_geometry() {
                 "{name} {way}: trimesh mean {:.2} p95 {:.2} max {:.1} mm; soft_skin {:.2} / {:.2} / {:.1}",
                 f(t, "mean"), f(t, "p95"), f(t, "max"), f(u, "mean"), f(u, "p95"), f(u, "max")
             );
-            assert!(f(t, "p95") <= 5.0 && f(t, "mean") <= 2.0, "{name} {way}: {t}");
-            assert!((f(t, "mean") - f(u, "mean")).abs() < 0.3, "{name} {way}: {t} vs {u}");
-            assert!((f(t, "p95") - f(u, "p95")).abs() < 0.5, "{name} {way}: {t} vs {u}");
+            assert!(
+                f(t, "p95") <= 5.0 && f(t, "mean") <= 2.0,
+                "{name} {way}: {t}"
+            );
+            assert!(
+                (f(t, "mean") - f(u, "mean")).abs() < 0.3,
+                "{name} {way}: {t} vs {u}"
+            );
+            assert!(
+                (f(t, "p95") - f(u, "p95")).abs() < 0.5,
+                "{name} {way}: {t} vs {u}"
+            );
         }
     }
 }

@@ -157,7 +157,9 @@ fn the_flesh_free_update_allocates_nothing() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let opts = LoadOptions::default();
     let mut model = load_urdf(&repo("urdf/octopus.urdf"), &opts).unwrap().model;
-    model.flesh = soft_skin::flesh::coating::coat(&model, None, Default::default()).unwrap().flesh;
+    model.flesh = soft_skin::flesh::coating::coat(&model, None, Default::default())
+        .unwrap()
+        .flesh;
     let mut state = State::new(&model);
     assert_eq!(state.flesh.length.len(), model.flesh.cylinders);
     let force = vec![0.1; model.flesh.cylinders];

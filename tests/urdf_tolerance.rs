@@ -274,10 +274,66 @@ fn a_massless_moving_link_gets_a_bounded_mass_or_is_refused() {
         "{err}"
     );
     assert!(!csv.contains("NaN") && !csv.contains("inf"), "finite");
+    assert!(
+        err.contains("and an armature of 1e-4 on the joint"),
+        "{err}"
+    );
     let (code, _, err, _) = run(&massless, &["simulate", "--strict"]);
     assert_eq!(code, 2, "{err}");
     assert!(
         err.contains("link 'l2'") && err.contains("no mass"),
+        "{err}"
+    );
+    // The library's view: the joint carries the armature.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("m.urdf");
+    std::fs::write(&f, &massless).unwrap();
+    let m = soft_skin::model::load_urdf(&f, &Default::default())
+        .unwrap()
+        .model;
+    let b = m.body_index("l2").unwrap();
+    assert_eq!(m.bodies[b].armature, 1e-4);
+}
+
+/// A moving link with mass and an all-zero inertia tensor (iCub's 1.34 kg head: a point mass that
+/// three neck joints turn about its own centre) gets the inertia of a sphere of water of its
+/// mass, with a warning naming file, line and link; `--strict` refuses it. (A point mass fixed
+/// to a link with inertia is left alone: Talos' force-torque frames, which Pinocchio's
+/// references include as they are.)
+#[test]
+fn a_point_mass_gets_the_inertia_of_a_sphere_or_is_refused() {
+    let arm = arm();
+    let point = arm.replacen(
+        "<inertia ixx=\"0.005\" ixy=\"0\" ixz=\"0\" iyy=\"0.005\" iyz=\"0\" izz=\"0.002\"/>",
+        "<inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/>",
+        1,
+    );
+    assert_ne!(point, arm);
+    let (code, csv, err, _) = run(&point, &["simulate"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("link 'l2': moves on joint 'j2' with a mass of")
+            && err.contains("zero inertia tensor: given the inertia of a sphere of water"),
+        "{err}"
+    );
+    assert!(!csv.contains("NaN") && !csv.contains("inf"), "finite");
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("p.urdf");
+    std::fs::write(&f, &point).unwrap();
+    let m = soft_skin::model::load_urdf(&f, &Default::default())
+        .unwrap()
+        .model;
+    let b = &m.bodies[m.body_index("l2").unwrap()];
+    let mass = b.inertia.mass;
+    let r = (3.0 * mass / (4.0 * std::f64::consts::PI * 1000.0)).cbrt();
+    let expect = 0.4 * mass * r * r;
+    for k in 0..3 {
+        assert!((b.inertia.inertia_com[(k, k)] - expect).abs() < 1e-12 * expect.max(1.0));
+    }
+    let (code, _, err, _) = run(&point, &["simulate", "--strict"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("link 'l2'") && err.contains("zero inertia tensor (strict)"),
         "{err}"
     );
 }

@@ -39,7 +39,12 @@ impl TriangleSampler {
 }
 
 /// Points over a whole triangle mesh (see [`TriangleSampler`]).
-pub fn sample_triangles(vertices: &[Vec3], triangles: &[[u32; 3]], density: f64, out: &mut Vec<Vec3>) {
+pub fn sample_triangles(
+    vertices: &[Vec3],
+    triangles: &[[u32; 3]],
+    density: f64,
+    out: &mut Vec<Vec3>,
+) {
     let mut s = TriangleSampler::default();
     for t in triangles {
         s.triangle(t.map(|i| vertices[i as usize]), density, out);
@@ -73,7 +78,10 @@ pub fn closed_pieces(
             parent[ri] = r;
         }
     }
-    let mut roots: Vec<usize> = triangles.iter().map(|t| find(&mut parent, t[0] as usize)).collect();
+    let mut roots: Vec<usize> = triangles
+        .iter()
+        .map(|t| find(&mut parent, t[0] as usize))
+        .collect();
     let mut distinct = roots.clone();
     distinct.sort_unstable();
     distinct.dedup();
@@ -84,7 +92,11 @@ pub fn closed_pieces(
     for &root in &distinct {
         let mut remap = vec![u32::MAX; n];
         let (mut v, mut t) = (Vec::new(), Vec::new());
-        for (tri, _) in triangles.iter().zip(&mut roots).filter(|(_, r)| **r == root) {
+        for (tri, _) in triangles
+            .iter()
+            .zip(&mut roots)
+            .filter(|(_, r)| **r == root)
+        {
             t.push(tri.map(|i| {
                 let slot = &mut remap[i as usize];
                 if *slot == u32::MAX {
@@ -150,7 +162,10 @@ impl Geometry {
                 let [a, b, c] = tri.map(|i| v[i as usize]);
                 part.clear();
                 sampler.triangle([a, b, c], density, &mut part);
-                let normal = (b - a).cross(&(c - a)).try_normalize(1e-300).unwrap_or_else(Vec3::z);
+                let normal = (b - a)
+                    .cross(&(c - a))
+                    .try_normalize(1e-300)
+                    .unwrap_or_else(Vec3::z);
                 for p in &part {
                     let mut q = to_parry(p);
                     if exact {
@@ -293,13 +308,19 @@ mod tests {
         let s = g.union_surface_samples(2000.0);
         // The union's area: two spheres less two caps of height 0.5: 2 (4π − π) = 6π.
         let area = s.len() as f64 / 2000.0;
-        assert!((area / (6.0 * std::f64::consts::PI) - 1.0).abs() < 0.02, "{area}");
+        assert!(
+            (area / (6.0 * std::f64::consts::PI) - 1.0).abs() < 0.02,
+            "{area}"
+        );
         for p in &s {
             let d0 = p.norm();
             let d1 = (p - Vec3::new(1.0, 0.0, 0.0)).norm();
             // On one sphere and not inside the other (but for the seam, within the nudge).
             let on = |d: f64| (d - 1.0).abs() < 1e-9;
-            assert!((on(d0) && d1 >= 1.0 - 1e-5) || (on(d1) && d0 >= 1.0 - 1e-5), "{p:?}");
+            assert!(
+                (on(d0) && d1 >= 1.0 - 1e-5) || (on(d1) && d0 >= 1.0 - 1e-5),
+                "{p:?}"
+            );
         }
     }
 }

@@ -153,7 +153,13 @@ impl SelfCollision {
     /// Whether frames `a` and `b` of `model` may touch.
     pub fn allows(self, model: &Model, a: usize, b: usize) -> bool {
         let (k1, k2) = (model.frames[a].body, model.frames[b].body);
-        if a == b || k1 == k2 || model.disabled_pairs.binary_search(&(a.min(b), a.max(b))).is_ok() {
+        if a == b
+            || k1 == k2
+            || model
+                .disabled_pairs
+                .binary_search(&(a.min(b), a.max(b)))
+                .is_ok()
+        {
             return false;
         }
         let adjacent = |a: Option<usize>, b: Option<usize>| match a {

@@ -122,11 +122,19 @@ mod tests {
                   <disable_collisions link1=\"a\" link2=\"b\" reason=\"Adjacent\"/>\n</robot>";
         let p = parse_srdf(ok, "r.srdf").unwrap();
         assert_eq!(p.len(), 1);
-        assert_eq!((p[0].link1.as_str(), p[0].link2.as_str(), p[0].line), ("a", "b", 3));
+        assert_eq!(
+            (p[0].link1.as_str(), p[0].link2.as_str(), p[0].line),
+            ("a", "b", 3)
+        );
         let bad = "<robot name=\"r\">\n\n<disable_collisions link1=\"a\"/>\n</robot>";
         let e = parse_srdf(bad, "r.srdf").unwrap_err().to_string();
-        assert!(e.starts_with("r.srdf:3: <disable_collisions>: no 'link2'"), "{e}");
-        let e = parse_srdf("<robot><a></robot>", "r.srdf").unwrap_err().to_string();
+        assert!(
+            e.starts_with("r.srdf:3: <disable_collisions>: no 'link2'"),
+            "{e}"
+        );
+        let e = parse_srdf("<robot><a></robot>", "r.srdf")
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("r.srdf:1:"), "{e}");
         let e = parse_srdf("<urdf/>", "r.srdf").unwrap_err().to_string();
         assert!(e.contains("root element is <robot>"), "{e}");

@@ -131,7 +131,9 @@ pub fn robot_row(urdf: &Path, o: &RowOptions) -> RobotRow {
             if let Some((dir, stem)) = &o.mesh_dir {
                 let skin = crate::cli::coat::rest_skin(&model, SkinResolution::default());
                 let obj = dir.join(format!("{stem}.obj"));
-                if let Err(e) = crate::flesh::mesh_io::write_mesh(&obj, &skin.vertices, &skin.triangles) {
+                if let Err(e) =
+                    crate::flesh::mesh_io::write_mesh(&obj, &skin.vertices, &skin.triangles)
+                {
                     row.coat_error = Some(format!("{}: {e:#}", obj.display()));
                 }
                 let report = serde_json::to_string(&c.report).unwrap_or_default();
@@ -190,7 +192,10 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
         for e in &b.model.flesh.elements {
             let pose = b.frame_pose(e.frame);
             for i in 0..e.cylinders() {
-                low = low.min(pose.transform_point(&e.point(i, b.now.state.flesh.length[e.offset + i])).z);
+                low = low.min(
+                    pose.transform_point(&e.point(i, b.now.state.flesh.length[e.offset + i]))
+                        .z,
+                );
             }
         }
         low
@@ -247,7 +252,10 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
     }
     let (mut ok, mut n) = (0, 0);
     for f in &files {
-        let name = f.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+        let name = f
+            .file_name()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default();
         let o = RowOptions {
             package_path: a.package_path.clone(),
             duration: a.duration,

@@ -172,11 +172,19 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
             });
             sg.push(own);
             let hidden = sides.iter().enumerate().any(|(j, o)| {
-                j != i && o.skin_box.contains(p) && o.skin.contains(&o.pose.inverse().transform_point(p))
+                j != i
+                    && o.skin_box.contains(p)
+                    && o.skin.contains(&o.pose.inverse().transform_point(p))
             });
             if !hidden {
-                robot_sg.push(nearest(&sides, i, own, p, |s| s.geometry_box, Side::geometry_distance));
-
+                robot_sg.push(nearest(
+                    &sides,
+                    i,
+                    own,
+                    p,
+                    |s| s.geometry_box,
+                    Side::geometry_distance,
+                ));
             }
         }
         for p in &side.on_geometry {
@@ -188,9 +196,14 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
                     && o.geometry.contains(&o.pose.inverse().transform_point(p))
             });
             if !hidden {
-                robot_gs.push(nearest(&sides, i, own, p, |s| s.skin_box, |s, p| {
-                    Some(s.skin_distance(p))
-                }));
+                robot_gs.push(nearest(
+                    &sides,
+                    i,
+                    own,
+                    p,
+                    |s| s.skin_box,
+                    |s, p| Some(s.skin_distance(p)),
+                ));
             }
         }
         per_link.push((

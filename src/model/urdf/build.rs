@@ -42,6 +42,12 @@ const INERTIA_FLOOR: f64 = 1e-3;
 /// What a massless link on a movable joint is given (MuJoCo's `boundmass`): 1 g, with the
 /// inertia of a sphere of water of that mass (radius 6.2 mm), at the joint.
 const BOUND_MASS: f64 = 1e-3;
+/// The armature (kg·m², or kg on a prismatic joint) given to a joint that moves only a bound
+/// mass: a ball joint as three revolute ones through massless links is otherwise ill-
+/// conditioned near gimbal lock, where two of its axes align and their difference moves only
+/// the 1 g (example-robot-data's `human` diverged at 0.51 s; MuJoCo's models give such joints
+/// armature too).
+const BOUND_ARMATURE: f64 = 1e-4;
 
 fn bound_inertia() -> RigidInertia {
     let r = (3.0 * BOUND_MASS / (4.0 * std::f64::consts::PI * 1000.0)).cbrt();
@@ -375,6 +381,34 @@ impl<'a> Builder<'a> {
     /// when strict.
     fn bound_masses(&mut self, bodies: &mut [Body]) -> Result<(), ModelError> {
         for b in bodies.iter_mut() {
+            // A moving body with mass but no inertia at all (iCub's head of 1.34 kg, a point
+            // mass turned about its own centre by three neck joints): they see almost nothing
+            // to turn, and a joint stop's impulse throws them. Given the inertia of a sphere of
+            // water of its mass. (A point mass fixed to a link with inertia, a sensor frame,
+            // is left as it is.)
+            let m = b.inertia.mass;
+            if m > 0.0
+                && b.motion != JointMotion::Free
+                && b.inertia.inertia_com.abs().max() <= 1e-12 * m
+            {
+                if self.opts.strict {
+                    return Err(self.link_err(
+                        &b.link,
+                        format!("a mass of {m} kg with a zero inertia tensor (strict)"),
+                    ));
+                }
+                let r = (3.0 * m / (4.0 * std::f64::consts::PI * 1000.0)).cbrt();
+                let moment = 0.4 * m * r * r;
+                self.warnings.push(format!(
+                    "{}: moves on joint '{}' with a mass of {m} kg and a zero inertia tensor: \
+                     given the inertia of a sphere of water of that mass ({moment:.3e} kg·m² \
+                     about each axis)",
+                    self.link_at(&b.link),
+                    b.joint
+                ));
+                b.inertia.inertia_com = Mat3::identity() * moment;
+                continue;
+            }
             // Leaves, and the massless links between joints (a ball joint as three revolute
             // ones: at gimbal lock the joints between them would see no inertia at all).
             // A floating base that moves no mass is refused instead (`bound_singular`).
@@ -391,11 +425,13 @@ impl<'a> Builder<'a> {
                 );
             }
             self.warnings.push(format!(
-                "{}: {what}: given {} g at the joint (the inertia of a sphere of water)",
+                "{}: {what}: given {} g at the joint (the inertia of a sphere of water) and an \
+                 armature of {BOUND_ARMATURE:e} on the joint",
                 self.link_at(&b.link),
                 BOUND_MASS * 1e3
             ));
             b.inertia = bound_inertia();
+            b.armature = b.armature.max(BOUND_ARMATURE);
         }
         Ok(())
     }
