@@ -316,13 +316,16 @@ fn a_bad_srdf_names_its_line() {
          <disable_collisions link1=\"panda_link1\" link2=\"no_such_link\"/>\n</robot>\n",
     )
     .unwrap();
-    let o = soft_skin(&[
-        "coat",
-        "--urdf",
-        "urdf/panda.urdf",
-        "--srdf",
-        bad.to_str().unwrap(),
-    ]);
+    let coat = || {
+        soft_skin(&[
+            "coat",
+            "--urdf",
+            "urdf/panda.urdf",
+            "--srdf",
+            bad.to_str().unwrap(),
+        ])
+    };
+    let o = coat();
     assert!(!o.status.success());
     let e = stderr(&o);
     assert!(
@@ -330,13 +333,7 @@ fn a_bad_srdf_names_its_line() {
         "{e}"
     );
     std::fs::write(&bad, "<robot><disable_collisions link1=\"a\"></robot>").unwrap();
-    let o = soft_skin(&[
-        "coat",
-        "--urdf",
-        "urdf/panda.urdf",
-        "--srdf",
-        bad.to_str().unwrap(),
-    ]);
+    let o = coat();
     assert!(
         !o.status.success() && stderr(&o).contains("bad.srdf:1:"),
         "{}",

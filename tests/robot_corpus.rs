@@ -14,6 +14,21 @@ use common::*;
 /// three neck joints, since a zero tensor gets a sphere's inertia).
 const DIVERGING: &[&str] = &[];
 
+/// tests/py/skin_fidelity.py with `args`: its stdout (it must succeed).
+fn skin_check(args: &[&std::ffi::OsStr]) -> String {
+    let check = std::process::Command::new(python())
+        .arg(repo("tests/py/skin_fidelity.py"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+    String::from_utf8_lossy(&check.stdout).into_owned()
+}
+
 fn share() -> std::path::PathBuf {
     let py = python();
     let out = std::process::Command::new(&py)
@@ -96,19 +111,9 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
         }
     }
     // Every skin shell closed, manifold, outward (trimesh), one per coated link.
-    let check = std::process::Command::new(python())
-        .arg(repo("tests/py/skin_fidelity.py"))
-        .arg("--closed-only")
-        .arg(skins.path())
-        .output()
-        .unwrap();
-    assert!(
-        check.status.success(),
-        "{}",
-        String::from_utf8_lossy(&check.stderr)
-    );
+    let closed = skin_check(&["--closed-only".as_ref(), skins.path().as_os_str()]);
     let mut checked = 0;
-    for l in String::from_utf8_lossy(&check.stdout).lines() {
+    for l in closed.lines() {
         let j: serde_json::Value = serde_json::from_str(l).unwrap();
         checked += 1;
         if j["shells"] != j["coated"] || !j["not_closed"].as_array().unwrap().is_empty() {
@@ -153,20 +158,13 @@ fn the_skin_follows_the_collision_geometry() {
         let ours: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
         let report = dir.path().join("coat.json");
         std::fs::write(&report, stdout(&o)).unwrap();
-        let check = std::process::Command::new(python())
-            .arg(repo("tests/py/skin_fidelity.py"))
-            .arg(&urdf)
-            .arg(&obj)
-            .arg(&report)
-            .arg(&share)
-            .output()
-            .unwrap();
-        assert!(
-            check.status.success(),
-            "{}",
-            String::from_utf8_lossy(&check.stderr)
-        );
-        let theirs: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+        let out = skin_check(&[
+            urdf.as_os_str(),
+            obj.as_os_str(),
+            report.as_os_str(),
+            share.as_os_str(),
+        ]);
+        let theirs: serde_json::Value = serde_json::from_str(&out).unwrap();
         let name = urdf.file_name().unwrap().to_string_lossy().to_string();
         assert!(
             theirs["not_closed"].as_array().unwrap().is_empty(),

@@ -121,12 +121,17 @@ impl Surface<'_> {
         // inverse is the circulant with first row w[k] = √3 (λ^k + λ^(n-k)) / (1 - λ^n),
         // λ = √3 - 2. The point at knot k is centred on control point k + 1 (span k starts
         // there), so sample k is the point at knot k - 1.
+        // Refilled in place when the sample count changes from one element to the next (no
+        // allocation once the longest ring has been seen).
         if scratch.weights.len() != n {
             let l = 3f64.sqrt() - 2.0;
             let ln = l.powi(n as i32);
-            scratch.weights = (0..n)
-                .map(|k| 3f64.sqrt() * (l.powi(k as i32) + l.powi((n - k) as i32)) / (1.0 - ln))
-                .collect();
+            scratch.weights.clear();
+            scratch.weights.extend(
+                (0..n).map(|k| {
+                    3f64.sqrt() * (l.powi(k as i32) + l.powi((n - k) as i32)) / (1.0 - ln)
+                }),
+            );
         }
         for r in 0..rings {
             let row = &mut net[(r + 3) * n..(r + 4) * n];

@@ -54,7 +54,8 @@ const SAMPLES: f64 = 3000.0;
 /// One coated link's two surfaces, placed at rest.
 struct Side {
     link: String,
-    pose: Pose,
+    /// World to link frame (the rest pose's inverse).
+    to_link: Pose,
     geometry: Geometry,
     skin: MeshSurface,
     /// Samples, world frame.
@@ -67,12 +68,23 @@ struct Side {
 
 impl Side {
     fn geometry_distance(&self, p: &Vec3) -> Option<f64> {
-        let q = self.pose.inverse().transform_point(p);
-        self.geometry.distance_to_union_surface(&q)
+        self.geometry
+            .distance_to_union_surface(&self.to_link.transform_point(p))
     }
     fn skin_distance(&self, p: &Vec3) -> f64 {
-        self.skin.distance(&self.pose.inverse().transform_point(p))
+        self.skin.distance(&self.to_link.transform_point(p))
     }
+    fn skin_holds(&self, p: &Vec3) -> bool {
+        self.skin_box.contains(p) && self.skin.contains(&self.to_link.transform_point(p))
+    }
+    fn geometry_holds(&self, p: &Vec3) -> bool {
+        self.geometry_box.contains(p) && self.geometry.contains(&self.to_link.transform_point(p))
+    }
+}
+
+/// Whether a side other than `i` holds `p` (then `p` is not on the union's outer surface).
+fn hidden(sides: &[Side], i: usize, p: &Vec3, holds: impl Fn(&Side, &Vec3) -> bool) -> bool {
+    sides.iter().enumerate().any(|(j, o)| j != i && holds(o, p))
 }
 
 /// The distance from `p` to the nearest of the surfaces `dist` measures: `own`, its distance to
@@ -149,7 +161,7 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
         }
         sides.push(Side {
             link: e.link.clone(),
-            pose,
+            to_link: pose.inverse(),
             geometry,
             skin: skin_surface,
             geometry_box: Aabb::of_points(&on_geometry),
@@ -171,12 +183,7 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
                     .fold(f64::INFINITY, f64::min)
             });
             sg.push(own);
-            let hidden = sides.iter().enumerate().any(|(j, o)| {
-                j != i
-                    && o.skin_box.contains(p)
-                    && o.skin.contains(&o.pose.inverse().transform_point(p))
-            });
-            if !hidden {
+            if !hidden(&sides, i, p, Side::skin_holds) {
                 robot_sg.push(nearest(
                     &sides,
                     i,
@@ -190,12 +197,7 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
         for p in &side.on_geometry {
             let own = side.skin_distance(p);
             gs.push(own);
-            let hidden = sides.iter().enumerate().any(|(j, o)| {
-                j != i
-                    && o.geometry_box.contains(p)
-                    && o.geometry.contains(&o.pose.inverse().transform_point(p))
-            });
-            if !hidden {
+            if !hidden(&sides, i, p, Side::geometry_holds) {
                 robot_gs.push(nearest(
                     &sides,
                     i,

@@ -311,10 +311,9 @@ impl Tube {
     /// `SPACING` of the tube's length and of its widest girth, within the bounds below (a
     /// fingertip gets the fewest, a forearm more; see docs/flesh.md for the fidelity this buys).
     pub(super) fn resolution(&self) -> (usize, usize) {
-        let spacing = SPACING;
         let girth = std::f64::consts::PI * (self.reach - 1e-3);
-        let rings = ((self.t_max - self.t_min) / spacing).ceil() as usize + 1;
-        let samples = 2 * ((girth / spacing / 2.0).ceil() as usize);
+        let rings = ((self.t_max - self.t_min) / SPACING).ceil() as usize + 1;
+        let samples = 2 * ((girth / SPACING / 2.0).ceil() as usize);
         (
             rings.clamp(MIN_RINGS, MAX_RINGS),
             samples.clamp(MIN_SAMPLES, MAX_SAMPLES),
