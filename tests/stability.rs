@@ -174,6 +174,9 @@ fn bad_ranges_and_unwritable_outputs_are_clear_errors() {
         (vec!["--method", "leapfrog"], "unknown flesh integrator"),
         (vec!["--duration", "0"], "--duration"),
         (vec!["--kernel", "1"], "--kernel"),
+        (vec!["--panel", "ball"], "unknown map"),
+        (vec!["--joint-method", "leapfrog"], "--joint-method"),
+        (vec!["--joint-damping", "0:1:3"], "not positive"),
     ] {
         let o = run(&args, &out);
         let e = stderr(&o);
@@ -189,4 +192,68 @@ fn bad_ranges_and_unwritable_outputs_are_clear_errors() {
     }
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "not a directory");
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn implicit_joint_damping_is_bounded_at_any_step_and_explicit_fails_above_its_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map");
+    let o = soft_skin(&[
+        "stability",
+        "--panel",
+        "joints",
+        "--joint-damping",
+        "1e-2,1e1,1e3,1e5,1e9",
+        "--dt",
+        "1e-4,1e-3,1e-2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    println!("{}", stdout(&o));
+    assert!(
+        !out.join("stability.csv").exists(),
+        "the block map was not asked for"
+    );
+    for f in [
+        "stability_joints.csv",
+        "stability_joints.svg",
+        "stability_joints.png",
+    ] {
+        let len = std::fs::metadata(out.join(f)).unwrap().len();
+        assert!(len > 300, "{f}: {len} bytes");
+    }
+    let csv = std::fs::read_to_string(out.join("stability_joints.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(lines
+        .next()
+        .unwrap()
+        .starts_with("method,skeleton,damping_over_inertia_per_s,dt_s,outcome"));
+    let (mut n, mut blown) = (0, 0);
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        assert_eq!(f.len(), 9, "{l}");
+        let (method, ratio, dt, outcome) = (f[0], f[2].parse::<f64>().unwrap(), f[3], f[4]);
+        let dt: f64 = dt.parse().unwrap();
+        n += 1;
+        match f[7].parse::<f64>().ok() {
+            // Implicit damping: bounded at every ratio and step (RK4 on both skeletons; the
+            // semi-implicit Euler's own energy error on the light chain at 1e-2 s aside).
+            None if method == "rk4" || f[1] == "pendulum" || ratio >= 1e1 => {
+                assert_eq!(outcome, "bounded", "{l}")
+            }
+            None => {}
+            // Explicit: blown up at twice its critical step, bounded at a fifth of it.
+            Some(critical) => {
+                if dt >= 2.0 * critical {
+                    assert_ne!(outcome, "bounded", "{l}");
+                    blown += 1;
+                } else if dt <= 0.2 * critical && f[1] == "pendulum" {
+                    assert_eq!(outcome, "bounded", "{l}");
+                }
+            }
+        }
+    }
+    assert_eq!(n, 4 * 2 * 5 * 3);
+    assert!(blown >= 20, "{blown} explicit cells past their bound");
 }

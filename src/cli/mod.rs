@@ -19,6 +19,7 @@ mod replay;
 mod scene_run;
 mod simulate;
 mod stability;
+mod stability_joints;
 
 pub use compare::{compare_csv, compare_tables, Comparison};
 

@@ -51,7 +51,22 @@ pub struct StabilityArgs {
     /// Energy growth counted as blowing up, as a share of the impact's kinetic energy.
     #[arg(long, default_value_t = 0.1)]
     pub tolerance: f64,
-    /// Where stability.csv, stability.svg and stability.png go (made if missing).
+    /// Joint damping over inertia, 1/s, for the joint panel: MIN:MAX:COUNT or a list.
+    #[arg(long, default_value = "1e-2:1e9:12")]
+    pub joint_damping: String,
+    /// The joint panel's skeleton integrators: rk4, euler (damping implicit, as shipped), each
+    /// optionally followed by -explicit (damping as a plain torque).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "rk4,euler,rk4-explicit,euler-explicit"
+    )]
+    pub joint_method: Vec<String>,
+    /// Which maps: block (flesh stiffness × step × speed), joints (joint damping × step).
+    #[arg(long, value_delimiter = ',', default_value = "block,joints")]
+    pub panel: Vec<String>,
+    /// Where stability.csv, stability.svg and stability.png go (made if missing), and
+    /// stability_joints.{csv,svg,png}.
     #[arg(long, value_name = "DIR", default_value = "stability")]
     pub out: PathBuf,
 }
@@ -375,6 +390,24 @@ fn check_args(a: &StabilityArgs) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<Me
 
 pub fn run(a: StabilityArgs) -> Result<(), CliError> {
     let (ks, dts, speeds, methods) = check_args(&a)?;
+    let (mut block, mut joints) = (false, false);
+    for p in &a.panel {
+        match p.trim() {
+            "block" => block = true,
+            "joints" => joints = true,
+            other => {
+                return Err(
+                    anyhow!("--panel: unknown map '{other}' (expected block or joints)").into(),
+                )
+            }
+        }
+    }
+    if !(block || joints) {
+        return Err(anyhow!("--panel: none given (block, joints)").into());
+    }
+    if joints {
+        super::stability_joints::check_args(&a)?;
+    }
     // The output directory first: a run that cannot write fails before the work.
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create the output directory {}", a.out.display()))?;
@@ -383,15 +416,32 @@ pub fn run(a: StabilityArgs) -> Result<(), CliError> {
             .with_context(|| format!("cannot write in {}", a.out.display()))?,
     );
 
+    if block {
+        run_block(&a, &ks, &dts, &speeds, &methods)?;
+    }
+    if joints {
+        super::stability_joints::run(&a, &dts)?;
+    }
+    Ok(())
+}
+
+/// The block map: `stability.{csv,svg,png}`.
+fn run_block(
+    a: &StabilityArgs,
+    ks: &[f64],
+    dts: &[f64],
+    speeds: &[f64],
+    methods: &[Method],
+) -> Result<(), CliError> {
     let depth = lowest_point()?;
     let total = methods.len() * ks.len() * dts.len() * speeds.len();
     let bar = indicatif::ProgressBar::new(total as u64);
     let mut cells = Vec::with_capacity(total);
-    for &m in &methods {
-        for &v in &speeds {
-            for &k in &ks {
-                for &dt in &dts {
-                    cells.push(run_cell(&a, depth, m, k, dt, v)?);
+    for &m in methods {
+        for &v in speeds {
+            for &k in ks {
+                for &dt in dts {
+                    cells.push(run_cell(a, depth, m, k, dt, v)?);
                     bar.inc(1);
                 }
             }
@@ -408,8 +458,8 @@ pub fn run(a: StabilityArgs) -> Result<(), CliError> {
         ),
         x_label: "stiffness per cylinder, N/m".into(),
         y_label: "step, s".into(),
-        xs: ks.clone(),
-        ys: dts.clone(),
+        xs: ks.to_vec(),
+        ys: dts.to_vec(),
         rows: methods.iter().map(|m| m.name()).collect(),
         cols: speeds.iter().map(|v| format!("{v} m/s")).collect(),
         cells: cells.iter().map(|c| index(c.outcome)).collect(),
@@ -456,7 +506,7 @@ pub fn run(a: StabilityArgs) -> Result<(), CliError> {
         "  {:<30} {:>8} {:>12} {:>10} {:>10}  claimed (no forced step): bounded",
         "method", "bounded", "energy grew", "tunnelled", "diverged"
     );
-    for m in &methods {
+    for m in methods {
         let mine: Vec<&Cell> = cells.iter().filter(|c| c.method == *m).collect();
         let count = |o: Outcome| mine.iter().filter(|c| c.outcome == o).count();
         let claimed: Vec<&&Cell> = mine.iter().filter(|c| c.forced == 0).collect();

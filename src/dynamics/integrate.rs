@@ -115,6 +115,9 @@ impl JointControl {
 #[derive(Clone, Debug)]
 pub struct Stepper {
     pub integrator: Integrator,
+    /// The joints' damping taken implicitly (the default); false: explicitly, as plain ABA
+    /// would (kept for the stability map's comparison).
+    pub implicit_damping: bool,
     /// The state-dependent joint torques (none by default).
     pub control: JointControl,
     pub scratch: Scratch,
@@ -137,6 +140,7 @@ impl Stepper {
         let z = || DVector::zeros(model.nv);
         Self {
             integrator,
+            implicit_damping: true,
             control: JointControl::default(),
             scratch: Scratch::new(model),
             q_stage: DVector::zeros(model.nq),
@@ -208,9 +212,13 @@ impl Stepper {
             self.tau_total.as_slice(),
             &inputs.f_ext,
             &inputs.f_ext_world,
-            ImplicitDamping {
-                h,
-                blend: self.integrator == Integrator::Rk4,
+            if self.implicit_damping {
+                ImplicitDamping {
+                    h,
+                    blend: self.integrator == Integrator::Rk4,
+                }
+            } else {
+                ImplicitDamping::NONE
             },
             &mut self.scratch,
         );
