@@ -340,7 +340,9 @@ fn octopus_tentacles_collide_and_it_falls() {
         .unwrap()
         .replace("urdf = \"", "urdf = \"URDF/");
     let scene = write_scene(dir.path(), "octopus.scene.toml", &text);
-    let (s, t) = run_scene(&scene, &["--duration", "0.7", "--output-every", "0.01"]);
+    // The scene's 1.2 s: its tentacle tips, with flesh sized for the whole octopus since issue
+    // 14, bounce it once off the ground (0.42 m at 0.5 s, back up to 0.61 m) before it settles.
+    let (s, t) = run_scene(&scene, &["--output-every", "0.01"]);
     let z = t.column("q_base_z").unwrap();
     let top = t
         .rows
@@ -757,4 +759,81 @@ fn srdf_pairs_are_never_in_contact() {
     };
     assert!(at(false) > 0, "links 1 and 3 overlap in the ready pose");
     assert_eq!(at(true), 0);
+}
+
+/// A body whose flesh is too soft to carry it rests on its rigid kernel: the kernel stays at the
+/// ground (within the 0.1 mm slop and one step's sinking, g dt², once it has landed) for seconds and does not sink
+/// a little more each step, as a velocity impulse alone lets it (gravity's g dt of approach is
+/// removed every step, but the g dt²/2 it moved is not).
+#[test]
+fn a_body_resting_on_its_kernel_does_not_sink() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("soft.coating.toml"),
+        "[defaults]\nstiffness = 1.0\n",
+    )
+    .unwrap();
+    let scene = write_scene(
+        dir.path(),
+        "rest.scene.toml",
+        r#"dt = 0.001
+duration = 3.0
+kernel = 0.5
+[[body]]
+name = "block"
+urdf = "URDF/block.urdf"
+coating = "soft.coating.toml"
+floating = true
+position = [0, 0, 0.06]
+[[obstacle]]
+name = "ground"
+type = "plane"
+normal = [0, 0, 1]
+"#,
+    );
+    let mut w = World::new(&soft_skin::sim::scene::SceneFile::read(&scene).unwrap()).unwrap();
+    let kf = w.options.kernel;
+    let lowest_kernel = |w: &World| {
+        let b = &w.bodies[0];
+        let mut low = f64::INFINITY;
+        for e in &b.model.flesh.elements {
+            let pose = b.frame_pose(e.frame);
+            for i in 0..e.cylinders() {
+                low = low.min(pose.transform_point(&e.point(i, kf * e.rest[i])).z);
+            }
+        }
+        low
+    };
+    let (mut deepest, mut deepest_at_rest, mut z_at_1s) = (f64::INFINITY, f64::INFINITY, 0.0);
+    while w.t < 3.0 - 1e-9 {
+        w.step().unwrap();
+        deepest = deepest.min(lowest_kernel(&w));
+        if w.t > 1.0 {
+            deepest_at_rest = deepest_at_rest.min(lowest_kernel(&w));
+        }
+        if (w.t - 1.0).abs() < 5e-4 {
+            z_at_1s = w.bodies[0].now.state.q[2];
+        }
+    }
+    let z_end = w.bodies[0].now.state.q[2];
+    println!(
+        "deepest kernel point {:.3} mm (after 1 s: {:.3} mm), centre {:.4} m at 1 s, {:.4} m at 3 s, {} lifts",
+        deepest * 1e3,
+        deepest_at_rest * 1e3,
+        z_at_1s,
+        z_end,
+        w.stats.kernel_lifts
+    );
+    assert!(w.stats.kernel_lifts > 0, "the flesh did carry it: no test");
+    // Landing: the slop and one step's travel at about 0.5 m/s; at rest: the slop and g dt².
+    assert!(deepest > -1e-3, "deepest kernel {deepest}");
+    assert!(
+        deepest_at_rest > -(1e-4 + 9.81 * 1e-6) - 1e-6,
+        "deepest kernel at rest {deepest_at_rest}"
+    );
+    assert!(
+        (z_end - z_at_1s).abs() < 1e-4,
+        "sank {} m in 2 s",
+        z_at_1s - z_end
+    );
 }

@@ -193,3 +193,121 @@ fn the_skin_follows_the_collision_geometry() {
         }
     }
 }
+
+/// The floating-base robots of the set: legged, humanoid and flying (example-robot-data's
+/// loaders give these a free-flyer). `anymal.urdf` is two robots (ANYmal B and C).
+const FLOATING: &[&str] = &[
+    "a1.urdf",
+    "alexander_v1.lowerBodyOnly.urdf",
+    "anymal.urdf",
+    "anymal-kinova.urdf",
+    "b1.urdf",
+    "b1-z1.urdf",
+    "bolt.urdf",
+    "borinot_flying_arm_2.urdf",
+    "centauro.urdf",
+    "g1_29dof_rev_1_0.urdf",
+    "g1_29dof_with_hand_rev_1_0.urdf",
+    "go1.urdf",
+    "go2.urdf",
+    "hextilt_flying_arm_5.urdf",
+    "human.urdf",
+    "hyq_no_sensors.urdf",
+    "icub.urdf",
+    "icub_reduced.urdf",
+    "iris.urdf",
+    "iris_simple.urdf",
+    "laikago.urdf",
+    "quadrotor_base.urdf",
+    "quadruped.urdf",
+    "romeo.urdf",
+    "romeo_laas_small.urdf",
+    "romeo_small.urdf",
+    "simple_humanoid.urdf",
+    "simple_humanoid_classical.urdf",
+    "solo.urdf",
+    "solo12.urdf",
+    "talos_full_v2.urdf",
+    "talos_full_v2_box.urdf",
+    "talos_reduced.urdf",
+    "talos_reduced_box.urdf",
+    "talos_reduced_corrected.urdf",
+];
+
+/// Every floating-base robot of the set, its lowest skin point 5 cm above a ground plane, falls
+/// for 2 s at the scene defaults, its joints unactuated (it lands and folds up): no NaN, no
+/// link's centre of gravity below the ground, no spring anchor (the rigid kernel at the default
+/// `kernel = 0`) below it.
+#[test]
+fn the_first_half_of_the_floating_robots_lands_on_its_flesh() {
+    drop_robots(&FLOATING[..FLOATING.len() / 2], 1);
+}
+
+#[test]
+fn the_second_half_of_the_floating_robots_lands_on_its_flesh() {
+    // anymal.urdf (two robots) is in the first half.
+    drop_robots(&FLOATING[FLOATING.len() / 2..], 0);
+}
+
+/// Drops `names` (file names; `twice` of them name two robots) with `bench robots --drop`.
+fn drop_robots(names: &[&str], twice: usize) {
+    let share = share();
+    let robots = share.join("example-robot-data/robots");
+    let o = soft_skin(&[
+        "bench",
+        "robots",
+        "--dir",
+        robots.to_str().unwrap(),
+        "--package-path",
+        share.to_str().unwrap(),
+        "--duration",
+        "0",
+        "--drop",
+        &names.join(","),
+        "--only-drop",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows: Vec<serde_json::Value> = stdout(&o)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(rows.len(), names.len() + twice, "{names:?}");
+    let mut problems = Vec::new();
+    let (mut cpu, mut steps) = (0.0, 0);
+    for r in &rows {
+        let n = r["urdf"].as_str().unwrap().rsplit('/').next().unwrap();
+        let d = &r["drop"];
+        if d.is_null() {
+            problems.push(format!("{n}: not dropped: {r}"));
+            continue;
+        }
+        let mm = |k: &str| d[k].as_f64().unwrap() * 1e3;
+        println!(
+            "{n}: lowest CoG {:.1} mm, lowest anchor {:.1} mm, ground {:.1} mm in, {} steps, {:.1} s CPU",
+            mm("lowest_com_m"),
+            mm("lowest_kernel_m"),
+            mm("ground_penetration_m"),
+            d["steps"],
+            d["cpu_s"]
+        );
+        cpu += d["cpu_s"].as_f64().unwrap();
+        steps += d["steps"].as_u64().unwrap();
+        if let Some(e) = d["error"].as_str() {
+            problems.push(format!("{n}: stopped: {e}"));
+        }
+        if !(mm("lowest_com_m") > 0.0) {
+            problems.push(format!(
+                "{n}: a centre of gravity went below the ground: {d}"
+            ));
+        }
+        if !(mm("lowest_kernel_m") > -1.0) {
+            problems.push(format!("{n}: a spring anchor went below the ground: {d}"));
+        }
+    }
+    println!(
+        "{} robots dropped: {steps} steps, {cpu:.0} s CPU",
+        rows.len()
+    );
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}

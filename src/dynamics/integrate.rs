@@ -314,6 +314,27 @@ impl Stepper {
     }
 }
 
+/// The tangent `dq` (as [`retract`] takes it) of a velocity `v` at `q`: a floating base's
+/// linear part turned from its own frame into the world's, everything else as it is.
+pub fn tangent_of_velocity(
+    model: &Model,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    out: &mut DVector<f64>,
+) {
+    out.copy_from(v);
+    for b in &model.bodies {
+        if b.motion == JointMotion::Free {
+            let rot = base_quaternion(&q.as_slice()[b.idx_q..b.idx_q + 7]);
+            let i = b.idx_v;
+            let pd = rot * Vector3::new(v[i], v[i + 1], v[i + 2]);
+            out[i] = pd.x;
+            out[i + 1] = pd.y;
+            out[i + 2] = pd.z;
+        }
+    }
+}
+
 /// `out = q ⊕ (h dq)`: joints add; a base adds its position rate and rotates by `exp(h w)`.
 pub fn retract(model: &Model, q: &DVector<f64>, dq: &DVector<f64>, h: f64, out: &mut DVector<f64>) {
     for b in &model.bodies {

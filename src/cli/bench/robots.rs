@@ -36,6 +36,9 @@ pub struct RobotsArgs {
     pub drop: Vec<String>,
     #[arg(long, default_value_t = 2.0, value_name = "S")]
     pub drop_duration: f64,
+    /// Only the robots named in `--drop`.
+    #[arg(long)]
+    pub only_drop: bool,
 }
 
 /// A drop onto the ground: how it ended.
@@ -43,9 +46,16 @@ pub struct RobotsArgs {
 pub struct DropRow {
     /// The step error, if it stopped.
     pub error: Option<String>,
-    /// Lowest link origin and lowest centre of gravity of a coated link over the run, m
-    /// (above the ground: positive).
-    pub lowest_link_m: f64,
+    /// Over the run, m above the ground: the lowest centre of gravity of a link, and the
+    /// lowest point of a rigid kernel (every spring at `kernel` × its rest length). A frame's
+    /// origin is not used: many lie on the skin (soles) or outside every geometry (sensors).
+    pub lowest_com_m: f64,
+    pub lowest_kernel_m: f64,
+    /// The link of the lowest centre of gravity, when it was lowest.
+    pub lowest_com_link: String,
+    pub lowest_com_t: f64,
+    /// The deepest spring pressed in by the ground, m.
+    pub ground_penetration_m: f64,
     pub max_penetration_m: f64,
     pub steps: u64,
     pub cpu_s: f64,
@@ -175,7 +185,7 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
     use crate::sim::world::World;
     let mut row = DropRow::default();
     let started = thread_cpu_s();
-    let spec = |z: f64| SceneFile {
+    let spec = |z: f64, ground: bool| SceneFile {
         duration: t,
         bodies: vec![BodySpec {
             floating: true,
@@ -183,33 +193,61 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
             package_path: package_path.to_vec(),
             ..BodySpec::new("robot", urdf)
         }],
-        obstacles: vec![ObstacleSpec::new("ground", ObstacleKind::Plane, [0.0; 3])],
+        obstacles: if ground {
+            vec![ObstacleSpec::new("ground", ObstacleKind::Plane, [0.0; 3])]
+        } else {
+            Vec::new()
+        },
         ..SceneFile::default()
     };
+    // The skin at rest, of the elements in use (an automatic-resolution pair's other one is
+    // not: its lengths are not kept).
     let lowest_skin = |w: &World| {
         let b = &w.bodies[0];
         let mut low = f64::INFINITY;
-        for e in &b.model.flesh.elements {
+        for (ei, e) in b.model.flesh.elements.iter().enumerate() {
+            if !b.active()[ei] {
+                continue;
+            }
             let pose = b.frame_pose(e.frame);
             for i in 0..e.cylinders() {
-                low = low.min(
-                    pose.transform_point(&e.point(i, b.now.state.flesh.length[e.offset + i]))
-                        .z,
-                );
+                low = low.min(pose.transform_point(&e.point(i, e.rest[i])).z);
             }
         }
         low
     };
-    let lowest_link = |w: &World| {
+    let lowest_com = |w: &World| {
         let b = &w.bodies[0];
         (0..b.model.frames.len())
-            .map(|f| b.frame_pose(f).trans.z)
-            .fold(f64::INFINITY, f64::min)
+            .filter(|&f| b.model.frames[f].inertia.mass > 0.0)
+            .map(|f| {
+                let z = b
+                    .frame_pose(f)
+                    .transform_point(&b.model.frames[f].inertia.com)
+                    .z;
+                (z, f)
+            })
+            .fold((f64::INFINITY, 0), |a, x| if x.0 < a.0 { x } else { a })
+    };
+    let lowest_kernel = |w: &World| {
+        let b = &w.bodies[0];
+        let kf = w.options.kernel;
+        let mut low = f64::INFINITY;
+        for (ei, e) in b.model.flesh.elements.iter().enumerate() {
+            if !b.active()[ei] {
+                continue;
+            }
+            let pose = b.frame_pose(e.frame);
+            for i in 0..e.cylinders() {
+                low = low.min(pose.transform_point(&e.point(i, kf * e.rest[i])).z);
+            }
+        }
+        low
     };
     // Placed once at the origin to find its lowest point, then 5 cm above the ground.
-    let mut w = match World::new(&spec(0.0)).and_then(|w| {
+    let mut w = match World::new(&spec(0.0, false)).and_then(|w| {
         let z = 0.05 - lowest_skin(&w);
-        World::new(&spec(z))
+        World::new(&spec(z, true))
     }) {
         Ok(w) => w,
         Err(e) => {
@@ -217,14 +255,27 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
             return row;
         }
     };
-    row.lowest_link_m = lowest_link(&w);
+    let (z, f) = lowest_com(&w);
+    row.lowest_com_m = z;
+    row.lowest_com_link = w.bodies[0].model.frames[f].name.clone();
+    row.lowest_kernel_m = lowest_kernel(&w);
     while w.t < t - 1e-9 {
         if let Err(e) = w.step() {
             row.error = Some(e.to_string());
             break;
         }
         row.steps += 1;
-        row.lowest_link_m = row.lowest_link_m.min(lowest_link(&w));
+
+        let (z, f) = lowest_com(&w);
+        if z < row.lowest_com_m {
+            row.lowest_com_m = z;
+            row.lowest_com_link = w.bodies[0].model.frames[f].name.clone();
+            row.lowest_com_t = w.t;
+        }
+        row.lowest_kernel_m = row.lowest_kernel_m.min(lowest_kernel(&w));
+        for c in &w.contacts {
+            row.ground_penetration_m = row.ground_penetration_m.max(c.depth);
+        }
     }
     row.max_penetration_m = w.stats.max_penetration;
     row.cpu_s = thread_cpu_s() - started;
@@ -256,6 +307,9 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
             .file_name()
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_default();
+        if a.only_drop && !a.drop.contains(&name) {
+            continue;
+        }
         let o = RowOptions {
             package_path: a.package_path.clone(),
             duration: a.duration,
@@ -296,6 +350,19 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
                 r.step_us,
                 result.chars().take(100).collect::<String>()
             );
+            if let Some(d) = &r.drop {
+                println!(
+                    "{:<34} drop: lowest CoG {:.1} mm, lowest kernel {:.1} mm, ground {:.1} mm in, deepest {:.1} mm, {} steps, {:.1} s CPU{}",
+                    "",
+                    d.lowest_com_m * 1e3,
+                    d.lowest_kernel_m * 1e3,
+                    d.ground_penetration_m * 1e3,
+                    d.max_penetration_m * 1e3,
+                    d.steps,
+                    d.cpu_s,
+                    d.error.as_ref().map_or(String::new(), |e| format!(", stopped: {e}"))
+                );
+            }
         }
     }
     if !a.json {

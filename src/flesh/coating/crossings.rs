@@ -41,7 +41,18 @@ pub fn rest_crossings(
         .zip(&placed)
         .map(|(e, (_, _, v))| Envelope::new(v, &e.envelope_triangles()).ok())
         .collect();
-    let boxes: Vec<Aabb> = placed.iter().map(|(_, _, v)| Aabb::of_points(v)).collect();
+    // The springs' boxes, anchor included (an anchor away from the skin, at a centre of
+    // gravity outside the geometry, has springs through whatever lies between).
+    let boxes: Vec<Aabb> = placed
+        .iter()
+        .map(|(_, anchor, v)| {
+            let b = Aabb::of_points(v);
+            Aabb {
+                min: b.min.inf(anchor),
+                max: b.max.sup(anchor),
+            }
+        })
+        .collect();
     let mut out = Vec::new();
     for a in 0..elements.len() {
         for b in 0..elements.len() {

@@ -114,6 +114,15 @@ pub fn coat(
             )
         })
         .collect();
+    for t in tubes.iter() {
+        if let Some((com, c)) = t.com_outside {
+            adjustments.push(format!(
+                "link '{}': its centre of gravity ({:.3}, {:.3}, {:.3}) m lies outside its \
+                 geometry's box: its springs start at the geometry's centre ({:.3}, {:.3}, {:.3})",
+                t.link, com.x, com.y, com.z, c.x, c.y, c.z
+            ));
+        }
+    }
     let name = |f: usize| &model.frames[f].name;
     for &((fa, fb), score) in &separation.ignored {
         adjustments.push(format!(

@@ -24,6 +24,12 @@ pub(super) struct Tube {
     pub(super) thicken: Vec3,
     pub(super) settings: LinkSettings,
     pub(super) mass: f64,
+    /// The weight the flesh is sized to carry, kg: a floating robot's whole mass (it stands,
+    /// lands or lies on any of its links), else the link's own.
+    pub(super) load: f64,
+    /// Its centre of gravity lies outside its geometry's box: the anchor is the geometry's
+    /// centre instead (said in the coating report's adjustments).
+    pub(super) com_outside: Option<(Vec3, Vec3)>,
     pub(super) anchor: Vec3,
     /// Half-spaces `n · x ≤ d` (link frame) the element must keep to (see `coat`).
     pub(super) planes: Vec<(Vec3, f64)>,
@@ -209,6 +215,11 @@ fn inertia_box(link: &str, inertia: &RigidInertia, warnings: &mut Vec<String>) -
 }
 
 /// Decide a link's source, axis and extent.
+/// The most a floating robot's link flesh is sized to carry, in multiples of the mass of the
+/// rigid body it is on: springs stiff enough for the whole robot on a link of a few grams between two joints
+/// whip it round faster than any step follows (G1's 70 g ankle pitch link under 35 kg).
+const MAX_LOAD_RATIO: f64 = 100.0;
+
 pub(super) fn plan_tube(
     model: &Model,
     fi: usize,
@@ -273,6 +284,15 @@ pub(super) fn plan_tube(
     }
     let u = orthogonal(&axis);
     let w = axis.cross(&u);
+    // The springs start at the centre of gravity when it lies within the geometry's box; one
+    // outside it (a placeholder `<inertial>` at the link's origin, the geometry elsewhere)
+    // would have springs through whatever lies between: the geometry's centre instead.
+    let (lo, hi) = points.iter().fold(
+        (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+    );
+    let com_inside = inertia.mass > 0.0
+        && (0..3).all(|k| inertia.com[k] >= lo[k] - 1e-9 && inertia.com[k] <= hi[k] + 1e-9);
     Ok(Tube {
         frame: fi,
         link: frame.name.clone(),
@@ -297,11 +317,17 @@ pub(super) fn plan_tube(
         } else {
             1000.0 * volume
         },
-        anchor: if inertia.mass > 0.0 {
-            inertia.com
+        load: if model.floating_base() {
+            // The rigid body's mass: a sole or a sensor frame welded to a foot is the foot.
+            let body = frame.body.map_or(0.0, |b| model.bodies[b].inertia.mass);
+            model
+                .total_mass()
+                .min(MAX_LOAD_RATIO * body.max(inertia.mass).max(1000.0 * volume))
         } else {
-            centroid
+            0.0
         },
+        com_outside: (inertia.mass > 0.0 && !com_inside).then_some((inertia.com, centroid)),
+        anchor: if com_inside { inertia.com } else { centroid },
         settings: s,
     })
 }
@@ -484,7 +510,7 @@ pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
     let mass = s.mass.unwrap_or(0.1 * t.mass.max(1e-6) / n as f64);
     let stiffness = s.stiffness.unwrap_or_else(|| {
         let support = (n as f64 / 8.0).max(1.0);
-        (t.mass.max(1e-6) * 9.81 / (support * 0.05 * mean_radius.max(1e-4))).max(1.0)
+        (t.mass.max(t.load).max(1e-6) * 9.81 / (support * 0.05 * mean_radius.max(1e-4))).max(1.0)
     });
     let damping = s
         .damping

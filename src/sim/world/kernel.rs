@@ -2,6 +2,12 @@
 //! to its rigid kernel.
 
 use super::*;
+use crate::dynamics::integrate::{retract, tangent_of_velocity};
+
+/// How far a kernel may stay inside an obstacle before it is moved out, m.
+const LIFT_SLOP: f64 = 1e-4;
+/// The most a kernel is moved out in one step, m.
+const LIFT_MAX: f64 = 2e-3;
 
 impl World {
     /// Kernels that meet: where a contact has crushed a spring to the rigid kernel (`kernel` ×
@@ -9,6 +15,7 @@ impl World {
     /// approach (restitution `restitution`), so that nothing tunnels. At most one per element
     /// and step: the deepest.
     pub fn kernel_impulses(&mut self) {
+        self.lift_work = 0.0;
         let kf = self.options.kernel;
         if kf <= 0.0 {
             return;
@@ -24,7 +31,11 @@ impl World {
             let c = self.contacts[k];
             // The deepest crushed contact of this element (contacts come grouped by element).
             let mut best: Option<(f64, usize)> = None;
-            let rot = link_pose(&self.bodies[c.body], c.element).rot;
+            let pose = link_pose(&self.bodies[c.body], c.element);
+            let plane = self.obstacles[c.obstacle]
+                .solid
+                .plane_depth(&pose.trans)
+                .is_some();
             let mut j = k;
             while j < self.contacts.len()
                 && self.contacts[j].body == c.body
@@ -37,14 +48,22 @@ impl World {
                 let l = b.now.state.flesh.length[e.offset + cj.cylinder];
                 // How far the kernel point went into the obstacle, along its normal (a
                 // spring crushed at a slant has its kernel point less deep).
-                let axis = rot * e.axes[cj.cylinder];
-                let crush = (kf * e.rest[cj.cylinder] - l) * (-axis.dot(&cj.normal)).max(0.0);
+                let axis = pose.rot * e.axes[cj.cylinder];
+                let mut crush = (kf * e.rest[cj.cylinder] - l) * (-axis.dot(&cj.normal)).max(0.0);
+                if plane && crush > 0.0 {
+                    // Against a half-space, the kernel point's own depth (a spring whose anchor
+                    // went under is clamped at length 0 and would tell less).
+                    let kp = pose.transform_point(&e.point(cj.cylinder, kf * e.rest[cj.cylinder]));
+                    if let Some(d) = self.obstacles[cj.obstacle].solid.plane_depth(&kp) {
+                        crush = crush.max(d);
+                    }
+                }
                 if crush > 0.0 && best.is_none_or(|(d, _)| crush > d) {
                     best = Some((crush, j));
                 }
                 j += 1;
             }
-            if let Some((_, jj)) = best {
+            if let Some((crush, jj)) = best {
                 let cj = self.contacts[jj];
                 let v_obs = self.obstacles[cj.obstacle].path.velocity(self.t);
                 let b = &mut self.bodies[cj.body];
@@ -65,6 +84,28 @@ impl World {
                         state.v.axpy(j, dv, 1.0);
                         b.refresh_kinematics();
                         self.stats.kernel_impulses += 1;
+                    }
+                }
+                // The kernel is rigid: one that went into the obstacle (gravity on a resting
+                // body sinks it by about g dt² a step, and nothing in the velocity impulse
+                // brings it back) is moved out along the normal, positions only, as split
+                // impulses do; what that lifts against gravity is counted as work.
+                if let (Some(bi), true) = (frame, crush > LIFT_SLOP) {
+                    let (model, state, sc) = (&b.model, &mut b.now.state, &mut b.scratch);
+                    let (dv, delta) = sc
+                        .impulses
+                        .point_response(model, &state.q, bi, &kp, &cj.normal);
+                    if delta > 0.0 {
+                        let pe0 = energy(model, &sc.kinematics).potential;
+                        tangent_of_velocity(model, &state.q, dv, &mut sc.dq_lift);
+                        // Linearised: a deep overlap (a body placed into the ground) comes out
+                        // over several steps.
+                        let s = (crush - LIFT_SLOP).min(LIFT_MAX) / delta;
+                        retract(model, &state.q, &sc.dq_lift, s, &mut sc.q_lift);
+                        state.q.copy_from(&sc.q_lift);
+                        b.refresh_kinematics();
+                        self.lift_work += energy(&b.model, &b.scratch.kinematics).potential - pe0;
+                        self.stats.kernel_lifts += 1;
                     }
                 }
             }

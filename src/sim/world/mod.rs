@@ -130,6 +130,9 @@ struct BodyScratch {
     propagate: Vec<f64>,
     /// Per element, its link's world pose when the step began.
     start_pose: Vec<Pose>,
+    /// A configuration and a tangent (the kernels' position corrections).
+    q_lift: nalgebra::DVector<f64>,
+    dq_lift: nalgebra::DVector<f64>,
     /// Per element, this step: some of its cylinders sleep (exactly at rest, not in contact)
     /// and are skipped by the free update.
     resting: Vec<bool>,
@@ -258,6 +261,8 @@ pub struct Stats {
     pub max_flesh_contacts: usize,
     /// Kernel–kernel impulses and joint-limit stops.
     pub kernel_impulses: u64,
+    /// Kernels moved out of an obstacle (position corrections).
+    pub kernel_lifts: u64,
     pub limit_stops: u64,
     /// Element updates done and skipped (asleep) by the free update.
     pub element_updates: u64,
@@ -352,6 +357,9 @@ pub struct World {
     bounded: Vec<usize>,
     /// Power the moving obstacles put into the bodies at the last detection, W.
     obstacle_power: f64,
+    /// The gravity potential the kernels' position corrections added at the last detection
+    /// (work done by the rigid contact, not energy from nowhere: the rollback rule counts it).
+    lift_work: f64,
     saved_t: f64,
     saved_obstacle_power: f64,
     saved_contacts: Vec<Contact>,

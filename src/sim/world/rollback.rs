@@ -67,7 +67,7 @@ impl World {
         if !any {
             return 0.0;
         }
-        work += 0.5 * (self.saved_obstacle_power + self.obstacle_power) * dt;
+        work += 0.5 * (self.saved_obstacle_power + self.obstacle_power) * dt + self.lift_work;
         let excess = after - before - work - self.options.energy_tolerance * scale;
         if excess > 0.0 {
             // Shown by the binary with SOFT_SKIN_DEBUG set.
