@@ -195,43 +195,48 @@ fn the_skin_follows_the_collision_geometry() {
 }
 
 /// The floating-base robots of the set: legged, humanoid and flying (example-robot-data's
-/// loaders give these a free-flyer). `anymal.urdf` is two robots (ANYmal B and C).
-const FLOATING: &[&str] = &[
-    "a1.urdf",
-    "alexander_v1.lowerBodyOnly.urdf",
+/// loaders give these a free-flyer), 35 URDFs, 36 robots (`anymal.urdf` is ANYmal B and C). In
+/// two lists of about 300 s of CPU each (measured), one test each, so that the two run side by
+/// side.
+const FLOATING_A: &[&str] = &[
     "anymal.urdf",
-    "anymal-kinova.urdf",
-    "b1.urdf",
     "b1-z1.urdf",
-    "bolt.urdf",
-    "borinot_flying_arm_2.urdf",
+    "b1.urdf",
     "centauro.urdf",
-    "g1_29dof_rev_1_0.urdf",
     "g1_29dof_with_hand_rev_1_0.urdf",
     "go1.urdf",
     "go2.urdf",
     "hextilt_flying_arm_5.urdf",
     "human.urdf",
     "hyq_no_sensors.urdf",
-    "icub.urdf",
-    "icub_reduced.urdf",
     "iris.urdf",
-    "iris_simple.urdf",
     "laikago.urdf",
     "quadrotor_base.urdf",
     "quadruped.urdf",
     "romeo.urdf",
-    "romeo_laas_small.urdf",
     "romeo_small.urdf",
+    "solo.urdf",
+    "talos_reduced_corrected.urdf",
+];
+
+const FLOATING_B: &[&str] = &[
+    "a1.urdf",
+    "alexander_v1.lowerBodyOnly.urdf",
+    "anymal-kinova.urdf",
+    "bolt.urdf",
+    "borinot_flying_arm_2.urdf",
+    "g1_29dof_rev_1_0.urdf",
+    "icub.urdf",
+    "icub_reduced.urdf",
+    "iris_simple.urdf",
+    "romeo_laas_small.urdf",
     "simple_humanoid.urdf",
     "simple_humanoid_classical.urdf",
-    "solo.urdf",
     "solo12.urdf",
     "talos_full_v2.urdf",
     "talos_full_v2_box.urdf",
     "talos_reduced.urdf",
     "talos_reduced_box.urdf",
-    "talos_reduced_corrected.urdf",
 ];
 
 /// Every floating-base robot of the set, its lowest skin point 5 cm above a ground plane, falls
@@ -240,13 +245,13 @@ const FLOATING: &[&str] = &[
 /// `kernel = 0`) below it.
 #[test]
 fn the_first_half_of_the_floating_robots_lands_on_its_flesh() {
-    drop_robots(&FLOATING[..FLOATING.len() / 2], 1);
+    drop_robots(FLOATING_A, 1);
 }
 
 #[test]
 fn the_second_half_of_the_floating_robots_lands_on_its_flesh() {
     // anymal.urdf (two robots) is in the first half.
-    drop_robots(&FLOATING[FLOATING.len() / 2..], 0);
+    drop_robots(FLOATING_B, 0);
 }
 
 /// Drops `names` (file names; `twice` of them name two robots) with `bench robots --drop`.
