@@ -223,18 +223,8 @@ impl Stepper {
             &mut self.scratch,
         );
         self.dv[k].copy_from(&self.scratch.qdd);
-        self.dq[k].copy_from(v);
-        for b in &model.bodies {
-            if b.motion == JointMotion::Free {
-                // p' = R v_lin (world); the angular part stays the body rate.
-                let rot = base_quaternion(&q.as_slice()[b.idx_q..b.idx_q + 7]);
-                let i = b.idx_v;
-                let pd = rot * Vector3::new(v[i], v[i + 1], v[i + 2]);
-                self.dq[k][i] = pd.x;
-                self.dq[k][i + 1] = pd.y;
-                self.dq[k][i + 2] = pd.z;
-            }
-        }
+        // p' = R v_lin (world); the angular part stays the body rate.
+        tangent_of_velocity(model, q, v, &mut self.dq[k]);
     }
 
     fn step_rk4(&mut self, model: &Model, state: &mut State, inputs: &Inputs, dt: f64) {
@@ -298,17 +288,7 @@ impl Stepper {
         }
         // Positions move with the new velocity (the symplectic variant).
         self.v_stage.copy_from(&state.v);
-        self.dq[1].copy_from(&state.v);
-        for b in &model.bodies {
-            if b.motion == JointMotion::Free {
-                let rot = base_quaternion(&state.q.as_slice()[b.idx_q..b.idx_q + 7]);
-                let i = b.idx_v;
-                let pd = rot * Vector3::new(state.v[i], state.v[i + 1], state.v[i + 2]);
-                self.dq[1][i] = pd.x;
-                self.dq[1][i + 1] = pd.y;
-                self.dq[1][i + 2] = pd.z;
-            }
-        }
+        tangent_of_velocity(model, &state.q, &state.v, &mut self.dq[1]);
         retract(model, &state.q, &self.dq[1], dt, &mut self.q_stage);
         state.q.copy_from(&self.q_stage);
     }

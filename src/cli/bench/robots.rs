@@ -200,9 +200,10 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
         },
         ..SceneFile::default()
     };
-    // The skin at rest, of the elements in use (an automatic-resolution pair's other one is
-    // not: its lengths are not kept).
-    let lowest_skin = |w: &World| {
+    // The lowest of the points at `share` × each rest length (1: the skin at rest; the kernel's
+    // share: the rigid kernel), of the elements in use (an automatic-resolution pair's other one
+    // is not: its lengths are not kept).
+    let lowest_at = |w: &World, share: f64| {
         let b = &w.bodies[0];
         let mut low = f64::INFINITY;
         for (ei, e) in b.model.flesh.elements.iter().enumerate() {
@@ -211,11 +212,13 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
             }
             let pose = b.frame_pose(e.frame);
             for i in 0..e.cylinders() {
-                low = low.min(pose.transform_point(&e.point(i, e.rest[i])).z);
+                low = low.min(pose.transform_point(&e.point(i, share * e.rest[i])).z);
             }
         }
         low
     };
+    let lowest_skin = |w: &World| lowest_at(w, 1.0);
+    let lowest_kernel = |w: &World| lowest_at(w, w.options.kernel);
     let lowest_com = |w: &World| {
         let b = &w.bodies[0];
         (0..b.model.frames.len())
@@ -228,21 +231,6 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
                 (z, f)
             })
             .fold((f64::INFINITY, 0), |a, x| if x.0 < a.0 { x } else { a })
-    };
-    let lowest_kernel = |w: &World| {
-        let b = &w.bodies[0];
-        let kf = w.options.kernel;
-        let mut low = f64::INFINITY;
-        for (ei, e) in b.model.flesh.elements.iter().enumerate() {
-            if !b.active()[ei] {
-                continue;
-            }
-            let pose = b.frame_pose(e.frame);
-            for i in 0..e.cylinders() {
-                low = low.min(pose.transform_point(&e.point(i, kf * e.rest[i])).z);
-            }
-        }
-        low
     };
     // Placed once at the origin to find its lowest point, then 5 cm above the ground.
     let mut w = match World::new(&spec(0.0, false)).and_then(|w| {
