@@ -29,6 +29,28 @@ fn skin_check(args: &[&std::ffi::OsStr]) -> String {
     String::from_utf8_lossy(&check.stdout).into_owned()
 }
 
+/// `soft_skin bench robots --json` over the whole set with `extra`: one row per robot.
+fn bench_robots(extra: &[&str]) -> Vec<serde_json::Value> {
+    let share = share();
+    let robots = share.join("example-robot-data/robots");
+    let mut args = vec![
+        "bench",
+        "robots",
+        "--dir",
+        robots.to_str().unwrap(),
+        "--package-path",
+        share.to_str().unwrap(),
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    let o = soft_skin(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    stdout(&o)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
 fn share() -> std::path::PathBuf {
     let py = python();
     let out = std::process::Command::new(&py)
@@ -50,27 +72,13 @@ fn share() -> std::path::PathBuf {
 
 #[test]
 fn every_robot_loads_coats_and_runs_two_seconds() {
-    let share = share();
-    let robots = share.join("example-robot-data/robots");
     let skins = tempfile::tempdir().unwrap();
-    let o = soft_skin(&[
-        "bench",
-        "robots",
-        "--dir",
-        robots.to_str().unwrap(),
-        "--package-path",
-        share.to_str().unwrap(),
+    let rows = bench_robots(&[
         "--duration",
         "2",
         "--mesh-dir",
         skins.path().to_str().unwrap(),
-        "--json",
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let rows: Vec<serde_json::Value> = stdout(&o)
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
     assert_eq!(rows.len(), 69, "example-robot-data 6.0.0 ships 69 URDFs");
     let name = |r: &serde_json::Value| {
         let u = r["urdf"].as_str().unwrap();
@@ -256,27 +264,7 @@ fn the_second_half_of_the_floating_robots_lands_on_its_flesh() {
 
 /// Drops `names` (file names; `twice` of them name two robots) with `bench robots --drop`.
 fn drop_robots(names: &[&str], twice: usize) {
-    let share = share();
-    let robots = share.join("example-robot-data/robots");
-    let o = soft_skin(&[
-        "bench",
-        "robots",
-        "--dir",
-        robots.to_str().unwrap(),
-        "--package-path",
-        share.to_str().unwrap(),
-        "--duration",
-        "0",
-        "--drop",
-        &names.join(","),
-        "--only-drop",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let rows: Vec<serde_json::Value> = stdout(&o)
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let rows = bench_robots(&["--duration", "0", "--drop", &names.join(","), "--only-drop"]);
     assert_eq!(rows.len(), names.len() + twice, "{names:?}");
     let mut problems = Vec::new();
     let (mut cpu, mut steps) = (0.0, 0);

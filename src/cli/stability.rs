@@ -405,9 +405,11 @@ pub fn run(a: StabilityArgs) -> Result<(), CliError> {
     if !(block || joints) {
         return Err(anyhow!("--panel: none given (block, joints)").into());
     }
-    if joints {
-        super::stability_joints::check_args(&a)?;
-    }
+    let joint_axes = if joints {
+        Some(super::stability_joints::check_args(&a)?)
+    } else {
+        None
+    };
     // The output directory first: a run that cannot write fails before the work.
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create the output directory {}", a.out.display()))?;
@@ -419,8 +421,8 @@ pub fn run(a: StabilityArgs) -> Result<(), CliError> {
     if block {
         run_block(&a, &ks, &dts, &speeds, &methods)?;
     }
-    if joints {
-        super::stability_joints::run(&a, &dts)?;
+    if let Some((ratios, joint_methods)) = joint_axes {
+        super::stability_joints::run(&a, &ratios, &joint_methods, &dts)?;
     }
     Ok(())
 }

@@ -228,15 +228,20 @@ pub fn check_args(a: &StabilityArgs) -> Result<(Vec<f64>, Vec<JointMethod>), Cli
     Ok((ratios, methods))
 }
 
-/// Runs the panel and writes `stability_joints.{csv,svg,png}` into `a.out`.
-pub fn run(a: &StabilityArgs, dts: &[f64]) -> Result<(), CliError> {
-    let (ratios, methods) = check_args(a)?;
+/// Runs the panel over `ratios` × `dts` (from [`check_args`]) and writes
+/// `stability_joints.{csv,svg,png}` into `a.out`.
+pub fn run(
+    a: &StabilityArgs,
+    ratios: &[f64],
+    methods: &[JointMethod],
+    dts: &[f64],
+) -> Result<(), CliError> {
     let total = methods.len() * CHAINS.len() * ratios.len() * dts.len();
     let bar = indicatif::ProgressBar::new(total as u64);
     let mut cells = Vec::with_capacity(total);
-    for &m in &methods {
+    for &m in methods {
         for chain in &CHAINS {
-            for &r in &ratios {
+            for &r in ratios {
                 for &dt in dts {
                     cells.push(run_cell(m, chain, r, dt, a.tolerance)?);
                     bar.inc(1);
@@ -255,7 +260,7 @@ pub fn run(a: &StabilityArgs, dts: &[f64]) -> Result<(), CliError> {
         title: "Damped joints from horizontal at rest: bounded or blown up".into(),
         x_label: "joint damping / inertia, 1/s".into(),
         y_label: "step, s".into(),
-        xs: ratios.clone(),
+        xs: ratios.to_vec(),
         ys: dts.to_vec(),
         rows: methods.iter().map(|m| m.name()).collect(),
         cols: CHAINS.iter().map(|c| c.name.to_string()).collect(),
@@ -300,7 +305,7 @@ pub fn run(a: &StabilityArgs, dts: &[f64]) -> Result<(), CliError> {
         "  {:<30} {:>8} {:>12} {:>10}",
         "method", "bounded", "energy grew", "diverged"
     );
-    for m in &methods {
+    for m in methods {
         let mine: Vec<&JointCell> = cells.iter().filter(|c| c.method == *m).collect();
         let count = |o: Outcome| mine.iter().filter(|c| c.outcome == o).count();
         println!(

@@ -375,13 +375,13 @@ pub struct Obstacle {
 }
 
 impl Obstacle {
-    /// Whether a box lies wholly outside (a half-space) — no spring in it can touch.
     /// A half-space's depth of point `x` below its plane (negative above); `None` for a
     /// bounded solid.
     pub fn plane_depth(&self, x: &Vec3) -> Option<f64> {
         self.plane.map(|(p, n)| -n.dot(&(x - p)))
     }
 
+    /// Whether a box lies wholly outside (a half-space) — no spring in it can touch.
     pub fn box_clear_of_plane(&self, b: &Aabb) -> bool {
         match self.plane {
             Some((p, n)) => {

@@ -243,27 +243,29 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
             return row;
         }
     };
-    let (z, f) = lowest_com(&w);
-    row.lowest_com_m = z;
-    row.lowest_com_link = w.bodies[0].model.frames[f].name.clone();
-    row.lowest_kernel_m = lowest_kernel(&w);
+    // The lowest points reached, from the start on.
+    let observe = |row: &mut DropRow, w: &World| {
+        let (z, f) = lowest_com(w);
+        if z < row.lowest_com_m {
+            row.lowest_com_m = z;
+            row.lowest_com_link = w.bodies[0].model.frames[f].name.clone();
+            row.lowest_com_t = w.t;
+        }
+        row.lowest_kernel_m = row.lowest_kernel_m.min(lowest_kernel(w));
+        for c in &w.contacts {
+            row.ground_penetration_m = row.ground_penetration_m.max(c.depth);
+        }
+    };
+    row.lowest_com_m = f64::INFINITY;
+    row.lowest_kernel_m = f64::INFINITY;
+    observe(&mut row, &w);
     while w.t < t - 1e-9 {
         if let Err(e) = w.step() {
             row.error = Some(e.to_string());
             break;
         }
         row.steps += 1;
-
-        let (z, f) = lowest_com(&w);
-        if z < row.lowest_com_m {
-            row.lowest_com_m = z;
-            row.lowest_com_link = w.bodies[0].model.frames[f].name.clone();
-            row.lowest_com_t = w.t;
-        }
-        row.lowest_kernel_m = row.lowest_kernel_m.min(lowest_kernel(&w));
-        for c in &w.contacts {
-            row.ground_penetration_m = row.ground_penetration_m.max(c.depth);
-        }
+        observe(&mut row, &w);
     }
     row.max_penetration_m = w.stats.max_penetration;
     row.cpu_s = thread_cpu_s() - started;

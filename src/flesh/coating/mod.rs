@@ -115,7 +115,8 @@ pub fn coat(
         })
         .collect();
     for t in tubes.iter() {
-        if let Some((com, c)) = t.com_outside {
+        if let Some(com) = t.com_outside {
+            let c = t.anchor;
             adjustments.push(format!(
                 "link '{}': its centre of gravity ({:.3}, {:.3}, {:.3}) m lies outside its \
                  geometry's box: its springs start at the geometry's centre ({:.3}, {:.3}, {:.3})",

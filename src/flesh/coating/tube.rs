@@ -24,12 +24,12 @@ pub(super) struct Tube {
     pub(super) thicken: Vec3,
     pub(super) settings: LinkSettings,
     pub(super) mass: f64,
-    /// The weight the flesh is sized to carry, kg: a floating robot's whole mass (it stands,
-    /// lands or lies on any of its links), else the link's own.
+    /// The weight the flesh is sized to carry, kg (at least `mass`): a floating robot's whole
+    /// mass (it stands, lands or lies on any of its links), else the link's own.
     pub(super) load: f64,
-    /// Its centre of gravity lies outside its geometry's box: the anchor is the geometry's
-    /// centre instead (said in the coating report's adjustments).
-    pub(super) com_outside: Option<(Vec3, Vec3)>,
+    /// Its centre of gravity, when that lies outside its geometry's box (the anchor is then the
+    /// geometry's centre; said in the coating report's adjustments).
+    pub(super) com_outside: Option<Vec3>,
     pub(super) anchor: Vec3,
     /// Half-spaces `n · x ≤ d` (link frame) the element must keep to (see `coat`).
     pub(super) planes: Vec<(Vec3, f64)>,
@@ -214,12 +214,13 @@ fn inertia_box(link: &str, inertia: &RigidInertia, warnings: &mut Vec<String>) -
     (Pose::new(rot, inertia.com), Solid::Box { size: dims })
 }
 
-/// Decide a link's source, axis and extent.
 /// The most a floating robot's link flesh is sized to carry, in multiples of the mass of the
-/// rigid body it is on: springs stiff enough for the whole robot on a link of a few grams between two joints
-/// whip it round faster than any step follows (G1's 70 g ankle pitch link under 35 kg).
+/// rigid body it is on: springs stiff enough for the whole robot on a link of a few grams
+/// between two joints whip it round faster than any step follows (G1's 70 g ankle pitch link
+/// under 35 kg).
 const MAX_LOAD_RATIO: f64 = 100.0;
 
+/// Decide a link's source, axis and extent.
 pub(super) fn plan_tube(
     model: &Model,
     fi: usize,
@@ -293,6 +294,13 @@ pub(super) fn plan_tube(
     );
     let com_inside = inertia.mass > 0.0
         && (0..3).all(|k| inertia.com[k] >= lo[k] - 1e-9 && inertia.com[k] <= hi[k] + 1e-9);
+    // A massless link: its springs' parameters those of a link of water of its geometry's
+    // volume.
+    let mass = if inertia.mass > 0.0 {
+        inertia.mass
+    } else {
+        1000.0 * volume
+    };
     Ok(Tube {
         frame: fi,
         link: frame.name.clone(),
@@ -310,23 +318,18 @@ pub(super) fn plan_tube(
         thicken: s.thicken.map(Vec3::from).unwrap_or_else(Vec3::zeros),
         planes: Vec::new(),
         coating_file: String::new(),
-        // A massless link: its springs anchored at its geometry's centre, their parameters those
-        // of a link of water of its geometry's volume.
-        mass: if inertia.mass > 0.0 {
-            inertia.mass
-        } else {
-            1000.0 * volume
-        },
+        mass,
         load: if model.floating_base() {
             // The rigid body's mass: a sole or a sensor frame welded to a foot is the foot.
             let body = frame.body.map_or(0.0, |b| model.bodies[b].inertia.mass);
             model
                 .total_mass()
                 .min(MAX_LOAD_RATIO * body.max(inertia.mass).max(1000.0 * volume))
+                .max(mass)
         } else {
-            0.0
+            mass
         },
-        com_outside: (inertia.mass > 0.0 && !com_inside).then_some((inertia.com, centroid)),
+        com_outside: (inertia.mass > 0.0 && !com_inside).then_some(inertia.com),
         anchor: if com_inside { inertia.com } else { centroid },
         settings: s,
     })
@@ -510,7 +513,7 @@ pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
     let mass = s.mass.unwrap_or(0.1 * t.mass.max(1e-6) / n as f64);
     let stiffness = s.stiffness.unwrap_or_else(|| {
         let support = (n as f64 / 8.0).max(1.0);
-        (t.mass.max(t.load).max(1e-6) * 9.81 / (support * 0.05 * mean_radius.max(1e-4))).max(1.0)
+        (t.load.max(1e-6) * 9.81 / (support * 0.05 * mean_radius.max(1e-4))).max(1.0)
     });
     let damping = s
         .damping

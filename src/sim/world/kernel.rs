@@ -32,10 +32,7 @@ impl World {
             // The deepest crushed contact of this element (contacts come grouped by element).
             let mut best: Option<(f64, usize)> = None;
             let pose = link_pose(&self.bodies[c.body], c.element);
-            let plane = self.obstacles[c.obstacle]
-                .solid
-                .plane_depth(&pose.trans)
-                .is_some();
+            let solid = &self.obstacles[c.obstacle].solid;
             let mut j = k;
             while j < self.contacts.len()
                 && self.contacts[j].body == c.body
@@ -50,11 +47,11 @@ impl World {
                 // spring crushed at a slant has its kernel point less deep).
                 let axis = pose.rot * e.axes[cj.cylinder];
                 let mut crush = (kf * e.rest[cj.cylinder] - l) * (-axis.dot(&cj.normal)).max(0.0);
-                if plane && crush > 0.0 {
+                if crush > 0.0 {
                     // Against a half-space, the kernel point's own depth (a spring whose anchor
                     // went under is clamped at length 0 and would tell less).
                     let kp = pose.transform_point(&e.point(cj.cylinder, kf * e.rest[cj.cylinder]));
-                    if let Some(d) = self.obstacles[cj.obstacle].solid.plane_depth(&kp) {
+                    if let Some(d) = solid.plane_depth(&kp) {
                         crush = crush.max(d);
                     }
                 }
