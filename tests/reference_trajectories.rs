@@ -46,6 +46,8 @@ fn simulate(
         "--no-joint-damping",
         // Pinocchio's references ignore joint limits.
         "--no-joint-limits",
+        // The references are fixed-step runs; so is the comparison.
+        "--fixed-step",
         "--dt",
         dt,
         "--integrator",

@@ -84,12 +84,21 @@ pub struct SimulateArgs {
     /// Ignore the URDF's <dynamics damping friction>.
     #[arg(long)]
     pub no_joint_damping: bool,
-    /// Cover each --dt step by substeps sized by an error estimate (step doubling, 1e-6
-    /// relative and absolute on q and v, down to dt/4096), so that fast motion shortens the
-    /// step instead of diverging. Off by default for now (it costs 3 steps per substep, and a
-    /// chain near gimbal lock can hold it at dt/4096: see docs/simulate.md).
-    #[arg(long)]
-    pub adaptive: bool,
+    /// Take every --dt step whole (the reference comparisons do). By default each step is
+    /// covered by substeps sized by the integrator's embedded error estimate (--tolerance),
+    /// so that fast motion shortens the step instead of diverging; slow motion runs at --dt.
+    #[arg(long, conflicts_with = "scene")]
+    pub fixed_step: bool,
+    /// The adaptive step's tolerance per substep: positions within it (rad or m), velocities
+    /// within it times (1 + |v|) (rad/s or m/s).
+    #[arg(
+        long,
+        default_value_t = 1e-3,
+        value_name = "TOL",
+        allow_hyphen_values = true,
+        conflicts_with_all = ["fixed_step", "scene"]
+    )]
+    pub tolerance: f64,
     /// Let joints pass their URDF limits (by default they stop there, as a scene body's do);
     /// for comparisons with references that ignore limits.
     #[arg(long)]
@@ -187,6 +196,9 @@ fn check_times(a: &SimulateArgs) -> anyhow::Result<(u64, u64)> {
     if !(a.dt > 0.0) || !a.dt.is_finite() {
         bail!("--dt must be a positive number of seconds, got {}", a.dt);
     }
+    if !(a.tolerance > 0.0) || !a.tolerance.is_finite() {
+        bail!("--tolerance must be a positive number, got {}", a.tolerance);
+    }
     let duration = a.duration.unwrap_or(1.0);
     if !(duration >= 0.0) || !duration.is_finite() {
         bail!("--duration must be ≥ 0 s, got {duration}");
@@ -233,7 +245,10 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         output_every: every,
         gravity_compensation: a.gravity_compensation,
         joint_limits: !a.no_joint_limits,
-        adaptive: a.adaptive.then(Tolerance::default),
+        adaptive: (!a.fixed_step).then_some(Tolerance {
+            rtol: a.tolerance,
+            atol: a.tolerance,
+        }),
     };
     let started = std::time::Instant::now();
     let result = sim::run(&model, &mut state, &inputs, &cfg, |state, e| {
@@ -248,8 +263,8 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         Ok(())
     });
     out.flush()?;
-    let rows = match result {
-        Ok(rows) => rows,
+    let summary = match result {
+        Ok(summary) => summary,
         Err(RunError::Diverged { t, rows }) => {
             return Err(runtime_error(anyhow::anyhow!(
                 "the state diverged (NaN or infinity) at t = {t} s; the {rows} rows before it \
@@ -261,9 +276,18 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     };
     let wall = started.elapsed().as_secs_f64();
     let simulated = steps as f64 * a.dt;
+    let stepping = if a.fixed_step {
+        "fixed".to_string()
+    } else {
+        format!(
+            "adaptive: {} substeps ({} retried), shortest {:e} s",
+            summary.substeps, summary.retried, summary.shortest_substep
+        )
+    };
     println!(
-        "wrote {rows} rows to {} ({simulated} s simulated, dt = {} s, {:?}; {wall:.3} s wall, \
-         real-time factor {:.1})",
+        "wrote {} rows to {} ({simulated} s simulated, dt = {} s, {:?}, {stepping}; {wall:.3} s \
+         wall, real-time factor {:.1})",
+        summary.rows,
         csv.display(),
         a.dt,
         a.integrator,

@@ -137,6 +137,7 @@ pub(crate) fn aba_parts(
         };
         let damping = if model.joint_damping { b.damping } else { 0.0 };
         let d_inv = 1.0 / (d + b.armature + implicit.added(damping, d));
+        s.d_joint[i] = d + b.armature;
         s.u_col[i] = u_col;
         s.d_inv[i] = d_inv;
         s.u_scalar[i] = u;

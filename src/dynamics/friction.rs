@@ -197,6 +197,33 @@ impl DryFriction {
         }
     }
 
+    /// Projects an error estimate (laid out like `v`) as the friction solve projects the
+    /// velocities: the joints it brought to rest this step (held, or stopped) have their
+    /// velocity set to 0, not integrated, and their impulses move the others through `M⁻¹`. So
+    /// the error the result carries is the estimate with those joints' part taken out through
+    /// the same columns: `e ← e + M⁻¹ Jᵀ p`, `p` zeroing `e` on them (Gauss–Seidel on their
+    /// block of `M⁻¹`, as the impulses are solved).
+    pub fn project_error(&self, v: &DVector<f64>, error: &mut DVector<f64>) {
+        let rest = |k: usize| self.solved[k] && v[self.joints[k].iv] == 0.0;
+        for _ in 0..SWEEPS {
+            let mut change: f64 = 0.0;
+            for k in 0..self.joints.len() {
+                let iv = self.joints[k].iv;
+                let kk = self.columns[(iv, k)];
+                if !rest(k) || !(kk > 0.0) {
+                    continue;
+                }
+                let p = -error[iv] / kk;
+                error.axpy(p, &self.columns.column(k), 1.0);
+                error[iv] = 0.0;
+                change = change.max((p * kk).abs());
+            }
+            if change <= 1e-12 * error.amax() {
+                break;
+            }
+        }
+    }
+
     /// Joints held at rest over the whole step stay exactly where they began (`q0`, the
     /// step's start): the h/2 carry is exact for a constant force only, and the forces on a
     /// held joint change with the others' motion.

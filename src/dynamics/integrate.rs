@@ -47,7 +47,7 @@ impl std::str::FromStr for Integrator {
 /// stays fourth order with them): gravity compensation (g(q) added on every coordinate, which
 /// is gravity cancelled: the dynamics run without it) and a joint-space hold
 /// `kp (q_ref − q) − kd v` on the 1-DOF joints (gains 0 where unheld).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct JointControl {
     pub gravity_compensation: bool,
     /// Per velocity index; empty: no hold.
@@ -133,6 +133,47 @@ pub struct Stepper {
     /// position rate, then the Lie-algebra increment of the orientation), `dv` the accelerations.
     dq: [DVector<f64>; 4],
     dv: [DVector<f64>; 4],
+    /// Compute, at each step, the local error estimate of the smooth step into `error_q` and
+    /// `error_v` (costs one more derivative; off by default, the adaptive driver sets it).
+    pub estimate_error: bool,
+    /// The last step's error estimate on the positions (a tangent, laid out like `v`) and the
+    /// velocities: the difference between the step and an embedded lower-order one (RK4: the
+    /// third-order `b = (1/6, 1/3, 1/3, 0, 1/6)` using the derivative at the step's end, error
+    /// ∝ h⁴; symplectic Euler: the trapezoid, ∝ h²). Friction's impulses and the joint-limit
+    /// stops are not in it: they are not smooth, and no step size makes them so.
+    pub error_q: DVector<f64>,
+    pub error_v: DVector<f64>,
+    /// RK4 with the estimate evaluates the derivative at the step's end; the next step starts
+    /// there if nothing moved in between (same q, v, inputs and step, no friction), and reuses
+    /// it (first same as last): bit-identical to evaluating it again.
+    last: LastDerivative,
+}
+
+/// Where the derivative left in slot 0 was evaluated (see `Stepper::last`).
+#[derive(Clone, Debug)]
+struct LastDerivative {
+    valid: bool,
+    h: f64,
+    q: DVector<f64>,
+    v: DVector<f64>,
+    inputs: Inputs,
+    control: JointControl,
+    implicit_damping: bool,
+}
+
+impl LastDerivative {
+    fn matches(&self, stepper: &Stepper, state: &State, inputs: &Inputs, h: f64) -> bool {
+        self.valid
+            && stepper.integrator == Integrator::Rk4
+            && self.h == h
+            && self.implicit_damping == stepper.implicit_damping
+            && self.control == stepper.control
+            && self.q == state.q
+            && self.v == state.v
+            && self.inputs.tau == inputs.tau
+            && self.inputs.f_ext == inputs.f_ext
+            && self.inputs.f_ext_world == inputs.f_ext_world
+    }
 }
 
 impl Stepper {
@@ -151,6 +192,46 @@ impl Stepper {
             q_start: DVector::zeros(model.nq),
             dq: [z(), z(), z(), z()],
             dv: [z(), z(), z(), z()],
+            estimate_error: false,
+            error_q: z(),
+            error_v: z(),
+            last: LastDerivative {
+                valid: false,
+                h: 0.0,
+                q: DVector::zeros(model.nq),
+                v: z(),
+                inputs: Inputs::new(model),
+                control: JointControl::default(),
+                implicit_damping: true,
+            },
+        }
+    }
+
+    /// How the error estimate shrinks with the step: `error ∝ h^order` (see `error_q`).
+    pub fn error_order(&self) -> i32 {
+        match self.integrator {
+            Integrator::Rk4 => 4,
+            Integrator::SemiImplicitEuler => 2,
+        }
+    }
+
+    /// Divides each damped joint's velocity error by `1 + h·b/d` (`d` its articulated inertia
+    /// with armature, from the last derivative): the diagonal of Shampine's filter
+    /// `(I − h·J)⁻¹` for the damping's Jacobian `J = −b/d`. A stiff damper's velocity relaxes
+    /// within a fraction of the step, which an explicit pair reads as a large error; the
+    /// implicit step follows it (that is what it is for), so only the non-stiff error is kept,
+    /// unchanged where `h·b/d` is small.
+    fn filter_stiff_damping(&mut self, model: &Model, h: f64) {
+        if !model.joint_damping || !self.implicit_damping {
+            return;
+        }
+        for (i, b) in model.bodies.iter().enumerate() {
+            if b.damping > 0.0 && b.motion != JointMotion::Free {
+                let d = self.scratch.d_joint[i];
+                if d > 0.0 {
+                    self.error_v[b.idx_v] /= 1.0 + h * b.damping / d;
+                }
+            }
         }
     }
 
@@ -168,8 +249,10 @@ impl Stepper {
             self.friction.begin(&state.v);
             self.q_start.copy_from(&state.q);
         }
+        let reuse = self.last.matches(self, state, inputs, dt);
+        self.last.valid = false;
         match self.integrator {
-            Integrator::Rk4 => self.step_rk4(model, state, inputs, dt),
+            Integrator::Rk4 => self.step_rk4(model, state, inputs, dt, reuse),
             Integrator::SemiImplicitEuler => self.step_euler(model, state, inputs, dt),
         }
         state.t += dt;
@@ -227,9 +310,19 @@ impl Stepper {
         tangent_of_velocity(model, q, v, &mut self.dq[k]);
     }
 
-    fn step_rk4(&mut self, model: &Model, state: &mut State, inputs: &Inputs, dt: f64) {
+    /// `reuse`: slot 0 already holds the derivative at the start (see `Stepper::last`).
+    fn step_rk4(
+        &mut self,
+        model: &Model,
+        state: &mut State,
+        inputs: &Inputs,
+        dt: f64,
+        reuse: bool,
+    ) {
         let h = dt;
-        self.derivative(model, 0, false, state, inputs, h);
+        if !reuse {
+            self.derivative(model, 0, false, state, inputs, h);
+        }
         for (k, c) in [(1usize, 0.5), (2, 0.5), (3, 1.0)] {
             retract(model, &state.q, &self.dq[k - 1], c * h, &mut self.q_stage);
             self.v_stage.copy_from(&state.v);
@@ -265,6 +358,31 @@ impl Stepper {
         retract(model, &state.q, &self.dq[0], h / 6.0, &mut self.q_stage);
         state.q.copy_from(&self.q_stage);
         state.v.axpy(h / 6.0, &self.dv[0], 1.0);
+        if self.estimate_error {
+            // RK4 minus its embedded third-order pair: h/6 (k4 − k5), k5 the derivative at the
+            // step's end (slot 0 is free now). Positions from the velocities themselves (k4's
+            // velocity is v_stage), so that a base's rotation needs no change of algebra.
+            self.derivative(model, 0, false, state, inputs, h);
+            self.error_v.copy_from(&self.dv[3]);
+            self.error_v -= &self.dv[0];
+            self.error_v *= h / 6.0;
+            self.filter_stiff_damping(model, h);
+            self.error_q.copy_from(&self.v_stage);
+            self.error_q -= &state.v;
+            self.error_q *= h / 6.0;
+            if !self.friction.active(model) {
+                let last = &mut self.last;
+                last.valid = true;
+                last.h = h;
+                last.q.copy_from(&state.q);
+                last.v.copy_from(&state.v);
+                last.inputs.tau.copy_from(&inputs.tau);
+                last.inputs.f_ext.clone_from(&inputs.f_ext);
+                last.inputs.f_ext_world.clone_from(&inputs.f_ext_world);
+                last.control.clone_from(&self.control);
+                last.implicit_damping = self.implicit_damping;
+            }
+        }
         // A velocity change from dry friction over the step moves the positions by h/2 of it
         // (exact for a constant force: a joint held at rest does not creep).
         if self.friction.active(model) && self.friction.stick(model, state, h) {
@@ -277,14 +395,39 @@ impl Stepper {
             );
             state.q.copy_from(&self.q_stage);
             self.friction.pin_held(&self.q_start, &mut state.q);
+            if self.estimate_error {
+                self.friction.project_error(&state.v, &mut self.error_q);
+                self.friction.project_error(&state.v, &mut self.error_v);
+            }
         }
     }
 
     fn step_euler(&mut self, model: &Model, state: &mut State, inputs: &Inputs, dt: f64) {
         self.derivative(model, 0, false, state, inputs, dt);
+        if self.estimate_error {
+            self.error_q.copy_from(&state.v);
+        }
         state.v.axpy(dt, &self.dv[0], 1.0);
+        if self.estimate_error {
+            // Against the trapezoid: h/2 (v1 − v0) on the positions (the symplectic step moves
+            // them by h v1), h/2 (a(q1, v1) − a0) on the velocities, before friction's stops.
+            self.error_q -= &state.v;
+            self.error_q *= -0.5 * dt;
+            tangent_of_velocity(model, &state.q, &state.v, &mut self.dq[1]);
+            retract(model, &state.q, &self.dq[1], dt, &mut self.q_stage);
+            self.v_stage.copy_from(&state.v);
+            self.derivative(model, 1, true, state, inputs, dt);
+            self.error_v.copy_from(&self.dv[1]);
+            self.error_v -= &self.dv[0];
+            self.error_v *= 0.5 * dt;
+            self.filter_stiff_damping(model, dt);
+        }
         if self.friction.active(model) {
             self.friction.stick(model, state, dt);
+            if self.estimate_error {
+                self.friction.project_error(&state.v, &mut self.error_q);
+                self.friction.project_error(&state.v, &mut self.error_v);
+            }
         }
         // Positions move with the new velocity (the symplectic variant).
         self.v_stage.copy_from(&state.v);

@@ -114,6 +114,9 @@ pub struct Scratch {
     pub(crate) pa: Vec<Force>,
     pub(crate) u_col: Vec<Force>,
     pub(crate) d_inv: Vec<f64>,
+    /// Per body, its joint's articulated inertia along the axis with armature, before the
+    /// implicit damping's share (the last ABA's; for the adaptive step's error filter).
+    pub(crate) d_joint: Vec<f64>,
     pub(crate) u_scalar: Vec<f64>,
     pub(crate) force: Vec<Force>,
     /// Joint accelerations from ABA, laid out like `v`.
@@ -146,6 +149,7 @@ impl Scratch {
             pa: vec![Force::ZERO; n],
             u_col: vec![Force::ZERO; n],
             d_inv: vec![0.0; n],
+            d_joint: vec![0.0; n],
             u_scalar: vec![0.0; n],
             force: vec![Force::ZERO; n],
             qdd: DVector::zeros(model.nv),

@@ -102,6 +102,31 @@ impl Impulses {
     /// its outward speed (restitution `e`), through the whole articulated body. Returns the
     /// number of stops.
     pub fn joint_limits(&mut self, model: &Model, state: &mut State, e: f64) -> u64 {
+        self.stop_at_limits(model, state, e, None)
+    }
+
+    /// [`Self::joint_limits`], projecting an error estimate of the step (positions and
+    /// velocities, laid out like `v`) as the state is: a stopped joint's error is taken out
+    /// along the same column of `M⁻¹` (its state is set, not integrated), a joint put back on
+    /// its limit has no position error.
+    pub fn joint_limits_projecting(
+        &mut self,
+        model: &Model,
+        state: &mut State,
+        e: f64,
+        error_q: &mut DVector<f64>,
+        error_v: &mut DVector<f64>,
+    ) -> u64 {
+        self.stop_at_limits(model, state, e, Some((error_q, error_v)))
+    }
+
+    fn stop_at_limits(
+        &mut self,
+        model: &Model,
+        state: &mut State,
+        e: f64,
+        mut error: Option<(&mut DVector<f64>, &mut DVector<f64>)>,
+    ) -> u64 {
         let mut stops = 0;
         for b in &model.bodies {
             if !matches!(b.joint_type, JointType::Revolute | JointType::Prismatic) {
@@ -121,6 +146,9 @@ impl Impulses {
                 continue;
             };
             state.q[iq] = limit;
+            if let Some((eq, _)) = error.as_mut() {
+                eq[iv] = 0.0;
+            }
             let speed = outward * state.v[iv];
             if speed <= 0.0 {
                 continue;
@@ -133,6 +161,10 @@ impl Impulses {
             if delta > 0.0 {
                 let lambda = -(1.0 + e) * state.v[iv] / delta;
                 state.v.axpy(lambda, &self.dv, 1.0);
+                if let Some((_, ev)) = error.as_mut() {
+                    let mu = -ev[iv] / delta;
+                    ev.axpy(mu, &self.dv, 1.0);
+                }
                 stops += 1;
             }
         }

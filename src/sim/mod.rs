@@ -31,7 +31,8 @@ pub struct RunConfig {
     pub adaptive: Option<adaptive::Tolerance>,
 }
 
-/// One step of `h`, then the joints past their limits stopped (inelastically) if `limits`.
+/// One step of `h`, then the joints past their limits stopped (inelastically) if `limits`
+/// (the fixed step; the adaptive one stops them after each substep it keeps).
 fn limited_step(
     model: &Model,
     stepper: &mut Stepper,
@@ -55,15 +56,27 @@ pub enum RunError {
     Output(Box<dyn std::error::Error + Send + Sync>),
 }
 
+/// What a [`run`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunSummary {
+    /// Output rows written (t = 0 included).
+    pub rows: u64,
+    /// The adaptive step's substeps kept and retried, and its shortest substep (s); 0, 0, ∞
+    /// with the fixed step.
+    pub substeps: u64,
+    pub retried: u64,
+    pub shortest_substep: f64,
+}
+
 /// Steps `state` as configured, calling `on_row(state, energy)` at t = 0 and every output
-/// interval. Returns the number of rows written.
+/// interval.
 pub fn run(
     model: &Model,
     state: &mut State,
     inputs: &Inputs,
     cfg: &RunConfig,
     mut on_row: impl FnMut(&State, &Energy) -> Result<(), Box<dyn std::error::Error + Send + Sync>>,
-) -> Result<u64, RunError> {
+) -> Result<RunSummary, RunError> {
     let control = JointControl {
         gravity_compensation: cfg.gravity_compensation,
         ..Default::default()
@@ -100,5 +113,12 @@ pub fn run(
             rows += 1;
         }
     }
-    Ok(rows)
+    let (substeps, retried, shortest_substep) =
+        substeps.map_or((0, 0, f64::INFINITY), |a| (a.kept, a.retried, a.shortest));
+    Ok(RunSummary {
+        rows,
+        substeps,
+        retried,
+        shortest_substep,
+    })
 }

@@ -7,6 +7,7 @@ use super::*;
 use crate::flesh::coating::{coat, fidelity, Fidelity};
 use crate::flesh::SkinResolution;
 use crate::model::{load_urdf, LoadOptions, PackagePaths};
+use crate::sim::adaptive::Tolerance;
 use crate::sim::{run as run_skeleton, RunConfig};
 use serde::Serialize;
 
@@ -75,7 +76,10 @@ pub struct RobotRow {
     pub coating_ms: f64,
     /// Empty when it ran the whole duration; else the error (a divergence's time).
     pub simulate_error: Option<String>,
+    /// CPU per 1 ms step (all its substeps), µs.
     pub step_us: f64,
+    /// The adaptive step's substeps kept per 1 ms step (1: it ran at the nominal step).
+    pub substeps_per_step: f64,
     /// The skin against the collision geometry at rest (robot: the unions' outer surfaces), mm.
     pub fidelity_mm: Option<Fidelity>,
     /// For a robot named in `--drop`.
@@ -168,13 +172,15 @@ pub fn robot_row(urdf: &Path, o: &RowOptions) -> RobotRow {
         output_every: 10,
         gravity_compensation: false,
         joint_limits: true,
-        adaptive: None,
+        // `simulate --urdf`'s default.
+        adaptive: Some(Tolerance::default()),
     };
     let t0 = thread_cpu_s();
     let r = run_skeleton(&model, &mut state, &inputs, &cfg, |_, _| Ok(()));
     row.step_us = (thread_cpu_s() - t0) / steps.max(1) as f64 * 1e6;
-    if let Err(e) = r {
-        row.simulate_error = Some(e.to_string());
+    match r {
+        Ok(summary) => row.substeps_per_step = summary.substeps as f64 / steps.max(1) as f64,
+        Err(e) => row.simulate_error = Some(e.to_string()),
     }
     row
 }
@@ -283,8 +289,8 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
     }
     if !a.json {
         println!(
-            "{:<34} {:>5} {:>4} {:>7} {:>5} {:>9} {:>8}  result",
-            "urdf", "warn", "dof", "samples", "rest∩", "coat_ms", "step_us"
+            "{:<34} {:>5} {:>4} {:>7} {:>5} {:>9} {:>8} {:>6}  result",
+            "urdf", "warn", "dof", "samples", "rest∩", "coat_ms", "step_us", "sub/st"
         );
     }
     if let Some(dir) = &a.mesh_dir {
@@ -330,7 +336,7 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
                 .map(|s| s.to_string_lossy())
                 .unwrap_or_default();
             println!(
-                "{:<34} {:>5} {:>4} {:>7} {:>5} {:>9.1} {:>8.1}  {}",
+                "{:<34} {:>5} {:>4} {:>7} {:>5} {:>9.1} {:>8.1} {:>6.2}  {}",
                 name,
                 r.warnings,
                 r.dof,
@@ -338,6 +344,7 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
                 r.rest_intersections,
                 r.coating_ms,
                 r.step_us,
+                r.substeps_per_step,
                 result.chars().take(100).collect::<String>()
             );
             if let Some(d) = &r.drop {
