@@ -212,3 +212,71 @@ fn gravity_compensation_holds_the_arm_still() {
     let last = t.rows.last().unwrap()[q2];
     assert!((last - 0.8).abs() > 1e-2, "{last}");
 }
+
+/// Joint-limit stops are internal to the articulated body: the bundled arm, floating, tumbling
+/// in zero gravity with its joints slammed into their limits over and over (the skeleton-only
+/// loop, fixed and adaptive steps), keeps its momentum as well as without limits (where only
+/// RK4's own drift on the base's rotation is left). Putting a joint back on its limit changed
+/// it by 8e-4 of it over three stops before the base took the difference back.
+#[test]
+fn joint_limit_stops_keep_a_floating_robots_momentum() {
+    let opts = LoadOptions {
+        base: BaseMode::Floating,
+        ..Default::default()
+    };
+    let mut model = load_urdf(&repo("urdf/arm7.urdf"), &opts).unwrap().model;
+    model.joint_damping = false;
+    model.gravity = Vec3::zeros();
+    let tolerance = soft_skin::sim::adaptive::Tolerance {
+        rtol: 1e-3,
+        atol: 1e-3,
+    };
+    for adaptive in [None, Some(tolerance)] {
+        let mut drift = [(0.0, 0.0); 2];
+        for joint_limits in [false, true] {
+            let mut state = State::new(&model);
+            for k in 0..model.nv {
+                state.v[k] = 6.0 * ((k as f64) * 1.7).sin();
+            }
+            let mut s = Scratch::new(&model);
+            forward_kinematics(&model, &state.q, &state.v, &mut s);
+            let h0 = momentum(&model, &s);
+            let cfg = RunConfig {
+                integrator: Integrator::Rk4,
+                dt: 1e-3,
+                steps: 1000,
+                output_every: 1,
+                gravity_compensation: false,
+                joint_limits,
+                adaptive,
+            };
+            let (mut dl, mut da, mut at_limit): (f64, f64, usize) = (0.0, 0.0, 0);
+            sim::run(&model, &mut state, &Inputs::new(&model), &cfg, |st, _| {
+                forward_kinematics(&model, &st.q, &st.v, &mut s);
+                let h = momentum(&model, &s);
+                dl = dl.max((h.f - h0.f).norm() / h0.f.norm());
+                da = da.max((h.n - h0.n).norm() / h0.n.norm());
+                at_limit += (model.bodies.iter())
+                    .filter(|b| {
+                        let q = st.q[b.idx_q];
+                        b.limits.lower.is_finite() && (q == b.limits.lower || q == b.limits.upper)
+                    })
+                    .count();
+                Ok(())
+            })
+            .unwrap();
+            println!(
+                "floating arm7, zero gravity, 1 s, adaptive {}, limits {joint_limits}: \
+                 {at_limit} joint-rows on a limit, momentum drift linear {dl:.2e}, angular \
+                 {da:.2e} (relative)",
+                adaptive.is_some()
+            );
+            assert_eq!(at_limit > 100, joint_limits, "{at_limit} rows on a limit");
+            drift[joint_limits as usize] = (dl, da);
+        }
+        let ([free_l, free_a], [lim_l, lim_a]) =
+            ([drift[0].0, drift[0].1], [drift[1].0, drift[1].1]);
+        assert!(lim_l < 1e-9 && lim_a < 1e-8, "{lim_l:e} {lim_a:e}");
+        assert!(lim_l < 10.0 * free_l + 1e-11 && lim_a < 10.0 * free_a + 1e-11);
+    }
+}

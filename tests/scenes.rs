@@ -231,3 +231,82 @@ fn colliding_coated_bodies_keep_momentum_in_zero_gravity() {
     assert!(xl < -0.3 && xr > 0.3, "no bounce: {xl} {xr}");
     assert!(s["max_contacts"].as_u64().unwrap() > 0);
 }
+
+/// Two free bodies in zero gravity, one articulated: a 3-link chain (revolute joints limited
+/// to ±0.4 rad) thrown bending and tumbling, hit off-centre by a ball. Contacts, kernel
+/// impulses and hundreds of joint-limit stops are all internal to the pair: linear and angular
+/// momentum hold to 1e-9 relative (before the stops gave the base the momentum back, 5.9e-4
+/// over three stops).
+#[test]
+fn joint_limit_stops_in_a_collision_keep_momentum() {
+    let dir = tempfile::tempdir().unwrap();
+    let link = |n: &str| {
+        format!(
+            r#"<link name="{n}"><inertial><origin xyz="0 0 0.1"/><mass value="0.5"/><inertia ixx="0.0018" ixy="0" ixz="0" iyy="0.0018" iyz="0" izz="0.0002"/></inertial><collision><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.03" length="0.2"/></geometry></collision></link>"#
+        )
+    };
+    let joint = |n: &str, p: &str, c: &str, axis: &str| {
+        format!(
+            r#"<joint name="{n}" type="revolute"><parent link="{p}"/><child link="{c}"/><origin xyz="0 0 0.2"/><axis xyz="{axis}"/><limit lower="-0.4" upper="0.4" effort="1" velocity="10"/></joint>"#
+        )
+    };
+    let chain = format!(
+        "<robot name=\"chain3\">{}{}{}{}{}</robot>",
+        link("l1"),
+        joint("j1", "l1", "l2", "1 0 0"),
+        link("l2"),
+        joint("j2", "l2", "l3", "0 1 0"),
+        link("l3")
+    );
+    std::fs::write(dir.path().join("chain3.urdf"), chain).unwrap();
+    std::fs::write(
+        dir.path().join("ball.urdf"),
+        r#"<robot name="ball"><link name="ball"><inertial><mass value="1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial><collision><geometry><sphere radius="0.05"/></geometry></collision></link></robot>"#,
+    )
+    .unwrap();
+    let scene = dir.path().join("hit.scene.toml");
+    std::fs::write(
+        &scene,
+        "dt = 0.001\nduration = 0.6\ngravity = [0, 0, 0]\n\
+         [[body]]\nname = \"chain\"\nurdf = \"chain3.urdf\"\nfloating = true\n\
+         v0 = { j1 = 4.0, j2 = -3.0, base_wx = 0.5 }\n\
+         [[body]]\nname = \"ball\"\nurdf = \"ball.urdf\"\nfloating = true\n\
+         position = [0.3, 0.0, 0.3]\nv0 = { base_vx = -3.0 }\n",
+    )
+    .unwrap();
+    let summary = dir.path().join("hit.json");
+    let o = soft_skin(&[
+        "simulate",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+        "--csv",
+        dir.path().join("hit.csv").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let m = |k: &str| -> Vec<f64> {
+        s[k].as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (m0, m1) = (m("momentum_start"), m("momentum_end"));
+    let rel = |r: std::ops::Range<usize>| {
+        let scale = r.clone().map(|k| m0[k] * m0[k]).sum::<f64>().sqrt();
+        r.map(|k| (m1[k] - m0[k]).abs()).fold(0.0, f64::max) / scale
+    };
+    let (lin, ang) = (rel(0..3), rel(3..6));
+    let stops = s["joint_limit_stops"].as_u64().unwrap();
+    println!(
+        "chain hit by a ball, zero gravity: {stops} joint-limit stops, {} contacts at most, \
+         momentum drift linear {lin:.2e}, angular {ang:.2e} (relative)",
+        s["max_contacts"]
+    );
+    assert!(stops > 100, "{stops} stops");
+    assert!(s["max_contacts"].as_u64().unwrap() > 0, "no contact");
+    assert!(lin < 1e-9 && ang < 1e-9, "{lin:e} {ang:e}");
+}

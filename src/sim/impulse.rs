@@ -5,11 +5,12 @@
 //! matrix is formed and nothing is allocated.
 
 use crate::dynamics::aba::at_rest;
+use crate::dynamics::crba::crba;
 use crate::dynamics::kinematics::{forward_kinematics, point_velocity};
 use crate::dynamics::spatial::{Force, Vec3};
 use crate::dynamics::{Scratch, State};
-use crate::model::{JointType, Model};
-use nalgebra::DVector;
+use crate::model::{JointMotion, JointType, Model};
+use nalgebra::{DVector, Matrix6, Vector6};
 
 pub struct Impulses {
     scratch: Scratch,
@@ -128,6 +129,8 @@ impl Impulses {
         mut error: Option<(&mut DVector<f64>, &mut DVector<f64>)>,
     ) -> u64 {
         let mut stops = 0;
+        // A floating robot's momentum before a joint is put back on its limit (see below).
+        let mut momentum_before: Option<Vector6<f64>> = None;
         for b in &model.bodies {
             if !matches!(b.joint_type, JointType::Revolute | JointType::Prismatic) {
                 continue;
@@ -145,6 +148,9 @@ impl Impulses {
             } else {
                 continue;
             };
+            if momentum_before.is_none() && free_root(model).is_some() {
+                momentum_before = Some(self.base_momentum(model, state));
+            }
             state.q[iq] = limit;
             if let Some((eq, _)) = error.as_mut() {
                 eq[iv] = 0.0;
@@ -168,6 +174,53 @@ impl Impulses {
                 stops += 1;
             }
         }
+        if let (Some(before), Some(iv)) = (momentum_before, free_root(model)) {
+            self.restore_momentum(model, state, iv, &before);
+        }
         stops
     }
+
+    /// The whole robot's spatial momentum in its floating base's frame: the base's rows of
+    /// `M(q) v` (leaves `M` in the scratch).
+    fn base_momentum(&mut self, model: &Model, state: &State) -> Vector6<f64> {
+        crba(model, &state.q, &mut self.scratch);
+        let iv = free_root(model).unwrap_or(0);
+        let m = &self.scratch.mass_matrix;
+        Vector6::from_fn(|r, _| m.row(iv + r).dot(&state.v.transpose()))
+    }
+
+    /// Stops are impulses internal to the articulated body and keep its momentum; putting a
+    /// joint back on its limit does not (the same velocities at another configuration carry
+    /// another momentum: 8e-4 of it over three stops of a thrown chain). The base's twist
+    /// takes the difference back: `Δv_base = M_bb⁻¹ (h_before − h_after)`, all in the base's
+    /// frame, which the stops do not move.
+    fn restore_momentum(
+        &mut self,
+        model: &Model,
+        state: &mut State,
+        iv: usize,
+        before: &Vector6<f64>,
+    ) {
+        let after = self.base_momentum(model, state);
+        let m_bb: Matrix6<f64> = self
+            .scratch
+            .mass_matrix
+            .fixed_view::<6, 6>(iv, iv)
+            .into_owned();
+        if let Some(ch) = m_bb.cholesky() {
+            let dv = ch.solve(&(before - after));
+            for k in 0..6 {
+                state.v[iv + k] += dv[k];
+            }
+        }
+    }
+}
+
+/// The velocity index of a model's floating root, if it has one.
+fn free_root(model: &Model) -> Option<usize> {
+    model
+        .bodies
+        .iter()
+        .find(|b| b.parent.is_none() && b.motion == JointMotion::Free)
+        .map(|b| b.idx_v)
 }
