@@ -72,6 +72,21 @@ fn the_adaptive_step_follows_a_fine_reference_where_a_fixed_step_cannot() {
     assert_eq!(run("0.05", &[]), run("0.05", &[]));
 }
 
+/// `simulate --urdf URDF` 1 s at the defaults with `extra`, into `csv`: the substeps kept and
+/// retried that its summary line gives.
+fn simulate_for_a_second(
+    urdf: &std::path::Path,
+    csv: &std::path::Path,
+    extra: &[&str],
+) -> (u64, u64) {
+    let (urdf, csv) = (urdf.to_str().unwrap(), csv.to_str().unwrap());
+    let mut args = vec!["simulate", "--urdf", urdf, "--duration", "1", "--csv", csv];
+    args.extend_from_slice(extra);
+    let o = soft_skin(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    substeps(&stdout(&o))
+}
+
 /// The summary line's `adaptive: N substeps (R retried)`.
 fn substeps(out: &str) -> (u64, u64) {
     let s = out.split("adaptive: ").nth(1).expect(out);
@@ -95,19 +110,7 @@ fn substeps(out: &str) -> (u64, u64) {
 fn slow_motion_runs_at_the_nominal_step() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("arm.csv");
-    let o = soft_skin(&[
-        "simulate",
-        "--urdf",
-        repo("urdf/arm7.urdf").to_str().unwrap(),
-        "--q0",
-        "joint2=0.3",
-        "--duration",
-        "1",
-        "--csv",
-        csv.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let (n, r) = substeps(&stdout(&o));
+    let (n, r) = simulate_for_a_second(&repo("urdf/arm7.urdf"), &csv, &["--q0", "joint2=0.3"]);
     println!("arm7 1 s at 1 ms: {n} substeps, {r} retried");
     assert_eq!((n, r), (1000, 0));
 }
@@ -129,19 +132,7 @@ fn a_joint_resting_on_its_limit_does_not_shrink_the_step() {
     std::fs::write(&urdf, text).unwrap();
     let csv = dir.path().join("stop.csv");
     // Released at 1.2 rad, it swings down onto its lower stop at 0.5 and gravity keeps it there.
-    let o = soft_skin(&[
-        "simulate",
-        "--urdf",
-        urdf.to_str().unwrap(),
-        "--q0",
-        "pivot=1.2",
-        "--duration",
-        "1",
-        "--csv",
-        csv.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let (n, r) = substeps(&stdout(&o));
+    let (n, r) = simulate_for_a_second(&urdf, &csv, &["--q0", "pivot=1.2"]);
     let t = soft_skin::cli::csv::Table::read(&csv).unwrap();
     let c = t.column("q_pivot").unwrap();
     let last = t.rows.last().unwrap()[c];

@@ -147,14 +147,7 @@ fn momentum_is_kept_with_friction() {
         );
     let scene = write_scene(dir.path(), "f.scene.toml", &text);
     let (s, _) = run_scene(&scene, &[]);
-    let m = |k: &str| -> Vec<f64> {
-        s[k].as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect()
-    };
-    let (m0, m1) = (m("momentum_start"), m("momentum_end"));
+    let (m0, m1) = momenta(&s);
     let lin = (0..3).map(|k| (m1[k] - m0[k]).abs()).fold(0.0, f64::max) / 2.0;
     let ang = (3..6).map(|k| (m1[k] - m0[k]).abs()).fold(0.0, f64::max) / m0[5].abs();
     println!(

@@ -205,18 +205,7 @@ fn colliding_coated_bodies_keep_momentum_in_zero_gravity() {
     assert!(o.status.success(), "{}", stderr(&o));
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
-    let m0: Vec<f64> = s["momentum_start"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
-    let m1: Vec<f64> = s["momentum_end"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let (m0, m1) = momenta(&s);
     // Each block carries 2 kg·m/s: the scale of the linear momentum; angular as given.
     let lin = (0..3).map(|k| (m1[k] - m0[k]).abs()).fold(0.0, f64::max) / 2.0;
     let ang = (0..3)
@@ -287,14 +276,7 @@ fn joint_limit_stops_in_a_collision_keep_momentum() {
     assert!(o.status.success(), "{}", stderr(&o));
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
-    let m = |k: &str| -> Vec<f64> {
-        s[k].as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect()
-    };
-    let (m0, m1) = (m("momentum_start"), m("momentum_end"));
+    let (m0, m1) = momenta(&s);
     let rel = |r: std::ops::Range<usize>| {
         let scale = r.clone().map(|k| m0[k] * m0[k]).sum::<f64>().sqrt();
         r.map(|k| (m1[k] - m0[k]).abs()).fold(0.0, f64::max) / scale

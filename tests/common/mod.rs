@@ -132,3 +132,18 @@ pub const TWO_JOINTS: &str = r#"<?xml version="1.0"?>
   </link>
 </robot>
 "#;
+
+/// A summary's `momentum_start` and `momentum_end` (world frame: linear, then angular about the
+/// origin).
+#[allow(dead_code)]
+pub fn momenta(summary: &serde_json::Value) -> (Vec<f64>, Vec<f64>) {
+    let m = |k: &str| -> Vec<f64> {
+        summary[k]
+            .as_array()
+            .unwrap_or_else(|| panic!("no {k} in the summary"))
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    (m("momentum_start"), m("momentum_end"))
+}
