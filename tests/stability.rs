@@ -177,6 +177,11 @@ fn bad_ranges_and_unwritable_outputs_are_clear_errors() {
         (vec!["--panel", "ball"], "unknown map"),
         (vec!["--joint-method", "leapfrog"], "--joint-method"),
         (vec!["--joint-damping", "0:1:3"], "not positive"),
+        (vec!["--panel", "tunnel", "--wall", "0"], "not positive"),
+        (
+            vec!["--panel", "tunnel", "--tunnel-speed", "100,1"],
+            "reversed",
+        ),
     ] {
         let o = run(&args, &out);
         let e = stderr(&o);
@@ -256,4 +261,64 @@ fn implicit_joint_damping_is_bounded_at_any_step_and_explicit_fails_above_its_bo
     }
     assert_eq!(n, 4 * 2 * 5 * 3);
     assert!(blown >= 20, "{blown} explicit cells past their bound");
+}
+
+/// The tunnelling panel: a 1 kg ball thrown at 1 mm and 10 mm walls and at the ground, up to
+/// 100 m/s and at steps up to 10 ms. With a rigid kernel (half its radius) nothing passes:
+/// the rollback rule's motion bound shortens the step near the wall and the kernel impulse
+/// stops the approach. The scene defaults (no kernel) are printed, not held to: at the time of
+/// writing the ball passes through the ground from 10 m/s and through the walls from 31.6.
+#[test]
+fn a_ball_with_a_kernel_never_passes_through_a_wall_or_the_ground() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map");
+    let o = soft_skin(&[
+        "stability",
+        "--panel",
+        "tunnel",
+        "--tunnel-speed",
+        "1,10,100",
+        "--wall",
+        "0.001,0.01",
+        "--dt",
+        "1e-5,1e-3,1e-2",
+        "--kernel",
+        "0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    println!("{}", stdout(&o));
+    for f in [
+        "stability_tunnel.csv",
+        "stability_tunnel.svg",
+        "stability_tunnel.png",
+    ] {
+        let len = std::fs::metadata(out.join(f)).unwrap().len();
+        assert!(len > 300, "{f}: {len} bytes");
+    }
+    assert!(!out.join("stability.csv").exists() && !out.join("stability_joints.csv").exists());
+    let csv = std::fs::read_to_string(out.join("stability_tunnel.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(lines
+        .next()
+        .unwrap()
+        .starts_with("kernel,target,wall_m,speed_m_s,dt_s,outcome,depth_m"));
+    let (mut with_kernel, mut default_through) = (0, 0);
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        assert_eq!(f.len(), 10, "{l}");
+        let depth: f64 = f[6].parse().unwrap();
+        if f[0] == "0.5" {
+            with_kernel += 1;
+            assert_eq!(f[5], "held", "{l}");
+            assert!(depth < 0.0, "{l}");
+        } else {
+            assert_eq!(f[0], "0", "{l}");
+            default_through += (f[5] == "passed through") as usize;
+        }
+    }
+    // 3 targets × 3 speeds × 3 steps.
+    assert_eq!(with_kernel, 27);
+    println!("scene defaults (kernel 0): {default_through} of 27 throws pass through");
 }

@@ -20,6 +20,7 @@ mod scene_run;
 mod simulate;
 mod stability;
 mod stability_joints;
+mod stability_tunnel;
 
 pub use compare::{compare_csv, compare_tables, Comparison};
 

@@ -62,8 +62,15 @@ pub struct StabilityArgs {
         default_value = "rk4,euler,rk4-explicit,euler-explicit"
     )]
     pub joint_method: Vec<String>,
-    /// Which maps: block (flesh stiffness × step × speed), joints (joint damping × step).
-    #[arg(long, value_delimiter = ',', default_value = "block,joints")]
+    /// Impact speeds of the tunnelling panel, m/s: MIN:MAX:COUNT or a list.
+    #[arg(long, default_value = "1:100:5")]
+    pub tunnel_speed: String,
+    /// Wall thicknesses of the tunnelling panel, m (the ground plane is always one target).
+    #[arg(long, default_value = "0.001,0.004,0.01")]
+    pub wall: String,
+    /// Which maps: block (flesh stiffness × step × speed), joints (joint damping × step),
+    /// tunnel (a ball thrown at walls and the ground: impact speed × step).
+    #[arg(long, value_delimiter = ',', default_value = "block,joints,tunnel")]
     pub panel: Vec<String>,
     /// Where stability.csv, stability.svg and stability.png go (made if missing), and
     /// stability_joints.{csv,svg,png}.
@@ -390,23 +397,30 @@ fn check_args(a: &StabilityArgs) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<Me
 
 pub fn run(a: StabilityArgs) -> Result<(), CliError> {
     let (ks, dts, speeds, methods) = check_args(&a)?;
-    let (mut block, mut joints) = (false, false);
+    let (mut block, mut joints, mut tunnel) = (false, false, false);
     for p in &a.panel {
         match p.trim() {
             "block" => block = true,
             "joints" => joints = true,
+            "tunnel" => tunnel = true,
             other => {
-                return Err(
-                    anyhow!("--panel: unknown map '{other}' (expected block or joints)").into(),
+                return Err(anyhow!(
+                    "--panel: unknown map '{other}' (expected block, joints or tunnel)"
                 )
+                .into())
             }
         }
     }
-    if !(block || joints) {
-        return Err(anyhow!("--panel: none given (block, joints)").into());
+    if !(block || joints || tunnel) {
+        return Err(anyhow!("--panel: none given (block, joints, tunnel)").into());
     }
     let joint_axes = if joints {
         Some(super::stability_joints::check_args(&a)?)
+    } else {
+        None
+    };
+    let tunnel_axes = if tunnel {
+        Some(super::stability_tunnel::check_args(&a)?)
     } else {
         None
     };
@@ -423,6 +437,9 @@ pub fn run(a: StabilityArgs) -> Result<(), CliError> {
     }
     if let Some((ratios, joint_methods)) = joint_axes {
         super::stability_joints::run(&a, &ratios, &joint_methods, &dts)?;
+    }
+    if let Some(axes) = tunnel_axes {
+        super::stability_tunnel::run(&a, &axes, &dts)?;
     }
     Ok(())
 }
