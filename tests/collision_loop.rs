@@ -161,7 +161,8 @@ fn momentum_is_kept_with_friction() {
 
 #[test]
 fn a_fast_body_does_not_pass_through_a_thin_wall() {
-    // 10 m/s at a 1 cm wall in zero gravity: the flesh slows it, the kernel impulse stops it.
+    // 10 m/s at a 1 cm wall in zero gravity: the flesh slows it, the kernel impulse (the
+    // scene default's kernel, a quarter of each spring) stops it.
     let dir = tempfile::tempdir().unwrap();
     let scene = write_scene(
         dir.path(),
@@ -188,9 +189,12 @@ size = [0.01, 1.0, 1.0]
         .iter()
         .map(|r| r[x])
         .fold(f64::NEG_INFINITY, f64::max);
-    let vx = s["bodies"]["block"]["v"]["base_vx"].as_f64().unwrap();
+    // World-frame speed over the last row (the summary's twist is in the base's frame, and an
+    // off-centre kernel impulse sets the block spinning).
+    let (a, b) = (&t.rows[t.rows.len() - 2], &t.rows[t.rows.len() - 1]);
+    let vx = (b[x] - a[x]) / 0.001;
     println!(
-        "wall: deepest centre x {x_max:.4} m (wall face at -0.005), final vx {vx:.3} m/s, {} rollbacks, {} kernel impulses",
+        "wall: deepest centre x {x_max:.4} m (wall face at -0.005), final vx {vx:.3} m/s (world), {} rollbacks, {} kernel impulses",
         s["rollbacks"], s["kernel_impulses"]
     );
     assert!(

@@ -249,8 +249,8 @@ const FLOATING_B: &[&str] = &[
 
 /// Every floating-base robot of the set, its lowest skin point 5 cm above a ground plane, falls
 /// for 2 s at the scene defaults, its joints unactuated (it lands and folds up): no NaN, no
-/// link's centre of gravity below the ground, no spring anchor (the rigid kernel at the default
-/// `kernel = 0`) below it.
+/// link's centre below the ground (its centre of gravity, or its geometry's centre where the
+/// centre of gravity lies off the geometry), no spring anchor below it.
 #[test]
 fn the_first_half_of_the_floating_robots_lands_on_its_flesh() {
     drop_robots(FLOATING_A, 1);
@@ -277,7 +277,7 @@ fn drop_robots(names: &[&str], twice: usize) {
         }
         let mm = |k: &str| d[k].as_f64().unwrap() * 1e3;
         println!(
-            "{n}: lowest CoG {:.1} mm, lowest anchor {:.1} mm, ground {:.1} mm in, {} steps, {:.1} s CPU",
+            "{n}: lowest centre {:.1} mm, lowest anchor {:.1} mm, ground {:.1} mm in, {} steps, {:.1} s CPU",
             mm("lowest_com_m"),
             mm("lowest_kernel_m"),
             mm("ground_penetration_m"),
@@ -290,9 +290,7 @@ fn drop_robots(names: &[&str], twice: usize) {
             problems.push(format!("{n}: stopped: {e}"));
         }
         if !(mm("lowest_com_m") > 0.0) {
-            problems.push(format!(
-                "{n}: a centre of gravity went below the ground: {d}"
-            ));
+            problems.push(format!("{n}: a link's centre went below the ground: {d}"));
         }
         if !(mm("lowest_kernel_m") > -1.0) {
             problems.push(format!("{n}: a spring anchor went below the ground: {d}"));

@@ -264,10 +264,11 @@ fn implicit_joint_damping_is_bounded_at_any_step_and_explicit_fails_above_its_bo
 }
 
 /// The tunnelling panel: a 1 kg ball thrown at 1 mm and 10 mm walls and at the ground, up to
-/// 100 m/s and at steps up to 10 ms. With a rigid kernel (half its radius) nothing passes:
-/// the rollback rule's motion bound shortens the step near the wall and the kernel impulse
-/// stops the approach. The scene defaults (no kernel) are printed, not held to: at the time of
-/// writing the ball passes through the ground from 10 m/s and through the walls from 31.6.
+/// 100 m/s and at steps up to 10 ms. With a rigid kernel (the scene default's quarter of each
+/// spring, and half) nothing passes: the rollback rule's motion bound shortens the step near
+/// the wall and the kernel impulse stops the approach. Without one, soft flesh cannot stop a
+/// fast ball: it passes through (counted, and required at 100 m/s, so that the panel shows
+/// what the kernel is for).
 #[test]
 fn a_ball_with_a_kernel_never_passes_through_a_wall_or_the_ground() {
     let dir = tempfile::tempdir().unwrap();
@@ -304,21 +305,24 @@ fn a_ball_with_a_kernel_never_passes_through_a_wall_or_the_ground() {
         .next()
         .unwrap()
         .starts_with("kernel,target,wall_m,speed_m_s,dt_s,outcome,depth_m"));
-    let (mut with_kernel, mut default_through) = (0, 0);
+    let (mut with_kernel, mut through) = (0, 0);
     for l in lines {
         let f: Vec<&str> = l.split(',').collect();
         assert_eq!(f.len(), 10, "{l}");
         let depth: f64 = f[6].parse().unwrap();
-        if f[0] == "0.5" {
+        if f[0] == "0" {
+            through += (f[5] == "passed through") as usize;
+            if f[3] == "1e2" {
+                assert_eq!(f[5], "passed through", "{l}");
+            }
+        } else {
+            assert!(f[0] == "0.25" || f[0] == "0.5", "{l}");
             with_kernel += 1;
             assert_eq!(f[5], "held", "{l}");
             assert!(depth < 0.0, "{l}");
-        } else {
-            assert_eq!(f[0], "0", "{l}");
-            default_through += (f[5] == "passed through") as usize;
         }
     }
-    // 3 targets × 3 speeds × 3 steps.
-    assert_eq!(with_kernel, 27);
-    println!("scene defaults (kernel 0): {default_through} of 27 throws pass through");
+    // 2 kernels × 3 targets × 3 speeds × 3 steps.
+    assert_eq!(with_kernel, 54);
+    println!("no kernel: {through} of 27 throws pass through");
 }

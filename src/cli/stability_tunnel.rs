@@ -1,10 +1,11 @@
 //! `soft_skin stability`'s tunnelling panel: where a fast body passes through what it hits. A
 //! coated 1 kg ball (radius 5 cm) is thrown, in zero gravity, from 5 cm away at a box wall
 //! (1 m × 1 m, `--wall` thick) or at the ground plane; over a grid of impact speed
-//! (`--tunnel-speed`) × step (`--dt`), with the scene defaults (the rollback rule on) and with
-//! a rigid kernel (`--kernel`), each run is classed by where the ball's centre ends, once it
-//! has had the time to travel 30 cm past the surface: held (on the near side: stopped or
-//! bounced back), inside (within the wall), passed through (beyond it), or diverged.
+//! (`--tunnel-speed`) × step (`--dt`), with no rigid kernel, with the scene default's, and with
+//! `--kernel` (the rollback rule on, as scenes have it), each run is classed by where the
+//! ball's centre ends, once it has had the time to travel 30 cm past the surface: held (on the
+//! near side: stopped or bounced back), inside (within the wall), passed through (beyond it),
+//! or diverged.
 
 use super::plot::{self, HeatMap};
 use super::stability::{parse_values, StabilityArgs};
@@ -177,10 +178,12 @@ pub fn check_args(a: &StabilityArgs) -> Result<(Vec<f64>, Vec<Target>, Vec<f64>)
         .map(Target::Wall)
         .collect();
     targets.push(Target::Ground);
-    // The scene default (no kernel) and the map's kernel.
+    // No kernel, the scene default's, and the map's `--kernel` (each once).
     let mut kernels = vec![0.0];
-    if a.kernel > 0.0 {
-        kernels.push(a.kernel);
+    for k in [SceneFile::default().kernel, a.kernel] {
+        if !kernels.contains(&k) {
+            kernels.push(k);
+        }
     }
     Ok((speeds, targets, kernels))
 }
@@ -213,7 +216,9 @@ pub fn run(
     };
     let row_name = |k: f64| {
         if k == 0.0 {
-            "scene defaults (kernel 0)".to_string()
+            "no kernel".to_string()
+        } else if k == SceneFile::default().kernel {
+            format!("kernel {k} (scene default)")
         } else {
             format!("kernel {k}")
         }

@@ -44,6 +44,9 @@ pub struct SceneFile {
     pub energy_tolerance: f64,
     /// The rigid kernel's share of every spring's rest length (the flesh is the rest): when a
     /// contact crushes a spring to it, the kernels meet and an impulse stops their approach.
+    /// Default 0.25: with none, soft flesh cannot stop a fast body (a 1 kg ball passes through
+    /// the ground from 10 m/s, `soft_skin stability --panel tunnel`); with any, nothing passed
+    /// up to 100 m/s at steps up to 10 ms.
     #[serde(default = "default_kernel")]
     pub kernel: f64,
     /// Restitution of kernel–kernel impulses and joint-limit stops, 0 … 1.
@@ -97,7 +100,7 @@ fn default_energy_tolerance() -> f64 {
     1e-6
 }
 fn default_kernel() -> f64 {
-    0.0
+    0.25
 }
 
 fn default_duration() -> f64 {

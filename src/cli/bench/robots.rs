@@ -47,12 +47,14 @@ pub struct RobotsArgs {
 pub struct DropRow {
     /// The step error, if it stopped.
     pub error: Option<String>,
-    /// Over the run, m above the ground: the lowest centre of gravity of a link, and the
-    /// lowest point of a rigid kernel (every spring at `kernel` × its rest length). A frame's
-    /// origin is not used: many lie on the skin (soles) or outside every geometry (sensors).
+    /// Over the run, m above the ground: the lowest centre of a link (its centre of gravity, or
+    /// its geometry's centre where the centre of gravity lies outside the geometry, as the
+    /// springs' anchor does), and the lowest point of a rigid kernel (every spring at `kernel`
+    /// × its rest length). A frame's origin is not used: many lie on the skin (soles) or
+    /// outside every geometry (sensors).
     pub lowest_com_m: f64,
     pub lowest_kernel_m: f64,
-    /// The link of the lowest centre of gravity, when it was lowest.
+    /// The link of the lowest centre, when it was lowest.
     pub lowest_com_link: String,
     pub lowest_com_t: f64,
     /// The deepest spring pressed in by the ground, m.
@@ -225,16 +227,21 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
     };
     let lowest_skin = |w: &World| lowest_at(w, 1.0);
     let lowest_kernel = |w: &World| lowest_at(w, w.options.kernel);
+    // Each link's centre: its centre of gravity, or, where that lies outside the link's
+    // geometry (a placeholder <inertial>, a simplified collision box), the geometry's centre,
+    // where its springs start: a point off the body says nothing of where the body is.
     let lowest_com = |w: &World| {
         let b = &w.bodies[0];
+        let elements = &b.model.flesh.elements;
         (0..b.model.frames.len())
             .filter(|&f| b.model.frames[f].inertia.mass > 0.0)
             .map(|f| {
-                let z = b
-                    .frame_pose(f)
-                    .transform_point(&b.model.frames[f].inertia.com)
-                    .z;
-                (z, f)
+                let com = b.model.frames[f].inertia.com;
+                let centre = elements
+                    .iter()
+                    .find(|e| e.frame == f)
+                    .map_or(com, |e| e.anchor);
+                (b.frame_pose(f).transform_point(&centre).z, f)
             })
             .fold((f64::INFINITY, 0), |a, x| if x.0 < a.0 { x } else { a })
     };
@@ -349,7 +356,7 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
             );
             if let Some(d) = &r.drop {
                 println!(
-                    "{:<34} drop: lowest CoG {:.1} mm, lowest kernel {:.1} mm, ground {:.1} mm in, deepest {:.1} mm, {} steps, {:.1} s CPU{}",
+                    "{:<34} drop: lowest centre {:.1} mm, lowest kernel {:.1} mm, ground {:.1} mm in, deepest {:.1} mm, {} steps, {:.1} s CPU{}",
                     "",
                     d.lowest_com_m * 1e3,
                     d.lowest_kernel_m * 1e3,
