@@ -80,7 +80,7 @@ pub fn run_cell(kernel: f64, target: Target, speed: f64, dt: f64) -> Result<Tunn
         Target::Ground => 0.0,
     };
     let start = half + GAP + RADIUS;
-    // Along −x at the wall (its near face at x = −t/2), along −z at the ground.
+    // Along +x at the wall (its near face at x = −t/2), along −z at the ground.
     let (position, v0, obstacle) = match target {
         Target::Wall(t) => {
             let mut o = ObstacleSpec::new("wall", ObstacleKind::Box, [0.0; 3]);
@@ -180,7 +180,8 @@ pub fn check_args(a: &StabilityArgs) -> Result<(Vec<f64>, Vec<Target>, Vec<f64>)
     targets.push(Target::Ground);
     // No kernel, the scene default's, and the map's `--kernel` (each once).
     let mut kernels = vec![0.0];
-    for k in [SceneFile::default().kernel, a.kernel] {
+    let scene_default = SceneFile::default().kernel;
+    for k in [scene_default, a.kernel] {
         if !kernels.contains(&k) {
             kernels.push(k);
         }
@@ -214,10 +215,11 @@ pub fn run(
         Fate::PassedThrough => 2,
         Fate::Diverged => 3,
     };
+    let scene_default = SceneFile::default().kernel;
     let row_name = |k: f64| {
         if k == 0.0 {
             "no kernel".to_string()
-        } else if k == SceneFile::default().kernel {
+        } else if k == scene_default {
             format!("kernel {k} (scene default)")
         } else {
             format!("kernel {k}")

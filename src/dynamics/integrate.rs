@@ -47,7 +47,7 @@ impl std::str::FromStr for Integrator {
 /// stays fourth order with them): gravity compensation (g(q) added on every coordinate, which
 /// is gravity cancelled: the dynamics run without it) and a joint-space hold
 /// `kp (q_ref − q) − kd v` on the 1-DOF joints (gains 0 where unheld).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default)]
 pub struct JointControl {
     pub gravity_compensation: bool,
     /// Per velocity index; empty: no hold.
@@ -144,8 +144,9 @@ pub struct Stepper {
     pub error_q: DVector<f64>,
     pub error_v: DVector<f64>,
     /// RK4 with the estimate evaluates the derivative at the step's end; the next step starts
-    /// there if nothing moved in between (same q, v, inputs and step, no friction), and reuses
-    /// it (first same as last): bit-identical to evaluating it again.
+    /// there if nothing moved in between (same q, v, inputs, step and gravity compensation; no
+    /// friction, no hold), and reuses it (first same as last): bit-identical to evaluating it
+    /// again.
     last: LastDerivative,
 }
 
@@ -157,7 +158,7 @@ struct LastDerivative {
     q: DVector<f64>,
     v: DVector<f64>,
     inputs: Inputs,
-    control: JointControl,
+    gravity_compensation: bool,
     implicit_damping: bool,
 }
 
@@ -167,7 +168,8 @@ impl LastDerivative {
             && stepper.integrator == Integrator::Rk4
             && self.h == h
             && self.implicit_damping == stepper.implicit_damping
-            && self.control == stepper.control
+            && !stepper.control.holds()
+            && self.gravity_compensation == stepper.control.gravity_compensation
             && self.q == state.q
             && self.v == state.v
             && self.inputs.tau == inputs.tau
@@ -201,7 +203,7 @@ impl Stepper {
                 q: DVector::zeros(model.nq),
                 v: z(),
                 inputs: Inputs::new(model),
-                control: JointControl::default(),
+                gravity_compensation: false,
                 implicit_damping: true,
             },
         }
@@ -370,7 +372,8 @@ impl Stepper {
             self.error_q.copy_from(&self.v_stage);
             self.error_q -= &state.v;
             self.error_q *= h / 6.0;
-            if !self.friction.active(model) {
+            // A hold's gains and targets may change between steps: not compared, not reused.
+            if !self.friction.active(model) && !self.control.holds() {
                 let last = &mut self.last;
                 last.valid = true;
                 last.h = h;
@@ -379,7 +382,7 @@ impl Stepper {
                 last.inputs.tau.copy_from(&inputs.tau);
                 last.inputs.f_ext.clone_from(&inputs.f_ext);
                 last.inputs.f_ext_world.clone_from(&inputs.f_ext_world);
-                last.control.clone_from(&self.control);
+                last.gravity_compensation = self.control.gravity_compensation;
                 last.implicit_damping = self.implicit_damping;
             }
         }
@@ -480,5 +483,54 @@ pub fn retract(model: &Model, q: &DVector<f64>, dq: &DVector<f64>, h: f64, out: 
             }
             _ => out[b.idx_q] = q[b.idx_q] + h * dq[b.idx_v],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{load_urdf_str, LoadOptions};
+    use std::path::Path;
+
+    const PENDULUM: &str = r#"<robot name="p"><link name="base"/>
+      <joint name="j" type="continuous"><parent link="base"/><child link="bob"/>
+        <axis xyz="0 1 0"/><dynamics damping="0.1"/></joint>
+      <link name="bob"><inertial><origin xyz="0 0 -0.5"/><mass value="1"/>
+        <inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial></link>
+    </robot>"#;
+
+    /// The end derivative is kept for reuse exactly when the next step may start from it: with
+    /// the estimate on and no hold; a change of state, step or inputs declines it.
+    #[test]
+    fn the_last_derivative_is_offered_only_where_it_is_the_next_first() {
+        let model = load_urdf_str(PENDULUM, Path::new("p.urdf"), &LoadOptions::default())
+            .unwrap()
+            .model;
+        let inputs = Inputs::new(&model);
+        let mut state = State::new(&model);
+        state.q[0] = 0.5;
+        let mut s = Stepper::new(&model, Integrator::Rk4);
+        s.step(&model, &mut state, &inputs, 1e-3);
+        assert!(!s.last.valid, "no estimate, nothing kept");
+        s.estimate_error = true;
+        s.step(&model, &mut state, &inputs, 1e-3);
+        assert!(s.last.valid);
+        assert!(s.last.matches(&s, &state, &inputs, 1e-3));
+        assert!(!s.last.matches(&s, &state, &inputs, 5e-4), "another step");
+        let mut moved = state.clone();
+        moved.v[0] += 1e-9;
+        assert!(!s.last.matches(&s, &moved, &inputs, 1e-3), "another state");
+        let mut pushed = Inputs::new(&model);
+        pushed.tau[0] = 1e-9;
+        assert!(!s.last.matches(&s, &state, &pushed, 1e-3), "other inputs");
+        s.control = JointControl {
+            kp: DVector::from_element(1, 1.0),
+            kd: DVector::zeros(1),
+            q_ref: DVector::zeros(1),
+            ..Default::default()
+        };
+        assert!(!s.last.matches(&s, &state, &inputs, 1e-3), "a hold");
+        s.step(&model, &mut state, &inputs, 1e-3);
+        assert!(!s.last.valid, "not kept under a hold");
     }
 }

@@ -129,6 +129,7 @@ impl Impulses {
         mut error: Option<(&mut DVector<f64>, &mut DVector<f64>)>,
     ) -> u64 {
         let mut stops = 0;
+        let root = free_root(model);
         // A floating robot's momentum before a joint is put back on its limit (see below).
         let mut momentum_before: Option<Vector6<f64>> = None;
         for b in &model.bodies {
@@ -148,8 +149,8 @@ impl Impulses {
             } else {
                 continue;
             };
-            if momentum_before.is_none() && free_root(model).is_some() {
-                momentum_before = Some(self.base_momentum(model, state));
+            if let (None, Some(iv)) = (momentum_before, root) {
+                momentum_before = Some(self.base_momentum(model, state, iv));
             }
             state.q[iq] = limit;
             if let Some((eq, _)) = error.as_mut() {
@@ -174,17 +175,16 @@ impl Impulses {
                 stops += 1;
             }
         }
-        if let (Some(before), Some(iv)) = (momentum_before, free_root(model)) {
+        if let (Some(before), Some(iv)) = (momentum_before, root) {
             self.restore_momentum(model, state, iv, &before);
         }
         stops
     }
 
-    /// The whole robot's spatial momentum in its floating base's frame: the base's rows of
-    /// `M(q) v` (leaves `M` in the scratch).
-    fn base_momentum(&mut self, model: &Model, state: &State) -> Vector6<f64> {
+    /// The whole robot's spatial momentum in the frame of its floating base (velocity index
+    /// `iv`): the base's rows of `M(q) v` (leaves `M` in the scratch).
+    fn base_momentum(&mut self, model: &Model, state: &State, iv: usize) -> Vector6<f64> {
         crba(model, &state.q, &mut self.scratch);
-        let iv = free_root(model).unwrap_or(0);
         let m = &self.scratch.mass_matrix;
         Vector6::from_fn(|r, _| m.row(iv + r).dot(&state.v.transpose()))
     }
@@ -201,7 +201,7 @@ impl Impulses {
         iv: usize,
         before: &Vector6<f64>,
     ) {
-        let after = self.base_momentum(model, state);
+        let after = self.base_momentum(model, state, iv);
         let m_bb: Matrix6<f64> = self
             .scratch
             .mass_matrix

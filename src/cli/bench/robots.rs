@@ -4,6 +4,7 @@
 //! onto a ground plane with the flesh on.
 
 use super::*;
+use crate::dynamics::spatial::Vec3;
 use crate::flesh::coating::{coat, fidelity, Fidelity};
 use crate::flesh::SkinResolution;
 use crate::model::{load_urdf, LoadOptions, PackagePaths};
@@ -229,20 +230,28 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
     let lowest_kernel = |w: &World| lowest_at(w, w.options.kernel);
     // Each link's centre: its centre of gravity, or, where that lies outside the link's
     // geometry (a placeholder <inertial>, a simplified collision box), the geometry's centre,
-    // where its springs start: a point off the body says nothing of where the body is.
-    let lowest_com = |w: &World| {
-        let b = &w.bodies[0];
-        let elements = &b.model.flesh.elements;
-        (0..b.model.frames.len())
-            .filter(|&f| b.model.frames[f].inertia.mass > 0.0)
+    // where its springs start: a point off the body says nothing of where the body is. Found
+    // once per link (frame, point in its frame); placed at every step.
+    let centres = |w: &World| -> Vec<(usize, Vec3)> {
+        let m = &w.bodies[0].model;
+        (0..m.frames.len())
+            .filter(|&f| m.frames[f].inertia.mass > 0.0)
             .map(|f| {
-                let com = b.model.frames[f].inertia.com;
-                let centre = elements
+                let anchor = m
+                    .flesh
+                    .elements
                     .iter()
                     .find(|e| e.frame == f)
-                    .map_or(com, |e| e.anchor);
-                (b.frame_pose(f).transform_point(&centre).z, f)
+                    .map(|e| e.anchor);
+                (f, anchor.unwrap_or(m.frames[f].inertia.com))
             })
+            .collect()
+    };
+    let lowest_com = |w: &World, centres: &[(usize, Vec3)]| {
+        let b = &w.bodies[0];
+        centres
+            .iter()
+            .map(|&(f, c)| (b.frame_pose(f).transform_point(&c).z, f))
             .fold((f64::INFINITY, 0), |a, x| if x.0 < a.0 { x } else { a })
     };
     // Placed once at the origin to find its lowest point, then 5 cm above the ground.
@@ -257,8 +266,9 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
         }
     };
     // The lowest points reached, from the start on.
+    let centres = centres(&w);
     let observe = |row: &mut DropRow, w: &World| {
-        let (z, f) = lowest_com(w);
+        let (z, f) = lowest_com(w, &centres);
         if z < row.lowest_com_m {
             row.lowest_com_m = z;
             row.lowest_com_link = w.bodies[0].model.frames[f].name.clone();
