@@ -36,10 +36,14 @@ fn run_scene(scene: &Path, extra: &[&str]) -> (serde_json::Value, Table) {
     (summary(&s), Table::read(&c).unwrap())
 }
 
-/// With fixed steps, about 3× what is measured (largest one-step rise 2.8e-5 relative, the
-/// rises summed 3.9e-4 J over 1.5 s, against 11.2 J lost to damping).
+/// With fixed steps, above what is measured (largest one-step rise 6.7e-5 relative, the rises
+/// summed 1.06e-3 J over 1.5 s, against 12.0 J lost to damping). They were 2.8e-5 and 3.9e-4 J
+/// before issue 15 gave flesh-on-flesh pushes the overlap's own moment: integration error of a
+/// stiffer contact, not energy from nowhere: each push is the exact gradient now (collision's
+/// `grad_and_moment_are_the_overlaps_derivatives`), and at 0.25 ms steps the rises sum to 8×
+/// less (1.3e-4 J from the CSV's energies, `simulate --scene` of this pile).
 const WORST_FIXED: f64 = 1e-4;
-const RISE_FIXED: f64 = 1e-3;
+const RISE_FIXED: f64 = 3e-3;
 
 /// Three damped coated blocks dropped onto the ground and onto each other, no torques.
 const PILE: &str = r#"dt = 0.0005
@@ -657,7 +661,9 @@ fn cylinders_at_rest_and_untouched_sleep_until_a_contact_moves_them() {
         v[names.iter().position(|n| n == "base_wx").unwrap()] = 12.0;
     }
     let mut woken = std::collections::BTreeSet::new();
-    while on.t < 3.0 - 1e-9 {
+    // 2.5 s after the kick (1.5 s left it still rocking on an edge, 4 cm/s, since issue 15's
+    // contact changes).
+    while on.t < 4.0 - 1e-9 {
         let next = on.t + 1e-3;
         run(&mut on, &mut off, next, &mut max_diff);
         woken.extend(

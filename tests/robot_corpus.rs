@@ -277,12 +277,16 @@ fn drop_robots(names: &[&str], twice: usize) {
         }
         let mm = |k: &str| d[k].as_f64().unwrap() * 1e3;
         println!(
-            "{n}: lowest centre {:.1} mm, lowest anchor {:.1} mm, ground {:.1} mm in, {} steps, {:.1} s CPU",
+            "{n}: lowest centre {:.1} mm, lowest anchor {:.1} mm, ground {:.1} mm in, {} steps \
+             ({} rollbacks, {} forced), {:.1} s CPU, real-time factor {:.2}",
             mm("lowest_com_m"),
             mm("lowest_kernel_m"),
             mm("ground_penetration_m"),
             d["steps"],
-            d["cpu_s"]
+            d["rollbacks"],
+            d["forced"],
+            d["cpu_s"],
+            d["realtime_factor"]
         );
         cpu += d["cpu_s"].as_f64().unwrap();
         steps += d["steps"].as_u64().unwrap();
@@ -301,4 +305,12 @@ fn drop_robots(names: &[&str], twice: usize) {
         rows.len()
     );
     assert!(problems.is_empty(), "{}", problems.join("\n"));
+    // The step rule's cost, against a regression: measured 5.2 and 4.5 times the nominal 2 000
+    // steps per robot on average for the two halves (issue 15; 125–207 times before, and the
+    // goal is 1.5).
+    let per_robot = steps as f64 / rows.len() as f64 / 2000.0;
+    assert!(
+        per_robot < 8.0,
+        "{per_robot:.1} × the nominal steps per robot"
+    );
 }

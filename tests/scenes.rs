@@ -292,3 +292,59 @@ fn joint_limit_stops_in_a_collision_keep_momentum() {
     assert!(s["max_contacts"].as_u64().unwrap() > 0, "no contact");
     assert!(lin < 1e-9 && ang < 1e-9, "{lin:e} {ang:e}");
 }
+
+/// Issue 15's step rule on every bundled scene (the ten-brick pile among them): at most 1 % of
+/// the accepted steps forced at the smallest step with the energy still growing, and at most
+/// 1.5 times the nominal step count; a damped scene without torques never gains energy.
+#[test]
+fn every_bundled_scene_takes_few_steps_beyond_the_nominal_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut scenes: Vec<_> = std::fs::read_dir(repo("urdf"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.to_string_lossy().ends_with(".scene.toml"))
+        .collect();
+    scenes.sort();
+    assert!(scenes.iter().any(|p| p.ends_with("brick_pile.scene.toml")));
+    let mut problems = Vec::new();
+    for scene in &scenes {
+        let name = scene.file_name().unwrap().to_string_lossy().to_string();
+        let summary = dir.path().join(format!("{name}.json"));
+        let o = soft_skin(&[
+            "simulate",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--output-every",
+            "0.01",
+            "--summary",
+            summary.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+        let file: toml::Value = toml::from_str(&std::fs::read_to_string(scene).unwrap()).unwrap();
+        let dt = file["dt"].as_float().unwrap();
+        let duration = file
+            .get("duration")
+            .and_then(|d| d.as_float())
+            .unwrap_or(1.0);
+        let nominal = (duration / dt).round();
+        let (steps, forced) = (
+            s["steps"].as_f64().unwrap(),
+            s["forced_steps"].as_f64().unwrap(),
+        );
+        println!(
+            "{name}: {steps} steps ({:.2} × nominal), {} rollbacks, {forced} forced, real-time factor {:.1}",
+            steps / nominal,
+            s["rollbacks"],
+            s["realtime_factor"].as_f64().unwrap()
+        );
+        if forced > 0.01 * steps {
+            problems.push(format!("{name}: {forced} of {steps} steps forced"));
+        }
+        if steps > 1.5 * nominal {
+            problems.push(format!("{name}: {steps} steps for {nominal} nominal"));
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}

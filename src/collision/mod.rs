@@ -5,6 +5,7 @@
 use crate::dynamics::spatial::{Pose, Vec3};
 use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion};
 use parry3d_f64::math::{Pose as PPose, Vector as PVec};
+use parry3d_f64::partitioning::TraversalAction;
 use parry3d_f64::query::{Ray, RayCast};
 use parry3d_f64::shape::{SharedShape, TriMesh};
 
@@ -211,6 +212,24 @@ impl Envelope {
         self.mesh
             .cast_local_ray_and_get_normal(&ray, len, false)
             .map(|hit| hit.subshape)
+    }
+
+    /// Every facet whose box the segment `a → b` passes through (one depth-first walk of the
+    /// BVH), into `out`; the facets themselves are for the caller to test.
+    pub fn facets_along(&self, a: &Vec3, b: &Vec3, out: &mut Vec<u32>) {
+        out.clear();
+        let Some((ray, len)) = segment_ray(a, b) else {
+            return;
+        };
+        self.mesh.bvh().traverse(|node| {
+            if node.cast_ray(&ray, len) == f64::MAX {
+                return TraversalAction::Prune;
+            }
+            if let Some(leaf) = node.leaf_data() {
+                out.push(leaf);
+            }
+            TraversalAction::Continue
+        });
     }
 
     /// Where the segment `a → b` first crosses the envelope, as a fraction of its length.
@@ -517,6 +536,12 @@ pub struct Overlap {
     /// How fast the overlap grows as the envelope moves (in its frame): the sum over the facets
     /// crossed of the outward unit normal over |cos| (the cosine floored at `cos_min`).
     pub grad: Vec3,
+    /// How fast it grows as the envelope turns (in its frame, about its origin): the sum over
+    /// the facets crossed of the crossing point × its term of `grad`. A force pair along
+    /// `grad` then has this moment: applied at the crossings, where the overlap changes, not
+    /// at one point of the segment (that gave the pair a torque that did work: energy from
+    /// nowhere as two links turned against each other).
+    pub moment: Vec3,
 }
 
 /// The part of the segment `a → p` inside the envelope: the length from the entry to `p` less
@@ -531,50 +556,74 @@ pub fn segment_inside(
     a: &Vec3,
     p: &Vec3,
     cos_min: f64,
+    facets: &mut Vec<u32>,
 ) -> Option<Overlap> {
-    let crossing = |from: f64| {
-        let start = a + (p - a) * from;
-        env.first_crossed_triangle(&start, p).and_then(|t| {
-            let tri = triangles[t as usize];
-            let [u, v, w] = tri.map(&vertex);
-            segment_triangle(a, p, &u, &v, &w).map(|(f, bary)| (f, bary, tri))
-        })
-    };
+    // Every crossing, in order along the segment, from one walk of the BVH (it was one
+    // best-first ray cast per crossing, 2 to 7 of them: most of flesh-on-flesh's time in a
+    // pile of bricks). Crossings within 1e-9 of the previous one are the same one found on two
+    // facets (an edge).
+    env.facets_along(a, p, facets);
+    let mut hits = [(0.0, [0.0; 3], [0u32; 3]); MAX_CROSSINGS];
+    let mut n = 0;
+    for &t in facets.iter() {
+        let tri = triangles[t as usize];
+        let [u, v, w] = tri.map(&vertex);
+        if let Some((f, bary)) = segment_triangle(a, p, &u, &v, &w) {
+            if n < MAX_CROSSINGS {
+                hits[n] = (f, bary, tri);
+                n += 1;
+            }
+        }
+    }
+    let hits = &mut hits[..n];
+    hits.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
     let slope = |tri: [u32; 3]| {
         let [u, v, w] = tri.map(&vertex);
         let n = (v - u).cross(&(w - u)).try_normalize(1e-300)?;
         let d = (p - a).try_normalize(1e-300)?;
         Some(n / n.dot(&d).abs().max(cos_min))
     };
-    crossing(0.0).map(|(f, bary, tri)| {
-        let mut inside = 1.0 - f;
-        let mut grad = slope(tri).unwrap_or_else(Vec3::zeros);
-        let mut at = f;
-        for _ in 0..3 {
-            let Some((out, _, t_out)) = crossing(at + 1e-9).filter(|h| h.0 > at) else {
-                break;
-            };
-            grad += slope(t_out).unwrap_or_else(Vec3::zeros);
-            match crossing(out + 1e-9).filter(|h| h.0 > out) {
-                Some((back, _, t_back)) => {
-                    inside -= back - out;
-                    grad += slope(t_back).unwrap_or_else(Vec3::zeros);
-                    at = back;
-                }
-                None => {
-                    inside -= 1.0 - out;
-                    break;
-                }
+    let (&(f, bary, tri), rest) = hits.split_first()?;
+    let (mut grad, mut moment) = (Vec3::zeros(), Vec3::zeros());
+    // A crossing at fraction `t` of facet `tri`: its terms of grad and moment.
+    let mut add = |t: f64, tri: [u32; 3]| {
+        if let Some(s) = slope(tri) {
+            grad += s;
+            moment += (a + (p - a) * t).cross(&s);
+        }
+    };
+    add(f, tri);
+    // From the first crossing, in and out by turns (the first taken as an entry).
+    let (mut inside, mut entered, mut at) = (0.0, Some(f), f);
+    for &(t, _, tri_t) in rest {
+        if t <= at + 1e-9 {
+            continue;
+        }
+        add(t, tri_t);
+        entered = match entered {
+            Some(e) => {
+                inside += t - e;
+                None
             }
-        }
-        Overlap {
-            outside: 1.0 - inside.max(0.0),
-            bary,
-            triangle: tri,
-            grad,
-        }
+            None => Some(t),
+        };
+        at = t;
+    }
+    if let Some(e) = entered {
+        inside += 1.0 - e;
+    }
+    Some(Overlap {
+        outside: 1.0 - f64::max(inside, 0.0),
+        bary,
+        triangle: tri,
+        grad,
+        moment,
     })
 }
+
+/// The most crossings of one segment with one envelope that are counted (near-convex
+/// envelopes give 1 to 3).
+const MAX_CROSSINGS: usize = 8;
 
 /// Where segment `a → b` crosses triangle `(p0, p1, p2)` (either side): the fraction along the
 /// segment and the barycentric coordinates `(w0, w1, w2)` of the crossing (Möller–Trumbore).
@@ -654,7 +703,7 @@ mod tests {
 
     fn inside(a: Vec3, p: Vec3) -> Option<Overlap> {
         let (env, v, t) = cube();
-        segment_inside(&env, &t, |i| v[i as usize], &a, &p, 0.25)
+        segment_inside(&env, &t, |i| v[i as usize], &a, &p, 0.25, &mut Vec::new())
     }
 
     #[test]
@@ -681,5 +730,45 @@ mod tests {
         // Missing it, or wholly outside: none.
         assert!(inside(Vec3::new(-1.0, 2.0, 0.5), Vec3::new(2.0, 2.0, 0.5)).is_none());
         assert!(inside(Vec3::new(-2.0, 0.5, 0.5), Vec3::new(-1.0, 0.5, 0.5)).is_none());
+    }
+
+    /// `grad` and `moment` are the overlap's derivatives as the envelope moves and turns
+    /// (central differences; moving the segment the opposite way is the same): the contact's
+    /// push and its moment are then exactly the gradient of its energy.
+    #[test]
+    fn grad_and_moment_are_the_overlaps_derivatives() {
+        let overlap = |a: Vec3, p: Vec3| {
+            let o = inside(a, p).expect("crosses");
+            ((1.0 - o.outside) * (p - a).norm(), o)
+        };
+        for (a, p) in [
+            // Entering at slants through one face, through a top face, and through and out.
+            (Vec3::new(-0.3, 0.4, 0.6), Vec3::new(0.2, 0.5, 0.7)),
+            (Vec3::new(-0.3, 0.4, 0.6), Vec3::new(0.05, 0.9, 0.7)),
+            (Vec3::new(0.3, 0.4, 1.3), Vec3::new(0.35, 0.5, 0.95)),
+            (Vec3::new(-0.3, 0.4, 0.6), Vec3::new(1.3, 0.5, 0.7)),
+        ] {
+            let (_, o) = overlap(a, p);
+            let h = 1e-6;
+            let (mut fd_grad, mut fd_moment) = (Vec3::zeros(), Vec3::zeros());
+            for k in 0..3 {
+                let mut e = Vec3::zeros();
+                e[k] = h;
+                // The segment moved by ∓e is the envelope moved by ±e; turned by ∓e about the
+                // origin, the envelope turned by ±e.
+                let shift = |s: f64| overlap(a - e * s, p - e * s).0;
+                fd_grad[k] = (shift(1.0) - shift(-1.0)) / (2.0 * h);
+                let turn = |s: f64| {
+                    let r = |x: Vec3| x - (e * s).cross(&x);
+                    overlap(r(a), r(p)).0
+                };
+                fd_moment[k] = (turn(1.0) - turn(-1.0)) / (2.0 * h);
+            }
+            assert!((o.grad - fd_grad).norm() < 1e-6, "{o:?} vs {fd_grad:?}");
+            assert!(
+                (o.moment - fd_moment).norm() < 1e-6,
+                "{o:?} vs {fd_moment:?}"
+            );
+        }
     }
 }

@@ -6,7 +6,7 @@
 
 use crate::dynamics::aba::at_rest;
 use crate::dynamics::crba::crba;
-use crate::dynamics::kinematics::{forward_kinematics, point_velocity};
+use crate::dynamics::kinematics::{forward_kinematics, momentum, point_velocity};
 use crate::dynamics::spatial::{Force, Vec3};
 use crate::dynamics::{Scratch, State};
 use crate::model::{JointMotion, JointType, Model};
@@ -186,7 +186,8 @@ impl Impulses {
     fn base_momentum(&mut self, model: &Model, state: &State, iv: usize) -> Vector6<f64> {
         crba(model, &state.q, &mut self.scratch);
         let m = &self.scratch.mass_matrix;
-        Vector6::from_fn(|r, _| m.row(iv + r).dot(&state.v.transpose()))
+        // Row by row, without forming vᵀ (a new vector each time: this runs every step now).
+        Vector6::from_fn(|r, _| m.row(iv + r).tr_dot(&state.v))
     }
 
     /// Stops are impulses internal to the articulated body and keep its momentum; putting a
@@ -213,6 +214,68 @@ impl Impulses {
                 state.v[iv + k] += dv[k];
             }
         }
+    }
+}
+
+/// A floating robot's momentum in the world frame, about the origin, with its mass and centre
+/// of mass (what [`Impulses::keep_momentum`] starts from).
+#[derive(Clone, Copy, Debug)]
+pub struct WorldMomentum {
+    pub h: Force,
+    pub mass: f64,
+    pub com: Vec3,
+}
+
+impl Impulses {
+    /// `None` for a robot without a floating root.
+    pub fn world_momentum(&mut self, model: &Model, state: &State) -> Option<WorldMomentum> {
+        free_root(model)?;
+        forward_kinematics(model, &state.q, &state.v, &mut self.scratch);
+        let (mut mass, mut moment) = (0.0, Vec3::zeros());
+        for (i, b) in model.bodies.iter().enumerate() {
+            mass += b.inertia.mass;
+            moment += self.scratch.pose_world[i].transform_point(&b.inertia.com) * b.inertia.mass;
+        }
+        Some(WorldMomentum {
+            h: momentum(model, &self.scratch),
+            mass,
+            com: moment / mass.max(1e-300),
+        })
+    }
+
+    /// After a step of `dt` from `before`, with the world wrench `wrench` (about the origin,
+    /// held over the step) and gravity on the robot: its base twist is corrected so that it
+    /// carries exactly the momentum they gave it (gravity's moment taken at the mean of the
+    /// centre of mass at the two ends, exact in free flight). Internal forces (joint torques,
+    /// limit stops, contacts between its own links) change nothing then, and a pair of bodies
+    /// pushing each other keeps their total: the integrator's own drift is taken out (RK4's
+    /// base twist, combined in the turning base frame, drifted 5e-9 relative in a thrown
+    /// chain's 0.6 s at 1 ms steps).
+    pub fn keep_momentum(
+        &mut self,
+        model: &Model,
+        state: &mut State,
+        before: &WorldMomentum,
+        wrench: &Force,
+        dt: f64,
+    ) {
+        let (Some(iv), Some(after)) = (free_root(model), self.world_momentum(model, state)) else {
+            return;
+        };
+        let weight = model.gravity * before.mass;
+        let mid = (before.com + after.com) * 0.5;
+        let expected =
+            before.h + Force::new(wrench.n + mid.cross(&weight), wrench.f + weight).scale(dt);
+        // In the base frame (the scratch holds this state's kinematics), [linear; angular] as
+        // the base's rows of M v.
+        let root = model
+            .bodies
+            .iter()
+            .position(|b| b.idx_v == iv)
+            .expect("root");
+        let hb = self.scratch.pose_world[root].inv_act_force(&expected);
+        let target = Vector6::new(hb.f.x, hb.f.y, hb.f.z, hb.n.x, hb.n.y, hb.n.z);
+        self.restore_momentum(model, state, iv, &target);
     }
 }
 

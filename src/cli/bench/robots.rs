@@ -61,8 +61,14 @@ pub struct DropRow {
     /// The deepest spring pressed in by the ground, m.
     pub ground_penetration_m: f64,
     pub max_penetration_m: f64,
+    /// Accepted steps, steps taken again at a smaller size, and steps accepted at the
+    /// smallest size although the energy still grew (the step-size rule's record).
     pub steps: u64,
+    pub rollbacks: u64,
+    pub forced: u64,
     pub cpu_s: f64,
+    /// Simulated time over the CPU time of the run (the build excluded).
+    pub realtime_factor: f64,
 }
 
 /// One robot's row.
@@ -282,6 +288,7 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
     row.lowest_com_m = f64::INFINITY;
     row.lowest_kernel_m = f64::INFINITY;
     observe(&mut row, &w);
+    let run_started = thread_cpu_s();
     while w.t < t - 1e-9 {
         if let Err(e) = w.step() {
             row.error = Some(e.to_string());
@@ -291,7 +298,11 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
         observe(&mut row, &w);
     }
     row.max_penetration_m = w.stats.max_penetration;
-    row.cpu_s = thread_cpu_s() - started;
+    row.rollbacks = w.stats.rollbacks;
+    row.forced = w.stats.forced;
+    let now = thread_cpu_s();
+    row.cpu_s = now - started;
+    row.realtime_factor = w.t / (now - run_started).max(1e-9);
     row
 }
 
@@ -366,14 +377,17 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
             );
             if let Some(d) = &r.drop {
                 println!(
-                    "{:<34} drop: lowest centre {:.1} mm, lowest kernel {:.1} mm, ground {:.1} mm in, deepest {:.1} mm, {} steps, {:.1} s CPU{}",
+                    "{:<34} drop: lowest centre {:.1} mm, lowest kernel {:.1} mm, ground {:.1} mm in, deepest {:.1} mm, {} steps ({} rollbacks, {} forced), {:.1} s CPU, real-time factor {:.2}{}",
                     "",
                     d.lowest_com_m * 1e3,
                     d.lowest_kernel_m * 1e3,
                     d.ground_penetration_m * 1e3,
                     d.max_penetration_m * 1e3,
                     d.steps,
+                    d.rollbacks,
+                    d.forced,
                     d.cpu_s,
+                    d.realtime_factor,
                     d.error.as_ref().map_or(String::new(), |e| format!(", stopped: {e}"))
                 );
             }

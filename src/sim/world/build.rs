@@ -85,6 +85,7 @@ impl World {
             welded: Vec::new(),
             boxes: Vec::new(),
             candidates: Vec::with_capacity(springs),
+            facets: Vec::new(),
             bounded: Vec::new(),
             shared,
             timers: None,
@@ -94,7 +95,7 @@ impl World {
             saved_obstacle_power: 0.0,
             saved_contacts: Vec::with_capacity(springs),
             saved_flesh_contacts: Vec::with_capacity(springs),
-            calm: 0,
+            hold: 0,
         };
         world.index_leaves();
         if !world.options.lod {
@@ -143,6 +144,13 @@ impl World {
         }
         self.candidates
             .reserve(springs.saturating_sub(self.candidates.len()));
+        // Room for every facet of the largest envelope along one spring.
+        let facets = (self.bodies.iter())
+            .flat_map(|b| b.shape.envelope.iter().map(Vec::len))
+            .max()
+            .unwrap_or(0);
+        self.facets
+            .reserve(facets.saturating_sub(self.facets.len()));
     }
 
     /// A robot spawned between steps, coated as a scene's body would be (its name must be

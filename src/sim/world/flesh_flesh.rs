@@ -2,6 +2,13 @@
 
 use super::*;
 
+/// The floor of |cos| in the overlap's slope (n / |cos| per facet crossed): only keeps a segment
+/// parallel to a facet finite. The overlap itself is not floored, so a floor that bites makes
+/// the push less than the overlap's gradient: energy from nowhere as a grazing segment goes in,
+/// at any step size. Measured on solo12 dropped for 0.6 s: with the obstacles' 0.25, 10 845
+/// forced steps of 27 900; 0.02, 485 of 2 763; 1e-3, 2 of 1 968.
+const SLOPE_COS_MIN: f64 = 1e-3;
+
 impl World {
     /// Whether two elements may touch (elements of one rigid body never; links joined by a
     /// joint as the body's `self_collision` says).
@@ -59,6 +66,7 @@ impl World {
         let to_2 = w2.inverse().compose(&w1);
         // Only P's springs that may reach e2's rest envelope: a box query in e1's link frame.
         let mut candidates = std::mem::take(&mut self.candidates);
+        let mut facets = std::mem::take(&mut self.facets);
         {
             let in_1 = self.bodies[b2].shape.rest_box[e2].transformed(&to_2.inverse());
             self.bodies[b1].shape.rest_springs[e1].overlapping(&in_1, &mut candidates);
@@ -96,13 +104,18 @@ impl World {
                     |v| el.rest_vertex(v),
                     &a_2,
                     &p_2,
-                    COS_MIN,
+                    SLOPE_COS_MIN,
+                    &mut facets,
                 )
-                .map(|o| (o.outside, o.bary, o.triangle, w2.rot * o.grad));
+                .map(|o| {
+                    let grad = w2.rot * o.grad;
+                    let moment = w2.rot * o.moment + w2.trans.cross(&grad);
+                    (o.outside, o.bary, o.triangle, grad, moment)
+                });
                 (hit, el.cylinders())
             };
             let (anchor, p) = (w1.transform_point(&anchor_l), w1.transform_point(&p_l));
-            let Some((f, bary, tri, grad)) = hit else {
+            let Some((f, bary, tri, grad, moment)) = hit else {
                 continue;
             };
             let k2 = self.bodies[b2].model.flesh.elements[e2].spring.stiffness;
@@ -163,9 +176,11 @@ impl World {
                 x_p: rest - new_len,
                 normal,
                 grad,
+                moment,
             });
         }
         self.candidates = candidates;
+        self.facets = facets;
     }
 
     /// The facet's sample corners A, B, C (element `e2` of body `b2`; `None` for its end

@@ -24,7 +24,6 @@ mod rollback;
 mod timers;
 
 pub use obstacles::{ObstacleEntry, ObstaclePath};
-use respond::*;
 use rollback::*;
 pub use timers::{thread_cpu_ns, Stage, Timers};
 
@@ -42,8 +41,13 @@ pub use build::{BodySettings, BuildError};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// Calm steps before a halved step is doubled again.
-const CALM_STEPS: u32 = 16;
+/// Accepted steps after a rollback before the step may double again (Hairer's rule: straight
+/// back up, it would be taken again where the growth jumps).
+const HOLD_AFTER_ROLLBACK: u32 = 4;
+/// The step doubles after one whose energy growth was below this share of what is allowed:
+/// the growth falls as dt² (measured: 1.6e-4 J at 125 µs, 3.9e-5 J at 62.5 µs, a quadruped's
+/// feet on the ground), so a doubled step is expected within it.
+const GROW_BELOW: f64 = 0.25;
 
 /// A force on a link over a time interval (world frame, at a link-frame point).
 #[derive(Clone, Debug)]
@@ -227,6 +231,9 @@ pub struct FleshContact {
     /// facets the segment crosses, outward normals): the push on P's body is k d along it, the
     /// gradient of ½ k d². Just n / cos when the segment only enters.
     pub grad: Vec3,
+    /// The same for the other element's turning, about the world origin (Σ crossing point ×
+    /// its term of `grad`): the push's moment, as if applied where the overlap changes.
+    pub moment: Vec3,
 }
 
 /// A contact of one cylinder with an obstacle, this step.
@@ -354,6 +361,8 @@ pub struct World {
     boxes: Vec<Aabb>,
     /// Scratch for the narrow phase's candidate springs (reserved: no allocation per step).
     candidates: Vec<u32>,
+    /// Scratch for the facets along one spring (flesh against flesh; reserved likewise).
+    facets: Vec<u32>,
     bounded: Vec<usize>,
     /// Power the moving obstacles put into the bodies at the last detection, W.
     obstacle_power: f64,
@@ -364,7 +373,8 @@ pub struct World {
     saved_obstacle_power: f64,
     saved_contacts: Vec<Contact>,
     saved_flesh_contacts: Vec<FleshContact>,
-    calm: u32,
+    /// Accepted steps to go before the step may double (after a rollback).
+    hold: u32,
     /// What bodies are built with (for [`World::add_body`]).
     shared: BodySettings,
     /// Per-stage CPU time, while asked for ([`World::time_stages`]).
@@ -460,7 +470,6 @@ impl World {
             self.timed(Stage::Refine, |w| w.refine());
         }
         self.timed(Stage::Rollback, |w| w.save());
-        let mut last_excess: Option<f64> = None;
         loop {
             // A `max_dt` that falls short of the step by rounding only (time landing on an
             // output time after sums of steps, or on an input's log time rounded to the ns)
@@ -484,11 +493,12 @@ impl World {
                     .chain(&b.now.state.flesh.length)
                     .all(|x| x.is_finite())
             });
-            let excess = if bad.is_none() && self.options.adaptive {
+            let check = if bad.is_none() && self.options.adaptive {
                 self.timed(Stage::Rollback, |w| w.energy_excess(dt))
             } else {
-                0.0
+                Excess::NONE
             };
+            let excess = check.excess;
             // A step that carried some element near something farther than half its flesh is
             // taken again at half size whatever the energy says: the contact test looks at where
             // the step ends, and a surface carried through a thin obstacle (or all the way
@@ -498,25 +508,27 @@ impl World {
                 && dt > self.options.dt_min * (1.0 + 1e-9)
                 && self.timed(Stage::Rollback, |w| w.may_tunnel())
             {
+                log::debug!("t={:.6} dt={dt:.3e} may tunnel: halved", self.t);
                 self.timed(Stage::Rollback, |w| w.restore());
                 self.stats.rollbacks += 1;
                 self.dt_now = (dt * 0.5).max(self.options.dt_min);
-                self.calm = 0;
+                self.hold = HOLD_AFTER_ROLLBACK;
                 continue;
             }
             let grew = excess > 0.0;
-            // Halving cures what the step size causes (the excess then falls like a power of
-            // dt); a growth that does not fall is a jump of the contact set, which no step
-            // size removes: accept it rather than halve down to dt_min for nothing.
-            let converging = last_excess.is_none_or(|e: f64| excess < 0.7 * e);
-            last_excess = Some(excess);
-            let can_halve =
-                self.options.adaptive && dt > self.options.dt_min * (1.0 + 1e-9) && converging;
+            // Halving cures what the step size causes; a growth left at the smallest step is
+            // accepted (counted as forced). The first version also accepted a growth that one
+            // halving did not cut by 30 % as a jump no step removes: most such growths were
+            // events inside the step (a segment sliding over an envelope's rim) that fell
+            // roughly like dt once the step no longer spanned them, and it forced 845 steps
+            // of 8 497 in a quadruped's drop (8 of 7 218 without it).
+            let can_halve = self.options.adaptive && dt > self.options.dt_min * (1.0 + 1e-9);
             if bad.is_none() && (!grew || !can_halve) {
                 if grew {
+                    log::debug!("t={:.6} dt={dt:.3e} forced (excess {excess:.3e})", self.t);
                     self.stats.forced += 1;
                 }
-                self.accept(dt);
+                self.accept(dt, check.ratio());
                 return Ok(dt);
             }
             if let Some(bi) = bad {
@@ -532,19 +544,21 @@ impl World {
             self.timed(Stage::Rollback, |w| w.restore());
             self.stats.rollbacks += 1;
             self.dt_now = (dt * 0.5).max(self.options.dt_min);
-            self.calm = 0;
+            self.hold = HOLD_AFTER_ROLLBACK;
         }
     }
 
-    fn accept(&mut self, dt: f64) {
+    /// A step of `dt` kept, its energy growth `ratio` times what was allowed: the next may
+    /// double if this one left room for it (and no rollback came just before).
+    fn accept(&mut self, dt: f64, ratio: f64) {
         let s = &mut self.stats;
         s.steps += 1;
         s.dt_min = s.dt_min.min(dt);
         s.dt_max = s.dt_max.max(dt);
-        self.calm += 1;
-        if self.calm >= CALM_STEPS && self.dt_now < self.options.dt {
+        if self.hold > 0 {
+            self.hold -= 1;
+        } else if ratio < GROW_BELOW && self.dt_now < self.options.dt {
             self.dt_now = (self.dt_now * 2.0).min(self.options.dt);
-            self.calm = 0;
         }
     }
 

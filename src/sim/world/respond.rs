@@ -18,12 +18,18 @@ pub(super) fn friction_force(mu: f64, push: f64, n: &Vec3, v_rel: &Vec3) -> Vec3
     -vt * (mu * push / (s * s + FRICTION_SPEED * FRICTION_SPEED).sqrt())
 }
 
-/// Add a world force at a world point to the external wrench of element `e`'s link (world
-/// coordinates, about the world origin).
-pub(super) fn apply_force(b: &mut Robot, e: usize, x: &Vec3, f: &Vec3) {
+/// Add a world wrench (about the world origin) to the external wrench of element `e`'s link.
+pub(super) fn apply_wrench(b: &mut Robot, e: usize, w: &Force) {
     let frame = &b.model.frames[b.model.flesh.elements[e].frame];
     let Some(bi) = frame.body else { return };
-    b.now.inputs.f_ext_world[bi] += Force::new(x.cross(f), *f);
+    b.now.inputs.f_ext_world[bi] += *w;
+}
+
+/// The same wrench, subtracted (the other side of a pair).
+pub(super) fn remove_wrench(b: &mut Robot, e: usize, w: &Force) {
+    let frame = &b.model.frames[b.model.flesh.elements[e].frame];
+    let Some(bi) = frame.body else { return };
+    b.now.inputs.f_ext_world[bi] -= *w;
 }
 
 /// Springs meeting a surface at a grazing angle are taken as if at this cosine: the normal
@@ -74,9 +80,20 @@ impl World {
             let Some(bi) = b.model.frames[e.frame].body else {
                 continue;
             };
-            let x = c.depth;
-            b.now.energy.contact += 0.5 * e.spring.stiffness * x * x;
             let axis = link_pose(b, c.element).rot * e.axes[c.cylinder];
+            let cos = -axis.dot(&c.normal);
+            // A spring meeting the surface at a grazing angle: its compression is taken as its
+            // rest point's depth over COS_MIN, pushed there (the gradient of that energy); else
+            // its own compression, pushed where it meets the surface. Either way the push is
+            // the gradient of the energy counted (with the push floored and the compression
+            // not, the energy grew as a grazing spring went in, at any step size: measured,
+            // 580 forced steps of 1 854 in a quadruped's drop).
+            let (x, at) = if cos >= COS_MIN {
+                (c.depth, c.point)
+            } else {
+                (c.depth * cos.max(0.0) / COS_MIN, c.point + axis * c.depth)
+            };
+            b.now.energy.contact += 0.5 * e.spring.stiffness * x * x;
             let path = &self.obstacles[c.obstacle].path;
             let v_obs = path.velocity(self.t);
             let v_rel = point_velocity(b, c.element, &c.point) - v_obs;
@@ -84,12 +101,14 @@ impl World {
                 e.spring.stiffness,
                 e.spring.damping,
                 x,
-                -axis.dot(&c.normal),
+                cos,
                 -v_rel.dot(&c.normal),
             );
             let mu = b.friction.max(path.friction);
-            let f = c.normal * push + friction_force(mu, push, &c.normal, &v_rel);
-            b.now.inputs.f_ext_world[bi] += Force::new(c.point.cross(&f), f);
+            let friction = friction_force(mu, push, &c.normal, &v_rel);
+            let f = c.normal * push + friction;
+            b.now.inputs.f_ext_world[bi] +=
+                Force::new(at.cross(&(c.normal * push)) + c.point.cross(&friction), f);
             c.force = f;
             self.obstacle_power += f.dot(&v_obs);
         }
@@ -120,10 +139,13 @@ impl World {
                 None => (0.0, fc.normal),
             };
             let mu = self.bodies[b1].friction.max(self.bodies[b2].friction);
-            let f = n * push + friction_force(mu, push, &n, &v_rel);
-            apply_force(&mut self.bodies[b1], e1, &fc.point, &f);
-            apply_force(&mut self.bodies[b2], e2, &fc.point, &(-f));
-            self.flesh_contacts[k].force = f;
+            let friction = friction_force(mu, push, &n, &v_rel);
+            // The push with the overlap's own moment (exactly the gradient of ½ k d² as the
+            // links move and turn); friction at Mc.
+            let wrench = Force::new(fc.moment * s + fc.point.cross(&friction), g * s + friction);
+            apply_wrench(&mut self.bodies[b1], e1, &wrench);
+            remove_wrench(&mut self.bodies[b2], e2, &wrench);
+            self.flesh_contacts[k].force = g * s + friction;
             // ½ k_s d², split between the two bodies as the overlap is.
             let u = 0.5 * kp * fc.x_p * fc.depth;
             self.bodies[b1].now.energy.contact += u * share;
@@ -171,6 +193,15 @@ impl World {
     pub fn integrate(&mut self, dt: f64) {
         let e = self.options.restitution;
         for b in &mut self.bodies {
+            // A floating body's momentum changes by the wrenches on it, exactly (not with the
+            // integrator's drift); body-frame wrenches turn with it over the step and are not
+            // counted, so with any the step is left as it is.
+            let inputs = &b.now.inputs;
+            let before = if inputs.f_ext.iter().all(|f| *f == Force::ZERO) {
+                b.scratch.impulses.world_momentum(&b.model, &b.now.state)
+            } else {
+                None
+            };
             b.stepper
                 .step(&b.model, &mut b.now.state, &b.now.inputs, dt);
             if b.joint_limits {
@@ -178,6 +209,17 @@ impl World {
                     b.scratch
                         .impulses
                         .joint_limits(&b.model, &mut b.now.state, e);
+            }
+            if let Some(before) = before {
+                let wrench = b
+                    .now
+                    .inputs
+                    .f_ext_world
+                    .iter()
+                    .fold(Force::ZERO, |a, f| a + *f);
+                b.scratch
+                    .impulses
+                    .keep_momentum(&b.model, &mut b.now.state, &before, &wrench, dt);
             }
         }
     }

@@ -18,11 +18,39 @@ pub(super) fn copy_inputs(dst: &mut Inputs, src: &Inputs) {
     dst.f_ext_world.copy_from_slice(&src.f_ext_world);
 }
 
+/// What the energy check found over a step: by how much the energy grew beyond what it may
+/// (> 0: too much), and what it may (J).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Excess {
+    pub excess: f64,
+    pub allowed: f64,
+}
+
+impl Excess {
+    /// No body was in contact: nothing to check.
+    pub const NONE: Excess = Excess {
+        excess: f64::NEG_INFINITY,
+        allowed: 0.0,
+    };
+
+    /// The growth in units of what is allowed (≤ 1: accepted; negative when damping took out
+    /// more than the step's error put in; −∞ with nothing in contact).
+    pub fn ratio(&self) -> f64 {
+        if self.allowed > 0.0 {
+            (self.excess + self.allowed) / self.allowed
+        } else if self.excess > 0.0 {
+            f64::INFINITY
+        } else {
+            f64::NEG_INFINITY
+        }
+    }
+}
+
 impl World {
     /// By how much the energy of the bodies in contact (at either end of the step) grew beyond
     /// the work done on them (joint torques, external forces, moving obstacles) plus the
     /// tolerance (> 0: too much).
-    pub(super) fn energy_excess(&self, dt: f64) -> f64 {
+    pub(super) fn energy_excess(&self, dt: f64) -> Excess {
         let (mut before, mut after, mut scale, mut work) = (0.0, 0.0, 1e-12, 0.0);
         let mut any = false;
         for b in &self.bodies {
@@ -65,19 +93,21 @@ impl World {
             }
         }
         if !any {
-            return 0.0;
+            return Excess::NONE;
         }
         work += 0.5 * (self.saved_obstacle_power + self.obstacle_power) * dt + self.lift_work;
-        let excess = after - before - work - self.options.energy_tolerance * scale;
+        let allowed = self.options.energy_tolerance * scale;
+        let excess = after - before - work - allowed;
         if excess > 0.0 {
             // Shown by the binary with SOFT_SKIN_DEBUG set.
             log::debug!(
-                "t={:.6} dt={dt:.3e} before={before:.9e} after={after:.9e} work={work:.3e} scale={scale:.3e} contacts={}",
+                "t={:.6} (from {:.6}) dt={dt:.3e} before={before:.9e} after={after:.9e} work={work:.3e} scale={scale:.3e} contacts={}",
                 self.t,
+                self.saved_t,
                 self.contacts.len() + self.flesh_contacts.len()
             );
         }
-        excess
+        Excess { excess, allowed }
     }
 
     /// Whether an element moved, over the step just taken, by more than half its thinnest
@@ -93,16 +123,28 @@ impl World {
             }
             let travel = b.travel(ei);
             let flesh = b.shape.shortest[ei] * (1.0 - self.options.kernel);
-            if !(travel > 0.5 * flesh) {
+            // In contact (at either end of the step) the flesh may be pressed most of the way to
+            // the kernel already: against what is thin (a bounded obstacle, another body) a
+            // quarter of it is what the bound leaves. (With the whole of it, a ball at 100 m/s
+            // crushed its flesh over a few steps and its kernel then went through a 1 mm wall in
+            // one, at the steps issue 15's growth on evidence takes: `stability --panel
+            // tunnel`.) A half-space cannot be passed through that way, and a robot standing on
+            // the ground is not slowed (30–40 % more steps in the drops, measured, when it was).
+            let touched = b.now.touched[ei] || b.saved.touched[ei];
+            let thin_only = if travel > 0.5 * flesh {
+                false
+            } else if touched && travel > 0.125 * flesh {
+                true
+            } else {
                 continue;
-            }
+            };
             let grown = Aabb {
                 min: self.boxes[k].min.add_scalar(-travel),
                 max: self.boxes[k].max.add_scalar(travel),
             };
             let near_obstacle = self.obstacles.iter().any(|ob| match ob.solid.aabb {
                 Some(bx) => bx.intersects(&grown),
-                None => !ob.solid.box_clear_of_plane(&grown),
+                None => !thin_only && !ob.solid.box_clear_of_plane(&grown),
             });
             let near_body =
                 (0..n).any(|j| self.leaves[j].0 != bi && self.boxes[j].intersects(&grown));
