@@ -38,7 +38,7 @@ impl TriangleSampler {
     }
 }
 
-/// Points over a whole triangle mesh (see [`TriangleSampler`]).
+/// Points over a whole triangle mesh (see `TriangleSampler`).
 pub fn sample_triangles(
     vertices: &[Vec3],
     triangles: &[[u32; 3]],

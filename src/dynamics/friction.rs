@@ -101,7 +101,7 @@ impl DryFriction {
         }
     }
 
-    /// After the step of `h` (whose velocities `state.v` felt [`add_torques`]): the joints
+    /// After the step of `h` (whose velocities `state.v` felt [`Self::add_torques`]): the joints
     /// that were at rest or would be reversed are solved with bounded impulses; `state.v`
     /// changes by `self.dv`, which the caller carries into the positions. Returns whether
     /// anything changed.

@@ -232,6 +232,17 @@ impl std::ops::Sub for Force {
     }
 }
 
+impl std::ops::Neg for Force {
+    type Output = Force;
+    #[inline]
+    fn neg(self) -> Force {
+        Force {
+            n: -self.n,
+            f: -self.f,
+        }
+    }
+}
+
 impl std::ops::AddAssign for Force {
     #[inline]
     fn add_assign(&mut self, o: Force) {

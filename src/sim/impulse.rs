@@ -129,7 +129,7 @@ impl Impulses {
         mut error: Option<(&mut DVector<f64>, &mut DVector<f64>)>,
     ) -> u64 {
         let mut stops = 0;
-        let root = free_root(model);
+        let root = free_root(model).map(|(_, iv)| iv);
         // A floating robot's momentum before a joint is put back on its limit (see below).
         let mut momentum_before: Option<Vector6<f64>> = None;
         for b in &model.bodies {
@@ -259,7 +259,8 @@ impl Impulses {
         wrench: &Force,
         dt: f64,
     ) {
-        let (Some(iv), Some(after)) = (free_root(model), self.world_momentum(model, state)) else {
+        let (Some((root, iv)), Some(after)) = (free_root(model), self.world_momentum(model, state))
+        else {
             return;
         };
         let weight = model.gravity * before.mass;
@@ -268,22 +269,17 @@ impl Impulses {
             before.h + Force::new(wrench.n + mid.cross(&weight), wrench.f + weight).scale(dt);
         // In the base frame (the scratch holds this state's kinematics), [linear; angular] as
         // the base's rows of M v.
-        let root = model
-            .bodies
-            .iter()
-            .position(|b| b.idx_v == iv)
-            .expect("root");
         let hb = self.scratch.pose_world[root].inv_act_force(&expected);
         let target = Vector6::new(hb.f.x, hb.f.y, hb.f.z, hb.n.x, hb.n.y, hb.n.z);
         self.restore_momentum(model, state, iv, &target);
     }
 }
 
-/// The velocity index of a model's floating root, if it has one.
-fn free_root(model: &Model) -> Option<usize> {
+/// A model's floating root, if it has one: its body index and velocity index.
+fn free_root(model: &Model) -> Option<(usize, usize)> {
     model
         .bodies
         .iter()
-        .find(|b| b.parent.is_none() && b.motion == JointMotion::Free)
-        .map(|b| b.idx_v)
+        .position(|b| b.parent.is_none() && b.motion == JointMotion::Free)
+        .map(|i| (i, model.bodies[i].idx_v))
 }

@@ -258,6 +258,7 @@ impl Robot {
                 impulses: Impulses::new(&model),
                 propagate: vec![0.0; elements.iter().map(|e| e.cylinders()).max().unwrap_or(0)],
                 start_pose: vec![Pose::IDENTITY; n_el],
+                momentum_at_start: None,
                 q_lift: nalgebra::DVector::zeros(model.nq),
                 dq_lift: nalgebra::DVector::zeros(model.nv),
                 resting: vec![false; n_el],

@@ -27,7 +27,7 @@ pub use obstacles::{ObstacleEntry, ObstaclePath};
 use rollback::*;
 pub use timers::{thread_cpu_ns, Stage, Timers};
 
-use super::impulse::Impulses;
+use super::impulse::{Impulses, WorldMomentum};
 use super::scene::{BodySpec, SceneError, SceneFile, SelfCollision};
 use crate::collision::{Aabb, BroadPhase, Envelope, Obstacle, SegmentTree};
 use crate::dynamics::kinematics::{self, energy, forward_kinematics, momentum};
@@ -134,6 +134,9 @@ struct BodyScratch {
     propagate: Vec<f64>,
     /// Per element, its link's world pose when the step began.
     start_pose: Vec<Pose>,
+    /// A floating body's momentum when the step began (`None`: fixed base, or a body-frame
+    /// wrench on it).
+    momentum_at_start: Option<WorldMomentum>,
     /// A configuration and a tangent (the kernels' position corrections).
     q_lift: nalgebra::DVector<f64>,
     dq_lift: nalgebra::DVector<f64>,

@@ -25,13 +25,6 @@ pub(super) fn apply_wrench(b: &mut Robot, e: usize, w: &Force) {
     b.now.inputs.f_ext_world[bi] += *w;
 }
 
-/// The same wrench, subtracted (the other side of a pair).
-pub(super) fn remove_wrench(b: &mut Robot, e: usize, w: &Force) {
-    let frame = &b.model.frames[b.model.flesh.elements[e].frame];
-    let Some(bi) = frame.body else { return };
-    b.now.inputs.f_ext_world[bi] -= *w;
-}
-
 /// Springs meeting a surface at a grazing angle are taken as if at this cosine: the normal
 /// stiffness of a spring at angle θ is k / cos²θ, which has no bound at grazing incidence.
 pub(super) const COS_MIN: f64 = 0.25;
@@ -144,7 +137,7 @@ impl World {
             // links move and turn); friction at Mc.
             let wrench = Force::new(fc.moment * s + fc.point.cross(&friction), g * s + friction);
             apply_wrench(&mut self.bodies[b1], e1, &wrench);
-            remove_wrench(&mut self.bodies[b2], e2, &wrench);
+            apply_wrench(&mut self.bodies[b2], e2, &(-wrench));
             self.flesh_contacts[k].force = g * s + friction;
             // ½ k_s d², split between the two bodies as the overlap is.
             let u = 0.5 * kp * fc.x_p * fc.depth;
@@ -189,19 +182,11 @@ impl World {
 
     /// Step 5, second half: ABA with the wrenches and commanded torques held over the step
     /// (gravity compensation and the hold at every stage); integrate;
-    /// stop joints at their limits.
+    /// stop joints at their limits; a floating body's momentum set to what the wrenches gave
+    /// it since the step's start (as `save` found it).
     pub fn integrate(&mut self, dt: f64) {
         let e = self.options.restitution;
         for b in &mut self.bodies {
-            // A floating body's momentum changes by the wrenches on it, exactly (not with the
-            // integrator's drift); body-frame wrenches turn with it over the step and are not
-            // counted, so with any the step is left as it is.
-            let inputs = &b.now.inputs;
-            let before = if inputs.f_ext.iter().all(|f| *f == Force::ZERO) {
-                b.scratch.impulses.world_momentum(&b.model, &b.now.state)
-            } else {
-                None
-            };
             b.stepper
                 .step(&b.model, &mut b.now.state, &b.now.inputs, dt);
             if b.joint_limits {
@@ -210,7 +195,10 @@ impl World {
                         .impulses
                         .joint_limits(&b.model, &mut b.now.state, e);
             }
-            if let Some(before) = before {
+            // A floating body's momentum changes by the wrenches on it, exactly (not with the
+            // integrator's drift), from what it was when the step began (found once by `save`,
+            // whichever try of the step this is).
+            if let Some(before) = b.scratch.momentum_at_start {
                 let wrench = b
                     .now
                     .inputs

@@ -155,9 +155,19 @@ impl World {
         false
     }
 
+    /// The step's start, for a rollback to come back to and for [`World::integrate`]'s
+    /// momentum.
     pub(super) fn save(&mut self) {
         for b in &mut self.bodies {
             b.saved.clone_from(&b.now);
+            // Body-frame wrenches turn with the body over the step and are not counted: with
+            // any, its momentum is left to the integrator.
+            let inputs = &b.now.inputs;
+            b.scratch.momentum_at_start = if inputs.f_ext.iter().all(|f| *f == Force::ZERO) {
+                b.scratch.impulses.world_momentum(&b.model, &b.now.state)
+            } else {
+                None
+            };
             for f in &mut b.forces {
                 f.at_step_start = f.at_start;
             }
