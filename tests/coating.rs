@@ -340,3 +340,85 @@ fn a_bad_srdf_names_its_line() {
         stderr(&o)
     );
 }
+
+/// A link the automatic resolution does not follow closely (a 16 × 10 × 30 cm box: 9 × 16
+/// samples leave its corners 6–10 mm off, p95) is coated again more finely until its skin meets
+/// the fidelity target (p95 ≤ 5 mm, mean ≤ 2 mm both ways, measured here by `coat --json` on its
+/// own 3000 samples per side), and the coating report says so; a coating file that sets the
+/// resolution is kept, target or not.
+#[test]
+fn a_link_the_automatic_resolution_misses_is_coated_more_finely() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = dir.path().join("slab.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="slab">
+  <link name="base"/>
+  <joint name="j" type="revolute"><parent link="base"/><child link="slab"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <link name="slab">
+    <inertial><mass value="2"/><origin xyz="0 0 0.15"/>
+      <inertia ixx="0.02" iyy="0.02" izz="0.005" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0 0 0.15"/><geometry><box size="0.16 0.1 0.3"/></geometry></collision>
+  </link>
+</robot>"#,
+    )
+    .unwrap();
+    let fixed = dir.path().join("fixed.toml");
+    std::fs::write(&fixed, "[links.slab]\nrings = 9\nsamples = 16\n").unwrap();
+    let coat_json = |extra: &[&str]| -> Value {
+        let mut args = vec!["coat", "--urdf", urdf.to_str().unwrap(), "--json"];
+        args.extend_from_slice(extra);
+        let o = soft_skin(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_str(&stdout(&o)).unwrap()
+    };
+    let slab = |j: &Value| -> Value {
+        j["links"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|l| l["name"] == "slab")
+            .unwrap()
+            .clone()
+    };
+    let worst = |l: &Value| -> (f64, f64) {
+        let f = &l["fidelity_mm"];
+        let side = |k: &str| {
+            (
+                f[k]["p95"].as_f64().unwrap(),
+                f[k]["mean"].as_f64().unwrap(),
+            )
+        };
+        let (a, b) = (side("skin_to_geometry"), side("geometry_to_skin"));
+        (a.0.max(b.0), a.1.max(b.1))
+    };
+
+    let auto = coat_json(&[]);
+    let l = slab(&auto);
+    let (p95, mean) = worst(&l);
+    let samples = l["cylinders"].as_u64().unwrap();
+    assert!(
+        p95 <= 5.0 && mean <= 2.0,
+        "refined: p95 {p95} mm, mean {mean} mm"
+    );
+    let line = auto["adjustments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|a| a.as_str())
+        .find(|a| a.contains("'slab'") && a.contains("coated at"))
+        .unwrap_or_else(|| panic!("no refinement reported: {}", auto["adjustments"]));
+    assert!(line.contains("instead of 9 × 16"), "{line}");
+
+    let kept = coat_json(&["--coating", fixed.to_str().unwrap()]);
+    let l = slab(&kept);
+    assert_eq!(l["cylinders"], 9 * 16);
+    assert!(samples > 9 * 16);
+    let (p95, _) = worst(&l);
+    assert!(
+        p95 > 5.0,
+        "the automatic resolution was expected to miss: p95 {p95} mm"
+    );
+    assert!(!kept["adjustments"].to_string().contains("coated at"));
+}

@@ -36,14 +36,17 @@ fn run_scene(scene: &Path, extra: &[&str]) -> (serde_json::Value, Table) {
     (summary(&s), Table::read(&c).unwrap())
 }
 
-/// With fixed steps, above what is measured (largest one-step rise 6.7e-5 relative, the rises
-/// summed 1.06e-3 J over 1.5 s, against 12.0 J lost to damping). They were 2.8e-5 and 3.9e-4 J
-/// before issue 15 gave flesh-on-flesh pushes the overlap's own moment: integration error of a
-/// stiffer contact, not energy from nowhere: each push is the exact gradient now (collision's
-/// `grad_and_moment_are_the_overlaps_derivatives`), and at 0.25 ms steps the rises sum to 8×
-/// less (1.3e-4 J from the CSV's energies, `simulate --scene` of this pile).
-const WORST_FIXED: f64 = 1e-4;
-const RISE_FIXED: f64 = 3e-3;
+/// With fixed steps, what the energy may gain: integration error of the contacts, which falls
+/// with the step at the integrator's order, not energy from nowhere (each push is the exact
+/// gradient of its energy: collision's `grad_and_moment_are_the_overlaps_derivatives`).
+/// Measured with the blocks coated at 6 × 36 (issue 14's refinement; their corners were 6–8 mm
+/// off at 6 × 18): largest one-step rise 3.6e-3 relative at 0.5 ms and 2.3e-4 at 0.25 ms (15.7×
+/// less), the rises summed 6.2e-2 J and 4.1e-3 J (15.3×) over 1.5 s, against 11 J lost to
+/// damping. At 6 × 18 they were 6.7e-5 and 1.06e-3 J at 0.5 ms.
+const WORST_FIXED: f64 = 1e-2;
+const RISE_FIXED: f64 = 0.15;
+/// The least the rises fall by when the step halves (RK4: 16; energy from nowhere: 1).
+const HALVING_GAIN: f64 = 8.0;
 
 /// Three damped coated blocks dropped onto the ground and onto each other, no torques.
 const PILE: &str = r#"dt = 0.0005
@@ -103,13 +106,13 @@ fn energy_never_increases_in_a_damped_collision_rich_run() {
     assert!(w.stats.forced <= 1, "{} forced steps", w.stats.forced);
 }
 
-/// The same pile with the adaptive step off (fixed 0.5 ms steps, no rollback to hide a rise):
-/// the contacts themselves are passive up to the integration error.
-#[test]
-fn the_contacts_are_passive_with_the_adaptive_step_off() {
-    let dir = tempfile::tempdir().unwrap();
-    let text = PILE.replace("energy_tolerance = 1e-10", "adaptive = false");
-    let scene = write_scene(dir.path(), "pile_fixed.scene.toml", &text);
+/// The pile with the adaptive step off at fixed step `dt`: (largest relative one-step rise,
+/// rises summed in J).
+fn fixed_step_pile(dir: &std::path::Path, dt: &str) -> (f64, f64) {
+    let text = PILE
+        .replace("energy_tolerance = 1e-10", "adaptive = false")
+        .replace("dt = 0.0005", &format!("dt = {dt}"));
+    let scene = write_scene(dir, &format!("pile_fixed_{dt}.scene.toml"), &text);
     let mut w = World::from_scene(&scene).unwrap();
     let mut e = w.totals().energy;
     let e_start = e;
@@ -123,20 +126,37 @@ fn the_contacts_are_passive_with_the_adaptive_step_off() {
         flesh = flesh.max(w.flesh_contacts.len());
     }
     println!(
-        "pile, fixed steps: {} steps, largest relative one-step rise {worst:.2e}, rises summed \
-         {rise:.2e} J, energy {e_start:.4} -> {e:.4} J, up to {flesh} flesh contacts",
+        "pile, fixed steps of {dt} s: {} steps, largest relative one-step rise {worst:.2e}, \
+         rises summed {rise:.2e} J, energy {e_start:.4} -> {e:.4} J, up to {flesh} flesh contacts",
         w.stats.steps
     );
     assert_eq!(w.stats.rollbacks, 0);
     assert!(flesh > 0, "the blocks never touched each other");
+    assert!(
+        e < e_start,
+        "a damped pile must lose energy: {e_start} -> {e}"
+    );
+    (worst, rise)
+}
+
+/// The same pile with the adaptive step off (fixed steps, no rollback to hide a rise): the
+/// contacts themselves are passive up to the integration error, which falls with the step.
+#[test]
+fn the_contacts_are_passive_with_the_adaptive_step_off() {
+    let dir = tempfile::tempdir().unwrap();
+    let (worst, rise) = fixed_step_pile(dir.path(), "0.0005");
+    let (worst_half, rise_half) = fixed_step_pile(dir.path(), "0.00025");
     assert!(
         worst < WORST_FIXED,
         "energy rose by {worst:.3e} in one step"
     );
     assert!(rise < RISE_FIXED, "rises summed {rise:.3e} J");
     assert!(
-        e < e_start,
-        "a damped pile must lose energy: {e_start} -> {e}"
+        worst / worst_half > HALVING_GAIN && rise / rise_half > HALVING_GAIN,
+        "halving the step cut the largest rise {:.1}× and their sum {:.1}×: not integration \
+         error",
+        worst / worst_half,
+        rise / rise_half
     );
 }
 

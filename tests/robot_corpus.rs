@@ -129,9 +129,24 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
         }
     }
     assert_eq!(checked, 68, "every robot but ur3");
+    // The skin follows the collision geometry (the robot's figures: p95 ≤ 5 mm and mean ≤ 2 mm
+    // both ways) on at least as many robots as measured: 44 of 68 (22 before links that miss
+    // were coated more finely, issue 14).
+    let follows = |f: &serde_json::Value| {
+        ["skin_to_geometry", "geometry_to_skin"].iter().all(|w| {
+            f[w]["p95"].as_f64().is_some_and(|x| x <= 5.0)
+                && f[w]["mean"].as_f64().is_some_and(|x| x <= 2.0)
+        })
+    };
+    let following = rows.iter().filter(|r| follows(&r["fidelity_mm"])).count();
+    if following < 44 {
+        problems.push(format!(
+            "the skin follows the geometry on {following} robots of 68, was 44"
+        ));
+    }
     println!(
         "example-robot-data 6.0.0: {passed} of 69 load, coat without rest intersections and run 2 s; \
-         {checked} skins checked closed by trimesh"
+         {checked} skins checked closed by trimesh; {following} meet the fidelity target"
     );
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
@@ -204,7 +219,7 @@ fn the_skin_follows_the_collision_geometry() {
 
 /// The floating-base robots of the set: legged, humanoid and flying (example-robot-data's
 /// loaders give these a free-flyer), 35 URDFs, 36 robots (`anymal.urdf` is ANYmal B and C). In
-/// two lists of about 300 s of CPU each (measured), one test each, so that the two run side by
+/// two lists of about 110 and 80 s of CPU each (measured), one test each, so that the two run side by
 /// side.
 const FLOATING_A: &[&str] = &[
     "anymal.urdf",
@@ -305,9 +320,9 @@ fn drop_robots(names: &[&str], twice: usize) {
         rows.len()
     );
     assert!(problems.is_empty(), "{}", problems.join("\n"));
-    // The step rule's cost, against a regression: measured 5.2 and 4.5 times the nominal 2 000
-    // steps per robot on average for the two halves (issue 15; 125–207 times before, and the
-    // goal is 1.5).
+    // The step rule's cost, against a regression: measured 5.3 and 2.7 times the nominal 2 000
+    // steps per robot on average for the two halves (5.2 and 4.5 before issue 14's per-link
+    // refinement; 125–207 times before issue 15, and the goal is 1.5).
     let per_robot = steps as f64 / rows.len() as f64 / 2000.0;
     assert!(
         per_robot < 8.0,

@@ -51,14 +51,112 @@ pub struct Fidelity {
 /// Samples per link and side (spread by area, one density for both sides of a link).
 const SAMPLES: f64 = 3000.0;
 
+/// One link's skin at rest and its geometry, sampled, in the link's frame.
+struct LinkSurfaces {
+    skin: MeshSurface,
+    on_geometry: Vec<Vec3>,
+    on_skin: Vec<Vec3>,
+}
+
+impl LinkSurfaces {
+    /// About `samples` points on each side (the skin's area sets one density for both); `None`
+    /// when the skin is not a mesh parry takes.
+    fn of(
+        e: &Element,
+        geometry: &Geometry,
+        res: SkinResolution,
+        samples: f64,
+        tess: &mut Tessellator,
+        skin: &mut crate::flesh::SkinMesh,
+    ) -> Option<LinkSurfaces> {
+        skin.clear();
+        tess.tessellate(
+            &Surface {
+                element: e,
+                lengths: &e.rest,
+            },
+            res,
+            skin,
+        );
+        let skin_surface = MeshSurface::new(&skin.vertices, &skin.triangles).ok()?;
+        let area: f64 = skin
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| skin.vertices[i as usize]);
+                0.5 * (b - a).cross(&(c - a)).norm()
+            })
+            .sum();
+        let density = samples / area.max(1e-12);
+        let mut on_geometry = geometry.union_surface_samples(density);
+        // A geometry far larger than its skin (an inertia box of placeholder values, parts
+        // the tube does not reach) gets about as many samples, not as many per m².
+        if on_geometry.len() as f64 > 2.0 * samples {
+            on_geometry =
+                geometry.union_surface_samples(density * samples / on_geometry.len() as f64);
+        }
+        let mut on_skin = Vec::new();
+        sample_triangles(&skin.vertices, &skin.triangles, density, &mut on_skin);
+        Some(LinkSurfaces {
+            skin: skin_surface,
+            on_geometry,
+            on_skin,
+        })
+    }
+
+    /// The distance of skin sample `p` to the geometry (the nearest geometry sample stands in
+    /// deep inside overlapping parts).
+    fn skin_to_geometry(&self, geometry: &Geometry, p: &Vec3) -> f64 {
+        geometry.distance_to_union_surface(p).unwrap_or_else(|| {
+            self.on_geometry
+                .iter()
+                .map(|g| (g - p).norm())
+                .fold(f64::INFINITY, f64::min)
+        })
+    }
+
+    /// Every sample's distance to the other surface: skin to geometry, geometry to skin.
+    fn distances(&self, geometry: &Geometry) -> (Vec<f64>, Vec<f64>) {
+        (
+            self.on_skin
+                .iter()
+                .map(|p| self.skin_to_geometry(geometry, p))
+                .collect(),
+            self.on_geometry
+                .iter()
+                .map(|p| self.skin.distance(p))
+                .collect(),
+        )
+    }
+}
+
+/// The fidelity of one element's skin at rest to `geometry` (its link's), on about `samples`
+/// points per side; `None` when its skin is not a mesh parry takes.
+pub(super) fn link_fidelity(e: &Element, geometry: &Geometry, samples: f64) -> Option<Fidelity> {
+    let (mut tess, mut skin) = Default::default();
+    let s = LinkSurfaces::of(
+        e,
+        geometry,
+        SkinResolution::default(),
+        samples,
+        &mut tess,
+        &mut skin,
+    )?;
+    let (mut sg, mut gs) = s.distances(geometry);
+    Some(Fidelity {
+        skin_to_geometry: Distances::of(&mut sg),
+        geometry_to_skin: Distances::of(&mut gs),
+    })
+}
+
 /// One coated link's two surfaces, placed at rest.
 struct Side {
     link: String,
     /// World to link frame (the rest pose's inverse).
     to_link: Pose,
     geometry: Geometry,
-    skin: MeshSurface,
-    /// Samples, world frame.
+    surfaces: LinkSurfaces,
+    /// The samples, world frame.
     on_geometry: Vec<Vec3>,
     on_skin: Vec<Vec3>,
     /// World boxes of the two surfaces.
@@ -72,10 +170,16 @@ impl Side {
             .distance_to_union_surface(&self.to_link.transform_point(p))
     }
     fn skin_distance(&self, p: &Vec3) -> f64 {
-        self.skin.distance(&self.to_link.transform_point(p))
+        self.surfaces
+            .skin
+            .distance(&self.to_link.transform_point(p))
     }
     fn skin_holds(&self, p: &Vec3) -> bool {
-        self.skin_box.contains(p) && self.skin.contains(&self.to_link.transform_point(p))
+        self.skin_box.contains(p)
+            && self
+                .surfaces
+                .skin
+                .contains(&self.to_link.transform_point(p))
     }
     fn geometry_holds(&self, p: &Vec3) -> bool {
         self.geometry_box.contains(p) && self.geometry.contains(&self.to_link.transform_point(p))
@@ -126,44 +230,20 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
         let Ok(surface) = link_surface(model, e.frame, &mut ignored) else {
             continue;
         };
-        skin.clear();
-        tess.tessellate(
-            &Surface {
-                element: e,
-                lengths: &e.rest,
-            },
-            res,
-            &mut skin,
-        );
-        let Ok(skin_surface) = MeshSurface::new(&skin.vertices, &skin.triangles) else {
+        let geometry = surface.geometry;
+        let Some(surfaces) = LinkSurfaces::of(e, &geometry, res, SAMPLES, &mut tess, &mut skin)
+        else {
             continue;
         };
-        let geometry = surface.geometry;
-        let area: f64 = skin
-            .triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| skin.vertices[i as usize]);
-                0.5 * (b - a).cross(&(c - a)).norm()
-            })
-            .sum();
-        let density = SAMPLES / area.max(1e-12);
         let pose = world[e.frame];
-        let on_geometry: Vec<Vec3> = geometry
-            .union_surface_samples(density)
-            .iter()
-            .map(|p| pose.transform_point(p))
-            .collect();
-        let mut on_skin = Vec::new();
-        sample_triangles(&skin.vertices, &skin.triangles, density, &mut on_skin);
-        for p in &mut on_skin {
-            *p = pose.transform_point(p);
-        }
+        let place =
+            |v: &[Vec3]| -> Vec<Vec3> { v.iter().map(|p| pose.transform_point(p)).collect() };
+        let (on_geometry, on_skin) = (place(&surfaces.on_geometry), place(&surfaces.on_skin));
         sides.push(Side {
             link: e.link.clone(),
             to_link: pose.inverse(),
             geometry,
-            skin: skin_surface,
+            surfaces,
             geometry_box: Aabb::of_points(&on_geometry),
             skin_box: Aabb::of_points(&on_skin),
             on_geometry,
@@ -173,16 +253,8 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
     let mut per_link = Vec::new();
     let (mut robot_sg, mut robot_gs) = (Vec::new(), Vec::new());
     for (i, side) in sides.iter().enumerate() {
-        let (mut sg, mut gs) = (Vec::new(), Vec::new());
-        for p in &side.on_skin {
-            // The nearest surface sample stands in deep inside overlapping parts.
-            let own = side.geometry_distance(p).unwrap_or_else(|| {
-                side.on_geometry
-                    .iter()
-                    .map(|g| (g - p).norm())
-                    .fold(f64::INFINITY, f64::min)
-            });
-            sg.push(own);
+        let (mut sg, mut gs) = side.surfaces.distances(&side.geometry);
+        for (p, &own) in side.on_skin.iter().zip(&sg) {
             if !hidden(&sides, i, p, Side::skin_holds) {
                 robot_sg.push(nearest(
                     &sides,
@@ -194,9 +266,7 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
                 ));
             }
         }
-        for p in &side.on_geometry {
-            let own = side.skin_distance(p);
-            gs.push(own);
+        for (p, &own) in side.on_geometry.iter().zip(&gs) {
             if !hidden(&sides, i, p, Side::geometry_holds) {
                 robot_gs.push(nearest(
                     &sides,

@@ -35,6 +35,9 @@ pub(super) struct Tube {
     pub(super) planes: Vec<(Vec3, f64)>,
     /// The coating file its settings came from (for messages).
     pub(super) coating_file: String,
+    /// Rings and samples per ring chosen by `refine_resolution`, in place of the automatic
+    /// ones (`None`: those).
+    pub(super) refined: Option<(usize, usize)>,
 }
 
 /// A unit vector orthogonal to `a`.
@@ -318,6 +321,7 @@ pub(super) fn plan_tube(
         thicken: s.thicken.map(Vec3::from).unwrap_or_else(Vec3::zeros),
         planes: Vec::new(),
         coating_file: String::new(),
+        refined: None,
         mass,
         load: if model.floating_base() {
             // The rigid body's mass: a sole or a sensor frame welded to a foot is the foot.
@@ -340,6 +344,9 @@ impl Tube {
     /// `SPACING` of the tube's length and of its widest girth, within the bounds below (a
     /// fingertip gets the fewest, a forearm more; see docs/flesh.md for the fidelity this buys).
     pub(super) fn resolution(&self) -> (usize, usize) {
+        if let Some(r) = self.refined {
+            return r;
+        }
         let girth = std::f64::consts::PI * (self.reach - 1e-3);
         let rings = ((self.t_max - self.t_min) / SPACING).ceil() as usize + 1;
         let samples = 2 * ((girth / SPACING / 2.0).ceil() as usize);
