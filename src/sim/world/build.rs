@@ -483,6 +483,14 @@ impl BodyShape {
                         .map_err(|m| (e.link.clone(), m.to_string()))
                 })
                 .collect::<Result<Vec<_>, _>>()?,
+            rest_vertices: els
+                .iter()
+                .map(|e| {
+                    (0..e.cylinders() as u32 + 2)
+                        .map(|v| e.rest_vertex(v))
+                        .collect()
+                })
+                .collect(),
             rest_springs: els
                 .iter()
                 .map(|e| {

@@ -98,10 +98,11 @@ impl World {
                 if !seg.intersects(&body.shape.rest_box[e2]) {
                     continue;
                 }
+                let rest_v = &body.shape.rest_vertices[e2];
                 let hit = crate::collision::segment_inside(
                     &body.shape.rest_envelope[e2],
                     &body.shape.envelope[e2],
-                    |v| el.rest_vertex(v),
+                    |v| rest_v[v as usize],
                     &a_2,
                     &p_2,
                     SLOPE_COS_MIN,
@@ -150,8 +151,8 @@ impl World {
             // The facet's unit normal, turned towards P's body (its sign does not matter to
             // the corners' move below: `need` and `denom` both change sign with it).
             let normal = {
-                let el = &self.bodies[b2].model.flesh.elements[e2];
-                let [a, b, c] = tri.map(|v| w2.transform_point(&el.rest_vertex(v)));
+                let rest_v = &self.bodies[b2].shape.rest_vertices[e2];
+                let [a, b, c] = tri.map(|v| w2.transform_point(&rest_v[v as usize]));
                 let n = (b - a)
                     .cross(&(c - a))
                     .try_normalize(1e-300)
@@ -203,13 +204,13 @@ impl World {
         let mc = *mc;
         let w = link_pose(&self.bodies[b2], e2);
         let mut rates = [0.0; 3];
+        // Mc's speed against the corners' anchor (the same for all three).
+        let el = &self.bodies[b2].model.flesh.elements[e2];
+        let relative = point_velocity(&self.bodies[b1], e1, &mc)
+            - point_velocity(&self.bodies[b2], e2, &w.transform_point(&el.anchor));
         for j in 0..3 {
             if let Some(cj) = corners[j] {
-                let el = &self.bodies[b2].model.flesh.elements[e2];
-                let a_w = w.transform_point(&el.anchor);
-                rates[j] = (point_velocity(&self.bodies[b1], e1, &mc)
-                    - point_velocity(&self.bodies[b2], e2, &a_w))
-                .dot(&(w.rot * el.axes[cj]));
+                rates[j] = relative.dot(&(w.rot * el.axes[cj]));
             }
         }
         let body = &mut self.bodies[b2];

@@ -201,6 +201,9 @@ pub(super) struct BodyShape {
     /// The rest envelope with its BVH: the narrow phase finds the facet a spring crosses in
     /// O(log facets).
     pub(super) rest_envelope: Vec<Envelope>,
+    /// The rest envelope's vertices (sample points, then the two end points): the narrow phase
+    /// reads them for every facet it tests.
+    pub(super) rest_vertices: Vec<Vec<Vec3>>,
     /// The springs at rest in a BVH, and the box of the rest envelope: the springs of one
     /// element that may cross another's envelope are found by box query.
     pub(super) rest_springs: Vec<SegmentTree>,
