@@ -251,6 +251,9 @@ const TARGET_P95_MM: f64 = 5.0;
 const TARGET_MEAN_MM: f64 = 2.0;
 /// Samples per side of the check (`link_fidelity`; the reported figures take 3000).
 const CHECK_SAMPLES: f64 = 1000.0;
+/// A refinement that does not meet the target is kept only if it cuts the shortfall to this
+/// share or less (doubling the cylinders for a few per cent would cost the step for nothing).
+const MIN_GAIN: f64 = 0.75;
 /// The most rings and samples per ring a refined link gets.
 const MAX_REFINED_RINGS: usize = 4 * MAX_RINGS;
 const MAX_REFINED_SAMPLES: usize = 4 * MAX_SAMPLES;
@@ -266,8 +269,8 @@ fn shortfall(f: &Fidelity) -> f64 {
 /// Each link at the automatic resolution (and springs: none of stiffness, damping, mass set)
 /// whose skin misses the fidelity target is coated again
 /// with twice the rings, twice the samples per ring, or both, the first that meets it (else the
-/// best, while it gains at least a tenth), up to `MAX_REFINED_*`: resolution goes where the
-/// shape needs it, not to every link. Returns one adjustment line per refined link.
+/// nearest, if it gains `MIN_GAIN`), and again, up to `MAX_REFINED_*`: resolution goes where
+/// the shape needs it, not to every link. Returns one adjustment line per refined link.
 fn refine_resolution(
     tubes: &mut [Tube],
     elements: &mut [Element],
@@ -313,7 +316,7 @@ fn refine_resolution(
                         shortfall(&trials[a].2).total_cmp(&shortfall(&trials[b].2))
                     })
                 });
-            let Some(i) = pick.filter(|&i| shortfall(&trials[i].2) < 0.75 * score) else {
+            let Some(i) = pick.filter(|&i| shortfall(&trials[i].2) < MIN_GAIN * score) else {
                 break;
             };
             let (res, e, f) = trials.swap_remove(i);
