@@ -212,15 +212,6 @@ impl Element {
         self.envelope_vertex(v, &self.rest)
     }
 
-    /// The envelope at rest (link frame), for the narrow phase.
-    pub fn rest_envelope(
-        &self,
-    ) -> Result<crate::collision::Envelope, crate::collision::ShapeError> {
-        let n = self.cylinders() as u32 + 2;
-        let v: Vec<Vec3> = (0..n).map(|i| self.rest_vertex(i)).collect();
-        crate::collision::Envelope::new(&v, &self.envelope_triangles())
-    }
-
     /// Envelope vertex `v` (see [`Self::envelope_triangles`]) for lengths `len`.
     #[inline]
     fn envelope_vertex(&self, v: u32, len: &[f64]) -> Vec3 {

@@ -155,10 +155,12 @@ struct Side {
     /// World to link frame (the rest pose's inverse).
     to_link: Pose,
     geometry: Geometry,
-    surfaces: LinkSurfaces,
-    /// The samples, world frame.
+    skin: MeshSurface,
+    /// The samples, world frame, and each one's distance to its own link's other surface.
     on_geometry: Vec<Vec3>,
     on_skin: Vec<Vec3>,
+    skin_to_own: Vec<f64>,
+    geometry_to_own: Vec<f64>,
     /// World boxes of the two surfaces.
     geometry_box: Aabb,
     skin_box: Aabb,
@@ -170,16 +172,10 @@ impl Side {
             .distance_to_union_surface(&self.to_link.transform_point(p))
     }
     fn skin_distance(&self, p: &Vec3) -> f64 {
-        self.surfaces
-            .skin
-            .distance(&self.to_link.transform_point(p))
+        self.skin.distance(&self.to_link.transform_point(p))
     }
     fn skin_holds(&self, p: &Vec3) -> bool {
-        self.skin_box.contains(p)
-            && self
-                .surfaces
-                .skin
-                .contains(&self.to_link.transform_point(p))
+        self.skin_box.contains(p) && self.skin.contains(&self.to_link.transform_point(p))
     }
     fn geometry_holds(&self, p: &Vec3) -> bool {
         self.geometry_box.contains(p) && self.geometry.contains(&self.to_link.transform_point(p))
@@ -235,6 +231,7 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
         else {
             continue;
         };
+        let (skin_to_own, geometry_to_own) = surfaces.distances(&geometry);
         let pose = world[e.frame];
         let place =
             |v: &[Vec3]| -> Vec<Vec3> { v.iter().map(|p| pose.transform_point(p)).collect() };
@@ -243,7 +240,9 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
             link: e.link.clone(),
             to_link: pose.inverse(),
             geometry,
-            surfaces,
+            skin: surfaces.skin,
+            skin_to_own,
+            geometry_to_own,
             geometry_box: Aabb::of_points(&on_geometry),
             skin_box: Aabb::of_points(&on_skin),
             on_geometry,
@@ -253,8 +252,7 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
     let mut per_link = Vec::new();
     let (mut robot_sg, mut robot_gs) = (Vec::new(), Vec::new());
     for (i, side) in sides.iter().enumerate() {
-        let (mut sg, mut gs) = side.surfaces.distances(&side.geometry);
-        for (p, &own) in side.on_skin.iter().zip(&sg) {
+        for (p, &own) in side.on_skin.iter().zip(&side.skin_to_own) {
             if !hidden(&sides, i, p, Side::skin_holds) {
                 robot_sg.push(nearest(
                     &sides,
@@ -266,7 +264,7 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
                 ));
             }
         }
-        for (p, &own) in side.on_geometry.iter().zip(&gs) {
+        for (p, &own) in side.on_geometry.iter().zip(&side.geometry_to_own) {
             if !hidden(&sides, i, p, Side::geometry_holds) {
                 robot_gs.push(nearest(
                     &sides,
@@ -278,11 +276,13 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
                 ));
             }
         }
+    }
+    for mut side in sides {
         per_link.push((
-            side.link.clone(),
+            side.link,
             Fidelity {
-                skin_to_geometry: Distances::of(&mut sg),
-                geometry_to_skin: Distances::of(&mut gs),
+                skin_to_geometry: Distances::of(&mut side.skin_to_own),
+                geometry_to_skin: Distances::of(&mut side.geometry_to_own),
             },
         ));
     }

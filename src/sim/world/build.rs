@@ -474,39 +474,33 @@ impl BodyShape {
                 Aabb::of_points(&pts)
             })
             .collect();
+        // The rest envelope's vertices, once: its BVH, its box and the narrow phase read them.
+        let rest_vertices: Vec<Vec<Vec3>> = els
+            .iter()
+            .map(|e| {
+                (0..e.cylinders() as u32 + 2)
+                    .map(|v| e.rest_vertex(v))
+                    .collect()
+            })
+            .collect();
         Ok(BodyShape {
             envelope: els.iter().map(|e| e.envelope_triangles()).collect(),
             rest_envelope: els
                 .iter()
-                .map(|e| {
-                    e.rest_envelope()
+                .zip(&rest_vertices)
+                .map(|(e, v)| {
+                    Envelope::new(v, &e.envelope_triangles())
                         .map_err(|m| (e.link.clone(), m.to_string()))
                 })
                 .collect::<Result<Vec<_>, _>>()?,
-            rest_vertices: els
-                .iter()
-                .map(|e| {
-                    (0..e.cylinders() as u32 + 2)
-                        .map(|v| e.rest_vertex(v))
-                        .collect()
-                })
-                .collect(),
             rest_springs: els
                 .iter()
                 .map(|e| {
                     SegmentTree::new((0..e.cylinders()).map(|i| (e.anchor, e.point(i, e.rest[i]))))
                 })
                 .collect(),
-            rest_box: els
-                .iter()
-                .map(|e| {
-                    Aabb::of_points(
-                        &(0..e.cylinders() as u32 + 2)
-                            .map(|v| e.rest_vertex(v))
-                            .collect::<Vec<_>>(),
-                    )
-                })
-                .collect(),
+            rest_box: rest_vertices.iter().map(|v| Aabb::of_points(v)).collect(),
+            rest_vertices,
             reach: local_box
                 .iter()
                 .map(|b| b.min.abs().sup(&b.max.abs()).norm())
