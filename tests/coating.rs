@@ -422,3 +422,121 @@ fn a_link_the_automatic_resolution_misses_is_coated_more_finely() {
     );
     assert!(!kept["adjustments"].to_string().contains("coated at"));
 }
+
+/// A link whose parts lie apart (a foot's four contact spheres, 3 cm across at the corners of a
+/// 20 × 10 cm sole, as Unitree G1's ankle links have) is coated with one tube per group of
+/// parts, not one tube spanning the empty space between them: its skin meets the fidelity
+/// target (one tube missed it by 77 mm p95 on G1) and stands on the spheres, the report counts
+/// four pieces and says why, and the written skin has four closed shells for the link.
+#[test]
+fn a_link_of_parts_apart_gets_one_tube_per_group_of_parts() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = dir.path().join("foot.urdf");
+    let spheres: String = [(0.1, 0.05), (0.1, -0.05), (-0.1, 0.05), (-0.1, -0.05)]
+        .iter()
+        .map(|(x, y)| {
+            format!(
+                "<collision><origin xyz=\"{x} {y} -0.3\"/><geometry><sphere radius=\"0.015\"/>\
+                 </geometry></collision>"
+            )
+        })
+        .collect();
+    std::fs::write(
+        &urdf,
+        format!(
+            r#"<robot name="foot">
+  <link name="base"/>
+  <joint name="ankle" type="revolute"><parent link="base"/><child link="foot"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <link name="foot">
+    <inertial><mass value="0.6"/><origin xyz="0 0 -0.29"/>
+      <inertia ixx="0.001" iyy="0.002" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial>
+    {spheres}
+  </link>
+</robot>"#
+        ),
+    )
+    .unwrap();
+    let obj = dir.path().join("foot.obj");
+    let o = soft_skin(&[
+        "coat",
+        "--urdf",
+        urdf.to_str().unwrap(),
+        "--json",
+        "--mesh",
+        obj.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let foot = j["links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["name"] == "foot")
+        .unwrap();
+    assert_eq!(foot["pieces"], 4, "{foot}");
+    for way in ["skin_to_geometry", "geometry_to_skin"] {
+        let d = &foot["fidelity_mm"][way];
+        assert!(
+            d["p95"].as_f64().unwrap() <= 5.0 && d["mean"].as_f64().unwrap() <= 2.0,
+            "{way}: {d}"
+        );
+    }
+    assert!(
+        j["adjustments"]
+            .to_string()
+            .contains("'foot': its parts lie apart"),
+        "{}",
+        j["adjustments"]
+    );
+    // The skin file: one closed shell per piece, each around one sphere (its box 2-4 cm).
+    let text = std::fs::read_to_string(&obj).unwrap();
+    let mut v: Vec<[f64; 3]> = Vec::new();
+    let mut f: Vec<[usize; 3]> = Vec::new();
+    for l in text.lines() {
+        let w: Vec<&str> = l.split_whitespace().collect();
+        match w.first() {
+            Some(&"v") => v.push([1, 2, 3].map(|k| w[k].parse().unwrap())),
+            Some(&"f") => f.push([1, 2, 3].map(|k| {
+                w[k].split('/').next().unwrap().parse::<usize>().unwrap() - 1
+            })),
+            _ => {}
+        }
+    }
+    let mut root: Vec<usize> = (0..v.len()).collect();
+    fn find(r: &mut [usize], mut a: usize) -> usize {
+        while r[a] != a {
+            r[a] = r[r[a]];
+            a = r[a];
+        }
+        a
+    }
+    for t in &f {
+        for k in 1..3 {
+            let (a, b) = (find(&mut root, t[0]), find(&mut root, t[k]));
+            root[a.max(b)] = a.min(b);
+        }
+    }
+    let mut shells: std::collections::BTreeMap<usize, Vec<[usize; 3]>> = Default::default();
+    for t in &f {
+        shells.entry(find(&mut root, t[0])).or_default().push(*t);
+    }
+    assert_eq!(shells.len(), 4, "{} shells", shells.len());
+    for tris in shells.values() {
+        let mut edges: std::collections::BTreeMap<(usize, usize), usize> = Default::default();
+        for t in tris {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
+        }
+        assert!(edges.values().all(|&n| n == 2), "a shell is not closed");
+        for axis in 0..3 {
+            let xs = tris.iter().flatten().map(|&i| v[i][axis]);
+            let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                (lo.min(x), hi.max(x))
+            });
+            assert!(hi - lo > 0.02 && hi - lo < 0.04, "shell extent {}", hi - lo);
+        }
+    }
+}

@@ -118,7 +118,8 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
             passed += 1;
         }
     }
-    // Every skin shell closed, manifold, outward (trimesh), one per coated link.
+    // Every skin shell closed, manifold, outward (trimesh), one per coated link (per group of
+    // parts where a link has several tubes: `pieces`).
     let closed = skin_check(&["--closed-only".as_ref(), skins.path().as_os_str()]);
     let mut checked = 0;
     for l in closed.lines() {

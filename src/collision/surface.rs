@@ -4,7 +4,7 @@
 use super::{to_parry, Geometry, PVec};
 use crate::dynamics::spatial::Vec3;
 use parry3d_f64::query::{PointQuery, Ray, RayCast};
-use parry3d_f64::shape::TriMesh;
+use parry3d_f64::shape::{SharedShape, TriMesh};
 
 /// Points spread over triangles in proportion to their area, `density` per m², at the R2
 /// low-discrepancy sequence's barycentric coordinates: deterministic, without a generator. The
@@ -140,19 +140,7 @@ impl Geometry {
         let mut out = Vec::new();
         let mut part = Vec::new();
         for (k, (pose, shape)) in self.shapes.iter().enumerate() {
-            let (v, t): (Vec<PVec>, Vec<[u32; 3]>) = if let Some(s) = shape.as_ball() {
-                s.to_trimesh(48, 24)
-            } else if let Some(s) = shape.as_cuboid() {
-                s.to_trimesh()
-            } else if let Some(s) = shape.as_capsule() {
-                s.to_trimesh(48, 24)
-            } else if let Some(s) = shape.as_cylinder() {
-                s.to_trimesh(48)
-            } else if let Some(s) = shape.as_cone() {
-                s.to_trimesh(48)
-            } else if let Some(s) = shape.as_trimesh() {
-                (s.vertices().to_vec(), s.indices().to_vec())
-            } else {
+            let Some((v, t)) = local_mesh(shape) else {
                 continue;
             };
             let v: Vec<Vec3> = v.iter().map(|p| Vec3::new(p.x, p.y, p.z)).collect();
@@ -236,6 +224,26 @@ impl Geometry {
             !(0..self.shapes.len()).any(|j| j != k && self.part_contains(j, x + out))
         })
     }
+}
+
+/// A part's surface as triangles in its own frame (primitives tessellated finely); `None` for
+/// unbounded shapes.
+pub(super) fn local_mesh(shape: &SharedShape) -> Option<(Vec<PVec>, Vec<[u32; 3]>)> {
+    Some(if let Some(s) = shape.as_ball() {
+        s.to_trimesh(48, 24)
+    } else if let Some(s) = shape.as_cuboid() {
+        s.to_trimesh()
+    } else if let Some(s) = shape.as_capsule() {
+        s.to_trimesh(48, 24)
+    } else if let Some(s) = shape.as_cylinder() {
+        s.to_trimesh(48)
+    } else if let Some(s) = shape.as_cone() {
+        s.to_trimesh(48)
+    } else if let Some(s) = shape.as_trimesh() {
+        (s.vertices().to_vec(), s.indices().to_vec())
+    } else {
+        return None;
+    })
 }
 
 /// Whether `p` is inside a closed triangle mesh: the parity of the crossings along each of three

@@ -1,6 +1,7 @@
 """Independent check of a coated robot's skin (soft_skin coat --mesh OUT.obj --json):
 
-- every shell (one per coated link, split by the file's own vertex indices) is a closed,
+- every shell (one per coated link, or per group of parts of a link coated with several tubes:
+  `pieces` in the JSON; split by the file's own vertex indices) is a closed,
   consistently wound 2-manifold of positive volume (trimesh);
 - the two-sided distance between the skin and the URDF's collision geometry, placed by
   Pinocchio at the zero configuration, skin → geometry and geometry → skin, mean / p95 / max in
@@ -143,12 +144,18 @@ def stats(d):
     }
 
 
+def shell_names(coat):
+    """The link of each shell, in file order: a link coated with several tubes (its groups of
+    parts, `pieces`) has that many shells, one after another."""
+    return [l["name"] for l in coat["links"] if l["coated"] for _ in range(max(l.get("pieces", 1), 1))]
+
+
 def closed_only(directory):
     import pathlib
 
     for obj in sorted(pathlib.Path(directory).glob("*.obj")):
         coat = json.load(open(obj.with_suffix(".json")))
-        coated = [l["name"] for l in coat["links"] if l["coated"]]
+        coated = shell_names(coat)
         shell_list = shells(trimesh.load(obj, force="mesh", process=False))
         bad = [
             name
@@ -179,50 +186,67 @@ def main():
             parts.setdefault(link, []).append(part)
 
     coat = json.load(open(coat_json))
+    names = shell_names(coat)
     coated = [l["name"] for l in coat["links"] if l["coated"]]
     skin = trimesh.load(obj, force="mesh", process=False)
     shell_list = shells(skin)
-    out = {"shells": len(shell_list), "coated": len(coated), "not_closed": [], "links": {}}
-    rng = np.random.default_rng(1)
-    sides = []
-    for name, shell in zip(coated, shell_list):
+    out = {"shells": len(shell_list), "coated": len(names), "not_closed": [], "links": {}}
+    # Each link's shells (several for a link coated with one tube per group of parts).
+    by_link = {}
+    for name, shell in zip(names, shell_list):
         closed = bool(shell.is_watertight and shell.is_winding_consistent and shell.volume > 0)
         if not closed:
             out["not_closed"].append(name)
-        if name not in parts:
+        by_link.setdefault(name, []).append(shell)
+    rng = np.random.default_rng(1)
+    sides = []
+    for name in coated:
+        if name not in parts or name not in by_link:
             continue  # coated from its inertia: no URDF geometry to compare with
+        pieces = by_link[name]
+        # One skin: its pieces together; a sample of one piece inside another is not on it.
+        shell = trimesh.util.concatenate(pieces) if len(pieces) > 1 else pieces[0]
         ps = parts[name]
         density = SAMPLES / shell.area
         g_pts = np.concatenate(
             [outer_samples(ps, i, max(int(round(p.mesh.area * density)), 1), rng) for i, p in enumerate(ps)]
         )
-        s_pts, _ = trimesh.sample.sample_surface(shell, SAMPLES, seed=rng)
-        sides.append((name, shell, ps, trimesh.util.concatenate([p.mesh for p in ps]), g_pts, s_pts))
+        s_pts = []
+        for k, piece in enumerate(pieces):
+            pts, _ = trimesh.sample.sample_surface(piece, max(int(round(piece.area * density)), 1), seed=rng)
+            keep = np.ones(len(pts), dtype=bool)
+            for j, other in enumerate(pieces):
+                if j != k:
+                    keep &= ~holds(other, pts)
+            s_pts.append(pts[keep])
+        s_pts = np.concatenate(s_pts)
+        sides.append((name, pieces, ps, trimesh.util.concatenate([p.mesh for p in ps]), g_pts, s_pts))
     # The robot: distances to the nearest of all links' surfaces, the other links' through a
     # k-d tree of dense samples of their surfaces (an upper bound within the samples' spacing,
     # about 1 mm); samples another link's skin (or part) holds are not on the outer surface.
     dense = 1.0e6  # samples per m²
     trees_g, trees_s = [], []
-    for name, shell, ps, union, _, _ in sides:
+    for name, pieces, ps, union, _, _ in sides:
         pg = np.concatenate([trimesh.sample.sample_surface(p.mesh, max(int(p.mesh.area * dense), 10), seed=rng)[0] for p in ps])
-        psk = trimesh.sample.sample_surface(shell, max(int(shell.area * dense), 10), seed=rng)[0]
+        psk = np.concatenate([trimesh.sample.sample_surface(sh, max(int(sh.area * dense), 10), seed=rng)[0] for sh in pieces])
         trees_g.append(cKDTree(pg))
         trees_s.append(cKDTree(psk))
     all_sg, all_gs = [], []
-    for i, (name, shell, ps, union, g_pts, s_pts) in enumerate(sides):
+    for i, (name, pieces, ps, union, g_pts, s_pts) in enumerate(sides):
         _, sg, _ = trimesh.proximity.closest_point(union, s_pts)
-        _, gs, _ = trimesh.proximity.closest_point(shell, g_pts)
+        gs = np.min([trimesh.proximity.closest_point(sh, g_pts)[1] for sh in pieces], axis=0)
         out["links"][name] = {"skin_to_geometry": stats(sg), "geometry_to_skin": stats(gs)}
         s_hidden = np.zeros(len(s_pts), dtype=bool)
         g_hidden = np.zeros(len(g_pts), dtype=bool)
         rsg, rgs = sg.copy(), gs.copy()
-        for j, (_, oshell, ops, _, _, _) in enumerate(sides):
+        for j, (_, opieces, ops, _, _, _) in enumerate(sides):
             if j == i:
                 continue
-            lo, hi = oshell.bounds
-            near = np.all((s_pts >= lo) & (s_pts <= hi), axis=1)
-            if near.any():
-                s_hidden[near] |= holds(oshell, s_pts[near])
+            for oshell in opieces:
+                lo, hi = oshell.bounds
+                near = np.all((s_pts >= lo) & (s_pts <= hi), axis=1)
+                if near.any():
+                    s_hidden[near] |= holds(oshell, s_pts[near])
             for p in ops:
                 lo, hi = p.mesh.bounds
                 near = np.all((g_pts >= lo) & (g_pts <= hi), axis=1)

@@ -51,42 +51,50 @@ pub struct Fidelity {
 /// Samples per link and side (spread by area, one density for both sides of a link).
 const SAMPLES: f64 = 3000.0;
 
-/// One link's skin at rest and its geometry, sampled, in the link's frame.
+/// One link's skin at rest (one surface per element: a link cut into pieces has several) and its
+/// geometry, sampled, in the link's frame.
 struct LinkSurfaces {
-    skin: MeshSurface,
+    skins: Vec<MeshSurface>,
     on_geometry: Vec<Vec3>,
     on_skin: Vec<Vec3>,
 }
 
 impl LinkSurfaces {
-    /// About `samples` points on each side (the skin's area sets one density for both); `None`
-    /// when the skin is not a mesh parry takes.
+    /// About `samples` points on each side (the skin's area sets one density for both; a skin
+    /// sample inside another piece's skin is not on the link's outer surface and is left out);
+    /// `None` when a skin is not a mesh parry takes.
     fn of(
-        e: &Element,
+        elements: &[&Element],
         geometry: &Geometry,
         res: SkinResolution,
         samples: f64,
         tess: &mut Tessellator,
         skin: &mut crate::flesh::SkinMesh,
     ) -> Option<LinkSurfaces> {
-        skin.clear();
-        tess.tessellate(
-            &Surface {
-                element: e,
-                lengths: &e.rest,
-            },
-            res,
-            skin,
-        );
-        let skin_surface = MeshSurface::new(&skin.vertices, &skin.triangles).ok()?;
-        let area: f64 = skin
-            .triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| skin.vertices[i as usize]);
-                0.5 * (b - a).cross(&(c - a)).norm()
-            })
-            .sum();
+        let mut skins = Vec::with_capacity(elements.len());
+        let mut meshes = Vec::with_capacity(elements.len());
+        let mut area = 0.0;
+        for e in elements {
+            skin.clear();
+            tess.tessellate(
+                &Surface {
+                    element: e,
+                    lengths: &e.rest,
+                },
+                res,
+                skin,
+            );
+            skins.push(MeshSurface::new(&skin.vertices, &skin.triangles).ok()?);
+            area += skin
+                .triangles
+                .iter()
+                .map(|t| {
+                    let [a, b, c] = t.map(|i| skin.vertices[i as usize]);
+                    0.5 * (b - a).cross(&(c - a)).norm()
+                })
+                .sum::<f64>();
+            meshes.push(skin.clone());
+        }
         let density = samples / area.max(1e-12);
         let mut on_geometry = geometry.union_surface_samples(density);
         // A geometry far larger than its skin (an inertia box of placeholder values, parts
@@ -96,9 +104,19 @@ impl LinkSurfaces {
                 geometry.union_surface_samples(density * samples / on_geometry.len() as f64);
         }
         let mut on_skin = Vec::new();
-        sample_triangles(&skin.vertices, &skin.triangles, density, &mut on_skin);
+        let mut piece = Vec::new();
+        for (k, m) in meshes.iter().enumerate() {
+            piece.clear();
+            sample_triangles(&m.vertices, &m.triangles, density, &mut piece);
+            on_skin.extend(piece.iter().filter(|p| {
+                !skins
+                    .iter()
+                    .enumerate()
+                    .any(|(j, s)| j != k && s.contains(p))
+            }));
+        }
         Some(LinkSurfaces {
-            skin: skin_surface,
+            skins,
             on_geometry,
             on_skin,
         })
@@ -115,7 +133,8 @@ impl LinkSurfaces {
         })
     }
 
-    /// Every sample's distance to the other surface: skin to geometry, geometry to skin.
+    /// Every sample's distance to the other surface: skin to geometry, geometry to skin (the
+    /// nearest piece's).
     fn distances(&self, geometry: &Geometry) -> (Vec<f64>, Vec<f64>) {
         (
             self.on_skin
@@ -124,18 +143,30 @@ impl LinkSurfaces {
                 .collect(),
             self.on_geometry
                 .iter()
-                .map(|p| self.skin.distance(p))
+                .map(|p| skins_distance(&self.skins, p))
                 .collect(),
         )
     }
 }
 
-/// The fidelity of one element's skin at rest to `geometry` (its link's), on about `samples`
-/// points per side; `None` when its skin is not a mesh parry takes.
-pub(super) fn link_fidelity(e: &Element, geometry: &Geometry, samples: f64) -> Option<Fidelity> {
+/// The distance from `p` to the nearest of a link's skins.
+fn skins_distance(skins: &[MeshSurface], p: &Vec3) -> f64 {
+    skins
+        .iter()
+        .map(|s| s.distance(p))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The fidelity of one link's skin at rest (its elements') to `geometry` (its link's), on
+/// about `samples` points per side; `None` when a skin is not a mesh parry takes.
+pub(super) fn link_fidelity(
+    elements: &[&Element],
+    geometry: &Geometry,
+    samples: f64,
+) -> Option<Fidelity> {
     let (mut tess, mut skin) = Default::default();
     let s = LinkSurfaces::of(
-        e,
+        elements,
         geometry,
         SkinResolution::default(),
         samples,
@@ -155,7 +186,7 @@ struct Side {
     /// World to link frame (the rest pose's inverse).
     to_link: Pose,
     geometry: Geometry,
-    skin: MeshSurface,
+    skins: Vec<MeshSurface>,
     /// The samples, world frame, and each one's distance to its own link's other surface.
     on_geometry: Vec<Vec3>,
     on_skin: Vec<Vec3>,
@@ -172,10 +203,13 @@ impl Side {
             .distance_to_union_surface(&self.to_link.transform_point(p))
     }
     fn skin_distance(&self, p: &Vec3) -> f64 {
-        self.skin.distance(&self.to_link.transform_point(p))
+        skins_distance(&self.skins, &self.to_link.transform_point(p))
     }
     fn skin_holds(&self, p: &Vec3) -> bool {
-        self.skin_box.contains(p) && self.skin.contains(&self.to_link.transform_point(p))
+        self.skin_box.contains(p) && {
+            let q = self.to_link.transform_point(p);
+            self.skins.iter().any(|s| s.contains(&q))
+        }
     }
     fn geometry_holds(&self, p: &Vec3) -> bool {
         self.geometry_box.contains(p) && self.geometry.contains(&self.to_link.transform_point(p))
@@ -212,22 +246,32 @@ fn nearest(
 }
 
 /// The fidelity of every coated link of `model` (its flesh coated), by link name in element
-/// order, and the robot's (the union's outer surfaces, see the module's doc).
+/// order (a link cut into pieces once, its pieces' skins together), and the robot's (the union's outer surfaces, see the module's doc).
 pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>, Fidelity) {
     let world = rest_frame_poses(model);
     let mut tess = Tessellator::default();
     let mut skin = crate::flesh::SkinMesh::default();
     let mut sides: Vec<Side> = Vec::new();
+    // Each link's elements (its pieces, adjacent in element order), the fine flesh left out.
+    let mut links: Vec<Vec<&Element>> = Vec::new();
     for e in &model.flesh.elements {
         if matches!(e.variant, Variant::Fine(_)) {
             continue;
         }
+        match links.last_mut() {
+            Some(l) if l[0].frame == e.frame => l.push(e),
+            _ => links.push(vec![e]),
+        }
+    }
+    for elements in &links {
+        let e = elements[0];
         let mut ignored = Vec::new();
         let Ok(surface) = link_surface(model, e.frame, &mut ignored) else {
             continue;
         };
         let geometry = surface.geometry;
-        let Some(surfaces) = LinkSurfaces::of(e, &geometry, res, SAMPLES, &mut tess, &mut skin)
+        let Some(surfaces) =
+            LinkSurfaces::of(elements, &geometry, res, SAMPLES, &mut tess, &mut skin)
         else {
             continue;
         };
@@ -240,7 +284,7 @@ pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>,
             link: e.link.clone(),
             to_link: pose.inverse(),
             geometry,
-            skin: surfaces.skin,
+            skins: surfaces.skins,
             skin_to_own,
             geometry_to_own,
             geometry_box: Aabb::of_points(&on_geometry),

@@ -1,5 +1,6 @@
 //! Automatic coating of a URDF skeleton (paper §3): one deformable element per link with mass
-//! or collision geometry.
+//! or collision geometry (several, one per convex piece, where one tube cannot follow its
+//! shape: `refine`).
 //!
 //! For each link a tube of `rings × samples` sample points is swept around its main axis:
 //! the line from its joint to the joint of the child that continues its chain (the branching
@@ -28,10 +29,11 @@ use std::path::{Path, PathBuf};
 mod crossings;
 mod fidelity;
 mod file;
+mod refine;
 mod tube;
 
 pub use crossings::{rest_crossings, Crossing};
-use fidelity::link_fidelity;
+use refine::fit_misfits;
 pub use fidelity::{fidelity, Distances, Fidelity};
 pub use file::{CoatError, CoatingFile, LinkSettings, Propagation};
 use tube::*;
@@ -43,8 +45,11 @@ pub struct LinkReport {
     pub coated: bool,
     /// "primitive", "mesh", "inertia" or "none".
     pub source: String,
+    /// Of its (first) tube.
     pub rings: usize,
     pub samples_per_ring: usize,
+    /// Its elements: 1, or the convex pieces it was cut into (see `refine`); 0 if not coated.
+    pub pieces: usize,
     pub cylinders: usize,
     pub triangles: usize,
     /// Volume enclosed by the envelope at rest.
@@ -98,7 +103,7 @@ pub fn coat(
         .iter()
         .map(|t| build_element(t))
         .collect::<Result<_, _>>()?;
-    let refinements = refine_resolution(&mut tubes, &mut elements)?;
+    let refinements = fit_misfits(&mut tubes, &mut elements)?;
     let unsplit: Vec<f64> = elements.iter().map(|e| e.volume(&e.rest)).collect();
     let separation = split_overlaps(model, &world, pairs, &mut tubes, &mut elements)?;
     let kept = |e: usize| 100.0 * elements[e].volume(&elements[e].rest) / unsplit[e].max(1e-300);
@@ -157,12 +162,16 @@ pub fn coat(
         }
         let tris = 2 * e.samples * e.rings;
         triangles += tris;
+        // A link cut into pieces: the first piece's resolution, the sums of the rest.
         if let Some(r) = reports.iter_mut().find(|r| r.name == e.link) {
-            r.rings = e.rings;
-            r.samples_per_ring = e.samples;
-            r.cylinders = e.cylinders();
-            r.triangles = tris;
-            r.volume_m3 = e.volume(&e.rest);
+            if r.pieces == 0 {
+                r.rings = e.rings;
+                r.samples_per_ring = e.samples;
+            }
+            r.pieces += 1;
+            r.cylinders += e.cylinders();
+            r.triangles += tris;
+            r.volume_m3 += e.volume(&e.rest);
         }
     }
     let flesh = Flesh {
@@ -220,6 +229,7 @@ fn plan_tubes(
                 source: "none".into(),
                 rings: 0,
                 samples_per_ring: 0,
+                pieces: 0,
                 cylinders: 0,
                 triangles: 0,
                 volume_m3: 0.0,
@@ -235,6 +245,7 @@ fn plan_tubes(
             source: tube.source.name().into(),
             rings: 0,
             samples_per_ring: 0,
+            pieces: 0,
             cylinders: 0,
             triangles: 0,
             volume_m3: 0.0,
@@ -243,104 +254,6 @@ fn plan_tubes(
         tubes.push(tube);
     }
     Ok((tubes, reports))
-}
-
-/// What the automatic resolution aims at, per link and both ways (skin to geometry, geometry to
-/// skin), mm: the 95th percentile and the mean of the distance.
-const TARGET_P95_MM: f64 = 5.0;
-const TARGET_MEAN_MM: f64 = 2.0;
-/// Samples per side of the check (`link_fidelity`; the reported figures take 3000).
-const CHECK_SAMPLES: f64 = 1000.0;
-/// A refinement that does not meet the target is kept only if it cuts the shortfall to this
-/// share or less (doubling the cylinders for a few per cent would cost the step for nothing).
-const MIN_GAIN: f64 = 0.75;
-/// The most rings and samples per ring a refined link gets.
-const MAX_REFINED_RINGS: usize = 4 * MAX_RINGS;
-const MAX_REFINED_SAMPLES: usize = 4 * MAX_SAMPLES;
-
-/// How far a fidelity is from the target: its worst figure over the target's (≤ 1: met).
-fn shortfall(f: &Fidelity) -> f64 {
-    [f.skin_to_geometry, f.geometry_to_skin]
-        .iter()
-        .map(|d| (d.p95 / TARGET_P95_MM).max(d.mean / TARGET_MEAN_MM))
-        .fold(0.0, f64::max)
-}
-
-/// Each link at the automatic resolution (and springs: none of stiffness, damping, mass set)
-/// whose skin misses the fidelity target is coated again
-/// with twice the rings, twice the samples per ring, or both, the first that meets it (else the
-/// nearest, if it gains `MIN_GAIN`), and again, up to `MAX_REFINED_*`: resolution goes where
-/// the shape needs it, not to every link. Returns one adjustment line per refined link.
-fn refine_resolution(
-    tubes: &mut [Tube],
-    elements: &mut [Element],
-) -> Result<Vec<String>, CoatError> {
-    let mut lines = Vec::new();
-    for t in 0..tubes.len() {
-        // Per-cylinder settings belong to the resolution they were chosen at: more cylinders
-        // at a set stiffness would be a stiffer material (and a set mass a heavier flesh).
-        let s = &tubes[t].settings;
-        if s.rings.is_some()
-            || s.samples.is_some()
-            || s.stiffness.is_some()
-            || s.damping.is_some()
-            || s.mass.is_some()
-        {
-            continue;
-        }
-        let Some(f0) = link_fidelity(&elements[t], &tubes[t].geometry, CHECK_SAMPLES) else {
-            continue;
-        };
-        let (mut best, mut score) = (f0, shortfall(&f0));
-        let start = (elements[t].rings, elements[t].samples);
-        while score > 1.0 {
-            let (r, k) = (elements[t].rings, elements[t].samples);
-            let mut trials: Vec<((usize, usize), Element, Fidelity)> = Vec::new();
-            for res in [(2 * r, k), (r, 2 * k), (2 * r, 2 * k)] {
-                if res.0 > MAX_REFINED_RINGS || res.1 > MAX_REFINED_SAMPLES {
-                    continue;
-                }
-                tubes[t].refined = Some(res);
-                let e = build_element(&tubes[t])?;
-                if let Some(f) = link_fidelity(&e, &tubes[t].geometry, CHECK_SAMPLES) {
-                    trials.push((res, e, f));
-                }
-            }
-            tubes[t].refined = Some((r, k)).filter(|&rk| rk != start);
-            // The cheapest that meets the target; else the one nearest it.
-            let pick = trials
-                .iter()
-                .position(|x| shortfall(&x.2) <= 1.0)
-                .or_else(|| {
-                    (0..trials.len()).min_by(|&a, &b| {
-                        shortfall(&trials[a].2).total_cmp(&shortfall(&trials[b].2))
-                    })
-                });
-            let Some(i) = pick.filter(|&i| shortfall(&trials[i].2) < MIN_GAIN * score) else {
-                break;
-            };
-            let (res, e, f) = trials.swap_remove(i);
-            tubes[t].refined = Some(res);
-            elements[t] = e;
-            (best, score) = (f, shortfall(&f));
-        }
-        if tubes[t].refined.is_some() {
-            let (r, k) = (elements[t].rings, elements[t].samples);
-            lines.push(format!(
-                "link '{}': coated at {r} × {k} instead of {} × {}, its skin's distance to its \
-                 geometry p95 {:.1} / {:.1} mm (skin → geometry / back) instead of {:.1} / {:.1} \
-                 (the target: {TARGET_P95_MM} mm, mean {TARGET_MEAN_MM} mm)",
-                tubes[t].link,
-                start.0,
-                start.1,
-                best.skin_to_geometry.p95,
-                best.geometry_to_skin.p95,
-                f0.skin_to_geometry.p95,
-                f0.geometry_to_skin.p95,
-            ));
-        }
-    }
-    Ok(lines)
 }
 
 /// A plane that leaves each of two overlapping elements at least this share of its volume

@@ -2,6 +2,7 @@
 //! into a flesh element (`build_element`).
 
 use super::*;
+use crate::collision::sample_triangles;
 use crate::dynamics::spatial::RigidInertia;
 
 /// A link's tube before it becomes an element: where it is and how to sample it.
@@ -260,29 +261,9 @@ pub(super) fn plan_tube(
         {
             (Vec3::zeros(), d.normalize())
         }
-        _ => {
-            // Principal axis of the geometry's points.
-            let mut cov = Mat3::zeros();
-            for p in &points {
-                let d = p - centroid;
-                cov += d * d.transpose();
-            }
-            let eig = cov.symmetric_eigen();
-            let k = eig.eigenvalues.imax();
-            (
-                centroid,
-                eig.eigenvectors.column(k).into_owned().normalize(),
-            )
-        }
+        _ => (centroid, principal_axis(&points, &centroid)),
     };
-    let (mut t_min, mut t_max) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut reach: f64 = 0.0;
-    for p in &points {
-        let t = (p - origin).dot(&axis);
-        t_min = t_min.min(t);
-        t_max = t_max.max(t);
-        reach = reach.max(((p - origin) - axis * t).norm());
-    }
+    let (t_min, t_max, reach) = extent(&points, &origin, &axis);
     if !(t_max - t_min > 1e-6) {
         return Err(link_err("its geometry has no extent along any axis".into()));
     }
@@ -339,7 +320,77 @@ pub(super) fn plan_tube(
     })
 }
 
+/// The principal axis of `points` about `centroid` (their covariance's largest eigenvector).
+fn principal_axis(points: &[Vec3], centroid: &Vec3) -> Vec3 {
+    let mut cov = Mat3::zeros();
+    for p in points {
+        let d = p - centroid;
+        cov += d * d.transpose();
+    }
+    let eig = cov.symmetric_eigen();
+    let k = eig.eigenvalues.imax();
+    eig.eigenvectors.column(k).into_owned().normalize()
+}
+
+/// The extent of `points` along the line `origin + t·axis` (`t_min`, `t_max`) and the farthest
+/// any lies from it.
+fn extent(points: &[Vec3], origin: &Vec3, axis: &Vec3) -> (f64, f64, f64) {
+    let (mut t_min, mut t_max) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut reach: f64 = 0.0;
+    for p in points {
+        let t = (p - origin).dot(axis);
+        t_min = t_min.min(t);
+        t_max = t_max.max(t);
+        reach = reach.max(((p - origin) - axis * t).norm());
+    }
+    (t_min, t_max, reach)
+}
+
+/// Surface samples taken on a group of parts to fit its tube.
+const PIECE_SAMPLES: f64 = 2000.0;
+
 impl Tube {
+    /// The tube of one group of this link's parts (`group`, link frame; see
+    /// `Geometry::groups`) that carries `share` of the link's flesh: along the group's principal
+    /// axis, ray-cast onto its parts alone, its springs anchored at their centroid. `None` for a
+    /// group with no extent.
+    pub(super) fn part_group(&self, group: Geometry, share: f64) -> Option<Tube> {
+        let (v, t) = group.triangles();
+        let area: f64 = t
+            .iter()
+            .map(|tri| {
+                let [a, b, c] = tri.map(|i| v[i as usize]);
+                0.5 * (b - a).cross(&(c - a)).norm()
+            })
+            .sum();
+        let mut points = Vec::new();
+        sample_triangles(&v, &t, PIECE_SAMPLES / area.max(1e-12), &mut points);
+        points.extend_from_slice(&v);
+        let centroid = points.iter().sum::<Vec3>() / points.len().max(1) as f64;
+        let axis = principal_axis(&points, &centroid);
+        let (t_min, t_max, reach) = extent(&points, &centroid, &axis);
+        if !(t_max - t_min > 1e-6) || !centroid.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        let u = orthogonal(&axis);
+        Some(Tube {
+            geometry: group,
+            geometry_volume: self.geometry_volume * share,
+            origin: centroid,
+            axis,
+            u,
+            w: axis.cross(&u),
+            t_min,
+            t_max,
+            reach: 2.0 * reach + 1e-3,
+            mass: self.mass * share,
+            com_outside: None,
+            anchor: centroid,
+            refined: None,
+            ..self.clone()
+        })
+    }
+
     /// Rings and samples per ring where the coating file sets none: one sample every
     /// `SPACING` of the tube's length and of its widest girth, within the bounds below (a
     /// fingertip gets the fewest, a forearm more; see docs/flesh.md for the fidelity this buys).
