@@ -174,6 +174,7 @@ fn bad_ranges_and_unwritable_outputs_are_clear_errors() {
         (vec!["--method", "leapfrog"], "unknown flesh integrator"),
         (vec!["--duration", "0"], "--duration"),
         (vec!["--kernel", "1"], "--kernel"),
+        (vec!["--panel", "tunnel", "--tunnel-targets", "moon"], "'moon' is not a target"),
         (vec!["--panel", "ball"], "unknown map"),
         (vec!["--joint-method", "leapfrog"], "--joint-method"),
         (vec!["--joint-damping", "0:1:3"], "not positive"),
@@ -281,6 +282,8 @@ fn a_ball_with_a_kernel_never_passes_through_a_wall_or_the_ground() {
         "1,10,100",
         "--wall",
         "0.001,0.01",
+        "--tunnel-targets",
+        "walls,ground",
         "--dt",
         "1e-5,1e-3,1e-2",
         "--kernel",
@@ -325,4 +328,87 @@ fn a_ball_with_a_kernel_never_passes_through_a_wall_or_the_ground() {
     // 2 kernels × 3 targets × 3 speeds × 3 steps.
     assert_eq!(with_kernel, 54);
     println!("no kernel: {through} of 27 throws pass through");
+}
+
+/// Body against body: the ball thrown at a coated plate fixed to the world (a body, not an
+/// obstacle) at 31.6 and 100 m/s, 1 to 10 ms steps, is held by a kernel at the scene default
+/// (0.25) and at 0.5, 1 and 10 mm thick. Before the kernel impulse took a side welded to the
+/// world as immovable (it skipped the pair), the 10 mm plate let the ball through at 100 m/s
+/// and 10 ms steps with either kernel.
+#[test]
+fn a_ball_with_a_kernel_never_passes_through_a_fixed_plate() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map");
+    let o = soft_skin(&[
+        "stability",
+        "--panel",
+        "tunnel",
+        "--tunnel-speed",
+        "31.6,100",
+        "--wall",
+        "0.001,0.01",
+        "--tunnel-targets",
+        "plates",
+        "--dt",
+        "1e-3,3.16e-3,1e-2",
+        "--kernel",
+        "0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    println!("{}", stdout(&o));
+    let csv = std::fs::read_to_string(out.join("stability_tunnel.csv")).unwrap();
+    let mut with_kernel = 0;
+    for l in csv.lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        assert!(f[1].starts_with("plate "), "{l}");
+        if f[0] != "0" {
+            with_kernel += 1;
+            assert_eq!(f[5], "held", "{l}");
+        }
+    }
+    // 2 kernels × 2 plates × 2 speeds × 3 steps.
+    assert_eq!(with_kernel, 24);
+}
+
+/// Body against an equal body: the ball thrown at a second coated ball at rest at 100 m/s and
+/// 0.32 ms steps is held by a kernel at the scene default and at 0.5 (the thrown ball ends on
+/// the near side of the other's centre) and goes through without one. With a kernel impulse
+/// only for a spring crushed to its kernel, it went through at the default kernel.
+#[test]
+fn a_ball_with_a_kernel_never_passes_through_an_equal_ball() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map");
+    let o = soft_skin(&[
+        "stability",
+        "--panel",
+        "tunnel",
+        "--tunnel-speed",
+        "100",
+        "--tunnel-targets",
+        "ball",
+        "--dt",
+        "3.1622776601683794e-4",
+        "--kernel",
+        "0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("stability_tunnel.csv")).unwrap();
+    let fates: Vec<(String, String)> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].to_string(), f[5].to_string())
+        })
+        .collect();
+    assert_eq!(
+        fates,
+        [("0", "passed through"), ("0.25", "held"), ("0.5", "held")]
+            .map(|(k, f)| (k.to_string(), f.to_string()))
+            .to_vec()
+    );
 }

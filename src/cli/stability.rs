@@ -65,11 +65,16 @@ pub struct StabilityArgs {
     /// Impact speeds of the tunnelling panel, m/s: MIN:MAX:COUNT or a list.
     #[arg(long, default_value = "1:100:5")]
     pub tunnel_speed: String,
-    /// Wall thicknesses of the tunnelling panel, m (the ground plane is always one target).
+    /// Wall thicknesses of the tunnelling panel, m (also the plates' thicknesses).
     #[arg(long, default_value = "0.001,0.004,0.01")]
     pub wall: String,
+    /// What the tunnelling panel's ball is thrown at: walls (box obstacles, `--wall` thick),
+    /// ground (the plane), plates (coated bodies fixed to the world, `--wall` thick), ball (a
+    /// second coated ball at rest, free).
+    #[arg(long, value_delimiter = ',', default_value = "walls,ground,plates,ball")]
+    pub tunnel_targets: Vec<String>,
     /// Which maps: block (flesh stiffness × step × speed), joints (joint damping × step),
-    /// tunnel (a ball thrown at walls and the ground: impact speed × step).
+    /// tunnel (a ball thrown at walls, the ground, plates and a ball: impact speed × step).
     #[arg(long, value_delimiter = ',', default_value = "block,joints,tunnel")]
     pub panel: Vec<String>,
     /// Where stability.csv, stability.svg and stability.png go (made if missing), and

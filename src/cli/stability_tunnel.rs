@@ -1,11 +1,12 @@
 //! `soft_skin stability`'s tunnelling panel: where a fast body passes through what it hits. A
 //! coated 1 kg ball (radius 5 cm) is thrown, in zero gravity, from 5 cm away at a box wall
-//! (1 m × 1 m, `--wall` thick) or at the ground plane; over a grid of impact speed
+//! (1 m × 1 m, `--wall` thick), at the ground plane, at a coated plate of the same sizes (a
+//! body fixed to the world: body against body) or at a second coated ball at rest; over a grid of impact speed
 //! (`--tunnel-speed`) × step (`--dt`), with no rigid kernel, with the scene default's, and with
 //! `--kernel` (the rollback rule on, as scenes have it), each run is classed by where the
 //! ball's centre ends, once it has had the time to travel 30 cm past the surface: held (on the
-//! near side: stopped or bounced back), inside (within the wall), passed through (beyond it),
-//! or diverged.
+//! near side: stopped or bounced back), inside (within the wall), passed through (beyond it;
+//! beyond the target ball's centre, wherever that went), or diverged.
 
 use super::plot::{self, HeatMap};
 use super::stability::{parse_values, StabilityArgs};
@@ -23,11 +24,19 @@ const GAP: f64 = 0.05;
 /// How far past the surface the ball could have gone by the end, m.
 const BEYOND: f64 = 0.3;
 
-/// What the ball hits: a wall this thick (m), or the ground plane.
+/// A coated plate of `{T}` m (1 m × 1 m, 10 kg), fixed to the world: a body, not an obstacle.
+const PLATE: &str = r#"<robot name="plate"><link name="plate"><inertial><mass value="10"/>
+  <inertia ixx="0.8" ixy="0" ixz="0" iyy="0.4" iyz="0" izz="0.4"/></inertial>
+  <collision><geometry><box size="{T} 1 1"/></geometry></collision></link></robot>"#;
+
+/// What the ball hits: a wall (an obstacle) this thick (m), the ground plane, a coated plate
+/// (another body, fixed to the world) this thick, or a second coated ball at rest (free).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Target {
     Wall(f64),
     Ground,
+    Plate(f64),
+    Ball,
 }
 
 impl Target {
@@ -35,6 +44,16 @@ impl Target {
         match self {
             Target::Wall(t) => format!("wall {} mm", t * 1e3),
             Target::Ground => "ground".into(),
+            Target::Plate(t) => format!("plate {} mm", t * 1e3),
+            Target::Ball => "ball".into(),
+        }
+    }
+
+    /// Its thickness along the throw (a ball: its centre is the surface passed).
+    fn thickness(&self) -> f64 {
+        match self {
+            Target::Wall(t) | Target::Plate(t) => *t,
+            Target::Ground | Target::Ball => 0.0,
         }
     }
 }
@@ -75,38 +94,54 @@ pub struct TunnelCell {
 
 /// One throw: the ball at `speed` at `target`, steps of `dt`, the scene's `kernel`.
 pub fn run_cell(kernel: f64, target: Target, speed: f64, dt: f64) -> Result<TunnelCell, CliError> {
-    let half = match target {
-        Target::Wall(t) => 0.5 * t,
-        Target::Ground => 0.0,
+    let half = 0.5 * target.thickness();
+    // From the near surface (a target ball's: its own radius before its centre).
+    let near = match target {
+        Target::Ball => RADIUS,
+        _ => half,
     };
-    let start = half + GAP + RADIUS;
-    // Along +x at the wall (its near face at x = −t/2), along −z at the ground.
-    let (position, v0, obstacle) = match target {
+    let start = near + GAP + RADIUS;
+    let ball = |name: &str, position: [f64; 3], v0: Option<(&str, f64)>| BodySpec {
+        floating: true,
+        urdf_text: Some(BALL.into()),
+        position,
+        v0: v0.map(|(k, v)| (k.to_string(), v)).into_iter().collect(),
+        ..BodySpec::new(name, format!("{name}.urdf"))
+    };
+    // Along +x at a wall, plate or ball (the near face at x = −near), along −z at the ground.
+    let (bodies, obstacles) = match target {
         Target::Wall(t) => {
             let mut o = ObstacleSpec::new("wall", ObstacleKind::Box, [0.0; 3]);
             o.size = Some([t, 1.0, 1.0]);
-            ([-start, 0.0, 0.0], ("base_vx", speed), o)
+            let thrown = ball("ball", [-start, 0.0, 0.0], Some(("base_vx", speed)));
+            (vec![thrown], vec![o])
         }
-        Target::Ground => (
-            [0.0, 0.0, start],
-            ("base_vz", -speed),
-            ObstacleSpec::new("ground", ObstacleKind::Plane, [0.0; 3]),
-        ),
+        Target::Ground => {
+            let thrown = ball("ball", [0.0, 0.0, start], Some(("base_vz", -speed)));
+            let ground = ObstacleSpec::new("ground", ObstacleKind::Plane, [0.0; 3]);
+            (vec![thrown], vec![ground])
+        }
+        Target::Plate(t) => {
+            let plate = BodySpec {
+                urdf_text: Some(PLATE.replace("{T}", &t.to_string())),
+                ..BodySpec::new("plate", "plate.urdf")
+            };
+            let thrown = ball("ball", [-start, 0.0, 0.0], Some(("base_vx", speed)));
+            (vec![thrown, plate], Vec::new())
+        }
+        Target::Ball => {
+            let thrown = ball("ball", [-start, 0.0, 0.0], Some(("base_vx", speed)));
+            (vec![thrown, ball("target", [0.0; 3], None)], Vec::new())
+        }
     };
-    let duration = (GAP + RADIUS + 2.0 * half + BEYOND) / speed;
+    let duration = (GAP + RADIUS + 2.0 * near + BEYOND) / speed;
     let scene = SceneFile {
         dt,
         duration,
         gravity: [0.0; 3],
         kernel,
-        bodies: vec![BodySpec {
-            floating: true,
-            urdf_text: Some(BALL.into()),
-            position,
-            v0: [(v0.0.to_string(), v0.1)].into(),
-            ..BodySpec::new("ball", "ball.urdf")
-        }],
-        obstacles: vec![obstacle],
+        bodies,
+        obstacles,
         ..SceneFile::default()
     };
     let mut w = World::new(&scene)?;
@@ -119,10 +154,12 @@ pub fn run_cell(kernel: f64, target: Target, speed: f64, dt: f64) -> Result<Tunn
         }
     }
     let q = &w.bodies[0].now.state.q;
-    // Depth of the centre past the near surface, along the throw.
+    // Depth of the centre past the near surface, along the throw; past a ball's centre, which
+    // has moved (a target ball is passed through when the thrown one ends beyond it).
     let depth = match target {
-        Target::Wall(_) => q[0] + half,
+        Target::Wall(_) | Target::Plate(_) => q[0] + half,
         Target::Ground => -q[2],
+        Target::Ball => q[0] - w.bodies[1].now.state.q[0],
     };
     let fate = fate.unwrap_or(if !depth.is_finite() {
         Fate::Diverged
@@ -151,8 +188,8 @@ fn csv(cells: &[TunnelCell]) -> String {
         String::from("kernel,target,wall_m,speed_m_s,dt_s,outcome,depth_m,steps,rollbacks,cpu_s\n");
     for c in cells {
         let wall = match c.target {
-            Target::Wall(t) => format!("{t:e}"),
-            Target::Ground => String::new(),
+            Target::Wall(t) | Target::Plate(t) => format!("{t:e}"),
+            Target::Ground | Target::Ball => String::new(),
         };
         s.push_str(&format!(
             "{},{},{wall},{:e},{:e},{},{:e},{},{},{:e}\n",
@@ -173,11 +210,26 @@ fn csv(cells: &[TunnelCell]) -> String {
 /// The panel's axes, checked: speeds, targets, kernels.
 pub fn check_args(a: &StabilityArgs) -> Result<(Vec<f64>, Vec<Target>, Vec<f64>), CliError> {
     let speeds = parse_values("tunnel-speed", &a.tunnel_speed)?;
-    let mut targets: Vec<Target> = parse_values("wall", &a.wall)?
-        .into_iter()
-        .map(Target::Wall)
-        .collect();
-    targets.push(Target::Ground);
+    let walls = parse_values("wall", &a.wall)?;
+    let mut targets: Vec<Target> = Vec::new();
+    for kind in &a.tunnel_targets {
+        match kind.as_str() {
+            "walls" => targets.extend(walls.iter().map(|&t| Target::Wall(t))),
+            "ground" => targets.push(Target::Ground),
+            // The walls' thicknesses as bodies, and a body that moves.
+            "plates" => targets.extend(walls.iter().map(|&t| Target::Plate(t))),
+            "ball" => targets.push(Target::Ball),
+            other => {
+                return Err(anyhow!(
+                    "--tunnel-targets: '{other}' is not a target (walls, ground, plates, ball)"
+                )
+                .into())
+            }
+        }
+    }
+    if targets.is_empty() {
+        return Err(anyhow!("--tunnel-targets: empty: give walls, ground, plates or ball").into());
+    }
     // No kernel, the scene default's, and the map's `--kernel` (each once).
     let mut kernels = vec![0.0];
     let scene_default = SceneFile::default().kernel;
@@ -226,7 +278,8 @@ pub fn run(
         }
     };
     let map = HeatMap {
-        title: "A 1 kg ball thrown at a wall or the ground: held or tunnelled".into(),
+        title: "A 1 kg ball thrown at a wall, the ground, a plate or a ball: held or tunnelled"
+            .into(),
         x_label: "impact speed, m/s".into(),
         y_label: "step, s".into(),
         xs: speeds.to_vec(),

@@ -110,7 +110,11 @@ impl World {
         }
     }
 
-    /// Flesh against flesh: P's spring crushed to its kernel.
+    /// Flesh against flesh: P's spring crushed to its kernel, or its kernel point inside the
+    /// other element's rest envelope (the overlap along P's rest segment reaches it). With the
+    /// first alone two equal elements never met at a kernel below one half: each spring takes
+    /// about half the overlap, and the contact is gone (P's anchor inside the other) before a
+    /// spring is crushed: a ball went through a ball at 100 m/s.
     fn kernel_impulses_between_bodies(&mut self, kf: f64) {
         for k in 0..self.flesh_contacts.len() {
             let fc = self.flesh_contacts[k];
@@ -124,7 +128,7 @@ impl World {
                 (
                     w.transform_point(&e.point(i, kf * e.rest[i])),
                     w.rot * e.axes[i],
-                    l < kf * e.rest[i],
+                    l < kf * e.rest[i] || fc.depth >= (1.0 - kf) * e.rest[i],
                 )
             };
             if !crushed {
@@ -136,50 +140,52 @@ impl World {
             if approach <= 0.0 {
                 continue;
             }
-            let (Some(k1), Some(k2)) = (
+            // A side welded to the world (a fixed base, a plate fixed in place) has no
+            // articulated body: it takes none of the impulse, as an obstacle would (skipping
+            // the pair let a ball through a fixed plate's flesh at 100 m/s: `stability --panel
+            // tunnel`).
+            let (k1, k2) = (
                 self.bodies[b1].model.frames[self.bodies[b1].model.flesh.elements[e1].frame].body,
                 self.bodies[b2].model.frames[self.bodies[b2].model.flesh.elements[e2].frame].body,
-            ) else {
-                continue;
-            };
+            );
             if b1 == b2 {
-                // One body: both sides through the same articulated body.
-                let b = &mut self.bodies[b1];
-                let (dv, delta) =
-                    b.scratch
-                        .impulses
-                        .pair_response(&b.model, &b.now.state.q, k1, k2, &kp, &axis);
-                if delta > 0.0 {
-                    let j = (1.0 + self.options.restitution) * approach / delta;
-                    b.now.state.v.axpy(j, dv, 1.0);
-                    b.refresh_kinematics();
-                    self.stats.kernel_impulses += 1;
+                if let (Some(k1), Some(k2)) = (k1, k2) {
+                    // One body: both sides through the same articulated body.
+                    let b = &mut self.bodies[b1];
+                    let (dv, delta) =
+                        b.scratch
+                            .impulses
+                            .pair_response(&b.model, &b.now.state.q, k1, k2, &kp, &axis);
+                    if delta > 0.0 {
+                        let j = (1.0 + self.options.restitution) * approach / delta;
+                        b.now.state.v.axpy(j, dv, 1.0);
+                        b.refresh_kinematics();
+                        self.stats.kernel_impulses += 1;
+                    }
+                    continue;
                 }
-                continue;
             }
-            let d1 = {
-                let b = &mut self.bodies[b1];
-                b.scratch
-                    .impulses
-                    .point_response(&b.model, &b.now.state.q, k1, &kp, &(-axis))
-                    .1
-            };
-            let d2 = {
-                let b = &mut self.bodies[b2];
-                b.scratch
-                    .impulses
-                    .point_response(&b.model, &b.now.state.q, k2, &kp, &axis)
-                    .1
-            };
-            // Each side's share of how much a unit impulse cuts the approach speed.
-            let delta = d1 + d2;
+            // Each moving side's share of how much a unit impulse cuts the approach speed.
+            let mut delta = 0.0;
+            for (bi, k, dir) in [(b1, k1, -axis), (b2, k2, axis)] {
+                if let Some(k) = k {
+                    let b = &mut self.bodies[bi];
+                    delta += b
+                        .scratch
+                        .impulses
+                        .point_response(&b.model, &b.now.state.q, k, &kp, &dir)
+                        .1;
+                }
+            }
             if delta > 0.0 {
                 let j = (1.0 + self.options.restitution) * approach / delta;
-                for bi in [b1, b2] {
-                    let b = &mut self.bodies[bi];
-                    let dv = b.scratch.impulses.last_response();
-                    b.now.state.v.axpy(j, dv, 1.0);
-                    b.refresh_kinematics();
+                for (bi, k) in [(b1, k1), (b2, k2)] {
+                    if k.is_some() {
+                        let b = &mut self.bodies[bi];
+                        let dv = b.scratch.impulses.last_response();
+                        b.now.state.v.axpy(j, dv, 1.0);
+                        b.refresh_kinematics();
+                    }
                 }
                 self.stats.kernel_impulses += 1;
             }
