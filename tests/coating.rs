@@ -497,9 +497,9 @@ fn a_link_of_parts_apart_gets_one_tube_per_group_of_parts() {
         let w: Vec<&str> = l.split_whitespace().collect();
         match w.first() {
             Some(&"v") => v.push([1, 2, 3].map(|k| w[k].parse().unwrap())),
-            Some(&"f") => f.push([1, 2, 3].map(|k| {
-                w[k].split('/').next().unwrap().parse::<usize>().unwrap() - 1
-            })),
+            Some(&"f") => f.push(
+                [1, 2, 3].map(|k| w[k].split('/').next().unwrap().parse::<usize>().unwrap() - 1),
+            ),
             _ => {}
         }
     }

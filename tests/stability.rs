@@ -174,7 +174,10 @@ fn bad_ranges_and_unwritable_outputs_are_clear_errors() {
         (vec!["--method", "leapfrog"], "unknown flesh integrator"),
         (vec!["--duration", "0"], "--duration"),
         (vec!["--kernel", "1"], "--kernel"),
-        (vec!["--panel", "tunnel", "--tunnel-targets", "moon"], "'moon' is not a target"),
+        (
+            vec!["--panel", "tunnel", "--tunnel-targets", "moon"],
+            "'moon' is not a target",
+        ),
         (vec!["--panel", "ball"], "unknown map"),
         (vec!["--joint-method", "leapfrog"], "--joint-method"),
         (vec!["--joint-damping", "0:1:3"], "not positive"),
@@ -330,6 +333,28 @@ fn a_ball_with_a_kernel_never_passes_through_a_wall_or_the_ground() {
     println!("no kernel: {through} of 27 throws pass through");
 }
 
+/// `stability --panel tunnel` with `args` in a temporary directory: the CSV's rows, split.
+fn tunnel_rows(args: &[&str]) -> Vec<Vec<String>> {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map");
+    let mut all = vec![
+        "stability",
+        "--panel",
+        "tunnel",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    all.extend_from_slice(args);
+    let o = soft_skin(&all);
+    assert!(o.status.success(), "{}", stderr(&o));
+    println!("{}", stdout(&o));
+    let csv = std::fs::read_to_string(out.join("stability_tunnel.csv")).unwrap();
+    csv.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
 /// Body against body: the ball thrown at a coated plate fixed to the world (a body, not an
 /// obstacle) at 31.6 and 100 m/s, 1 to 10 ms steps, is held by a kernel at the scene default
 /// (0.25) and at 0.5, 1 and 10 mm thick. Before the kernel impulse took a side welded to the
@@ -337,12 +362,7 @@ fn a_ball_with_a_kernel_never_passes_through_a_wall_or_the_ground() {
 /// and 10 ms steps with either kernel.
 #[test]
 fn a_ball_with_a_kernel_never_passes_through_a_fixed_plate() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("map");
-    let o = soft_skin(&[
-        "stability",
-        "--panel",
-        "tunnel",
+    let rows = tunnel_rows(&[
         "--tunnel-speed",
         "31.6,100",
         "--wall",
@@ -353,19 +373,13 @@ fn a_ball_with_a_kernel_never_passes_through_a_fixed_plate() {
         "1e-3,3.16e-3,1e-2",
         "--kernel",
         "0.5",
-        "--out",
-        out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    println!("{}", stdout(&o));
-    let csv = std::fs::read_to_string(out.join("stability_tunnel.csv")).unwrap();
     let mut with_kernel = 0;
-    for l in csv.lines().skip(1) {
-        let f: Vec<&str> = l.split(',').collect();
-        assert!(f[1].starts_with("plate "), "{l}");
+    for f in &rows {
+        assert!(f[1].starts_with("plate "), "{f:?}");
         if f[0] != "0" {
             with_kernel += 1;
-            assert_eq!(f[5], "held", "{l}");
+            assert_eq!(f[5], "held", "{f:?}");
         }
     }
     // 2 kernels × 2 plates × 2 speeds × 3 steps.
@@ -378,12 +392,7 @@ fn a_ball_with_a_kernel_never_passes_through_a_fixed_plate() {
 /// only for a spring crushed to its kernel, it went through at the default kernel.
 #[test]
 fn a_ball_with_a_kernel_never_passes_through_an_equal_ball() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("map");
-    let o = soft_skin(&[
-        "stability",
-        "--panel",
-        "tunnel",
+    let rows = tunnel_rows(&[
         "--tunnel-speed",
         "100",
         "--tunnel-targets",
@@ -392,23 +401,10 @@ fn a_ball_with_a_kernel_never_passes_through_an_equal_ball() {
         "3.1622776601683794e-4",
         "--kernel",
         "0.5",
-        "--out",
-        out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let csv = std::fs::read_to_string(out.join("stability_tunnel.csv")).unwrap();
-    let fates: Vec<(String, String)> = csv
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            (f[0].to_string(), f[5].to_string())
-        })
-        .collect();
+    let fates: Vec<(&str, &str)> = rows.iter().map(|f| (&*f[0], &*f[5])).collect();
     assert_eq!(
         fates,
         [("0", "passed through"), ("0.25", "held"), ("0.5", "held")]
-            .map(|(k, f)| (k.to_string(), f.to_string()))
-            .to_vec()
     );
 }

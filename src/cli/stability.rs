@@ -71,7 +71,11 @@ pub struct StabilityArgs {
     /// What the tunnelling panel's ball is thrown at: walls (box obstacles, `--wall` thick),
     /// ground (the plane), plates (coated bodies fixed to the world, `--wall` thick), ball (a
     /// second coated ball at rest, free).
-    #[arg(long, value_delimiter = ',', default_value = "walls,ground,plates,ball")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "walls,ground,plates,ball"
+    )]
     pub tunnel_targets: Vec<String>,
     /// Which maps: block (flesh stiffness × step × speed), joints (joint damping × step),
     /// tunnel (a ball thrown at walls, the ground, plates and a ball: impact speed × step).

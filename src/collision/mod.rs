@@ -9,7 +9,7 @@ use parry3d_f64::partitioning::TraversalAction;
 use parry3d_f64::query::{Ray, RayCast};
 use parry3d_f64::shape::{SharedShape, TriMesh};
 
-mod pieces;
+mod groups;
 mod surface;
 pub use surface::{closed_pieces, sample_triangles, MeshSurface};
 

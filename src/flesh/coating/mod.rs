@@ -33,9 +33,9 @@ mod refine;
 mod tube;
 
 pub use crossings::{rest_crossings, Crossing};
-use refine::fit_misfits;
 pub use fidelity::{fidelity, Distances, Fidelity};
 pub use file::{CoatError, CoatingFile, LinkSettings, Propagation};
+use refine::fit_misfits;
 use tube::*;
 
 /// What was coated, per link.

@@ -152,10 +152,14 @@ impl World {
                 if let (Some(k1), Some(k2)) = (k1, k2) {
                     // One body: both sides through the same articulated body.
                     let b = &mut self.bodies[b1];
-                    let (dv, delta) =
-                        b.scratch
-                            .impulses
-                            .pair_response(&b.model, &b.now.state.q, k1, k2, &kp, &axis);
+                    let (dv, delta) = b.scratch.impulses.pair_response(
+                        &b.model,
+                        &b.now.state.q,
+                        k1,
+                        k2,
+                        &kp,
+                        &axis,
+                    );
                     if delta > 0.0 {
                         let j = (1.0 + self.options.restitution) * approach / delta;
                         b.now.state.v.axpy(j, dv, 1.0);

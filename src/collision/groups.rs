@@ -46,7 +46,8 @@ impl Geometry {
             for j in i + 1..n {
                 let (a, b) = (&boxes[i], &boxes[j]);
                 let apart = (0..3).any(|k| {
-                    a.mins[k] - margin > b.maxs[k] + margin || b.mins[k] - margin > a.maxs[k] + margin
+                    a.mins[k] - margin > b.maxs[k] + margin
+                        || b.mins[k] - margin > a.maxs[k] + margin
                 });
                 if !apart {
                     let (ri, rj) = (root(&mut group, i), root(&mut group, j));
