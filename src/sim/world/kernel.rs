@@ -114,7 +114,10 @@ impl World {
     /// other element's rest envelope (the overlap along P's rest segment reaches it). With the
     /// first alone two equal elements never met at a kernel below one half: each spring takes
     /// about half the overlap, and the contact is gone (P's anchor inside the other) before a
-    /// spring is crushed: a ball went through a ball at 100 m/s.
+    /// spring is crushed: a ball went through a ball at 100 m/s. The second test is made between
+    /// bodies only: within one robot, links whose kernel points sit in a neighbour's envelope
+    /// at rest (hips, shoulders) got impulses they did not need, and the legged robots' drops
+    /// took 12 % more steps and 16 % more forced ones (anymal-kinova 2.5×).
     fn kernel_impulses_between_bodies(&mut self, kf: f64) {
         for k in 0..self.flesh_contacts.len() {
             let fc = self.flesh_contacts[k];
@@ -128,7 +131,7 @@ impl World {
                 (
                     w.transform_point(&e.point(i, kf * e.rest[i])),
                     w.rot * e.axes[i],
-                    l < kf * e.rest[i] || fc.depth >= (1.0 - kf) * e.rest[i],
+                    l < kf * e.rest[i] || (b1 != b2 && fc.depth >= (1.0 - kf) * e.rest[i]),
                 )
             };
             if !crushed {
