@@ -489,53 +489,18 @@ fn a_link_of_parts_apart_gets_one_tube_per_group_of_parts() {
         "{}",
         j["adjustments"]
     );
-    // The skin file: one closed shell per piece, each around one sphere (its box 2-4 cm).
-    let text = std::fs::read_to_string(&obj).unwrap();
-    let mut v: Vec<[f64; 3]> = Vec::new();
-    let mut f: Vec<[usize; 3]> = Vec::new();
-    for l in text.lines() {
-        let w: Vec<&str> = l.split_whitespace().collect();
-        match w.first() {
-            Some(&"v") => v.push([1, 2, 3].map(|k| w[k].parse().unwrap())),
-            Some(&"f") => f.push(
-                [1, 2, 3].map(|k| w[k].split('/').next().unwrap().parse::<usize>().unwrap() - 1),
-            ),
-            _ => {}
-        }
-    }
-    let mut root: Vec<usize> = (0..v.len()).collect();
-    fn find(r: &mut [usize], mut a: usize) -> usize {
-        while r[a] != a {
-            r[a] = r[r[a]];
-            a = r[a];
-        }
-        a
-    }
-    for t in &f {
-        for k in 1..3 {
-            let (a, b) = (find(&mut root, t[0]), find(&mut root, t[k]));
-            root[a.max(b)] = a.min(b);
-        }
-    }
-    let mut shells: std::collections::BTreeMap<usize, Vec<[usize; 3]>> = Default::default();
-    for t in &f {
-        shells.entry(find(&mut root, t[0])).or_default().push(*t);
-    }
+    // The skin file: one closed shell per piece (split by the file's own vertex indices; each
+    // piece closed, or `closed_pieces` gives none), each around one sphere (its box 2-4 cm).
+    let (v, t) = soft_skin::flesh::mesh_io::read_mesh(&obj).unwrap();
+    let shells = soft_skin::collision::closed_pieces(&v, &t).expect("closed shells");
     assert_eq!(shells.len(), 4, "{} shells", shells.len());
-    for tris in shells.values() {
-        let mut edges: std::collections::BTreeMap<(usize, usize), usize> = Default::default();
-        for t in tris {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                *edges.entry((a.min(b), a.max(b))).or_default() += 1;
-            }
-        }
-        assert!(edges.values().all(|&n| n == 2), "a shell is not closed");
+    for (sv, _) in &shells {
         for axis in 0..3 {
-            let xs = tris.iter().flatten().map(|&i| v[i][axis]);
-            let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-                (lo.min(x), hi.max(x))
-            });
+            let (lo, hi) = sv
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p[axis]), hi.max(p[axis]))
+                });
             assert!(hi - lo > 0.02 && hi - lo < 0.04, "shell extent {}", hi - lo);
         }
     }

@@ -2,7 +2,7 @@
 //! a gripper's two jaws on one link), for coating each group with its own tube where one tube
 //! around one axis would span the empty space between them.
 
-use super::surface::local_mesh;
+use super::surface::{find_root as root, local_mesh};
 use super::{Geometry, PVec};
 use crate::dynamics::spatial::Vec3;
 
@@ -35,13 +35,6 @@ impl Geometry {
             .collect();
         let n = self.shapes.len();
         let mut group: Vec<usize> = (0..n).collect();
-        fn root(g: &mut [usize], mut a: usize) -> usize {
-            while g[a] != a {
-                g[a] = g[g[a]];
-                a = g[a];
-            }
-            a
-        }
         for i in 0..n {
             for j in i + 1..n {
                 let (a, b) = (&boxes[i], &boxes[j]);

@@ -11,7 +11,7 @@ use parry3d_f64::shape::{SharedShape, TriMesh};
 
 mod groups;
 mod surface;
-pub use surface::{closed_pieces, sample_triangles, MeshSurface};
+pub use surface::{closed_pieces, sample_triangles, triangles_area, MeshSurface};
 
 #[inline]
 fn to_parry(v: &Vec3) -> PVec {

@@ -51,6 +51,26 @@ pub fn sample_triangles(
     }
 }
 
+/// The total area of triangles over `vertices`, m².
+pub fn triangles_area(vertices: &[Vec3], triangles: &[[u32; 3]]) -> f64 {
+    triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| vertices[i as usize]);
+            0.5 * (b - a).cross(&(c - a)).norm()
+        })
+        .sum()
+}
+
+/// The root of `a` in a union-find forest (`parent[i] == i` at a root), halving the path.
+pub(super) fn find_root(parent: &mut [usize], mut a: usize) -> usize {
+    while parent[a] != a {
+        parent[a] = parent[parent[a]];
+        a = parent[a];
+    }
+    a
+}
+
 /// The connected pieces of a triangle mesh (by shared vertex indices), each re-indexed, when
 /// there are several and each is closed (every edge in exactly two triangles): CAD exports make
 /// a link's collision mesh of solids that pass through each other, and only their union's
@@ -61,13 +81,7 @@ pub fn closed_pieces(
 ) -> Option<Vec<(Vec<Vec3>, Vec<[u32; 3]>)>> {
     let n = vertices.len();
     let mut parent: Vec<usize> = (0..n).collect();
-    fn find(parent: &mut [usize], mut a: usize) -> usize {
-        while parent[a] != a {
-            parent[a] = parent[parent[a]];
-            a = parent[a];
-        }
-        a
-    }
+    let find = find_root;
     for t in triangles {
         if t.iter().any(|&i| i as usize >= n) {
             return None;

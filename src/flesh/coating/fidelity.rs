@@ -10,7 +10,7 @@
 
 use super::tube::link_surface;
 use super::*;
-use crate::collision::{sample_triangles, MeshSurface};
+use crate::collision::{sample_triangles, triangles_area, MeshSurface};
 use crate::dynamics::kinematics::rest_frame_poses;
 use crate::flesh::element::Variant;
 use crate::flesh::{SkinResolution, Surface, Tessellator};
@@ -85,14 +85,7 @@ impl LinkSurfaces {
                 skin,
             );
             skins.push(MeshSurface::new(&skin.vertices, &skin.triangles).ok()?);
-            area += skin
-                .triangles
-                .iter()
-                .map(|t| {
-                    let [a, b, c] = t.map(|i| skin.vertices[i as usize]);
-                    0.5 * (b - a).cross(&(c - a)).norm()
-                })
-                .sum::<f64>();
+            area += triangles_area(&skin.vertices, &skin.triangles);
             meshes.push(skin.clone());
         }
         let density = samples / area.max(1e-12);
@@ -246,7 +239,8 @@ fn nearest(
 }
 
 /// The fidelity of every coated link of `model` (its flesh coated), by link name in element
-/// order (a link cut into pieces once, its pieces' skins together), and the robot's (the union's outer surfaces, see the module's doc).
+/// order (a link of several pieces once, its pieces' skins together), and the robot's (the
+/// union's outer surfaces, see the module's doc).
 pub fn fidelity(model: &Model, res: SkinResolution) -> (Vec<(String, Fidelity)>, Fidelity) {
     let world = rest_frame_poses(model);
     let mut tess = Tessellator::default();

@@ -177,28 +177,20 @@ fn split_groups(
     if groups.len() < 2 || groups.len() > MAX_GROUPS {
         return Ok(None);
     }
-    let sizes: Vec<f64> = groups
-        .iter()
-        .map(|g| {
-            let (v, t) = g.triangles();
-            crate::flesh::SkinMesh {
-                vertices: v,
-                normals: Vec::new(),
-                triangles: t,
-            }
-            .volume()
-            .abs()
-        })
-        .collect();
-    let total: f64 = sizes.iter().sum();
-    let (mut pieces, mut piece_elements) = (Vec::new(), Vec::new());
-    for (g, v) in groups.into_iter().zip(&sizes) {
-        let Some(mut p) = tube.part_group(g, v / total.max(1e-300)) else {
-            return Ok(None);
-        };
-        let mut e = build_element(&p)?;
-        refine_tube(&mut p, &mut e)?;
-        pieces.push(p);
+    let Some(mut pieces) = groups
+        .into_iter()
+        .map(|g| tube.part_group(g))
+        .collect::<Option<Vec<Tube>>>()
+    else {
+        return Ok(None);
+    };
+    // The link's flesh mass shared by the groups' volumes.
+    let total: f64 = pieces.iter().map(|p| p.geometry_volume).sum();
+    let mut piece_elements = Vec::with_capacity(pieces.len());
+    for p in pieces.iter_mut() {
+        p.mass = tube.mass * (p.geometry_volume / total.max(1e-300));
+        let mut e = build_element(p)?;
+        refine_tube(p, &mut e)?;
         piece_elements.push(e);
     }
     let refs: Vec<&Element> = piece_elements.iter().collect();

@@ -2,7 +2,7 @@
 //! into a flesh element (`build_element`).
 
 use super::*;
-use crate::collision::sample_triangles;
+use crate::collision::{sample_triangles, triangles_area};
 use crate::dynamics::spatial::RigidInertia;
 
 /// A link's tube before it becomes an element: where it is and how to sample it.
@@ -351,18 +351,13 @@ const PIECE_SAMPLES: f64 = 2000.0;
 
 impl Tube {
     /// The tube of one group of this link's parts (`group`, link frame; see
-    /// `Geometry::groups`) that carries `share` of the link's flesh: along the group's principal
-    /// axis, ray-cast onto its parts alone, its springs anchored at their centroid. `None` for a
-    /// group with no extent.
-    pub(super) fn part_group(&self, group: Geometry, share: f64) -> Option<Tube> {
+    /// `Geometry::groups`): along the group's principal axis, ray-cast onto its parts alone,
+    /// its springs anchored at their centroid, `geometry_volume` the group's own. Its `mass`
+    /// is still the link's: the caller shares it out before building. `None` for a group with
+    /// no extent.
+    pub(super) fn part_group(&self, group: Geometry) -> Option<Tube> {
         let (v, t) = group.triangles();
-        let area: f64 = t
-            .iter()
-            .map(|tri| {
-                let [a, b, c] = tri.map(|i| v[i as usize]);
-                0.5 * (b - a).cross(&(c - a)).norm()
-            })
-            .sum();
+        let area = triangles_area(&v, &t);
         let mut points = Vec::new();
         sample_triangles(&v, &t, PIECE_SAMPLES / area.max(1e-12), &mut points);
         points.extend_from_slice(&v);
@@ -373,9 +368,16 @@ impl Tube {
             return None;
         }
         let u = orthogonal(&axis);
+        let volume = crate::flesh::SkinMesh {
+            vertices: v,
+            normals: Vec::new(),
+            triangles: t,
+        }
+        .volume()
+        .abs();
         Some(Tube {
             geometry: group,
-            geometry_volume: self.geometry_volume * share,
+            geometry_volume: volume,
             origin: centroid,
             axis,
             u,
@@ -383,7 +385,6 @@ impl Tube {
             t_min,
             t_max,
             reach: 2.0 * reach + 1e-3,
-            mass: self.mass * share,
             com_outside: None,
             anchor: centroid,
             refined: None,
