@@ -505,3 +505,136 @@ fn a_link_of_parts_apart_gets_one_tube_per_group_of_parts() {
         }
     }
 }
+
+/// A closed mesh (OBJ text) of the union of cubes of side `h` at the integer cells
+/// `cells`: their outer faces, vertices shared, each face wound outward.
+fn voxel_obj(cells: &[[i32; 3]], h: f64) -> String {
+    let filled: std::collections::BTreeSet<[i32; 3]> = cells.iter().copied().collect();
+    let mut index: std::collections::BTreeMap<[i32; 3], usize> = Default::default();
+    let (mut v, mut f) = (String::new(), String::new());
+    let mut vertex = |p: [i32; 3], v: &mut String| {
+        let n = index.len() + 1;
+        *index.entry(p).or_insert_with(|| {
+            v.push_str(&format!(
+                "v {} {} {}\n",
+                p[0] as f64 * h,
+                p[1] as f64 * h,
+                p[2] as f64 * h
+            ));
+            n
+        })
+    };
+    for c in &filled {
+        for axis in 0..3 {
+            for side in [0, 1] {
+                let mut n = *c;
+                n[axis] += if side == 1 { 1 } else { -1 };
+                if filled.contains(&n) {
+                    continue;
+                }
+                // The face's corners, counter-clockwise seen from outside.
+                let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
+                let mut corners = [[0i32; 2]; 4];
+                corners.copy_from_slice(&[[0, 0], [1, 0], [1, 1], [0, 1]]);
+                if side == 0 {
+                    corners.reverse();
+                }
+                let ids: Vec<usize> = corners
+                    .iter()
+                    .map(|[i, j]| {
+                        let mut p = *c;
+                        p[axis] += side;
+                        p[a] += i;
+                        p[b] += j;
+                        vertex(p, &mut v)
+                    })
+                    .collect();
+                f.push_str(&format!("f {} {} {}\n", ids[0], ids[1], ids[2]));
+                f.push_str(&format!("f {} {} {}\n", ids[0], ids[2], ids[3]));
+            }
+        }
+    }
+    v + &f
+}
+
+/// A link whose one closed mesh is an H (a 30 cm bar between two 28 cm uprights, all 4 cm
+/// square: two motor housings at the ends of an arm are this shape) is cut by planes into tubes
+/// that meet the fidelity target, with fewer cylinders than one tube that misses it at four
+/// times as many (its resolution set by a coating file, so neither refined nor cut); the report
+/// says why; the skin file has one closed shell per piece.
+#[test]
+fn a_link_no_one_tube_follows_is_cut_into_tubes_that_do() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cells = Vec::new();
+    for j in 0..4 {
+        for k in 0..4 {
+            for i in 0..30 {
+                cells.push([i, j, k]); // the bar along x
+            }
+            for z in (-12..16).filter(|z| !(0..4).contains(z)) {
+                cells.push([k, j, z]); // the uprights along z
+                cells.push([26 + k, j, z]);
+            }
+        }
+    }
+    std::fs::write(dir.path().join("l.obj"), voxel_obj(&cells, 0.01)).unwrap();
+    let urdf = dir.path().join("l.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="l">
+  <link name="base"/>
+  <joint name="j" type="revolute"><parent link="base"/><child link="l"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <link name="l">
+    <inertial><mass value="1"/><origin xyz="0.15 0.02 0.02"/>
+      <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><mesh filename="l.obj"/></geometry></collision>
+  </link>
+</robot>"#,
+    )
+    .unwrap();
+    let link = |extra: &[&str]| -> (Value, Value) {
+        let mut args = vec!["coat", "--urdf", urdf.to_str().unwrap(), "--json"];
+        args.extend_from_slice(extra);
+        let o = soft_skin(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
+        let l = j["links"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|l| l["name"] == "l")
+            .unwrap()
+            .clone();
+        (l, j["adjustments"].clone())
+    };
+    let meets = |l: &Value| {
+        ["skin_to_geometry", "geometry_to_skin"].iter().all(|way| {
+            let d = &l["fidelity_mm"][way];
+            d["p95"].as_f64().unwrap() <= 5.0 && d["mean"].as_f64().unwrap() <= 2.0
+        })
+    };
+    let obj = dir.path().join("skin.obj");
+    let (cut, adjustments) = link(&["--mesh", obj.to_str().unwrap()]);
+    let pieces = cut["pieces"].as_u64().unwrap();
+    assert!((2..=4).contains(&pieces), "{cut}");
+    assert!(meets(&cut), "{cut}");
+    assert!(
+        adjustments
+            .to_string()
+            .contains("'l': its shape is not one tube's"),
+        "{adjustments}"
+    );
+    let (v, t) = soft_skin::flesh::mesh_io::read_mesh(&obj).unwrap();
+    let shells = soft_skin::collision::closed_pieces(&v, &t).expect("closed shells");
+    assert_eq!(shells.len() as u64, pieces);
+    let cylinders = cut["cylinders"].as_u64().unwrap();
+    // One tube with four times the cylinders, set by a coating file: no cut, a miss (at
+    // 32 × 48: 6.5 / 4.2 mm p95; the cut tubes: 3.6 / 3.9 at 384 cylinders).
+    let coating = dir.path().join("one.toml");
+    std::fs::write(&coating, "[links.l]\nrings = 32\nsamples = 48\n").unwrap();
+    let (one, _) = link(&["--coating", coating.to_str().unwrap()]);
+    assert_eq!(one["pieces"], 1);
+    assert!(one["cylinders"].as_u64().unwrap() >= 4 * cylinders, "{one}");
+    assert!(!meets(&one), "{one}");
+}

@@ -131,8 +131,8 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
     }
     assert_eq!(checked, 68, "every robot but ur3");
     // The skin follows the collision geometry (the robot's figures: p95 ≤ 5 mm and mean ≤ 2 mm
-    // both ways) on at least as many robots as measured: 44 of 68 (22 before links that miss
-    // were coated more finely, issue 14).
+    // both ways) on at least as many robots as measured: 54 of 68 (22 before links that miss
+    // were coated more finely, 44 before links no one tube follows were cut; issue 14).
     let follows = |f: &serde_json::Value| {
         ["skin_to_geometry", "geometry_to_skin"].iter().all(|w| {
             f[w]["p95"].as_f64().is_some_and(|x| x <= 5.0)
@@ -140,9 +140,9 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
         })
     };
     let following = rows.iter().filter(|r| follows(&r["fidelity_mm"])).count();
-    if following < 44 {
+    if following < 54 {
         problems.push(format!(
-            "the skin follows the geometry on {following} robots of 68, was 44"
+            "the skin follows the geometry on {following} robots of 68, was 54"
         ));
     }
     println!(

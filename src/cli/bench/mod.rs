@@ -73,7 +73,6 @@ pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
     }
 }
 
-/// Thread CPU time, s (what the Pinocchio anchor measures: descheduled time left out).
 /// CPU time of the whole process, every thread, s.
 fn process_cpu_s() -> f64 {
     let mut ts = libc::timespec {

@@ -142,10 +142,11 @@ pub fn robot_row(urdf: &Path, o: &RowOptions) -> RobotRow {
     let mut model = loaded.model;
     row.warnings = loaded.warnings.len();
     row.dof = model.nv;
-    let t0 = thread_cpu_s();
+    // The process's CPU: the coating fits links on worker threads.
+    let t0 = super::process_cpu_s();
     match coat(&model, None, Default::default()) {
         Ok(c) => {
-            row.coating_ms = (thread_cpu_s() - t0) * 1e3;
+            row.coating_ms = (super::process_cpu_s() - t0) * 1e3;
             row.samples = c.report.cylinders;
             row.rest_intersections = c.report.rest_intersections;
             row.warnings += c.warnings.len();

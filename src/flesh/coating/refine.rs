@@ -22,6 +22,8 @@ const GROUP_GAP: f64 = 2.5e-3;
 /// The most groups a link is split into (one tube each); more (a mesh of many loose pieces)
 /// keep one tube.
 const MAX_GROUPS: usize = 8;
+/// The most threads links are fitted on.
+const MAX_THREADS: usize = 8;
 
 /// How far a fidelity is from the target: its worst figure over the target's (≤ 1: met).
 fn shortfall(f: &Fidelity) -> f64 {
@@ -56,68 +58,122 @@ pub(super) fn fit_misfits(
     tubes: &mut Vec<Tube>,
     elements: &mut Vec<Element>,
 ) -> Result<Vec<String>, CoatError> {
+    let work: Vec<(Tube, Element)> = std::mem::take(tubes)
+        .into_iter()
+        .zip(elements.drain(..))
+        .collect();
+    let fitted = in_parallel(work, |(tube, element)| fit_link(tube, element));
     let mut lines = Vec::new();
-    let (mut out_tubes, mut out_elements) = (Vec::new(), Vec::new());
-    for (mut tube, mut element) in std::mem::take(tubes).into_iter().zip(elements.drain(..)) {
-        if !automatic(&tube.settings) {
-            out_tubes.push(tube);
-            out_elements.push(element);
-            continue;
-        }
-        let start = (element.rings, element.samples);
-        let Some((f0, refined)) = refine_tube(&mut tube, &mut element)? else {
-            out_tubes.push(tube);
-            out_elements.push(element);
-            continue;
-        };
-        let cut = if shortfall(&refined) > 1.0 {
-            split_groups(&tube, shortfall(&refined))?
-        } else {
-            None
-        };
-        let p95 = |f: &Fidelity| (f.skin_to_geometry.p95, f.geometry_to_skin.p95);
-        let ((b0, b1), (a0, a1)) = (p95(&f0), p95(&refined));
-        match cut {
-            Some((pieces, piece_elements, f)) => {
-                let res: Vec<String> = piece_elements
-                    .iter()
-                    .map(|e| format!("{} × {}", e.rings, e.samples))
-                    .collect();
-                let (c0, c1) = p95(&f);
-                lines.push(format!(
-                    "link '{}': its parts lie apart, which no one tube follows (at best {a0:.1} \
-                     / {a1:.1} mm p95): one tube for each of its {} groups of parts ({}), \
-                     its skin's distance to its geometry p95 {c0:.1} / {c1:.1} mm (skin → \
-                     geometry / back) instead of {b0:.1} / {b1:.1} at {} × {} (the target: \
-                     {TARGET_P95_MM} mm, mean {TARGET_MEAN_MM} mm)",
-                    tube.link,
-                    pieces.len(),
-                    res.join(", "),
-                    start.0,
-                    start.1,
-                ));
-                out_tubes.extend(pieces);
-                out_elements.extend(piece_elements);
-            }
-            None => {
-                if tube.refined.is_some() {
-                    let (r, k) = (element.rings, element.samples);
-                    lines.push(format!(
-                        "link '{}': coated at {r} × {k} instead of {} × {}, its skin's distance \
-                         to its geometry p95 {a0:.1} / {a1:.1} mm (skin → geometry / back) \
-                         instead of {b0:.1} / {b1:.1} (the target: {TARGET_P95_MM} mm, mean \
-                         {TARGET_MEAN_MM} mm)",
-                        tube.link, start.0, start.1,
-                    ));
-                }
-                out_tubes.push(tube);
-                out_elements.push(element);
-            }
-        }
+    for r in fitted {
+        let (t, e, line) = r?;
+        tubes.extend(t);
+        elements.extend(e);
+        lines.extend(line);
     }
-    *tubes = out_tubes;
-    *elements = out_elements;
     Ok(lines)
+}
+
+/// `f` applied to each item on up to as many threads as the machine has cores (at most
+/// `MAX_THREADS`), the results in the items' order: the same whatever the threads' timing.
+fn in_parallel<T: Send, R: Send>(items: Vec<T>, f: impl Fn(T) -> R + Sync) -> Vec<R> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(MAX_THREADS)
+        .min(items.len());
+    if threads <= 1 {
+        return items.into_iter().map(f).collect();
+    }
+    let n = items.len();
+    let queue = std::sync::Mutex::new(items.into_iter().enumerate());
+    let mut results: Vec<Option<R>> = (0..n).map(|_| None).collect();
+    let done: Vec<Vec<(usize, R)>> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut out = Vec::new();
+                    loop {
+                        let next = queue.lock().map_or(None, |mut q| q.next());
+                        let Some((i, item)) = next else { break };
+                        out.push((i, f(item)));
+                    }
+                    out
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| w.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+    for (i, r) in done.into_iter().flatten() {
+        results[i] = Some(r);
+    }
+    results
+        .into_iter()
+        .map(|r| r.expect("every item ran"))
+        .collect()
+}
+
+/// One link's tube fitted (see `fit_misfits`): its tubes and elements, and the adjustment line.
+#[allow(clippy::type_complexity)]
+fn fit_link(
+    mut tube: Tube,
+    mut element: Element,
+) -> Result<(Vec<Tube>, Vec<Element>, Option<String>), CoatError> {
+    if !automatic(&tube.settings) {
+        return Ok((vec![tube], vec![element], None));
+    }
+    let start = (element.rings, element.samples);
+    let Some((f0, refined)) = refine_tube(&mut tube, &mut element)? else {
+        return Ok((vec![tube], vec![element], None));
+    };
+    let cut = if shortfall(&refined) > 1.0 {
+        match split_groups(&tube, shortfall(&refined))? {
+            Some(c) => Some(c),
+            None => split_by_cuts(&tube, shortfall(&refined))?,
+        }
+    } else {
+        None
+    };
+    let p95 = |f: &Fidelity| (f.skin_to_geometry.p95, f.geometry_to_skin.p95);
+    let ((b0, b1), (a0, a1)) = (p95(&f0), p95(&refined));
+    let Some((pieces, piece_elements, f)) = cut else {
+        let line = tube.refined.is_some().then(|| {
+            let (r, k) = (element.rings, element.samples);
+            format!(
+                "link '{}': coated at {r} × {k} instead of {} × {}, its skin's distance to its \
+                 geometry p95 {a0:.1} / {a1:.1} mm (skin → geometry / back) instead of {b0:.1} \
+                 / {b1:.1} (the target: {TARGET_P95_MM} mm, mean {TARGET_MEAN_MM} mm)",
+                tube.link, start.0, start.1,
+            )
+        });
+        return Ok((vec![tube], vec![element], line));
+    };
+    let (why, what, of) = if pieces.iter().any(|p| !p.cuts.is_empty()) {
+        ("its shape is not one tube's", "cut by planes into", "tubes")
+    } else {
+        (
+            "its parts lie apart, which no one tube follows",
+            "one tube for each of its",
+            "groups of parts",
+        )
+    };
+    let res: Vec<String> = piece_elements
+        .iter()
+        .map(|e| format!("{} × {}", e.rings, e.samples))
+        .collect();
+    let (c0, c1) = p95(&f);
+    let line = format!(
+        "link '{}': {why} (at best {a0:.1} / {a1:.1} mm p95): {what} {} {of} ({}), its skin's \
+         distance to its geometry p95 {c0:.1} / {c1:.1} mm (skin → geometry / back) instead of \
+         {b0:.1} / {b1:.1} at {} × {} (the target: {TARGET_P95_MM} mm, mean {TARGET_MEAN_MM} mm)",
+        tube.link,
+        pieces.len(),
+        res.join(", "),
+        start.0,
+        start.1,
+    );
+    Ok((pieces, piece_elements, Some(line)))
 }
 
 /// Refine one tube against its own geometry (see `fit_misfits`): its fidelity before and after;
@@ -199,4 +255,156 @@ fn split_groups(
     };
     let s = shortfall(&f);
     Ok((s <= 1.0 || s < MIN_GAIN * score).then_some((pieces, piece_elements, f)))
+}
+
+/// Where the cut of `split_by_cuts` is tried: at these shares of the link's surface samples
+/// along each of its three principal axes.
+const CUT_AT: [f64; 3] = [0.3, 0.5, 0.7];
+/// The most pieces a link is cut into.
+const MAX_CUT_PIECES: usize = 4;
+/// Two pieces' skins overlap across their cut by this share of the link's size (so that each
+/// piece's flat end lies inside the other's skin, not on the link's outer surface).
+const CUT_OVERLAP: f64 = 0.03;
+/// The smallest link (its box's diagonal, m) that is cut: four times the target's p95.
+const MIN_CUT_SIZE: f64 = 4.0 * TARGET_P95_MM * 1e-3;
+
+/// Samples per side of the checks that choose the cuts (the cut kept is measured with
+/// `CHECK_SAMPLES`).
+const SEARCH_SAMPLES: f64 = 500.0;
+
+/// The pieces' fidelity together against the link's geometry on about `samples` points per
+/// side, and its shortfall.
+fn together(elements: &[Element], geometry: &Geometry, samples: f64) -> Option<(Fidelity, f64)> {
+    let refs: Vec<&Element> = elements.iter().collect();
+    let f = link_fidelity(&refs, geometry, samples)?;
+    Some((f, shortfall(&f)))
+}
+
+/// A link no one tube follows (two motor housings at right angles, the arms of an X), cut by
+/// planes into up to `MAX_CUT_PIECES` tubes: each step tries planes across the three principal
+/// axes of each piece's surface samples (`CUT_AT`) and keeps the cut whose pieces together come
+/// nearest the target; then each piece's resolution is refined with the others in place. Kept
+/// if together they meet the target or beat `score` (the one tube's shortfall) by `MIN_GAIN`;
+/// `None` otherwise.
+#[allow(clippy::type_complexity)]
+fn split_by_cuts(
+    tube: &Tube,
+    score: f64,
+) -> Result<Option<(Vec<Tube>, Vec<Element>, Fidelity)>, CoatError> {
+    let (v, t) = tube.geometry.triangles();
+    let area = crate::collision::triangles_area(&v, &t);
+    let mut points = Vec::new();
+    crate::collision::sample_triangles(&v, &t, 2000.0 / area.max(1e-12), &mut points);
+    points.extend_from_slice(&v);
+    // A link a few target distances across (a placeholder millimetre cube) is not cut: its
+    // pieces would be smaller than what they are to resolve.
+    let size = Aabb::of_points(&points);
+    if points.len() < 16 || (size.max - size.min).norm() < MIN_CUT_SIZE {
+        return Ok(None);
+    }
+    let mut pieces = vec![tube.clone()];
+    pieces[0].refined = None;
+    let mut elements = vec![build_element(&pieces[0])?];
+    let Some((_, mut best)) = together(&elements, &tube.geometry, SEARCH_SAMPLES) else {
+        return Ok(None);
+    };
+    while best > 1.0 && pieces.len() < MAX_CUT_PIECES {
+        let mut found: Option<(usize, [Tube; 2], [Element; 2], f64)> = None;
+        for i in 0..pieces.len() {
+            let side: Vec<Vec3> = points
+                .iter()
+                .copied()
+                .filter(|p| pieces[i].cuts.iter().all(|(n, d)| n.dot(p) <= *d))
+                .collect();
+            if side.len() < 16 {
+                continue;
+            }
+            let c = side.iter().sum::<Vec3>() / side.len() as f64;
+            let mut cov = Mat3::zeros();
+            for p in &side {
+                cov += (p - c) * (p - c).transpose();
+            }
+            let axes = cov.symmetric_eigen().eigenvectors;
+            for k in 0..3 {
+                let n: Vec3 = axes.column(k).into_owned();
+                let mut along: Vec<f64> = side.iter().map(|p| n.dot(p)).collect();
+                along.sort_by(f64::total_cmp);
+                let size = along[along.len() - 1] - along[0];
+                let overlap = CUT_OVERLAP * size;
+                for q in CUT_AT {
+                    let at = along[((along.len() - 1) as f64 * q) as usize];
+                    let (Some(a), Some(b)) = (
+                        pieces[i].cut_piece(&points, n, at + overlap),
+                        pieces[i].cut_piece(&points, -n, -(at - overlap)),
+                    ) else {
+                        continue;
+                    };
+                    let (ea, eb) = (build_element(&a)?, build_element(&b)?);
+                    let mut trial = elements.clone();
+                    trial[i] = ea.clone();
+                    trial.push(eb.clone());
+                    let Some((_, s)) = together(&trial, &tube.geometry, SEARCH_SAMPLES) else {
+                        continue;
+                    };
+                    if found.as_ref().is_none_or(|x| s < x.3) {
+                        found = Some((i, [a, b], [ea, eb], s));
+                    }
+                }
+            }
+        }
+        let Some((i, [a, b], [ea, eb], s)) = found.filter(|x| x.3 < best) else {
+            break;
+        };
+        pieces[i] = a;
+        elements[i] = ea;
+        pieces.push(b);
+        elements.push(eb);
+        best = s;
+    }
+    if pieces.len() < 2 {
+        return Ok(None);
+    }
+    // Refine the pieces' resolutions with the others in place, as `refine_tube` does one tube.
+    'refine: while best > 1.0 {
+        let mut found: Option<(usize, (usize, usize), Element, f64)> = None;
+        for i in 0..pieces.len() {
+            let (r, k) = (elements[i].rings, elements[i].samples);
+            for res in [(2 * r, k), (r, 2 * k), (2 * r, 2 * k)] {
+                if res.0 > MAX_REFINED_RINGS || res.1 > MAX_REFINED_SAMPLES {
+                    continue;
+                }
+                let mut p = pieces[i].clone();
+                p.refined = Some(res);
+                let e = build_element(&p)?;
+                let mut trial = elements.clone();
+                trial[i] = e.clone();
+                if let Some((_, s)) = together(&trial, &tube.geometry, SEARCH_SAMPLES) {
+                    if found.as_ref().is_none_or(|x| s < x.3) {
+                        found = Some((i, res, e, s));
+                    }
+                }
+            }
+        }
+        let Some((i, res, e, s)) = found.filter(|x| x.3 < MIN_GAIN.sqrt() * best) else {
+            break 'refine;
+        };
+        pieces[i].refined = Some(res);
+        elements[i] = e;
+        best = s;
+    }
+    let Some((best_f, best)) = together(&elements, &tube.geometry, CHECK_SAMPLES) else {
+        return Ok(None);
+    };
+    if !(best <= 1.0 || best < MIN_GAIN * score) {
+        return Ok(None);
+    }
+    // The link's flesh mass shared by the pieces' volumes.
+    let volumes: Vec<f64> = elements.iter().map(|e| e.volume(&e.rest)).collect();
+    let total: f64 = volumes.iter().sum();
+    for ((p, e), v) in pieces.iter_mut().zip(elements.iter_mut()).zip(&volumes) {
+        p.mass = tube.mass * (v / total.max(1e-300));
+        p.geometry_volume = tube.geometry_volume * (v / total.max(1e-300));
+        *e = build_element(p)?;
+    }
+    Ok(Some((pieces, elements, best_f)))
 }

@@ -34,6 +34,9 @@ pub(super) struct Tube {
     pub(super) anchor: Vec3,
     /// Half-spaces `n · x ≤ d` (link frame) the element must keep to (see `coat`).
     pub(super) planes: Vec<(Vec3, f64)>,
+    /// Half-spaces `n · x ≤ d` of a piece of a link cut by planes (`Tube::cut_piece`): its rays
+    /// stop at them, so that a piece's skin ends where the next piece's begins.
+    pub(super) cuts: Vec<(Vec3, f64)>,
     /// The coating file its settings came from (for messages).
     pub(super) coating_file: String,
     /// Rings and samples per ring chosen by `refine_resolution`, in place of the automatic
@@ -301,6 +304,7 @@ pub(super) fn plan_tube(
         radius_scale: s.radius_scale.unwrap_or(1.0),
         thicken: s.thicken.map(Vec3::from).unwrap_or_else(Vec3::zeros),
         planes: Vec::new(),
+        cuts: Vec::new(),
         coating_file: String::new(),
         refined: None,
         mass,
@@ -392,6 +396,45 @@ impl Tube {
         })
     }
 
+    /// The piece of this link (or piece) on the side `n · x ≤ d` of a plane (link frame), fitted
+    /// to `points` (the link's surface samples) on that side: along their principal axis, its
+    /// springs anchored at their centroid, its rays and skin stopped at the plane; the geometry
+    /// stays the link's (the rays see it whole, the cut closes it). `mass` and `geometry_volume`
+    /// are still the link's: the caller shares them out. `None` for a side with no extent.
+    pub(super) fn cut_piece(&self, points: &[Vec3], n: Vec3, d: f64) -> Option<Tube> {
+        let side: Vec<Vec3> = points
+            .iter()
+            .copied()
+            .filter(|p| n.dot(p) <= d && self.cuts.iter().all(|(m, e)| m.dot(p) <= *e))
+            .collect();
+        if side.len() < 8 {
+            return None;
+        }
+        let centroid = side.iter().sum::<Vec3>() / side.len() as f64;
+        let axis = principal_axis(&side, &centroid);
+        let (t_min, t_max, reach) = extent(&side, &centroid, &axis);
+        if !(t_max - t_min > 1e-6) || !centroid.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        let u = orthogonal(&axis);
+        let mut cuts = self.cuts.clone();
+        cuts.push((n, d));
+        Some(Tube {
+            origin: centroid,
+            axis,
+            u,
+            w: axis.cross(&u),
+            t_min,
+            t_max,
+            reach: 2.0 * reach + 1e-3,
+            com_outside: None,
+            anchor: centroid,
+            refined: None,
+            cuts,
+            ..self.clone()
+        })
+    }
+
     /// Rings and samples per ring where the coating file sets none: one sample every
     /// `SPACING` of the tube's length and of its widest girth, within the bounds below (a
     /// fingertip gets the fewest, a forearm more; see docs/flesh.md for the fidelity this buys).
@@ -417,7 +460,7 @@ impl Tube {
             let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
             let mut hits = 0;
             for d in dirs {
-                if let Some(r) = self.geometry.outermost(&c, d, self.reach) {
+                if let Some(r) = self.ray(&c, d) {
                     let p = d * r;
                     for (k, e) in [self.u, self.w].iter().enumerate() {
                         lo[k] = lo[k].min(p.dot(e));
@@ -450,11 +493,25 @@ impl Tube {
         best.1
     }
 
+    /// The distance along unit `d` from `c` to the outermost surface of the geometry within
+    /// the reach, stopped at the piece's cuts (those `c` is inside of).
+    fn ray(&self, c: &Vec3, d: &Vec3) -> Option<f64> {
+        let r = self.geometry.outermost(c, d, self.reach)?;
+        Some(self.cuts.iter().fold(r, |r, (n, off)| {
+            let (nc, nd) = (n.dot(c), n.dot(d));
+            if nc <= *off && nd > 1e-12 {
+                r.min((off - nc) / nd)
+            } else {
+                r
+            }
+        }))
+    }
+
     /// Pull `p` towards the anchor, along its spring, until it is inside every half-space.
     pub(super) fn clip(&self, p: Vec3) -> Vec3 {
         let g = self.anchor;
         let mut s: f64 = 1.0;
-        for (n, d) in &self.planes {
+        for (n, d) in self.planes.iter().chain(&self.cuts) {
             let (ng, np) = (n.dot(&g), n.dot(&p));
             if np > *d && ng <= *d {
                 s = s.min((d - ng) / (np - ng));
@@ -507,10 +564,7 @@ pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
         let c = t.recentre(t.origin + t.axis * tt, &dirs);
         centers.push(c);
         for (k, d) in dirs.iter().enumerate() {
-            radii[r * samples + k] = t
-                .geometry
-                .outermost(&c, d, t.reach)
-                .unwrap_or_else(|| t.nearest_along(&c, d));
+            radii[r * samples + k] = t.ray(&c, d).unwrap_or_else(|| t.nearest_along(&c, d));
         }
     }
     // Rays that found nothing at all take their ring's mean (or the whole tube's).
