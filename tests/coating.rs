@@ -36,6 +36,55 @@ fn urdfs() -> Vec<PathBuf> {
     v
 }
 
+/// A robot of one link `link` (its inner XML `body`) on a revolute joint about `axis` to a
+/// massless base, written as `DIR/LINK.urdf`.
+fn one_link_robot(dir: &std::path::Path, link: &str, axis: &str, body: &str) -> PathBuf {
+    let urdf = dir.join(format!("{link}.urdf"));
+    std::fs::write(
+        &urdf,
+        format!(
+            r#"<robot name="{link}">
+  <link name="base"/>
+  <joint name="j" type="revolute"><parent link="base"/><child link="{link}"/>
+    <axis xyz="{axis}"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <link name="{link}">
+    {body}
+  </link>
+</robot>"#
+        ),
+    )
+    .unwrap();
+    urdf
+}
+
+/// `soft_skin coat --urdf URDF --json EXTRA…`, which must succeed: its report.
+fn coat_json(urdf: &std::path::Path, extra: &[&str]) -> Value {
+    let mut args = vec!["coat", "--urdf", urdf.to_str().unwrap(), "--json"];
+    args.extend_from_slice(extra);
+    let o = soft_skin(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_str(&stdout(&o)).unwrap()
+}
+
+/// Link `name`'s row of a coating report.
+fn link_row(report: &Value, name: &str) -> Value {
+    report["links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["name"] == name)
+        .unwrap_or_else(|| panic!("no link {name}"))
+        .clone()
+}
+
+/// Whether a link's `fidelity_mm` meets the target: p95 ≤ 5 mm, mean ≤ 2 mm both ways.
+fn meets_target(link: &Value) -> bool {
+    ["skin_to_geometry", "geometry_to_skin"].iter().all(|way| {
+        let d = &link["fidelity_mm"][way];
+        d["p95"].as_f64().unwrap() <= 5.0 && d["mean"].as_f64().unwrap() <= 2.0
+    })
+}
+
 #[test]
 fn every_urdf_coats_with_no_rest_intersection_and_closed_envelopes() {
     let pkg = shared("urdf");
@@ -250,13 +299,7 @@ fn skin_mesh_files_read_back_closed_with_independent_readers() {
 /// setting ends with no rest intersection among the pairs that may touch.
 #[test]
 fn only_pairs_that_may_touch_are_separated() {
-    let coat_json = |extra: &[&str]| -> Value {
-        let mut args = vec!["coat", "--urdf", "urdf/panda.urdf", "--json"];
-        args.extend_from_slice(extra);
-        let o = soft_skin(&args);
-        assert!(o.status.success(), "{}", stderr(&o));
-        serde_json::from_str(&stdout(&o)).unwrap()
-    };
+    let coat_json = |extra: &[&str]| coat_json(std::path::Path::new("urdf/panda.urdf"), extra);
     let pairs = |j: &Value| -> Vec<String> {
         j["ignored_pairs"]
             .as_array()
@@ -349,39 +392,17 @@ fn a_bad_srdf_names_its_line() {
 #[test]
 fn a_link_the_automatic_resolution_misses_is_coated_more_finely() {
     let dir = tempfile::tempdir().unwrap();
-    let urdf = dir.path().join("slab.urdf");
-    std::fs::write(
-        &urdf,
-        r#"<robot name="slab">
-  <link name="base"/>
-  <joint name="j" type="revolute"><parent link="base"/><child link="slab"/>
-    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-  <link name="slab">
-    <inertial><mass value="2"/><origin xyz="0 0 0.15"/>
+    let urdf = one_link_robot(
+        dir.path(),
+        "slab",
+        "0 0 1",
+        r#"<inertial><mass value="2"/><origin xyz="0 0 0.15"/>
       <inertia ixx="0.02" iyy="0.02" izz="0.005" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><origin xyz="0 0 0.15"/><geometry><box size="0.16 0.1 0.3"/></geometry></collision>
-  </link>
-</robot>"#,
-    )
-    .unwrap();
+    <collision><origin xyz="0 0 0.15"/><geometry><box size="0.16 0.1 0.3"/></geometry></collision>"#,
+    );
     let fixed = dir.path().join("fixed.toml");
     std::fs::write(&fixed, "[links.slab]\nrings = 9\nsamples = 16\n").unwrap();
-    let coat_json = |extra: &[&str]| -> Value {
-        let mut args = vec!["coat", "--urdf", urdf.to_str().unwrap(), "--json"];
-        args.extend_from_slice(extra);
-        let o = soft_skin(&args);
-        assert!(o.status.success(), "{}", stderr(&o));
-        serde_json::from_str(&stdout(&o)).unwrap()
-    };
-    let slab = |j: &Value| -> Value {
-        j["links"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|l| l["name"] == "slab")
-            .unwrap()
-            .clone()
-    };
+    let slab = |j: &Value| link_row(j, "slab");
     let worst = |l: &Value| -> (f64, f64) {
         let f = &l["fidelity_mm"];
         let side = |k: &str| {
@@ -394,7 +415,7 @@ fn a_link_the_automatic_resolution_misses_is_coated_more_finely() {
         (a.0.max(b.0), a.1.max(b.1))
     };
 
-    let auto = coat_json(&[]);
+    let auto = coat_json(&urdf, &[]);
     let l = slab(&auto);
     let (p95, mean) = worst(&l);
     let samples = l["cylinders"].as_u64().unwrap();
@@ -411,7 +432,7 @@ fn a_link_the_automatic_resolution_misses_is_coated_more_finely() {
         .unwrap_or_else(|| panic!("no refinement reported: {}", auto["adjustments"]));
     assert!(line.contains("instead of 9 × 16"), "{line}");
 
-    let kept = coat_json(&["--coating", fixed.to_str().unwrap()]);
+    let kept = coat_json(&urdf, &["--coating", fixed.to_str().unwrap()]);
     let l = slab(&kept);
     assert_eq!(l["cylinders"], 9 * 16);
     assert!(samples > 9 * 16);
@@ -431,7 +452,6 @@ fn a_link_the_automatic_resolution_misses_is_coated_more_finely() {
 #[test]
 fn a_link_of_parts_apart_gets_one_tube_per_group_of_parts() {
     let dir = tempfile::tempdir().unwrap();
-    let urdf = dir.path().join("foot.urdf");
     let spheres: String = [(0.1, 0.05), (0.1, -0.05), (-0.1, 0.05), (-0.1, -0.05)]
         .iter()
         .map(|(x, y)| {
@@ -441,47 +461,21 @@ fn a_link_of_parts_apart_gets_one_tube_per_group_of_parts() {
             )
         })
         .collect();
-    std::fs::write(
-        &urdf,
-        format!(
-            r#"<robot name="foot">
-  <link name="base"/>
-  <joint name="ankle" type="revolute"><parent link="base"/><child link="foot"/>
-    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-  <link name="foot">
-    <inertial><mass value="0.6"/><origin xyz="0 0 -0.29"/>
+    let urdf = one_link_robot(
+        dir.path(),
+        "foot",
+        "0 1 0",
+        &format!(
+            r#"<inertial><mass value="0.6"/><origin xyz="0 0 -0.29"/>
       <inertia ixx="0.001" iyy="0.002" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial>
-    {spheres}
-  </link>
-</robot>"#
+    {spheres}"#
         ),
-    )
-    .unwrap();
+    );
     let obj = dir.path().join("foot.obj");
-    let o = soft_skin(&[
-        "coat",
-        "--urdf",
-        urdf.to_str().unwrap(),
-        "--json",
-        "--mesh",
-        obj.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
-    let foot = j["links"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|l| l["name"] == "foot")
-        .unwrap();
+    let j = coat_json(&urdf, &["--mesh", obj.to_str().unwrap()]);
+    let foot = link_row(&j, "foot");
     assert_eq!(foot["pieces"], 4, "{foot}");
-    for way in ["skin_to_geometry", "geometry_to_skin"] {
-        let d = &foot["fidelity_mm"][way];
-        assert!(
-            d["p95"].as_f64().unwrap() <= 5.0 && d["mean"].as_f64().unwrap() <= 2.0,
-            "{way}: {d}"
-        );
-    }
+    assert!(meets_target(&foot), "{foot}");
     assert!(
         j["adjustments"]
             .to_string()
@@ -578,47 +572,20 @@ fn a_link_no_one_tube_follows_is_cut_into_tubes_that_do() {
         }
     }
     std::fs::write(dir.path().join("l.obj"), voxel_obj(&cells, 0.01)).unwrap();
-    let urdf = dir.path().join("l.urdf");
-    std::fs::write(
-        &urdf,
-        r#"<robot name="l">
-  <link name="base"/>
-  <joint name="j" type="revolute"><parent link="base"/><child link="l"/>
-    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-  <link name="l">
-    <inertial><mass value="1"/><origin xyz="0.15 0.02 0.02"/>
+    let urdf = one_link_robot(
+        dir.path(),
+        "l",
+        "0 0 1",
+        r#"<inertial><mass value="1"/><origin xyz="0.15 0.02 0.02"/>
       <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><geometry><mesh filename="l.obj"/></geometry></collision>
-  </link>
-</robot>"#,
-    )
-    .unwrap();
-    let link = |extra: &[&str]| -> (Value, Value) {
-        let mut args = vec!["coat", "--urdf", urdf.to_str().unwrap(), "--json"];
-        args.extend_from_slice(extra);
-        let o = soft_skin(&args);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
-        let l = j["links"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|l| l["name"] == "l")
-            .unwrap()
-            .clone();
-        (l, j["adjustments"].clone())
-    };
-    let meets = |l: &Value| {
-        ["skin_to_geometry", "geometry_to_skin"].iter().all(|way| {
-            let d = &l["fidelity_mm"][way];
-            d["p95"].as_f64().unwrap() <= 5.0 && d["mean"].as_f64().unwrap() <= 2.0
-        })
-    };
+    <collision><geometry><mesh filename="l.obj"/></geometry></collision>"#,
+    );
     let obj = dir.path().join("skin.obj");
-    let (cut, adjustments) = link(&["--mesh", obj.to_str().unwrap()]);
+    let report = coat_json(&urdf, &["--mesh", obj.to_str().unwrap()]);
+    let (cut, adjustments) = (link_row(&report, "l"), &report["adjustments"]);
     let pieces = cut["pieces"].as_u64().unwrap();
     assert!((2..=4).contains(&pieces), "{cut}");
-    assert!(meets(&cut), "{cut}");
+    assert!(meets_target(&cut), "{cut}");
     assert!(
         adjustments
             .to_string()
@@ -633,8 +600,11 @@ fn a_link_no_one_tube_follows_is_cut_into_tubes_that_do() {
     // 32 × 48: 6.5 / 4.2 mm p95; the cut tubes: 3.6 / 3.9 at 384 cylinders).
     let coating = dir.path().join("one.toml");
     std::fs::write(&coating, "[links.l]\nrings = 32\nsamples = 48\n").unwrap();
-    let (one, _) = link(&["--coating", coating.to_str().unwrap()]);
+    let one = link_row(
+        &coat_json(&urdf, &["--coating", coating.to_str().unwrap()]),
+        "l",
+    );
     assert_eq!(one["pieces"], 1);
     assert!(one["cylinders"].as_u64().unwrap() >= 4 * cylinders, "{one}");
-    assert!(!meets(&one), "{one}");
+    assert!(!meets_target(&one), "{one}");
 }

@@ -1,8 +1,10 @@
 //! Where the automatic coating misses the fidelity target: more rings or samples on the link's
-//! tube, and where its parts lie apart (a foot's contact spheres), one tube per group of parts.
+//! tube; where its parts lie apart (a foot's contact spheres), one tube per group of parts;
+//! where its one part is no one tube's shape (two motor housings at an arm's ends), tubes cut
+//! by planes.
 
 use super::fidelity::link_fidelity;
-use super::tube::{build_element, Tube};
+use super::tube::{build_element, covariance, surface_samples, Tube};
 use super::*;
 
 /// What the automatic resolution aims at, per link and both ways (skin to geometry, geometry to
@@ -51,9 +53,10 @@ fn automatic(s: &LinkSettings) -> bool {
 /// the nearest, if it gains `MIN_GAIN`), and again, up to `MAX_REFINED_*`; a link that still
 /// misses and whose parts lie apart in groups gets one tube per group, each refined the same
 /// way against its own parts, kept if together they meet the target or gain `MIN_GAIN` on the
-/// one tube. Resolution goes where the shape needs it, not to
-/// every link. A link's pieces stay adjacent in `tubes` and `elements`. Returns one adjustment
-/// line per link changed.
+/// one tube; else one that still misses is cut by planes (`split_by_cuts`). Resolution goes
+/// where the shape needs it, not to every link. Links are fitted in parallel (`in_parallel`);
+/// a link's pieces stay adjacent in `tubes` and `elements`, in link order. Returns one
+/// adjustment line per link changed.
 pub(super) fn fit_misfits(
     tubes: &mut Vec<Tube>,
     elements: &mut Vec<Element>,
@@ -291,11 +294,7 @@ fn split_by_cuts(
     tube: &Tube,
     score: f64,
 ) -> Result<Option<(Vec<Tube>, Vec<Element>, Fidelity)>, CoatError> {
-    let (v, t) = tube.geometry.triangles();
-    let area = crate::collision::triangles_area(&v, &t);
-    let mut points = Vec::new();
-    crate::collision::sample_triangles(&v, &t, 2000.0 / area.max(1e-12), &mut points);
-    points.extend_from_slice(&v);
+    let points = surface_samples(&tube.geometry);
     // A link a few target distances across (a placeholder millimetre cube) is not cut: its
     // pieces would be smaller than what they are to resolve.
     let size = Aabb::of_points(&points);
@@ -320,11 +319,7 @@ fn split_by_cuts(
                 continue;
             }
             let c = side.iter().sum::<Vec3>() / side.len() as f64;
-            let mut cov = Mat3::zeros();
-            for p in &side {
-                cov += (p - c) * (p - c).transpose();
-            }
-            let axes = cov.symmetric_eigen().eigenvectors;
+            let axes = covariance(&side, &c).symmetric_eigen().eigenvectors;
             for k in 0..3 {
                 let n: Vec3 = axes.column(k).into_owned();
                 let mut along: Vec<f64> = side.iter().map(|p| n.dot(p)).collect();

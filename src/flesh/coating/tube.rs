@@ -326,14 +326,20 @@ pub(super) fn plan_tube(
 
 /// The principal axis of `points` about `centroid` (their covariance's largest eigenvector).
 fn principal_axis(points: &[Vec3], centroid: &Vec3) -> Vec3 {
+    let eig = covariance(points, centroid).symmetric_eigen();
+    let k = eig.eigenvalues.imax();
+    eig.eigenvectors.column(k).into_owned().normalize()
+}
+
+/// The covariance of `points` about `centroid` (unnormalised: its eigenvectors are the
+/// principal axes).
+pub(super) fn covariance(points: &[Vec3], centroid: &Vec3) -> Mat3 {
     let mut cov = Mat3::zeros();
     for p in points {
         let d = p - centroid;
         cov += d * d.transpose();
     }
-    let eig = cov.symmetric_eigen();
-    let k = eig.eigenvalues.imax();
-    eig.eigenvectors.column(k).into_owned().normalize()
+    cov
 }
 
 /// The extent of `points` along the line `origin + t·axis` (`t_min`, `t_max`) and the farthest
@@ -350,8 +356,18 @@ fn extent(points: &[Vec3], origin: &Vec3, axis: &Vec3) -> (f64, f64, f64) {
     (t_min, t_max, reach)
 }
 
-/// Surface samples taken on a group of parts to fit its tube.
+/// Surface samples taken on a group of parts or a link to fit a piece's tube.
 const PIECE_SAMPLES: f64 = 2000.0;
+
+/// About `PIECE_SAMPLES` points spread by area on `geometry`'s parts, and their vertices.
+pub(super) fn surface_samples(geometry: &Geometry) -> Vec<Vec3> {
+    let (v, t) = geometry.triangles();
+    let area = triangles_area(&v, &t);
+    let mut points = Vec::new();
+    sample_triangles(&v, &t, PIECE_SAMPLES / area.max(1e-12), &mut points);
+    points.extend_from_slice(&v);
+    points
+}
 
 impl Tube {
     /// The tube of one group of this link's parts (`group`, link frame; see
@@ -361,17 +377,6 @@ impl Tube {
     /// no extent.
     pub(super) fn part_group(&self, group: Geometry) -> Option<Tube> {
         let (v, t) = group.triangles();
-        let area = triangles_area(&v, &t);
-        let mut points = Vec::new();
-        sample_triangles(&v, &t, PIECE_SAMPLES / area.max(1e-12), &mut points);
-        points.extend_from_slice(&v);
-        let centroid = points.iter().sum::<Vec3>() / points.len().max(1) as f64;
-        let axis = principal_axis(&points, &centroid);
-        let (t_min, t_max, reach) = extent(&points, &centroid, &axis);
-        if !(t_max - t_min > 1e-6) || !centroid.iter().all(|x| x.is_finite()) {
-            return None;
-        }
-        let u = orthogonal(&axis);
         let volume = crate::flesh::SkinMesh {
             vertices: v,
             normals: Vec::new(),
@@ -379,28 +384,19 @@ impl Tube {
         }
         .volume()
         .abs();
+        let points = surface_samples(&group);
         Some(Tube {
             geometry: group,
             geometry_volume: volume,
-            origin: centroid,
-            axis,
-            u,
-            w: axis.cross(&u),
-            t_min,
-            t_max,
-            reach: 2.0 * reach + 1e-3,
-            com_outside: None,
-            anchor: centroid,
-            refined: None,
-            ..self.clone()
+            ..self.fitted_to(&points)?
         })
     }
 
     /// The piece of this link (or piece) on the side `n · x ≤ d` of a plane (link frame), fitted
-    /// to `points` (the link's surface samples) on that side: along their principal axis, its
-    /// springs anchored at their centroid, its rays and skin stopped at the plane; the geometry
-    /// stays the link's (the rays see it whole, the cut closes it). `mass` and `geometry_volume`
-    /// are still the link's: the caller shares them out. `None` for a side with no extent.
+    /// to `points` (the link's surface samples) on that side, its rays and skin stopped at the
+    /// plane; the geometry stays the link's (the rays see it whole, the cut closes it). `mass`
+    /// and `geometry_volume` are still the link's: the caller shares them out. `None` for a
+    /// side with no extent.
     pub(super) fn cut_piece(&self, points: &[Vec3], n: Vec3, d: f64) -> Option<Tube> {
         let side: Vec<Vec3> = points
             .iter()
@@ -410,15 +406,22 @@ impl Tube {
         if side.len() < 8 {
             return None;
         }
-        let centroid = side.iter().sum::<Vec3>() / side.len() as f64;
-        let axis = principal_axis(&side, &centroid);
-        let (t_min, t_max, reach) = extent(&side, &centroid, &axis);
+        let mut piece = self.fitted_to(&side)?;
+        piece.cuts.push((n, d));
+        Some(piece)
+    }
+
+    /// This tube refitted to `points` (a group's or a piece's surface samples): along their
+    /// principal axis over their extent, its springs anchored at their centroid, its resolution
+    /// the automatic one; `None` for points with no extent.
+    fn fitted_to(&self, points: &[Vec3]) -> Option<Tube> {
+        let centroid = points.iter().sum::<Vec3>() / points.len().max(1) as f64;
+        let axis = principal_axis(points, &centroid);
+        let (t_min, t_max, reach) = extent(points, &centroid, &axis);
         if !(t_max - t_min > 1e-6) || !centroid.iter().all(|x| x.is_finite()) {
             return None;
         }
         let u = orthogonal(&axis);
-        let mut cuts = self.cuts.clone();
-        cuts.push((n, d));
         Some(Tube {
             origin: centroid,
             axis,
@@ -430,7 +433,6 @@ impl Tube {
             com_outside: None,
             anchor: centroid,
             refined: None,
-            cuts,
             ..self.clone()
         })
     }
