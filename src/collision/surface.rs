@@ -270,7 +270,11 @@ fn parity_inside(mesh: &TriMesh, p: PVec) -> bool {
         [0.872_871_6, -0.218_217_9, 0.436_435_8],
     ];
     let mut votes = 0;
-    for d in DIRS {
+    for (k, d) in DIRS.iter().enumerate() {
+        // Two rays that agree are the majority: the third is not cast.
+        if k == 2 && votes != 1 {
+            break;
+        }
         let dir = PVec::new(d[0], d[1], d[2]).normalize();
         let (mut origin, mut crossings) = (p, 0u32);
         // Bounded: no ray crosses a mesh more often than it has triangles.
