@@ -209,6 +209,19 @@ impl Geometry {
         (0..self.shapes.len()).any(|k| self.part_contains(k, q))
     }
 
+    /// A lower bound on `distance_to_union_surface(p)`: the distance from `p` to the nearest
+    /// part's box (0 inside one).
+    pub fn distance_lower_bound(&self, p: &Vec3) -> f64 {
+        let q = to_parry(p);
+        self.shapes
+            .iter()
+            .map(|(pose, s)| {
+                let b = s.compute_aabb(pose);
+                (b.mins - q).max(q - b.maxs).max(PVec::ZERO).length()
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Distance from `p` to the outer surface of the union of the parts: outside, to the
     /// nearest part; inside, to the nearest point of a part's surface that no other part
     /// covers (`None` when every such projection is covered: deep in an overlap).

@@ -486,7 +486,12 @@ impl Tube {
         let mut best = (f64::INFINITY, f64::NAN);
         for i in 1..=32 {
             let r = self.reach * i as f64 / 32.0;
-            if let Some(dist) = self.geometry.distance_to_union_surface(&(c + d * r)) {
+            let q = c + d * r;
+            // No nearer than the nearest part's box: not nearer than the best so far.
+            if self.geometry.distance_lower_bound(&q) >= best.0 {
+                continue;
+            }
+            if let Some(dist) = self.geometry.distance_to_union_surface(&q) {
                 if dist < best.0 {
                     best = (dist, r);
                 }
