@@ -362,4 +362,81 @@ mod tests {
             );
         }
     }
+
+    /// The box bound is a lower bound of the distance to the union's surface at every point of
+    /// a grid around a sphere, a box and a mesh cube (0 inside a part's box), so that
+    /// `nearest_along` may skip a point on it.
+    #[test]
+    fn the_box_bound_never_exceeds_the_distance_to_the_surface() {
+        let at =
+            |x: f64, y: f64, z: f64| Pose::new(nalgebra::Matrix3::identity(), Vec3::new(x, y, z));
+        let mut g = Geometry::new();
+        g.add(&at(0.0, 0.0, 0.0), &Solid::Sphere { radius: 0.1 })
+            .unwrap();
+        g.add(
+            &at(0.15, 0.0, 0.0),
+            &Solid::Box {
+                size: Vec3::new(0.1, 0.05, 0.2),
+            },
+        )
+        .unwrap();
+        let c = [
+            [0, 0, 0],
+            [1, 0, 0],
+            [1, 1, 0],
+            [0, 1, 0],
+            [0, 0, 1],
+            [1, 0, 1],
+            [1, 1, 1],
+            [0, 1, 1],
+        ];
+        let vertices: Vec<Vec3> = c
+            .iter()
+            .map(|v| Vec3::new(v[0] as f64, v[1] as f64, v[2] as f64) * 0.08)
+            .collect();
+        let triangles = vec![
+            [0, 2, 1],
+            [0, 3, 2],
+            [4, 5, 6],
+            [4, 6, 7],
+            [0, 1, 5],
+            [0, 5, 4],
+            [2, 3, 7],
+            [2, 7, 6],
+            [1, 2, 6],
+            [1, 6, 5],
+            [0, 4, 7],
+            [0, 7, 3],
+        ];
+        g.add(
+            &at(-0.2, 0.05, -0.1),
+            &Solid::Mesh {
+                vertices,
+                triangles,
+            },
+        )
+        .unwrap();
+        let (mut checked, mut inside) = (0, 0);
+        for i in 0..=12 {
+            for j in 0..=12 {
+                for k in 0..=12 {
+                    let p = Vec3::new(-0.4, -0.3, -0.3)
+                        + Vec3::new(i as f64, j as f64, k as f64) * 0.055;
+                    let bound = g.distance_lower_bound(&p);
+                    if let Some(d) = g.distance_to_union_surface(&p) {
+                        assert!(bound <= d + 1e-12, "{p:?}: bound {bound} > distance {d}");
+                        checked += 1;
+                    }
+                    if g.contains(&p) {
+                        assert_eq!(bound, 0.0, "{p:?} is inside a part");
+                        inside += 1;
+                    }
+                }
+            }
+        }
+        assert!(
+            checked > 2000 && inside > 20,
+            "{checked} checked, {inside} inside"
+        );
+    }
 }

@@ -403,3 +403,22 @@ fn split_by_cuts(
     }
     Ok(Some((pieces, elements, best_f)))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::in_parallel;
+
+    /// The results come back in the items' order whatever the threads' timing (items that
+    /// take longer first), as the serial map gives them.
+    #[test]
+    fn in_parallel_keeps_the_items_order() {
+        let items: Vec<u64> = (0..64).collect();
+        let f = |i: u64| {
+            std::thread::sleep(std::time::Duration::from_micros(64 - i));
+            i * i + 1
+        };
+        let serial: Vec<u64> = items.iter().map(|&i| f(i)).collect();
+        assert_eq!(in_parallel(items, f), serial);
+        assert!(in_parallel(Vec::<u64>::new(), f).is_empty());
+    }
+}
