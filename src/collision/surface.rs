@@ -81,20 +81,19 @@ pub fn closed_pieces(
 ) -> Option<Vec<(Vec<Vec3>, Vec<[u32; 3]>)>> {
     let n = vertices.len();
     let mut parent: Vec<usize> = (0..n).collect();
-    let find = find_root;
     for t in triangles {
         if t.iter().any(|&i| i as usize >= n) {
             return None;
         }
-        let r = find(&mut parent, t[0] as usize);
+        let r = find_root(&mut parent, t[0] as usize);
         for &i in &t[1..] {
-            let ri = find(&mut parent, i as usize);
+            let ri = find_root(&mut parent, i as usize);
             parent[ri] = r;
         }
     }
     let mut roots: Vec<usize> = triangles
         .iter()
-        .map(|t| find(&mut parent, t[0] as usize))
+        .map(|t| find_root(&mut parent, t[0] as usize))
         .collect();
     let mut distinct = roots.clone();
     distinct.sort_unstable();

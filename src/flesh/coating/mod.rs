@@ -1,6 +1,6 @@
 //! Automatic coating of a URDF skeleton (paper §3): one deformable element per link with mass
-//! or collision geometry (several, one per group of parts, where its parts lie apart:
-//! `refine`).
+//! or collision geometry (several where one tube cannot follow it: one per group of parts
+//! apart, or tubes cut by planes; `refine`).
 //!
 //! For each link a tube of `rings × samples` sample points is swept around its main axis:
 //! the line from its joint to the joint of the child that continues its chain (the branching
@@ -48,7 +48,8 @@ pub struct LinkReport {
     /// Of its (first) tube.
     pub rings: usize,
     pub samples_per_ring: usize,
-    /// Its elements: 1, or one per group of parts apart (see `refine`); 0 if not coated.
+    /// Its elements: 1, or one per group of parts apart or per piece cut by planes (see
+    /// `refine`); 0 if not coated.
     pub pieces: usize,
     pub cylinders: usize,
     pub triangles: usize,

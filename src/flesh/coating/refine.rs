@@ -27,6 +27,9 @@ const MAX_GROUPS: usize = 8;
 /// The most threads links are fitted on.
 const MAX_THREADS: usize = 8;
 
+/// A link coated as several tubes: the tubes, their elements, and their fidelity together.
+type Pieces = (Vec<Tube>, Vec<Element>, Fidelity);
+
 /// How far a fidelity is from the target: its worst figure over the target's (≤ 1: met).
 fn shortfall(f: &Fidelity) -> f64 {
     [f.skin_to_geometry, f.geometry_to_skin]
@@ -86,9 +89,7 @@ fn in_parallel<T: Send, R: Send>(items: Vec<T>, f: impl Fn(T) -> R + Sync) -> Ve
     if threads <= 1 {
         return items.into_iter().map(f).collect();
     }
-    let n = items.len();
     let queue = std::sync::Mutex::new(items.into_iter().enumerate());
-    let mut results: Vec<Option<R>> = (0..n).map(|_| None).collect();
     let done: Vec<Vec<(usize, R)>> = std::thread::scope(|s| {
         let workers: Vec<_> = (0..threads)
             .map(|_| {
@@ -108,13 +109,9 @@ fn in_parallel<T: Send, R: Send>(items: Vec<T>, f: impl Fn(T) -> R + Sync) -> Ve
             .map(|w| w.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
             .collect()
     });
-    for (i, r) in done.into_iter().flatten() {
-        results[i] = Some(r);
-    }
-    results
-        .into_iter()
-        .map(|r| r.expect("every item ran"))
-        .collect()
+    let mut done: Vec<(usize, R)> = done.into_iter().flatten().collect();
+    done.sort_by_key(|(i, _)| *i);
+    done.into_iter().map(|(_, r)| r).collect()
 }
 
 /// One link's tube fitted (see `fit_misfits`): its tubes and elements, and the adjustment line.
@@ -227,11 +224,7 @@ fn refine_tube(
 /// measured together against the link's geometry: kept if they meet the target or beat `score`
 /// (the one tube's shortfall) by `MIN_GAIN`; `None` otherwise, or for a link of one group or of
 /// more than `MAX_GROUPS`.
-#[allow(clippy::type_complexity)]
-fn split_groups(
-    tube: &Tube,
-    score: f64,
-) -> Result<Option<(Vec<Tube>, Vec<Element>, Fidelity)>, CoatError> {
+fn split_groups(tube: &Tube, score: f64) -> Result<Option<Pieces>, CoatError> {
     let groups = tube.geometry.groups(GROUP_GAP);
     if groups.len() < 2 || groups.len() > MAX_GROUPS {
         return Ok(None);
@@ -252,12 +245,16 @@ fn split_groups(
         refine_tube(p, &mut e)?;
         piece_elements.push(e);
     }
-    let refs: Vec<&Element> = piece_elements.iter().collect();
-    let Some(f) = link_fidelity(&refs, &tube.geometry, CHECK_SAMPLES) else {
+    let Some((f, s)) = together(&piece_elements, &tube.geometry, CHECK_SAMPLES) else {
         return Ok(None);
     };
-    let s = shortfall(&f);
-    Ok((s <= 1.0 || s < MIN_GAIN * score).then_some((pieces, piece_elements, f)))
+    Ok(worth_it(s, score).then_some((pieces, piece_elements, f)))
+}
+
+/// Whether several tubes with shortfall `s` are kept in place of one with `score`: they meet
+/// the target, or cut the shortfall to `MIN_GAIN` of the one tube's.
+fn worth_it(s: f64, score: f64) -> bool {
+    s <= 1.0 || s < MIN_GAIN * score
 }
 
 /// Where the cut of `split_by_cuts` is tried: at these shares of the link's surface samples
@@ -289,12 +286,9 @@ fn together(elements: &[Element], geometry: &Geometry, samples: f64) -> Option<(
 /// nearest the target; then each piece's resolution is refined with the others in place. Kept
 /// if together they meet the target or beat `score` (the one tube's shortfall) by `MIN_GAIN`;
 /// `None` otherwise.
-#[allow(clippy::type_complexity)]
-fn split_by_cuts(
-    tube: &Tube,
-    score: f64,
-) -> Result<Option<(Vec<Tube>, Vec<Element>, Fidelity)>, CoatError> {
-    let points = surface_samples(&tube.geometry);
+fn split_by_cuts(tube: &Tube, score: f64) -> Result<Option<Pieces>, CoatError> {
+    let (v, t) = tube.geometry.triangles();
+    let points = surface_samples(&v, &t);
     // A link a few target distances across (a placeholder millimetre cube) is not cut: its
     // pieces would be smaller than what they are to resolve.
     let size = Aabb::of_points(&points);
@@ -390,7 +384,7 @@ fn split_by_cuts(
     let Some((best_f, best)) = together(&elements, &tube.geometry, CHECK_SAMPLES) else {
         return Ok(None);
     };
-    if !(best <= 1.0 || best < MIN_GAIN * score) {
+    if !worth_it(best, score) {
         return Ok(None);
     }
     // The link's flesh mass shared by the pieces' volumes.

@@ -39,8 +39,8 @@ pub(super) struct Tube {
     pub(super) cuts: Vec<(Vec3, f64)>,
     /// The coating file its settings came from (for messages).
     pub(super) coating_file: String,
-    /// Rings and samples per ring chosen by `refine_resolution`, in place of the automatic
-    /// ones (`None`: those).
+    /// Rings and samples per ring chosen by `refine::refine_tube` (or a piece's refinement), in
+    /// place of the automatic ones (`None`: those).
     pub(super) refined: Option<(usize, usize)>,
 }
 
@@ -359,13 +359,13 @@ fn extent(points: &[Vec3], origin: &Vec3, axis: &Vec3) -> (f64, f64, f64) {
 /// Surface samples taken on a group of parts or a link to fit a piece's tube.
 const PIECE_SAMPLES: f64 = 2000.0;
 
-/// About `PIECE_SAMPLES` points spread by area on `geometry`'s parts, and their vertices.
-pub(super) fn surface_samples(geometry: &Geometry) -> Vec<Vec3> {
-    let (v, t) = geometry.triangles();
-    let area = triangles_area(&v, &t);
+/// About `PIECE_SAMPLES` points spread by area on triangles (`Geometry::triangles`), and their
+/// vertices.
+pub(super) fn surface_samples(v: &[Vec3], t: &[[u32; 3]]) -> Vec<Vec3> {
+    let area = triangles_area(v, t);
     let mut points = Vec::new();
-    sample_triangles(&v, &t, PIECE_SAMPLES / area.max(1e-12), &mut points);
-    points.extend_from_slice(&v);
+    sample_triangles(v, t, PIECE_SAMPLES / area.max(1e-12), &mut points);
+    points.extend_from_slice(v);
     points
 }
 
@@ -377,6 +377,7 @@ impl Tube {
     /// no extent.
     pub(super) fn part_group(&self, group: Geometry) -> Option<Tube> {
         let (v, t) = group.triangles();
+        let points = surface_samples(&v, &t);
         let volume = crate::flesh::SkinMesh {
             vertices: v,
             normals: Vec::new(),
@@ -384,7 +385,6 @@ impl Tube {
         }
         .volume()
         .abs();
-        let points = surface_samples(&group);
         Some(Tube {
             geometry: group,
             geometry_volume: volume,

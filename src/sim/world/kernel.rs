@@ -151,26 +151,20 @@ impl World {
                 self.bodies[b1].model.frames[self.bodies[b1].model.flesh.elements[e1].frame].body,
                 self.bodies[b2].model.frames[self.bodies[b2].model.flesh.elements[e2].frame].body,
             );
-            if b1 == b2 {
-                if let (Some(k1), Some(k2)) = (k1, k2) {
-                    // One body: both sides through the same articulated body.
-                    let b = &mut self.bodies[b1];
-                    let (dv, delta) = b.scratch.impulses.pair_response(
-                        &b.model,
-                        &b.now.state.q,
-                        k1,
-                        k2,
-                        &kp,
-                        &axis,
-                    );
-                    if delta > 0.0 {
-                        let j = (1.0 + self.options.restitution) * approach / delta;
-                        b.now.state.v.axpy(j, dv, 1.0);
-                        b.refresh_kinematics();
-                        self.stats.kernel_impulses += 1;
-                    }
-                    continue;
+            if let (true, Some(k1), Some(k2)) = (b1 == b2, k1, k2) {
+                // One body: both sides through the same articulated body.
+                let b = &mut self.bodies[b1];
+                let (dv, delta) =
+                    b.scratch
+                        .impulses
+                        .pair_response(&b.model, &b.now.state.q, k1, k2, &kp, &axis);
+                if delta > 0.0 {
+                    let j = (1.0 + self.options.restitution) * approach / delta;
+                    b.now.state.v.axpy(j, dv, 1.0);
+                    b.refresh_kinematics();
+                    self.stats.kernel_impulses += 1;
                 }
+                continue;
             }
             // Each moving side's share of how much a unit impulse cuts the approach speed.
             let mut delta = 0.0;
