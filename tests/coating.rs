@@ -608,3 +608,87 @@ fn a_link_no_one_tube_follows_is_cut_into_tubes_that_do() {
     assert!(one["cylinders"].as_u64().unwrap() >= 4 * cylinders, "{one}");
     assert!(!meets_target(&one), "{one}");
 }
+
+/// A box `sx × sy × sz` (m) as a COLLADA document: its unit in centimetres, its one node
+/// rotated 90° about z and shifted 5 cm up (placement the reader must apply), Z_UP.
+fn box_dae(sx: f64, sy: f64, sz: f64) -> String {
+    let (x, y, z) = (50.0 * sx, 50.0 * sy, 50.0 * sz); // half sizes, cm
+    let mut pos = String::new();
+    for i in 0..8 {
+        let s = |b: usize, h: f64| if i >> b & 1 == 1 { h } else { -h };
+        pos += &format!("{} {} {} ", s(2, x), s(1, y), s(0, z));
+    }
+    // Outward quads over corners numbered 4x + 2y + z, two triangles each.
+    let quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]];
+    let p: Vec<String> = quads
+        .iter()
+        .flat_map(|q| [q[0], q[1], q[2], q[0], q[2], q[3]])
+        .map(|i| i.to_string())
+        .collect();
+    format!(
+        r##"<?xml version="1.0"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+ <asset><unit name="centimeter" meter="0.01"/><up_axis>Z_UP</up_axis></asset>
+ <library_geometries><geometry id="box"><mesh>
+  <source id="pos"><float_array id="pa" count="24">{pos}</float_array>
+   <technique_common><accessor source="#pa" count="8" stride="3"/></technique_common></source>
+  <vertices id="v"><input semantic="POSITION" source="#pos"/></vertices>
+  <triangles count="12"><input semantic="VERTEX" source="#v" offset="0"/><p>{}</p></triangles>
+ </mesh></geometry></library_geometries>
+ <library_visual_scenes><visual_scene id="s"><node id="n">
+  <translate>0 0 5</translate><rotate>0 0 1 90</rotate><instance_geometry url="#box"/>
+ </node></visual_scene></library_visual_scenes>
+ <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>"##,
+        p.join(" ")
+    )
+}
+
+#[test]
+fn a_collada_mesh_is_the_links_collision_geometry() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("box.dae"), box_dae(0.3, 0.08, 0.06)).unwrap();
+    let body = |file: &str| {
+        format!(
+            r#"<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><mesh filename="{file}"/></geometry></collision>"#
+        )
+    };
+    let urdf = one_link_robot(dir.path(), "arm", "0 0 1", &body("box.dae"));
+    let report = coat_json(&urdf, &[]);
+    let arm = link_row(&report, "arm");
+    assert_eq!(arm["source"], "mesh", "{arm}");
+    let volume = arm["geometry_volume_m3"].as_f64().unwrap();
+    assert!((volume - 0.3 * 0.08 * 0.06).abs() < 1e-9, "{volume}");
+    assert!(meets_target(&arm), "{arm}");
+    // The skin spans the placed box: 30 cm along y (rotated), 6 cm from z = 2 to 8 cm.
+    let skin = dir.path().join("skin.obj");
+    let o = soft_skin(&["coat", "--urdf", urdf.to_str().unwrap(), "--mesh", skin.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for l in std::fs::read_to_string(&skin).unwrap().lines() {
+        if let Some(v) = l.strip_prefix("v ") {
+            for (k, x) in v.split_whitespace().map(|x| x.parse::<f64>().unwrap()).enumerate() {
+                lo[k] = lo[k].min(x);
+                hi[k] = hi[k].max(x);
+            }
+        }
+    }
+    let span = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+    assert!((span[1] - 0.3).abs() < 0.01 && (span[0] - 0.08).abs() < 0.01, "{span:?}");
+    assert!((lo[2] - 0.02).abs() < 0.005 && (hi[2] - 0.08).abs() < 0.005, "{lo:?} {hi:?}");
+
+    // A broken file: a warning naming it and the line, and the link coated from its inertia.
+    std::fs::write(
+        dir.path().join("bad.dae"),
+        box_dae(0.3, 0.08, 0.06).replace("<p>0 1 3", "<p>0 1 30"),
+    )
+    .unwrap();
+    let urdf = one_link_robot(dir.path(), "arm", "0 0 1", &body("bad.dae"));
+    let o = soft_skin(&["coat", "--urdf", urdf.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("bad.dae: line 8: index 30 past the 8 positions"), "{e}");
+    let report: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(link_row(&report, "arm")["source"], "inertia");
+}

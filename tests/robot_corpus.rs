@@ -31,7 +31,7 @@ fn skin_check(args: &[&std::ffi::OsStr]) -> String {
 
 /// `soft_skin bench robots --json` over the whole set with `extra`: one row per robot.
 fn bench_robots(extra: &[&str]) -> Vec<serde_json::Value> {
-    let share = share();
+    let share = robot_share();
     let robots = share.join("example-robot-data/robots");
     let mut args = vec![
         "bench",
@@ -49,25 +49,6 @@ fn bench_robots(extra: &[&str]) -> Vec<serde_json::Value> {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect()
-}
-
-fn share() -> std::path::PathBuf {
-    let py = python();
-    let out = std::process::Command::new(&py)
-        .args([
-            "-c",
-            "import sysconfig; print(sysconfig.get_paths()['purelib'])",
-        ])
-        .output()
-        .unwrap();
-    let site = String::from_utf8_lossy(&out.stdout).trim().to_string();
-    let share = std::path::Path::new(&site).join("cmeel.prefix/share");
-    assert!(
-        share.join("example-robot-data/robots").is_dir(),
-        "example-robot-data is not in the test venv: {}",
-        share.display()
-    );
-    share
 }
 
 #[test]
@@ -131,8 +112,9 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
     }
     assert_eq!(checked, 68, "every robot but ur3");
     // The skin follows the collision geometry (the robot's figures: p95 ≤ 5 mm and mean ≤ 2 mm
-    // both ways) on at least as many robots as measured: 54 of 68 (22 before links that miss
-    // were coated more finely, 44 before links no one tube follows were cut; issue 14).
+    // both ways) on at least as many robots as measured: 48 of 68 (22 before links that miss
+    // were coated more finely, 44 before links no one tube follows were cut, 54 before COLLADA
+    // meshes were read: 13 robots' `.dae` links had been compared with their inertia boxes).
     let follows = |f: &serde_json::Value| {
         ["skin_to_geometry", "geometry_to_skin"].iter().all(|w| {
             f[w]["p95"].as_f64().is_some_and(|x| x <= 5.0)
@@ -140,9 +122,9 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
         })
     };
     let following = rows.iter().filter(|r| follows(&r["fidelity_mm"])).count();
-    if following < 54 {
+    if following < 48 {
         problems.push(format!(
-            "the skin follows the geometry on {following} robots of 68, was 54"
+            "the skin follows the geometry on {following} robots of 68, was 48"
         ));
     }
     println!(
@@ -159,7 +141,7 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
 /// `fidelity_mm` agrees with it (same definitions, other code).
 #[test]
 fn the_skin_follows_the_collision_geometry() {
-    let share = share();
+    let share = robot_share();
     let robots = share.join("example-robot-data/robots");
     let dir = tempfile::tempdir().unwrap();
     for urdf in [
@@ -321,7 +303,7 @@ fn drop_robots(names: &[&str], twice: usize) {
         rows.len()
     );
     assert!(problems.is_empty(), "{}", problems.join("\n"));
-    // The step rule's cost, against a regression: measured 5.3 and 2.7 times the nominal 2 000
+    // The step rule's cost, against a regression: measured 5.0 and 3.5 times the nominal 2 000
     // steps per robot on average for the two halves (5.2 and 4.5 before issue 14's per-link
     // refinement; 125–207 times before issue 15, and the goal is 1.5).
     let per_robot = steps as f64 / rows.len() as f64 / 2000.0;

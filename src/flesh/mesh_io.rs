@@ -1,4 +1,5 @@
-//! Triangle meshes in and out: STL (stl_io) and OBJ (tobj) read, STL/OBJ/PLY written.
+//! Triangle meshes in and out: STL (stl_io), OBJ (tobj) and COLLADA (collada.rs) read,
+//! STL/OBJ/PLY written.
 
 use crate::dynamics::spatial::Vec3;
 use std::io::Write;
@@ -23,7 +24,10 @@ fn because(what: String) -> impl FnOnce(std::io::Error) -> MeshError {
     move |e| MeshError(format!("{what}: {e}"))
 }
 
-/// Read a mesh file (`.stl` ASCII or binary, `.obj`) into vertices and triangles.
+/// The largest COLLADA file read (it is parsed whole, as XML, in memory).
+const MAX_DAE_BYTES: u64 = 256 << 20;
+
+/// Read a mesh file (`.stl` ASCII or binary, `.obj`, `.dae`) into vertices and triangles.
 pub fn read_mesh(path: &Path) -> Result<(Vec<Vec3>, Vec<[u32; 3]>)> {
     let ext = path
         .extension()
@@ -75,8 +79,23 @@ pub fn read_mesh(path: &Path) -> Result<(Vec<Vec3>, Vec<[u32; 3]>)> {
             }
             (v, t)
         }
+        "dae" => {
+            let size = std::fs::metadata(path)
+                .map_err(because(format!("cannot open {}", path.display())))?
+                .len();
+            if size > MAX_DAE_BYTES {
+                bail!(
+                    "{}: a COLLADA file of {size} bytes (at most {MAX_DAE_BYTES} are read)",
+                    path.display()
+                );
+            }
+            let text = std::fs::read_to_string(path)
+                .map_err(because(format!("cannot read {}", path.display())))?;
+            super::collada::parse(&text)
+                .map_err(|e| MeshError(format!("{}: {e}", path.display())))?
+        }
         other => bail!(
-            "{}: mesh format '{other}' is not supported (STL or OBJ)",
+            "{}: mesh format '{other}' is not supported (STL, OBJ or COLLADA)",
             path.display()
         ),
     };

@@ -6,6 +6,7 @@
 //! cylinder, in one flat array across elements, live in the state ([`FleshState`]).
 
 pub mod coating;
+pub mod collada;
 pub mod element;
 pub mod mesh_io;
 pub mod skin;

@@ -147,3 +147,23 @@ pub fn momenta(summary: &serde_json::Value) -> (Vec<f64>, Vec<f64>) {
     };
     (m("momentum_start"), m("momentum_end"))
 }
+
+/// example-robot-data's share directory in the test venv (its robots and their meshes).
+pub fn robot_share() -> std::path::PathBuf {
+    let py = python();
+    let out = std::process::Command::new(&py)
+        .args([
+            "-c",
+            "import sysconfig; print(sysconfig.get_paths()['purelib'])",
+        ])
+        .output()
+        .unwrap();
+    let site = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    let share = std::path::Path::new(&site).join("cmeel.prefix/share");
+    assert!(
+        share.join("example-robot-data/robots").is_dir(),
+        "example-robot-data is not in the test venv: {}",
+        share.display()
+    );
+    share
+}
