@@ -111,8 +111,35 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
         }
     }
     assert_eq!(checked, 68, "every robot but ur3");
+    // A split at rest leaves each link at least 90 % of its uncut volume, all its splits
+    // counted (`coat --json`'s adjustments say how much; TIAGo's safety box kept 59 % when each
+    // of its eleven finger splits was measured against what the last had left).
+    let mut reports = 0;
+    for f in std::fs::read_dir(skins.path()).unwrap() {
+        let path = f.unwrap().path();
+        if path.extension().is_none_or(|e| e != "json") {
+            continue;
+        }
+        reports += 1;
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        for a in j["adjustments"].as_array().unwrap() {
+            let a = a.as_str().unwrap();
+            let Some(shares) = a.split("they keep ").nth(1) else {
+                continue;
+            };
+            for share in shares.split(" % ").take(2) {
+                let share = share.trim_start_matches("and ");
+                let kept: f64 = share.parse().unwrap_or_else(|_| panic!("{a}"));
+                if kept < 90.0 {
+                    problems.push(format!("{}: {a}", path.display()));
+                }
+            }
+        }
+    }
+    assert_eq!(reports, 68, "a coating report per robot but ur3");
     // The skin follows the collision geometry (the robot's figures: p95 ≤ 5 mm and mean ≤ 2 mm
-    // both ways) on at least as many robots as measured: 48 of 68 (22 before links that miss
+    // both ways) on at least as many robots as measured: 50 of 68 (22 before links that miss
     // were coated more finely, 44 before links no one tube follows were cut, 54 before COLLADA
     // meshes were read: 13 robots' `.dae` links had been compared with their inertia boxes).
     let follows = |f: &serde_json::Value| {
@@ -122,9 +149,9 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
         })
     };
     let following = rows.iter().filter(|r| follows(&r["fidelity_mm"])).count();
-    if following < 48 {
+    if following < 50 {
         problems.push(format!(
-            "the skin follows the geometry on {following} robots of 68, was 48"
+            "the skin follows the geometry on {following} robots of 68, was 50"
         ));
     }
     println!(
@@ -303,7 +330,7 @@ fn drop_robots(names: &[&str], twice: usize) {
         rows.len()
     );
     assert!(problems.is_empty(), "{}", problems.join("\n"));
-    // The step rule's cost, against a regression: measured 5.0 and 3.5 times the nominal 2 000
+    // The step rule's cost, against a regression: measured 5.0 and 3.4 times the nominal 2 000
     // steps per robot on average for the two halves (5.2 and 4.5 before issue 14's per-link
     // refinement; 125–207 times before issue 15, and the goal is 1.5).
     let per_robot = steps as f64 / rows.len() as f64 / 2000.0;

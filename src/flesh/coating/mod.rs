@@ -258,8 +258,9 @@ fn plan_tubes(
 }
 
 /// A plane that leaves each of two overlapping elements at least this share of its volume
-/// separates them; below it they interleave (nested at a joint, closed fingers) and are not
-/// tested against each other instead.
+/// (its uncut volume, all its splits counted) separates them; below it they interleave (nested
+/// at a joint, closed fingers, a hand inside its safety box) and are not tested against each
+/// other instead.
 const MIN_KEPT: f64 = 0.9;
 
 /// What `split_overlaps` did.
@@ -277,10 +278,11 @@ struct Separation {
 /// most of its volume: each keeps to its own side, its sample points and end points pulled in
 /// along their springs. An anchor is on its own side, so every spring and every envelope (the
 /// hull of its vertices' triangles) then stays there: no spring of one can cross the other's
-/// envelope. A pair that no plane separates at less than `1 − MIN_KEPT` of the volume of
-/// either interleaves at rest: as MoveIt Setup Assistant does with pairs in collision at the
-/// default pose, it is not tested at all, and keeps its shape. New overlaps can only involve
-/// new pairs, so this ends.
+/// envelope. A pair that no plane separates while each keeps `MIN_KEPT` of its uncut volume
+/// (after all its splits: eleven fingers inside TIAGo's safety box, each split keeping 95 %
+/// of what the last left, left it 59 %) interleaves at rest: as MoveIt Setup Assistant does
+/// with pairs in collision at the default pose, it is not tested at all, and keeps its shape.
+/// New overlaps can only involve new pairs, so this ends.
 fn split_overlaps(
     model: &Model,
     world: &[Pose],
@@ -294,6 +296,8 @@ fn split_overlaps(
         remaining: 0,
     };
     let mut ignored: Vec<(usize, usize)> = Vec::new();
+    // Each element's volume before any split: what `MIN_KEPT` is a share of.
+    let uncut: Vec<f64> = elements.iter().map(|e| e.volume(&e.rest).max(1e-300)).collect();
     for _round in 0..tubes.len().max(1) {
         let crossings = rest_crossings(model, elements, world, pairs, &ignored);
         out.remaining = crossings.len();
@@ -310,8 +314,8 @@ fn split_overlaps(
         let mut rebuild: Vec<usize> = Vec::new();
         for &(a, b) in &new_pairs {
             // No plane at all: the two share an anchor.
-            let (kept, planes) =
-                split_planes(world, tubes, elements, a, b).unwrap_or((0.0, Default::default()));
+            let (kept, planes) = split_planes(world, tubes, [uncut[a], uncut[b]], a, b)
+                .unwrap_or((0.0, Default::default()));
             if kept < MIN_KEPT {
                 let (fa, fb) = (elements[a].frame, elements[b].frame);
                 let key = (fa.min(fb), fa.max(fb));
@@ -338,11 +342,12 @@ fn split_overlaps(
 }
 
 /// The half-spaces, in the frames of tubes `a` and `b`, that split their overlap, and the share
-/// of its volume the split leaves the one that loses more; none when they share an anchor.
+/// of its `uncut` volume the split (with its earlier ones) leaves the one that keeps less; none
+/// when they share an anchor.
 fn split_planes(
     world: &[Pose],
     tubes: &mut [Tube],
-    elements: &[Element],
+    uncut: [f64; 2],
     a: usize,
     b: usize,
 ) -> Option<(f64, [(Vec3, f64); 2])> {
@@ -364,8 +369,7 @@ fn split_planes(
             // The plane between the anchors that leaves the smaller of the two the most
             // of its volume (a fair split of what they share).
             let margin = (0.01 * gap).min(1e-3);
-            let full = |t: usize| elements[t].volume(&elements[t].rest).max(1e-300);
-            let (va, vb) = (full(a), full(b));
+            let [va, vb] = uncut;
             let mut best: Option<(f64, [(Vec3, f64); 2])> = None;
             for f in [0.15, 0.25, 0.35, 0.5, 0.65, 0.75, 0.85] {
                 let planes = planes_for(&n, &(ga + (gb - ga) * f), margin);
