@@ -609,6 +609,51 @@ fn a_link_no_one_tube_follows_is_cut_into_tubes_that_do() {
     assert!(!meets_target(&one), "{one}");
 }
 
+/// A link no tube, group or cut follows (a cup: 10 cm outside, 1 cm walls, open at the top) is
+/// said to miss, with its figures, so that a user knows where the flesh stands off the surface.
+#[test]
+fn a_link_that_still_misses_the_target_is_said_to() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cells = Vec::new();
+    for i in 0..10 {
+        for j in 0..10 {
+            for k in 0..10 {
+                if k == 0 || i == 0 || i == 9 || j == 0 || j == 9 {
+                    cells.push([i, j, k]);
+                }
+            }
+        }
+    }
+    std::fs::write(dir.path().join("cup.obj"), voxel_obj(&cells, 0.01)).unwrap();
+    let urdf = one_link_robot(
+        dir.path(),
+        "cup",
+        "0 0 1",
+        r#"<inertial><mass value="1"/><origin xyz="0.05 0.05 0.04"/>
+      <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><mesh filename="cup.obj"/></geometry></collision>"#,
+    );
+    let report = coat_json(&urdf, &[]);
+    let cup = link_row(&report, "cup");
+    assert!(!meets_target(&cup), "{cup}");
+    let said = report["adjustments"].to_string();
+    assert!(said.contains("'cup': its skin misses the target at"), "{said}");
+    assert!(said.contains("a recess, a hollow"), "{said}");
+    // A link that meets it is not mentioned.
+    std::fs::write(dir.path().join("box.obj"), voxel_obj(&[[0, 0, 0]], 0.1)).unwrap();
+    let urdf = one_link_robot(
+        dir.path(),
+        "box",
+        "0 0 1",
+        r#"<inertial><mass value="1"/><origin xyz="0.05 0.05 0.05"/>
+      <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><mesh filename="box.obj"/></geometry></collision>"#,
+    );
+    let report = coat_json(&urdf, &[]);
+    assert!(meets_target(&link_row(&report, "box")));
+    assert!(!report["adjustments"].to_string().contains("misses"), "{report}");
+}
+
 /// A box `sx × sy × sz` (m) as a COLLADA document: its unit in centimetres, its one node
 /// rotated 90° about z and shifted 5 cm up (placement the reader must apply), Z_UP.
 fn box_dae(sx: f64, sy: f64, sz: f64) -> String {

@@ -138,15 +138,27 @@ fn fit_link(
     let p95 = |f: &Fidelity| (f.skin_to_geometry.p95, f.geometry_to_skin.p95);
     let ((b0, b1), (a0, a1)) = (p95(&f0), p95(&refined));
     let Some((pieces, piece_elements, f)) = cut else {
-        let line = tube.refined.is_some().then(|| {
-            let (r, k) = (element.rings, element.samples);
-            format!(
+        let (r, k) = (element.rings, element.samples);
+        let line = if tube.refined.is_some() {
+            Some(format!(
                 "link '{}': coated at {r} × {k} instead of {} × {}, its skin's distance to its \
                  geometry p95 {a0:.1} / {a1:.1} mm (skin → geometry / back) instead of {b0:.1} \
                  / {b1:.1} (the target: {TARGET_P95_MM} mm, mean {TARGET_MEAN_MM} mm)",
                 tube.link, start.0, start.1,
-            )
-        });
+            ))
+        } else if shortfall(&refined) > 1.0 {
+            // Said, so that a user knows which links' flesh stands off their surface.
+            Some(format!(
+                "link '{}': its skin misses the target at {r} × {k}, p95 {a0:.1} / {a1:.1} mm \
+                 (skin → geometry / back; the target: {TARGET_P95_MM} mm, mean \
+                 {TARGET_MEAN_MM} mm), and no finer resolution, group or cut gained a quarter: \
+                 its surface is not one tube's seen from inside (a recess, a hollow, an open \
+                 or flat mesh)",
+                tube.link,
+            ))
+        } else {
+            None
+        };
         return Ok((vec![tube], vec![element], line));
     };
     let (why, what, of) = if pieces.iter().any(|p| !p.cuts.is_empty()) {
