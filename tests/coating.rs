@@ -736,4 +736,12 @@ fn a_collada_mesh_is_the_links_collision_geometry() {
     assert!(e.contains("bad.dae: line 8: index 30 past the 8 positions"), "{e}");
     let report: Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(link_row(&report, "arm")["source"], "inertia");
+    // A device that never ends (it claims 0 bytes) is read up to the bound, then refused.
+    #[cfg(unix)]
+    {
+        let zero = dir.path().join("zero.dae");
+        std::os::unix::fs::symlink("/dev/zero", &zero).unwrap();
+        let e = soft_skin::flesh::mesh_io::read_mesh(&zero).unwrap_err().to_string();
+        assert!(e.contains("zero.dae: a COLLADA file of more than"), "{e}");
+    }
 }

@@ -80,17 +80,21 @@ pub fn read_mesh(path: &Path) -> Result<(Vec<Vec3>, Vec<[u32; 3]>)> {
             (v, t)
         }
         "dae" => {
-            let size = std::fs::metadata(path)
-                .map_err(because(format!("cannot open {}", path.display())))?
-                .len();
-            if size > MAX_DAE_BYTES {
+            // Read through a bound, not by the size the file claims (a device or a pipe
+            // claims 0).
+            use std::io::Read;
+            let f = std::fs::File::open(path)
+                .map_err(because(format!("cannot open {}", path.display())))?;
+            let mut text = String::new();
+            f.take(MAX_DAE_BYTES + 1)
+                .read_to_string(&mut text)
+                .map_err(because(format!("cannot read {}", path.display())))?;
+            if text.len() as u64 > MAX_DAE_BYTES {
                 bail!(
-                    "{}: a COLLADA file of {size} bytes (at most {MAX_DAE_BYTES} are read)",
+                    "{}: a COLLADA file of more than {MAX_DAE_BYTES} bytes (at most that is read)",
                     path.display()
                 );
             }
-            let text = std::fs::read_to_string(path)
-                .map_err(because(format!("cannot read {}", path.display())))?;
             super::collada::parse(&text)
                 .map_err(|e| MeshError(format!("{}: {e}", path.display())))?
         }
