@@ -226,29 +226,42 @@ impl Geometry {
     /// covers (`None` when every such projection is covered: deep in an overlap).
     pub fn distance_to_union_surface(&self, p: &Vec3) -> Option<f64> {
         let q = to_parry(p);
-        let projections: Vec<PVec> = self
+        let inside = self.shapes.len() >= 2 && self.contains(p);
+        // Parts in the order of their boxes' distances: a part whose box lies farther than the
+        // best distance found (less a margin for rounding) cannot hold a nearer point, and is
+        // not projected onto. The same minimum as projecting onto every part.
+        let mut order: Vec<(f64, usize)> = self
             .shapes
             .iter()
-            .map(|(pose, s)| s.project_point(pose, q, false).point)
+            .enumerate()
+            .map(|(k, (pose, s))| {
+                let b = s.compute_aabb(pose);
+                ((b.mins - q).max(q - b.maxs).max(PVec::ZERO).length(), k)
+            })
             .collect();
-        let nearest = |keep: &dyn Fn(usize, PVec) -> bool| {
-            projections
-                .iter()
-                .enumerate()
-                .filter(|(k, x)| keep(*k, **x))
-                .map(|(_, x)| (*x - q).length())
-                .reduce(f64::min)
-        };
-        // One part: its surface is the union's. Outside every part: the nearest part's.
-        if self.shapes.len() < 2 || !self.contains(p) {
-            return nearest(&|_, _| true);
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut best: Option<f64> = None;
+        for (bound, k) in order {
+            if best.is_some_and(|d| bound > d * (1.0 + 1e-9) + 1e-12) {
+                break;
+            }
+            let (pose, s) = &self.shapes[k];
+            let x = s.project_point(pose, q, false).point;
+            let d = (x - q).length();
+            if best.is_some_and(|b| d >= b) {
+                continue;
+            }
+            // Inside: a projection onto part k is on the union's surface unless another part
+            // holds it (a nudge away from p tells a shared face: inward from p is where p is).
+            if inside {
+                let out = (x - q).normalize_or_zero() * NUDGE;
+                if (0..self.shapes.len()).any(|j| j != k && self.part_contains(j, x + out)) {
+                    continue;
+                }
+            }
+            best = Some(best.map_or(d, |b| b.min(d)));
         }
-        // A projection onto part k is on the union's surface unless another part holds it
-        // (a nudge away from p tells a shared face: inward from p is where p is).
-        nearest(&|k, x| {
-            let out = (x - q).normalize_or_zero() * NUDGE;
-            !(0..self.shapes.len()).any(|j| j != k && self.part_contains(j, x + out))
-        })
+        best
     }
 }
 
@@ -367,6 +380,22 @@ mod tests {
     /// `nearest_along` may skip a point on it.
     #[test]
     fn the_box_bound_never_exceeds_the_distance_to_the_surface() {
+        /// `distance_to_union_surface` by its definition: every part projected onto.
+        fn union_distance_by_every_part(g: &Geometry, p: &Vec3) -> Option<f64> {
+            let q = to_parry(p);
+            let inside = g.shapes.len() >= 2 && g.contains(p);
+            g.shapes
+                .iter()
+                .enumerate()
+                .filter_map(|(k, (pose, s))| {
+                    let x = s.project_point(pose, q, false).point;
+                    let out = (x - q).normalize_or_zero() * NUDGE;
+                    let covered = inside
+                        && (0..g.shapes.len()).any(|j| j != k && g.part_contains(j, x + out));
+                    (!covered).then(|| (x - q).length())
+                })
+                .reduce(f64::min)
+        }
         let at =
             |x: f64, y: f64, z: f64| Pose::new(nalgebra::Matrix3::identity(), Vec3::new(x, y, z));
         let mut g = Geometry::new();
@@ -415,6 +444,9 @@ mod tests {
             },
         )
         .unwrap();
+        // A ball through the box's far end: an overlap, where a projection may be covered.
+        g.add(&at(0.2, 0.0, 0.05), &Solid::Sphere { radius: 0.06 })
+            .unwrap();
         let (mut checked, mut inside) = (0, 0);
         for i in 0..=12 {
             for j in 0..=12 {
@@ -422,6 +454,12 @@ mod tests {
                     let p = Vec3::new(-0.4, -0.3, -0.3)
                         + Vec3::new(i as f64, j as f64, k as f64) * 0.055;
                     let bound = g.distance_lower_bound(&p);
+                    // The parts pruned by their boxes change nothing, to the bit.
+                    assert_eq!(
+                        g.distance_to_union_surface(&p).map(f64::to_bits),
+                        union_distance_by_every_part(&g, &p).map(f64::to_bits),
+                        "{p:?}"
+                    );
                     if let Some(d) = g.distance_to_union_surface(&p) {
                         assert!(bound <= d + 1e-12, "{p:?}: bound {bound} > distance {d}");
                         checked += 1;
