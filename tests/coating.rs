@@ -637,7 +637,10 @@ fn a_link_that_still_misses_the_target_is_said_to() {
     let cup = link_row(&report, "cup");
     assert!(!meets_target(&cup), "{cup}");
     let said = report["adjustments"].to_string();
-    assert!(said.contains("'cup': its skin misses the target at"), "{said}");
+    assert!(
+        said.contains("'cup': its skin misses the target at"),
+        "{said}"
+    );
     assert!(said.contains("a recess, a hollow"), "{said}");
     // A link that meets it is not mentioned.
     std::fs::write(dir.path().join("box.obj"), voxel_obj(&[[0, 0, 0]], 0.1)).unwrap();
@@ -651,7 +654,10 @@ fn a_link_that_still_misses_the_target_is_said_to() {
     );
     let report = coat_json(&urdf, &[]);
     assert!(meets_target(&link_row(&report, "box")));
-    assert!(!report["adjustments"].to_string().contains("misses"), "{report}");
+    assert!(
+        !report["adjustments"].to_string().contains("misses"),
+        "{report}"
+    );
 }
 
 /// A box `sx × sy × sz` (m) as a COLLADA document: its unit in centimetres, its one node
@@ -664,7 +670,14 @@ fn box_dae(sx: f64, sy: f64, sz: f64) -> String {
         pos += &format!("{} {} {} ", s(2, x), s(1, y), s(0, z));
     }
     // Outward quads over corners numbered 4x + 2y + z, two triangles each.
-    let quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]];
+    let quads = [
+        [0, 1, 3, 2],
+        [4, 6, 7, 5],
+        [0, 4, 5, 1],
+        [2, 3, 7, 6],
+        [0, 2, 6, 4],
+        [1, 5, 7, 3],
+    ];
     let p: Vec<String> = quads
         .iter()
         .flat_map(|q| [q[0], q[1], q[2], q[0], q[2], q[3]])
@@ -708,20 +721,36 @@ fn a_collada_mesh_is_the_links_collision_geometry() {
     assert!(meets_target(&arm), "{arm}");
     // The skin spans the placed box: 30 cm along y (rotated), 6 cm from z = 2 to 8 cm.
     let skin = dir.path().join("skin.obj");
-    let o = soft_skin(&["coat", "--urdf", urdf.to_str().unwrap(), "--mesh", skin.to_str().unwrap()]);
+    let o = soft_skin(&[
+        "coat",
+        "--urdf",
+        urdf.to_str().unwrap(),
+        "--mesh",
+        skin.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for l in std::fs::read_to_string(&skin).unwrap().lines() {
         if let Some(v) = l.strip_prefix("v ") {
-            for (k, x) in v.split_whitespace().map(|x| x.parse::<f64>().unwrap()).enumerate() {
+            for (k, x) in v
+                .split_whitespace()
+                .map(|x| x.parse::<f64>().unwrap())
+                .enumerate()
+            {
                 lo[k] = lo[k].min(x);
                 hi[k] = hi[k].max(x);
             }
         }
     }
     let span = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
-    assert!((span[1] - 0.3).abs() < 0.01 && (span[0] - 0.08).abs() < 0.01, "{span:?}");
-    assert!((lo[2] - 0.02).abs() < 0.005 && (hi[2] - 0.08).abs() < 0.005, "{lo:?} {hi:?}");
+    assert!(
+        (span[1] - 0.3).abs() < 0.01 && (span[0] - 0.08).abs() < 0.01,
+        "{span:?}"
+    );
+    assert!(
+        (lo[2] - 0.02).abs() < 0.005 && (hi[2] - 0.08).abs() < 0.005,
+        "{lo:?} {hi:?}"
+    );
 
     // A broken file: a warning naming it and the line, and the link coated from its inertia.
     std::fs::write(
@@ -733,7 +762,10 @@ fn a_collada_mesh_is_the_links_collision_geometry() {
     let o = soft_skin(&["coat", "--urdf", urdf.to_str().unwrap(), "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let e = stderr(&o);
-    assert!(e.contains("bad.dae: line 8: index 30 past the 8 positions"), "{e}");
+    assert!(
+        e.contains("bad.dae: line 8: index 30 past the 8 positions"),
+        "{e}"
+    );
     let report: Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(link_row(&report, "arm")["source"], "inertia");
     // A device that never ends (it claims 0 bytes) is read up to the bound, then refused.
@@ -741,7 +773,9 @@ fn a_collada_mesh_is_the_links_collision_geometry() {
     {
         let zero = dir.path().join("zero.dae");
         std::os::unix::fs::symlink("/dev/zero", &zero).unwrap();
-        let e = soft_skin::flesh::mesh_io::read_mesh(&zero).unwrap_err().to_string();
+        let e = soft_skin::flesh::mesh_io::read_mesh(&zero)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("zero.dae: a COLLADA file of more than"), "{e}");
     }
 }

@@ -57,12 +57,23 @@ fn every_collada_collision_mesh_reads_as_pycollada_and_coal_read_it() {
             compared[k] += 1;
             let p = &row[peer];
             let name = format!("{} ({peer})", path.display());
-            assert_eq!(n as u64, p["triangles"].as_u64().unwrap(), "{name}: triangles");
+            assert_eq!(
+                n as u64,
+                p["triangles"].as_u64().unwrap(),
+                "{name}: triangles"
+            );
             // coal keeps single precision: agree to its rounding.
             let peer_area = p["area"].as_f64().unwrap();
-            assert!((area - peer_area).abs() <= 1e-5 * peer_area, "{name}: area {area} against {peer_area}");
+            assert!(
+                (area - peer_area).abs() <= 1e-5 * peer_area,
+                "{name}: area {area} against {peer_area}"
+            );
             let peer_volume = p["volume"].as_f64().unwrap();
-            let tolerance = if peer == "coal" && is(MIRRORED) { 1e-3 } else { 1e-5 };
+            let tolerance = if peer == "coal" && is(MIRRORED) {
+                1e-3
+            } else {
+                1e-5
+            };
             assert!(
                 (volume - peer_volume).abs() <= tolerance * peer_volume + 1e-6 * size.powi(3),
                 "{name}: volume {volume} against {peer_volume}"
@@ -70,7 +81,10 @@ fn every_collada_collision_mesh_reads_as_pycollada_and_coal_read_it() {
             for k in 0..3 {
                 for (ours, theirs) in [(lo[k], &p["min"][k]), (hi[k], &p["max"][k])] {
                     let theirs = theirs.as_f64().unwrap();
-                    assert!((ours - theirs).abs() <= 1e-6 * size, "{name}: bounds {lo:?} {hi:?} against {p}");
+                    assert!(
+                        (ours - theirs).abs() <= 1e-6 * size,
+                        "{name}: bounds {lo:?} {hi:?} against {p}"
+                    );
                 }
             }
         }

@@ -47,7 +47,12 @@ pub fn parse(text: &str) -> Result<(Vec<Vec3>, Vec<[u32; 3]>), String> {
             None => 1.0,
             Some(m) => match m.trim().parse::<f64>() {
                 Ok(m) if m.is_finite() && m > 0.0 => m,
-                _ => return Err(format!("{}: <unit meter=\"{m}\"> is not a positive number", at(&doc, u))),
+                _ => {
+                    return Err(format!(
+                        "{}: <unit meter=\"{m}\"> is not a positive number",
+                        at(&doc, u)
+                    ))
+                }
             },
         },
         None => 1.0,
@@ -65,9 +70,7 @@ pub fn parse(text: &str) -> Result<(Vec<Vec3>, Vec<[u32; 3]>), String> {
         .and_then(|s| child(s, "instance_visual_scene"))
         .map(|i| reader.target(i))
         .transpose()?
-        .or_else(|| {
-            child(root, "library_visual_scenes").and_then(|l| child(l, "visual_scene"))
-        });
+        .or_else(|| child(root, "library_visual_scenes").and_then(|l| child(l, "visual_scene")));
     match scene {
         Some(scene) => {
             for n in elements(scene).filter(|n| n.tag_name().name() == "node") {
@@ -100,17 +103,30 @@ struct Reader<'a, 'i> {
 impl<'a, 'i> Reader<'a, 'i> {
     /// The element a `url` / `source` attribute names (`#id`, within this document).
     fn target(&self, n: Node<'a, 'i>) -> Result<Node<'a, 'i>, String> {
-        let attr = if n.has_attribute("url") { "url" } else { "source" };
-        let url = n
-            .attribute(attr)
-            .ok_or_else(|| format!("{}: <{}> has no {attr}", at(self.doc, n), n.tag_name().name()))?;
-        let id = url.strip_prefix('#').ok_or_else(|| {
-            format!("{}: {attr}=\"{url}\" refers outside this file (not supported)", at(self.doc, n))
+        let attr = if n.has_attribute("url") {
+            "url"
+        } else {
+            "source"
+        };
+        let url = n.attribute(attr).ok_or_else(|| {
+            format!(
+                "{}: <{}> has no {attr}",
+                at(self.doc, n),
+                n.tag_name().name()
+            )
         })?;
-        self.ids
-            .get(id)
-            .copied()
-            .ok_or_else(|| format!("{}: {attr}=\"{url}\" names no element of this file", at(self.doc, n)))
+        let id = url.strip_prefix('#').ok_or_else(|| {
+            format!(
+                "{}: {attr}=\"{url}\" refers outside this file (not supported)",
+                at(self.doc, n)
+            )
+        })?;
+        self.ids.get(id).copied().ok_or_else(|| {
+            format!(
+                "{}: {attr}=\"{url}\" names no element of this file",
+                at(self.doc, n)
+            )
+        })
     }
 
     /// Counts `units` of work against `MAX_WORK`.
@@ -141,16 +157,25 @@ impl<'a, 'i> Reader<'a, 'i> {
                     Matrix4::from_row_slice(&v)
                 }
                 "translate" => Matrix4::new_translation(&Vector3::from(floats::<3>(self.doc, c)?)),
-                "scale" => Matrix4::new_nonuniform_scaling(&Vector3::from(floats::<3>(self.doc, c)?)),
+                "scale" => {
+                    Matrix4::new_nonuniform_scaling(&Vector3::from(floats::<3>(self.doc, c)?))
+                }
                 "rotate" => {
                     let [x, y, z, deg] = floats::<4>(self.doc, c)?;
                     match Unit::try_new(Vector3::new(x, y, z), 1e-12) {
-                        Some(axis) => Rotation3::from_axis_angle(&axis, deg.to_radians()).to_homogeneous(),
+                        Some(axis) => {
+                            Rotation3::from_axis_angle(&axis, deg.to_radians()).to_homogeneous()
+                        }
                         None => Matrix4::identity(),
                     }
                 }
                 "lookat" => lookat(floats::<9>(self.doc, c)?),
-                "skew" => return Err(format!("{}: <skew> transforms are not supported", at(self.doc, c))),
+                "skew" => {
+                    return Err(format!(
+                        "{}: <skew> transforms are not supported",
+                        at(self.doc, c)
+                    ))
+                }
                 _ => continue,
             };
         }
@@ -182,7 +207,12 @@ impl<'a, 'i> Reader<'a, 'i> {
             .ok_or_else(|| format!("{}: <mesh> has no <vertices>", at(self.doc, mesh)))?;
         let position = elements(vertices)
             .find(|i| i.tag_name().name() == "input" && i.attribute("semantic") == Some("POSITION"))
-            .ok_or_else(|| format!("{}: <vertices> has no POSITION input", at(self.doc, vertices)))?;
+            .ok_or_else(|| {
+                format!(
+                    "{}: <vertices> has no POSITION input",
+                    at(self.doc, vertices)
+                )
+            })?;
         let source = self.target(position)?;
         let positions = self.positions(source)?;
         // A mirroring placement turns the winding inside out: keep normals outward.
@@ -203,7 +233,10 @@ impl<'a, 'i> Reader<'a, 'i> {
         }
         for prim in elements(mesh) {
             let kind = prim.tag_name().name();
-            if !matches!(kind, "triangles" | "polylist" | "polygons" | "trifans" | "tristrips") {
+            if !matches!(
+                kind,
+                "triangles" | "polylist" | "polygons" | "trifans" | "tristrips"
+            ) {
                 continue;
             }
             let (mut stride, mut vertex_offset) = (1, None);
@@ -215,7 +248,10 @@ impl<'a, 'i> Reader<'a, 'i> {
                     .parse()
                     .map_err(|_| format!("{}: <input offset> is not an index", at(self.doc, i)))?;
                 if offset > 64 {
-                    return Err(format!("{}: <input offset=\"{offset}\"> is absurd", at(self.doc, i)));
+                    return Err(format!(
+                        "{}: <input offset=\"{offset}\"> is absurd",
+                        at(self.doc, i)
+                    ));
                 }
                 stride = stride.max(offset + 1);
                 if i.attribute("semantic") == Some("VERTEX") {
@@ -223,7 +259,10 @@ impl<'a, 'i> Reader<'a, 'i> {
                 }
             }
             let Some(vo) = vertex_offset else {
-                return Err(format!("{}: <{kind}> has no VERTEX input", at(self.doc, prim)));
+                return Err(format!(
+                    "{}: <{kind}> has no VERTEX input",
+                    at(self.doc, prim)
+                ));
             };
             // One polygon (or fan, or strip) per list of vertex indices.
             let doc = self.doc;
@@ -237,7 +276,11 @@ impl<'a, 'i> Reader<'a, 'i> {
                         .parse()
                         .map_err(|_| format!("{}: '{tok}' is not an index", at(doc, p)))?;
                     let v = index.get(i).ok_or_else(|| {
-                        format!("{}: index {i} past the {} positions", at(doc, p), index.len())
+                        format!(
+                            "{}: index {i} past the {} positions",
+                            at(doc, p),
+                            index.len()
+                        )
                     })?;
                     out.push(*v);
                 }
@@ -253,18 +296,23 @@ impl<'a, 'i> Reader<'a, 'i> {
                     }
                 }
                 "polylist" => {
-                    let counts = child(prim, "vcount").map(|v| v.text().unwrap_or("")).unwrap_or("");
+                    let counts = child(prim, "vcount")
+                        .map(|v| v.text().unwrap_or(""))
+                        .unwrap_or("");
                     let all = match lists.clone().next() {
                         Some(p) => corners(p)?,
                         None => Vec::new(),
                     };
                     let mut start = 0;
                     for tok in counts.split_ascii_whitespace() {
-                        let n: usize = tok
-                            .parse()
-                            .map_err(|_| format!("{}: vcount '{tok}' is not a count", at(self.doc, prim)))?;
+                        let n: usize = tok.parse().map_err(|_| {
+                            format!("{}: vcount '{tok}' is not a count", at(self.doc, prim))
+                        })?;
                         let poly = all.get(start..start + n).ok_or_else(|| {
-                            format!("{}: <vcount> asks for more indices than <p> has", at(self.doc, prim))
+                            format!(
+                                "{}: <vcount> asks for more indices than <p> has",
+                                at(self.doc, prim)
+                            )
                         })?;
                         self.fan(poly, mirrored)?;
                         start += n;
@@ -312,7 +360,10 @@ impl<'a, 'i> Reader<'a, 'i> {
             match accessor.and_then(|a| a.attribute(name)) {
                 None => Ok(default),
                 Some(v) => v.trim().parse().map_err(|_| {
-                    format!("{}: <accessor {name}=\"{v}\"> is not a count", at(self.doc, accessor.unwrap()))
+                    format!(
+                        "{}: <accessor {name}=\"{v}\"> is not a count",
+                        at(self.doc, accessor.unwrap())
+                    )
                 }),
             }
         };
@@ -320,7 +371,10 @@ impl<'a, 'i> Reader<'a, 'i> {
         let offset = attr("offset", 0)?;
         let count = attr("count", values.len() / stride.max(1))?;
         if stride < 3 {
-            return Err(format!("{}: positions of fewer than 3 values", at(self.doc, source)));
+            return Err(format!(
+                "{}: positions of fewer than 3 values",
+                at(self.doc, source)
+            ));
         }
         // The last item's three values must be in the array.
         let fits = count == 0
@@ -345,7 +399,11 @@ impl<'a, 'i> Reader<'a, 'i> {
 
     fn weld(&mut self, p: Vector3<f64>) -> u32 {
         // + 0.0 makes -0 and 0 one key.
-        let key = [(p.x + 0.0).to_bits(), (p.y + 0.0).to_bits(), (p.z + 0.0).to_bits()];
+        let key = [
+            (p.x + 0.0).to_bits(),
+            (p.y + 0.0).to_bits(),
+            (p.z + 0.0).to_bits(),
+        ];
         let next = self.vertices.len() as u32;
         *self.welded.entry(key).or_insert_with(|| {
             self.vertices.push(p);
@@ -368,7 +426,8 @@ impl<'a, 'i> Reader<'a, 'i> {
         if self.triangles.len() >= MAX_TRIANGLES {
             return Err(format!("more than {MAX_TRIANGLES} triangles"));
         }
-        self.triangles.push(if mirrored { [t[0], t[2], t[1]] } else { t });
+        self.triangles
+            .push(if mirrored { [t[0], t[2], t[1]] } else { t });
         Ok(())
     }
 }
@@ -443,7 +502,11 @@ mod tests {
                 r##"<polylist count="6"><input semantic="VERTEX" source="#v" offset="0"/>
                    <input semantic="NORMAL" source="#n" offset="1"/>
                    <vcount>4 4 4 4 4 4</vcount><p>{}</p></polylist>"##,
-                quads.split_whitespace().map(|i| format!("{i} 0")).collect::<Vec<_>>().join(" ")
+                quads
+                    .split_whitespace()
+                    .map(|i| format!("{i} 0"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
             ),
             _ => {
                 let mut tris = String::new();
@@ -485,7 +548,11 @@ mod tests {
         for prim in ["polylist", "triangles"] {
             let (v, t) = parse(&cube_dae("1", "", prim)).unwrap();
             assert_eq!((v.len(), t.len()), (8, 12), "{prim}");
-            assert!((volume(&v, &t) - 1.0).abs() < 1e-12, "{prim}: {}", volume(&v, &t));
+            assert!(
+                (volume(&v, &t) - 1.0).abs() < 1e-12,
+                "{prim}: {}",
+                volume(&v, &t)
+            );
         }
         // Units, then the node's transforms in document order: translate after scale.
         let (v, t) = parse(&cube_dae(
@@ -508,7 +575,10 @@ mod tests {
             let (v, _) = parse(&cube_dae("1", xf, "triangles")).unwrap();
             let xmin = v.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
             let ymax = v.iter().map(|p| p.y).fold(f64::NEG_INFINITY, f64::max);
-            assert!((xmin + 1.0).abs() < 1e-12 && (ymax - 1.0).abs() < 1e-12, "{xf}");
+            assert!(
+                (xmin + 1.0).abs() < 1e-12 && (ymax - 1.0).abs() < 1e-12,
+                "{xf}"
+            );
         }
     }
 
@@ -516,11 +586,26 @@ mod tests {
     fn bad_documents_are_refused_with_where() {
         let good = cube_dae("1", "", "triangles");
         for (bad, says) in [
-            (good.replace("<p>0 1 3", "<p>0 1 99"), "index 99 past the 8 positions"),
-            (good.replace("count=\"8\"", "count=\"9\""), "the accessor wants 9"),
-            (good.replace("url=\"#g\"", "url=\"other.dae#g\""), "refers outside"),
-            (good.replace("url=\"#g\"", "url=\"#nothing\""), "names no element"),
-            (good.replace("<unit meter=\"1\"/>", "<unit meter=\"-2\"/>"), "not a positive number"),
+            (
+                good.replace("<p>0 1 3", "<p>0 1 99"),
+                "index 99 past the 8 positions",
+            ),
+            (
+                good.replace("count=\"8\"", "count=\"9\""),
+                "the accessor wants 9",
+            ),
+            (
+                good.replace("url=\"#g\"", "url=\"other.dae#g\""),
+                "refers outside",
+            ),
+            (
+                good.replace("url=\"#g\"", "url=\"#nothing\""),
+                "names no element",
+            ),
+            (
+                good.replace("<unit meter=\"1\"/>", "<unit meter=\"-2\"/>"),
+                "not a positive number",
+            ),
             (good.replace("<p>0", "<p>x"), "not an index"),
             ("<robot/>".to_string(), "not <COLLADA>"),
             ("<COLLADA".to_string(), "not valid XML"),
@@ -549,7 +634,10 @@ mod tests {
         }
         nodes += r##"<node id="n60"/>"##;
         let doubling = good
-            .replace("<instance_geometry url=\"#g\"/></node>", "<instance_node url=\"#n0\"/></node>")
+            .replace(
+                "<instance_geometry url=\"#g\"/></node>",
+                "<instance_node url=\"#n0\"/></node>",
+            )
             .replace(
                 "<library_visual_scenes>",
                 &format!("<library_nodes>{nodes}</library_nodes><library_visual_scenes>"),

@@ -297,7 +297,10 @@ fn split_overlaps(
     };
     let mut ignored: Vec<(usize, usize)> = Vec::new();
     // Each element's volume before any split: what `MIN_KEPT` is a share of.
-    let uncut: Vec<f64> = elements.iter().map(|e| e.volume(&e.rest).max(1e-300)).collect();
+    let uncut: Vec<f64> = elements
+        .iter()
+        .map(|e| e.volume(&e.rest).max(1e-300))
+        .collect();
     for _round in 0..tubes.len().max(1) {
         let crossings = rest_crossings(model, elements, world, pairs, &ignored);
         out.remaining = crossings.len();
