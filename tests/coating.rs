@@ -57,6 +57,16 @@ fn one_link_robot(dir: &std::path::Path, link: &str, axis: &str, body: &str) -> 
     urdf
 }
 
+/// A link body of 1 kg (centre of gravity at `com`, "x y z") whose collision geometry is the
+/// mesh `file`.
+fn mesh_link_body(file: &str, com: &str) -> String {
+    format!(
+        r#"<inertial><mass value="1"/><origin xyz="{com}"/>
+      <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><mesh filename="{file}"/></geometry></collision>"#
+    )
+}
+
 /// `soft_skin coat --urdf URDF --json EXTRA…`, which must succeed: its report.
 fn coat_json(urdf: &std::path::Path, extra: &[&str]) -> Value {
     let mut args = vec!["coat", "--urdf", urdf.to_str().unwrap(), "--json"];
@@ -576,9 +586,7 @@ fn a_link_no_one_tube_follows_is_cut_into_tubes_that_do() {
         dir.path(),
         "l",
         "0 0 1",
-        r#"<inertial><mass value="1"/><origin xyz="0.15 0.02 0.02"/>
-      <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><geometry><mesh filename="l.obj"/></geometry></collision>"#,
+        &mesh_link_body("l.obj", "0.15 0.02 0.02"),
     );
     let obj = dir.path().join("skin.obj");
     let report = coat_json(&urdf, &["--mesh", obj.to_str().unwrap()]);
@@ -629,9 +637,7 @@ fn a_link_that_still_misses_the_target_is_said_to() {
         dir.path(),
         "cup",
         "0 0 1",
-        r#"<inertial><mass value="1"/><origin xyz="0.05 0.05 0.04"/>
-      <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><geometry><mesh filename="cup.obj"/></geometry></collision>"#,
+        &mesh_link_body("cup.obj", "0.05 0.05 0.04"),
     );
     let report = coat_json(&urdf, &[]);
     let cup = link_row(&report, "cup");
@@ -648,9 +654,7 @@ fn a_link_that_still_misses_the_target_is_said_to() {
         dir.path(),
         "box",
         "0 0 1",
-        r#"<inertial><mass value="1"/><origin xyz="0.05 0.05 0.05"/>
-      <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><geometry><mesh filename="box.obj"/></geometry></collision>"#,
+        &mesh_link_body("box.obj", "0.05 0.05 0.05"),
     );
     let report = coat_json(&urdf, &[]);
     assert!(meets_target(&link_row(&report, "box")));
@@ -706,12 +710,7 @@ fn box_dae(sx: f64, sy: f64, sz: f64) -> String {
 fn a_collada_mesh_is_the_links_collision_geometry() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("box.dae"), box_dae(0.3, 0.08, 0.06)).unwrap();
-    let body = |file: &str| {
-        format!(
-            r#"<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><geometry><mesh filename="{file}"/></geometry></collision>"#
-        )
-    };
+    let body = |file: &str| mesh_link_body(file, "0 0 0");
     let urdf = one_link_robot(dir.path(), "arm", "0 0 1", &body("box.dae"));
     let report = coat_json(&urdf, &[]);
     let arm = link_row(&report, "arm");

@@ -212,13 +212,17 @@ impl Geometry {
     /// part's box (0 inside one).
     pub fn distance_lower_bound(&self, p: &Vec3) -> f64 {
         let q = to_parry(p);
-        self.shapes
-            .iter()
-            .map(|(pose, s)| {
-                let b = s.compute_aabb(pose);
-                (b.mins - q).max(q - b.maxs).max(PVec::ZERO).length()
-            })
+        (0..self.shapes.len())
+            .map(|k| self.box_distance(k, q))
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Distance from `q` to part `k`'s box in the link frame (0 inside it): a lower bound on
+    /// the distance to the part.
+    fn box_distance(&self, k: usize, q: PVec) -> f64 {
+        let (pose, s) = &self.shapes[k];
+        let b = s.compute_aabb(pose);
+        (b.mins - q).max(q - b.maxs).max(PVec::ZERO).length()
     }
 
     /// Distance from `p` to the outer surface of the union of the parts: outside, to the
@@ -230,14 +234,8 @@ impl Geometry {
         // Parts in the order of their boxes' distances: a part whose box lies farther than the
         // best distance found (less a margin for rounding) cannot hold a nearer point, and is
         // not projected onto. The same minimum as projecting onto every part.
-        let mut order: Vec<(f64, usize)> = self
-            .shapes
-            .iter()
-            .enumerate()
-            .map(|(k, (pose, s))| {
-                let b = s.compute_aabb(pose);
-                ((b.mins - q).max(q - b.maxs).max(PVec::ZERO).length(), k)
-            })
+        let mut order: Vec<(f64, usize)> = (0..self.shapes.len())
+            .map(|k| (self.box_distance(k, q), k))
             .collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let mut best: Option<f64> = None;

@@ -127,10 +127,11 @@ fn fit_link(
     let Some((f0, refined)) = refine_tube(&mut tube, &mut element)? else {
         return Ok((vec![tube], vec![element], None));
     };
-    let cut = if shortfall(&refined) > 1.0 {
-        match split_groups(&tube, shortfall(&refined))? {
+    let score = shortfall(&refined);
+    let cut = if score > 1.0 {
+        match split_groups(&tube, score)? {
             Some(c) => Some(c),
-            None => split_by_cuts(&tube, shortfall(&refined))?,
+            None => split_by_cuts(&tube, score)?,
         }
     } else {
         None
@@ -146,7 +147,7 @@ fn fit_link(
                  / {b1:.1} (the target: {TARGET_P95_MM} mm, mean {TARGET_MEAN_MM} mm)",
                 tube.link, start.0, start.1,
             ))
-        } else if shortfall(&refined) > 1.0 {
+        } else if score > 1.0 {
             // Said, so that a user knows which links' flesh stands off their surface.
             Some(format!(
                 "link '{}': its skin misses the target at {r} × {k}, p95 {a0:.1} / {a1:.1} mm \
