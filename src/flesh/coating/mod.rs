@@ -29,6 +29,7 @@ use std::path::{Path, PathBuf};
 mod crossings;
 mod fidelity;
 mod file;
+mod placement;
 mod refine;
 mod tube;
 
@@ -48,6 +49,10 @@ pub struct LinkReport {
     /// Of its (first) tube.
     pub rings: usize,
     pub samples_per_ring: usize,
+    /// Where its (first) tube's rings and sample directions stand: "even" (rings at
+    /// Chebyshev spacing, directions evenly round), "rings_fitted" (rings where the radius
+    /// changes), "rings_and_directions_fitted" (and directions where the cross-section turns).
+    pub placement: &'static str,
     /// Its elements: 1, or one per group of parts apart or per piece cut by planes (see
     /// `refine`); 0 if not coated.
     pub pieces: usize,
@@ -105,6 +110,11 @@ pub fn coat(
         .map(|t| build_element(t))
         .collect::<Result<_, _>>()?;
     let refinements = fit_misfits(&mut tubes, &mut elements)?;
+    for t in tubes.iter().rev() {
+        if let Some(r) = reports.iter_mut().find(|r| r.name == t.link) {
+            r.placement = t.placement.name();
+        }
+    }
     let unsplit: Vec<f64> = elements.iter().map(|e| e.volume(&e.rest)).collect();
     let separation = split_overlaps(model, &world, pairs, &mut tubes, &mut elements)?;
     let kept = |e: usize| 100.0 * elements[e].volume(&elements[e].rest) / unsplit[e].max(1e-300);
@@ -230,6 +240,7 @@ fn plan_tubes(
                 source: "none".into(),
                 rings: 0,
                 samples_per_ring: 0,
+                placement: "even",
                 pieces: 0,
                 cylinders: 0,
                 triangles: 0,
@@ -246,6 +257,7 @@ fn plan_tubes(
             source: tube.source.name().into(),
             rings: 0,
             samples_per_ring: 0,
+            placement: "even",
             pieces: 0,
             cylinders: 0,
             triangles: 0,

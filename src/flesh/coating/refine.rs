@@ -4,6 +4,7 @@
 //! by planes.
 
 use super::fidelity::link_fidelity;
+use super::placement::Placement;
 use super::tube::{build_element, covariance, surface_samples, Tube};
 use super::*;
 
@@ -42,7 +43,7 @@ fn shortfall(f: &Fidelity) -> f64 {
 /// stiffness, damping, mass or zones set): per-cylinder settings belong to the resolution they
 /// were chosen at (more cylinders at a set stiffness would be a stiffer material, a set mass a
 /// heavier flesh).
-fn automatic(s: &LinkSettings) -> bool {
+pub(super) fn automatic(s: &LinkSettings) -> bool {
     s.rings.is_none()
         && s.samples.is_none()
         && s.stiffness.is_none()
@@ -140,17 +141,25 @@ fn fit_link(
     let ((b0, b1), (a0, a1)) = (p95(&f0), p95(&refined));
     let Some((pieces, piece_elements, f)) = cut else {
         let (r, k) = (element.rings, element.samples);
+        let placed = tube.placement.said();
         let line = if tube.refined.is_some() {
             Some(format!(
-                "link '{}': coated at {r} × {k} instead of {} × {}, its skin's distance to its \
-                 geometry p95 {a0:.1} / {a1:.1} mm (skin → geometry / back) instead of {b0:.1} \
-                 / {b1:.1} (the target: {TARGET_P95_MM} mm, mean {TARGET_MEAN_MM} mm)",
+                "link '{}': coated at {r} × {k}{placed} instead of {} × {}, its skin's distance \
+                 to its geometry p95 {a0:.1} / {a1:.1} mm (skin → geometry / back) instead of \
+                 {b0:.1} / {b1:.1} (the target: {TARGET_P95_MM} mm, mean {TARGET_MEAN_MM} mm)",
                 tube.link, start.0, start.1,
+            ))
+        } else if tube.placement != Placement::Even && score <= 1.0 {
+            Some(format!(
+                "link '{}': coated at {r} × {k}{placed} instead of evenly, its skin's distance to \
+                 its geometry p95 {a0:.1} / {a1:.1} mm (skin → geometry / back) instead of \
+                 {b0:.1} / {b1:.1} (the target: {TARGET_P95_MM} mm, mean {TARGET_MEAN_MM} mm)",
+                tube.link,
             ))
         } else if score > 1.0 {
             // Said, so that a user knows which links' flesh stands off their surface.
             Some(format!(
-                "link '{}': its skin misses the target at {r} × {k}, p95 {a0:.1} / {a1:.1} mm \
+                "link '{}': its skin misses the target at {r} × {k}{placed}, p95 {a0:.1} / {a1:.1} mm \
                  (skin → geometry / back; the target: {TARGET_P95_MM} mm, mean \
                  {TARGET_MEAN_MM} mm), and no finer resolution, group or cut gained a quarter: \
                  its surface is not one tube's seen from inside (a recess, a hollow, an open \
@@ -200,6 +209,22 @@ fn refine_tube(
     };
     let (mut best, mut score) = (f0, shortfall(&f0));
     let start = (element.rings, element.samples);
+    // Rings (and directions) placed by the shape, where that measures nearer the target at the
+    // same resolution: tried before any cylinder is added.
+    for placement in [Placement::Rings, Placement::RingsAndDirections] {
+        if score <= 1.0 {
+            break;
+        }
+        let even = std::mem::replace(&mut tube.placement, placement);
+        let e = build_element(tube)?;
+        match link_fidelity(&[&e], &tube.geometry, CHECK_SAMPLES) {
+            Some(f) if shortfall(&f) < score => {
+                *element = e;
+                (best, score) = (f, shortfall(&f));
+            }
+            _ => tube.placement = even,
+        }
+    }
     while score > 1.0 {
         let (r, k) = (element.rings, element.samples);
         let mut trials: Vec<((usize, usize), Element, Fidelity)> = Vec::new();

@@ -1,6 +1,7 @@
 //! A link's tube: its axis and extent fitted to the link's geometry (`plan_tube`), then sampled
 //! into a flesh element (`build_element`).
 
+use super::placement::{fit_rays, Placement};
 use super::*;
 use crate::collision::{sample_triangles, triangles_area};
 use crate::dynamics::spatial::RigidInertia;
@@ -42,6 +43,9 @@ pub(super) struct Tube {
     /// Rings and samples per ring chosen by `refine::refine_tube` (or a piece's refinement), in
     /// place of the automatic ones (`None`: those).
     pub(super) refined: Option<(usize, usize)>,
+    /// Where its rings and sample directions stand (`fit_rays`); chosen by
+    /// `refine::refine_tube`, which measures each.
+    pub(super) placement: Placement,
 }
 
 /// A unit vector orthogonal to `a`.
@@ -307,6 +311,7 @@ pub(super) fn plan_tube(
         cuts: Vec::new(),
         coating_file: String::new(),
         refined: None,
+        placement: Placement::Even,
         mass,
         load: if model.floating_base() {
             // The rigid body's mass: a sole or a sensor frame welded to a foot is the foot.
@@ -457,7 +462,7 @@ impl Tube {
     /// (twice: the extent seen from the new centre), so that an offset part of the link (a
     /// motor housing beside the axis) is seen from inside rather than missed. Unchanged where
     /// fewer than three rays hit.
-    fn recentre(&self, mut c: Vec3, dirs: &[Vec3]) -> Vec3 {
+    pub(super) fn recentre(&self, mut c: Vec3, dirs: &[Vec3]) -> Vec3 {
         for _ in 0..2 {
             let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
             let mut hits = 0;
@@ -482,7 +487,7 @@ impl Tube {
     /// For a ray from `c` along `d` that meets no geometry: the distance along it of the point
     /// nearest the geometry's surface (scanned at 32 steps up to the reach), so that the skin
     /// there stands by the link rather than in empty space.
-    fn nearest_along(&self, c: &Vec3, d: &Vec3) -> f64 {
+    pub(super) fn nearest_along(&self, c: &Vec3, d: &Vec3) -> f64 {
         let mut best = (f64::INFINITY, f64::NAN);
         for i in 1..=32 {
             let r = self.reach * i as f64 / 32.0;
@@ -502,7 +507,7 @@ impl Tube {
 
     /// The distance along unit `d` from `c` to the outermost surface of the geometry within
     /// the reach, stopped at the piece's cuts (those `c` is inside of).
-    fn ray(&self, c: &Vec3, d: &Vec3) -> Option<f64> {
+    pub(super) fn ray(&self, c: &Vec3, d: &Vec3) -> Option<f64> {
         let r = self.geometry.outermost(c, d, self.reach)?;
         Some(self.cuts.iter().fold(r, |r, (n, off)| {
             let (nc, nd) = (n.dot(c), n.dot(d));
@@ -556,24 +561,7 @@ pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
     let rings = s.rings.unwrap_or(auto_rings);
     let samples = s.samples.unwrap_or(auto_samples);
     let n = rings * samples;
-    let mut radii = vec![f64::NAN; n];
-    let mut centers = Vec::with_capacity(rings);
-    let mut dirs = Vec::with_capacity(samples);
-    for k in 0..samples {
-        let a = k as f64 * std::f64::consts::TAU / samples as f64;
-        dirs.push(t.u * a.cos() + t.w * a.sin());
-    }
-    for r in 0..rings {
-        // Chebyshev spacing: rings crowd towards the ends, where the radius changes fastest
-        // (caps, end faces), and the first and last stand close to the end points.
-        let f = 0.5 * (1.0 - (std::f64::consts::PI * (r as f64 + 0.5) / rings as f64).cos());
-        let tt = t.t_min + f * (t.t_max - t.t_min);
-        let c = t.recentre(t.origin + t.axis * tt, &dirs);
-        centers.push(c);
-        for (k, d) in dirs.iter().enumerate() {
-            radii[r * samples + k] = t.ray(&c, d).unwrap_or_else(|| t.nearest_along(&c, d));
-        }
-    }
+    let (dirs, centers, mut radii) = fit_rays(t, rings, samples);
     // Rays that found nothing at all take their ring's mean (or the whole tube's).
     let mean = |xs: &[f64]| {
         let v: Vec<f64> = xs
