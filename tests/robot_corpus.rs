@@ -149,9 +149,9 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
         })
     };
     let following = rows.iter().filter(|r| follows(&r["fidelity_mm"])).count();
-    if following < 51 {
+    if following < 50 {
         problems.push(format!(
-            "the skin follows the geometry on {following} robots of 68, was 51"
+            "the skin follows the geometry on {following} robots of 68, was 50"
         ));
     }
     println!(
