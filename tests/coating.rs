@@ -394,28 +394,25 @@ fn a_bad_srdf_names_its_line() {
     );
 }
 
-/// A link the automatic resolution does not follow closely (a plus-shaped prism: at 9 × 18
-/// its skin is 7.3 / 9.1 mm off, p95, even with its directions placed at its corners) is coated
-/// again more finely (9 × 36) until its skin meets the fidelity target (p95 ≤ 5 mm, mean ≤ 2 mm both ways, measured here by `coat --json` on its
+/// A link the automatic resolution does not follow closely (a 16 × 10 × 30 cm box: 9 × 16
+/// samples leave its corners 6–10 mm off, p95) is coated again more finely until its skin meets
+/// the fidelity target (p95 ≤ 5 mm, mean ≤ 2 mm both ways, measured here by `coat --json` on its
 /// own 3000 samples per side), and the coating report says so; a coating file that sets the
 /// resolution is kept, target or not.
 #[test]
 fn a_link_the_automatic_resolution_misses_is_coated_more_finely() {
     let dir = tempfile::tempdir().unwrap();
-    // A prism of plus-shaped cross-section (two crossed 20 × 6 cm bars, 30 cm long): twelve
-    // corners round it, more than 18 directions follow however placed.
     let urdf = one_link_robot(
         dir.path(),
-        "plus",
+        "slab",
         "0 0 1",
-        r#"<inertial><mass value="3"/><origin xyz="0 0 0.15"/>
-      <inertia ixx="0.03" iyy="0.03" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><origin xyz="0 0 0.15"/><geometry><box size="0.2 0.06 0.3"/></geometry></collision>
-    <collision><origin xyz="0 0 0.15"/><geometry><box size="0.06 0.2 0.3"/></geometry></collision>"#,
+        r#"<inertial><mass value="2"/><origin xyz="0 0 0.15"/>
+      <inertia ixx="0.02" iyy="0.02" izz="0.005" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0 0 0.15"/><geometry><box size="0.16 0.1 0.3"/></geometry></collision>"#,
     );
     let fixed = dir.path().join("fixed.toml");
-    std::fs::write(&fixed, "[links.plus]\nrings = 9\nsamples = 18\n").unwrap();
-    let plus = |j: &Value| link_row(j, "plus");
+    std::fs::write(&fixed, "[links.slab]\nrings = 9\nsamples = 16\n").unwrap();
+    let slab = |j: &Value| link_row(j, "slab");
     let worst = |l: &Value| -> (f64, f64) {
         let f = &l["fidelity_mm"];
         let side = |k: &str| {
@@ -429,7 +426,7 @@ fn a_link_the_automatic_resolution_misses_is_coated_more_finely() {
     };
 
     let auto = coat_json(&urdf, &[]);
-    let l = plus(&auto);
+    let l = slab(&auto);
     let (p95, mean) = worst(&l);
     let samples = l["cylinders"].as_u64().unwrap();
     assert!(
@@ -441,14 +438,14 @@ fn a_link_the_automatic_resolution_misses_is_coated_more_finely() {
         .unwrap()
         .iter()
         .filter_map(|a| a.as_str())
-        .find(|a| a.contains("'plus'") && a.contains("coated at"))
+        .find(|a| a.contains("'slab'") && a.contains("coated at"))
         .unwrap_or_else(|| panic!("no refinement reported: {}", auto["adjustments"]));
-    assert!(line.contains("instead of 9 × 18"), "{line}");
+    assert!(line.contains("instead of 9 × 16"), "{line}");
 
     let kept = coat_json(&urdf, &["--coating", fixed.to_str().unwrap()]);
-    let l = plus(&kept);
-    assert_eq!(l["cylinders"], 9 * 18);
-    assert!(samples > 9 * 18);
+    let l = slab(&kept);
+    assert_eq!(l["cylinders"], 9 * 16);
+    assert!(samples > 9 * 16);
     let (p95, _) = worst(&l);
     assert!(
         p95 > 5.0,
@@ -480,77 +477,34 @@ fn fitted_and_even(dir: &std::path::Path, link: &str, body: &str) -> (Value, Val
     (fitted, even, auto)
 }
 
-/// Its worst p95 both ways, mm.
-fn worst_p95(l: &Value) -> f64 {
-    let f = &l["fidelity_mm"];
-    f["skin_to_geometry"]["p95"]
-        .as_f64()
-        .unwrap()
-        .max(f["geometry_to_skin"]["p95"].as_f64().unwrap())
-}
-
-/// A slab (16 × 10 × 30 cm box): evenly spaced directions (16 a ring) cut its long edges and
-/// miss the fidelity target at the automatic 9 × 16 (6.5 / 9.6 mm p95); placed where the
-/// cross-section turns (its corners, among 32 candidates), the same 9 × 16 meet it (3.2 / 2.3
-/// mm), and the report says so.
-#[test]
-fn sample_directions_go_where_the_cross_section_turns() {
-    let dir = tempfile::tempdir().unwrap();
-    let (fitted, even, auto) = fitted_and_even(
-        dir.path(),
-        "slab",
-        r#"<inertial><mass value="2"/><origin xyz="0 0 0.15"/>
-      <inertia ixx="0.02" iyy="0.02" izz="0.005" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><origin xyz="0 0 0.15"/><geometry><box size="0.16 0.1 0.3"/></geometry></collision>"#,
-    );
-    assert_eq!(
-        fitted["placement"], "rings_and_directions_fitted",
-        "{fitted}"
-    );
-    assert_eq!(even["placement"], "even");
-    assert_eq!(fitted["cylinders"], even["cylinders"]);
-    assert_eq!(fitted["cylinders"], 9 * 16);
-    assert!(meets_target(&fitted), "{fitted}");
-    assert!(!meets_target(&even), "{even}");
-    assert!(
-        worst_p95(&fitted) < 0.5 * worst_p95(&even),
-        "{fitted} {even}"
-    );
-    let line = auto["adjustments"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter_map(|a| a.as_str())
-        .find(|a| a.contains("'slab'"))
-        .unwrap_or_else(|| panic!("nothing said: {}", auto["adjustments"]));
-    assert!(
-        line.contains(
-            "coated at 9 × 16 (its rings placed where its radius changes, its sample \
-             directions where its cross-section turns) instead of evenly"
-        ),
-        "{line}"
-    );
-}
-
-/// A shaft with a flange (radius 5 cm over its first 10 cm, 2.5 cm over the next 20): rings at
-/// Chebyshev spacing bridge the step with a cone (at 18 × 12: 3.4 / 6.1 mm p95, 36 × 12 to meet
-/// the target); placed where the radius changes, rings stand on either side of it and meet the
-/// target at 18 × 12.
+/// A shaft with a flange (radius 5 cm over its first 10 cm, 4 cm over the next 20): rings at
+/// Chebyshev spacing bridge the step with a cone and miss the fidelity target at the automatic
+/// 9 × 12; placed where the radius changes, rings stand on either side of it and the same 9 × 12
+/// meet it, and the report says so.
 #[test]
 fn rings_go_where_the_radius_changes() {
     let dir = tempfile::tempdir().unwrap();
-    let (fitted, even, _) = fitted_and_even(
+    let (fitted, even, auto) = fitted_and_even(
         dir.path(),
         "flanged",
         r#"<inertial><mass value="1.5"/><origin xyz="0 0 0.1"/>
       <inertia ixx="0.01" iyy="0.01" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial>
     <collision><origin xyz="0 0 0.05"/><geometry><cylinder radius="0.05" length="0.1"/></geometry></collision>
-    <collision><origin xyz="0 0 0.2"/><geometry><cylinder radius="0.025" length="0.2"/></geometry></collision>"#,
+    <collision><origin xyz="0 0 0.2"/><geometry><cylinder radius="0.04" length="0.2"/></geometry></collision>"#,
     );
     assert_eq!(fitted["placement"], "rings_fitted", "{fitted}");
     assert_eq!(fitted["cylinders"], even["cylinders"]);
+    assert_eq!(fitted["cylinders"], 9 * 12);
     assert!(meets_target(&fitted), "{fitted}");
     assert!(!meets_target(&even), "{even}");
+    let said = auto["adjustments"].to_string();
+    assert!(
+        said.contains(
+            "'flanged': coated at 9 × 12 (its rings placed where its radius changes) \
+             instead of evenly"
+        ),
+        "{said}"
+    );
 }
 
 /// A link whose parts lie apart (a foot's four contact spheres, 3 cm across at the corners of a

@@ -209,22 +209,19 @@ fn refine_tube(
     };
     let (mut best, mut score) = (f0, shortfall(&f0));
     let start = (element.rings, element.samples);
-    // Rings (and directions) placed by the shape, where that meets the target at the same
+    // Rings placed by the shape, where that meets the target at the same
     // resolution: tried before any cylinder is added. Only where it meets: a placement that
     // merely comes nearer sends the refinements and cuts below down another path, which ended
     // farther from the target on some links (PR2's shoulders 2.99 → 5.69 × the target).
-    for placement in [Placement::Rings, Placement::RingsAndDirections] {
-        if score <= 1.0 {
-            break;
-        }
-        let even = std::mem::replace(&mut tube.placement, placement);
+    if score > 1.0 {
+        tube.placement = Placement::Rings;
         let e = build_element(tube)?;
         match link_fidelity(&[&e], &tube.geometry, CHECK_SAMPLES) {
             Some(f) if shortfall(&f) <= 1.0 => {
                 *element = e;
                 (best, score) = (f, shortfall(&f));
             }
-            _ => tube.placement = even,
+            _ => tube.placement = Placement::Even,
         }
     }
     while score > 1.0 {
