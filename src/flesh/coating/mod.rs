@@ -49,9 +49,8 @@ pub struct LinkReport {
     /// Of its (first) tube.
     pub rings: usize,
     pub samples_per_ring: usize,
-    /// Where its (first) tube's rings and sample directions stand: "even" (rings at
-    /// Chebyshev spacing, directions evenly round), "rings_fitted" (rings where the radius
-    /// changes), "rings_and_directions_fitted" (and directions where the cross-section turns).
+    /// Where its (first) tube's rings stand: "even" (Chebyshev spacing) or "rings_fitted"
+    /// (where its radius changes; see `placement.rs`).
     pub placement: &'static str,
     /// Its elements: 1, or one per group of parts apart or per piece cut by planes (see
     /// `refine`); 0 if not coated.
@@ -110,6 +109,7 @@ pub fn coat(
         .map(|t| build_element(t))
         .collect::<Result<_, _>>()?;
     let refinements = fit_misfits(&mut tubes, &mut elements)?;
+    // Backwards, so that a link of several pieces reports its first one's, as its rings do.
     for t in tubes.iter().rev() {
         if let Some(r) = reports.iter_mut().find(|r| r.name == t.link) {
             r.placement = t.placement.name();

@@ -43,8 +43,8 @@ pub(super) struct Tube {
     /// Rings and samples per ring chosen by `refine::refine_tube` (or a piece's refinement), in
     /// place of the automatic ones (`None`: those).
     pub(super) refined: Option<(usize, usize)>,
-    /// Where its rings and sample directions stand (`fit_rays`); chosen by
-    /// `refine::refine_tube`, which measures each.
+    /// Where its rings stand (`placement::fit_rays`); fitted to its shape by
+    /// `refine::refine_tube` where that meets the fidelity target.
     pub(super) placement: Placement,
 }
 
