@@ -454,29 +454,6 @@ fn a_link_the_automatic_resolution_misses_is_coated_more_finely() {
     assert!(!kept["adjustments"].to_string().contains("coated at"));
 }
 
-/// A link at the automatic resolution coated twice: as `soft_skin coat` chooses, and evenly
-/// (rings at Chebyshev spacing, directions evenly round) at the same rings and samples, set by
-/// a coating file. Their rows.
-fn fitted_and_even(dir: &std::path::Path, link: &str, body: &str) -> (Value, Value, Value) {
-    let urdf = one_link_robot(dir, link, "0 0 1", body);
-    let auto = coat_json(&urdf, &[]);
-    let fitted = link_row(&auto, link);
-    let file = dir.join(format!("{link}.toml"));
-    std::fs::write(
-        &file,
-        format!(
-            "[links.{link}]\nrings = {}\nsamples = {}\n",
-            fitted["rings"], fitted["samples_per_ring"]
-        ),
-    )
-    .unwrap();
-    let even = link_row(
-        &coat_json(&urdf, &["--coating", file.to_str().unwrap()]),
-        link,
-    );
-    (fitted, even, auto)
-}
-
 /// A shaft with a flange (radius 5 cm over its first 10 cm, 4 cm over the next 20): rings at
 /// Chebyshev spacing bridge the step with a cone and miss the fidelity target at the automatic
 /// 9 × 12; placed where the radius changes, rings stand on either side of it and the same 9 × 12
@@ -484,14 +461,25 @@ fn fitted_and_even(dir: &std::path::Path, link: &str, body: &str) -> (Value, Val
 #[test]
 fn rings_go_where_the_radius_changes() {
     let dir = tempfile::tempdir().unwrap();
-    let (fitted, even, auto) = fitted_and_even(
+    let urdf = one_link_robot(
         dir.path(),
         "flanged",
+        "0 0 1",
         r#"<inertial><mass value="1.5"/><origin xyz="0 0 0.1"/>
       <inertia ixx="0.01" iyy="0.01" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial>
     <collision><origin xyz="0 0 0.05"/><geometry><cylinder radius="0.05" length="0.1"/></geometry></collision>
     <collision><origin xyz="0 0 0.2"/><geometry><cylinder radius="0.04" length="0.2"/></geometry></collision>"#,
     );
+    let auto = coat_json(&urdf, &[]);
+    let fitted = link_row(&auto, "flanged");
+    // The same resolution set by a coating file: Chebyshev rings.
+    let file = dir.path().join("even.toml");
+    std::fs::write(&file, "[links.flanged]\nrings = 9\nsamples = 12\n").unwrap();
+    let even = link_row(
+        &coat_json(&urdf, &["--coating", file.to_str().unwrap()]),
+        "flanged",
+    );
+    assert_eq!(even["placement"], "even");
     assert_eq!(fitted["placement"], "rings_fitted", "{fitted}");
     assert_eq!(fitted["cylinders"], even["cylinders"]);
     assert_eq!(fitted["cylinders"], 9 * 12);

@@ -22,14 +22,6 @@ impl Placement {
             Self::Rings => "rings_fitted",
         }
     }
-
-    /// How the coating report says it (empty for the even placement).
-    pub(super) fn said(&self) -> &'static str {
-        match self {
-            Self::Even => "",
-            Self::Rings => " (its rings placed where its radius changes)",
-        }
-    }
 }
 
 /// Rings fitted to the shape are chosen among this many candidates between each two
@@ -124,8 +116,8 @@ pub(super) fn fit_rays(t: &Tube, rings: usize, samples: usize) -> (Vec<Vec3>, Ve
             t.u * a.cos() + t.w * a.sin()
         })
         .collect();
-    // A coating file's rings and samples stand where they were chosen for.
-    if t.placement == Placement::Even || !super::refine::automatic(&t.settings) || rings < 2 {
+    // (`refine_tube` fits only automatic tubes: a coating file's rings stay where it set them.)
+    if t.placement == Placement::Even || rings < 2 {
         let cheb: Vec<f64> = (0..rings).map(|r| chebyshev(r as f64, rings)).collect();
         let (c, r) = cast_rings(t, &cheb, &dirs);
         return (dirs, c, r);

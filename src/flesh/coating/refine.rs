@@ -43,7 +43,7 @@ fn shortfall(f: &Fidelity) -> f64 {
 /// stiffness, damping, mass or zones set): per-cylinder settings belong to the resolution they
 /// were chosen at (more cylinders at a set stiffness would be a stiffer material, a set mass a
 /// heavier flesh).
-pub(super) fn automatic(s: &LinkSettings) -> bool {
+fn automatic(s: &LinkSettings) -> bool {
     s.rings.is_none()
         && s.samples.is_none()
         && s.stiffness.is_none()
@@ -141,17 +141,18 @@ fn fit_link(
     let ((b0, b1), (a0, a1)) = (p95(&f0), p95(&refined));
     let Some((pieces, piece_elements, f)) = cut else {
         let (r, k) = (element.rings, element.samples);
-        let placed = tube.placement.said();
         let line = if tube.refined.is_some() {
             Some(format!(
-                "link '{}': coated at {r} × {k}{placed} instead of {} × {}, its skin's distance \
-                 to its geometry p95 {a0:.1} / {a1:.1} mm (skin → geometry / back) instead of \
-                 {b0:.1} / {b1:.1} (the target: {TARGET_P95_MM} mm, mean {TARGET_MEAN_MM} mm)",
+                "link '{}': coated at {r} × {k} instead of {} × {}, its skin's distance to its \
+                 geometry p95 {a0:.1} / {a1:.1} mm (skin → geometry / back) instead of {b0:.1} \
+                 / {b1:.1} (the target: {TARGET_P95_MM} mm, mean {TARGET_MEAN_MM} mm)",
                 tube.link, start.0, start.1,
             ))
-        } else if tube.placement != Placement::Even && score <= 1.0 {
+        } else if tube.placement == Placement::Rings {
+            // Kept only where it meets the target: no refinement or cut follows it.
             Some(format!(
-                "link '{}': coated at {r} × {k}{placed} instead of evenly, its skin's distance to \
+                "link '{}': coated at {r} × {k} (its rings placed where its radius changes) \
+                 instead of evenly, its skin's distance to \
                  its geometry p95 {a0:.1} / {a1:.1} mm (skin → geometry / back) instead of \
                  {b0:.1} / {b1:.1} (the target: {TARGET_P95_MM} mm, mean {TARGET_MEAN_MM} mm)",
                 tube.link,
@@ -159,7 +160,7 @@ fn fit_link(
         } else if score > 1.0 {
             // Said, so that a user knows which links' flesh stands off their surface.
             Some(format!(
-                "link '{}': its skin misses the target at {r} × {k}{placed}, p95 {a0:.1} / {a1:.1} mm \
+                "link '{}': its skin misses the target at {r} × {k}, p95 {a0:.1} / {a1:.1} mm \
                  (skin → geometry / back; the target: {TARGET_P95_MM} mm, mean \
                  {TARGET_MEAN_MM} mm), and no finer resolution, group or cut gained a quarter: \
                  its surface is not one tube's seen from inside (a recess, a hollow, an open \
