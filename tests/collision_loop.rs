@@ -52,6 +52,7 @@ const HALVING_GAIN: f64 = 8.0;
 const PILE: &str = r#"dt = 0.0005
 duration = 1.5
 energy_tolerance = 1e-10
+energy_band = 0
 [[body]]
 name = "a"
 urdf = "URDF/block.urdf"
@@ -106,11 +107,73 @@ fn energy_never_increases_in_a_damped_collision_rich_run() {
     assert!(w.stats.forced <= 1, "{} forced steps", w.stats.forced);
 }
 
+/// The energy band's guarantee (issue 15): with `energy_band = 1e-3` the pile's energy (no work
+/// is done on it) never stands more than the band, 1e-3 of the kinetic and contact energy, above the
+/// lowest it has been (the rule allows `energy_tolerance` a step beyond that too: the test
+/// holds it to the band alone); and the steps it saves are real: fewer rollbacks than the
+/// strict rule (`energy_band = 0`) takes. Measured: largest rise above the running minimum
+/// 3.7e-3 J against 1.5e-2 J (the band at the impacts); 3 007 steps / 3 rollbacks, band 0
+/// 3 037 / 16.
+#[test]
+fn the_energy_band_bounds_what_the_contacts_make() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |band: &str| {
+        let text = PILE.replace("energy_tolerance = 1e-10\nenergy_band = 0\n", band);
+        let scene = write_scene(dir.path(), "pile_band.scene.toml", &text);
+        let mut w = World::from_scene(&scene).unwrap();
+        let e0 = w.totals().energy;
+        let (mut lowest, mut above, mut allowed) = (e0, 0.0f64, 0.0f64);
+        while w.t < 1.5 {
+            w.step().unwrap();
+            let e = w.totals().energy;
+            lowest = lowest.min(e);
+            above = above.max(e - lowest);
+            // The band of the energies it is measured on (each body's kinetic + contact
+            // energy, counted at both ends of a step: at most twice the pile's).
+            let scale: f64 = w
+                .bodies
+                .iter()
+                .map(|b| b.now.energy.kinetic + b.now.energy.contact)
+                .sum();
+            allowed = allowed.max(2.0 * 1e-3 * scale);
+        }
+        (
+            above,
+            allowed,
+            w.stats.steps,
+            w.stats.rollbacks,
+            w.stats.forced,
+        )
+    };
+    let (above, allowed, steps, rollbacks, forced) = run("energy_band = 1e-3\n");
+    let (_, _, steps0, rollbacks0, _) = run("energy_tolerance = 1e-6\nenergy_band = 0\n");
+    println!(
+        "pile, band 1e-3: rise above the lowest {above:.2e} J (allowed {allowed:.2e}), \
+         {steps} steps, {rollbacks} rollbacks, {forced} forced; band 0: {steps0} steps, \
+         {rollbacks0} rollbacks"
+    );
+    assert!(
+        above <= allowed,
+        "{above:.3e} J above the lowest, {allowed:.3e} allowed"
+    );
+    assert!(
+        rollbacks * 2 < rollbacks0,
+        "{rollbacks} rollbacks, {rollbacks0} without the band"
+    );
+    assert!(
+        steps <= steps0 && forced == 0,
+        "{steps} steps ({forced} forced), {steps0}"
+    );
+}
+
 /// The pile with the adaptive step off at fixed step `dt`: (largest relative one-step rise,
 /// rises summed in J).
 fn fixed_step_pile(dir: &std::path::Path, dt: &str) -> (f64, f64) {
     let text = PILE
-        .replace("energy_tolerance = 1e-10", "adaptive = false")
+        .replace(
+            "energy_tolerance = 1e-10\nenergy_band = 0",
+            "adaptive = false",
+        )
         .replace("dt = 0.0005", &format!("dt = {dt}"));
     let scene = write_scene(dir, &format!("pile_fixed_{dt}.scene.toml"), &text);
     let mut w = World::from_scene(&scene).unwrap();

@@ -330,8 +330,9 @@ fn drop_robots(names: &[&str], twice: usize) {
         rows.len()
     );
     assert!(problems.is_empty(), "{}", problems.join("\n"));
-    // The step rule's cost, against a regression: measured 4.9 and 3.4 times the nominal 2 000
-    // steps per robot on average for the two halves (5.2 and 4.5 before issue 14's per-link
+    // The step rule's cost, against a regression: measured 3.7 and 3.2 times the nominal 2 000
+    // steps per robot on average for the two halves (4.9 and 3.4 before the flesh overlap was
+    // made continuous where it jumped; 5.2 and 4.5 before issue 14's per-link
     // refinement; 125–207 times before issue 15, and the goal is 1.5).
     let per_robot = steps as f64 / rows.len() as f64 / 2000.0;
     assert!(

@@ -129,6 +129,10 @@ fn bad_scene_files() {
         &["restitution"],
     );
     scene_error(
+        &GOOD.replace("dt = 0.001", "dt = 0.001\nenergy_band = -1e-3"),
+        &["energy_band", "must be ≥ 0"],
+    );
+    scene_error(
         &GOOD.replace("dt = 0.001", "dt = 0.001\nflesh_integrator = \"leapfrog\""),
         &["flesh_integrator", "unknown flesh integrator 'leapfrog'"],
     );

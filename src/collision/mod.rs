@@ -543,13 +543,78 @@ pub struct Overlap {
     /// at one point of the segment (that gave the pair a torque that did work: energy from
     /// nowhere as two links turned against each other).
     pub moment: Vec3,
+    /// The segment crosses nothing and lies wholly inside: `bary` and `triangle` are where
+    /// it would leave, going on past `p`.
+    pub wholly: bool,
 }
 
-/// The part of the segment `a → p` inside the envelope: the length from the entry to `p` less
-/// the stretches outside when the segment leaves and comes back (through a chamfered corner,
-/// past a thin part), a few times at most (the envelopes are near convex). Continuous as the
-/// shapes move: a corner reaching the segment starts an overlap at 0, not at its distance to
-/// `p`. `None` when the segment crosses no facet.
+/// One crossing of a segment with an envelope: its fraction along the segment, barycentric
+/// coordinates and facet, the facet's outward unit normal, and +1 leaving / −1 entering.
+type Crossing = (f64, [f64; 3], [u32; 3], Vec3, f64);
+
+/// The crossings of `a → p` with the envelope, in order, into `kept` (returns how many).
+/// Crossings within 1e-9 of each other are one point found on several facets (an edge, a
+/// vertex): it enters or leaves by the sum of their signs, and is none when they cancel (the
+/// segment grazing a ridge or a valley); each kept crossing is its first facet of the winning
+/// sign. Whether a crossing enters or leaves is read from its facet's winding (outward).
+fn crossings(
+    env: &Envelope,
+    triangles: &[[u32; 3]],
+    vertex: &impl Fn(u32) -> Vec3,
+    a: &Vec3,
+    p: &Vec3,
+    facets: &mut Vec<u32>,
+    kept: &mut [Crossing; MAX_CROSSINGS],
+) -> usize {
+    env.facets_along(a, p, facets);
+    let d = p - a;
+    let mut hits = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
+    let mut n = 0;
+    for &t in facets.iter() {
+        let tri = triangles[t as usize];
+        let [u, v, w] = tri.map(vertex);
+        if let Some((f, bary)) = segment_triangle(a, p, &u, &v, &w) {
+            let Some(normal) = (v - u).cross(&(w - u)).try_normalize(1e-300) else {
+                continue;
+            };
+            if n < MAX_CROSSINGS {
+                hits[n] = (f, bary, tri, normal, normal.dot(&d).signum());
+                n += 1;
+            }
+        }
+    }
+    let hits = &mut hits[..n];
+    hits.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
+    let (mut m, mut i) = (0, 0);
+    while i < hits.len() {
+        let mut j = i + 1;
+        while j < hits.len() && hits[j].0 <= hits[i].0 + 1e-9 {
+            j += 1;
+        }
+        let net: f64 = hits[i..j].iter().map(|h| h.4).sum();
+        if let Some(h) = hits[i..j]
+            .iter()
+            .find(|h| net != 0.0 && h.4 == net.signum())
+        {
+            kept[m] = *h;
+            m += 1;
+        }
+        i = j;
+    }
+    m
+}
+
+/// The part of the segment `a → p` inside the envelope: the length of the stretches between
+/// where it enters and where it leaves (through a chamfered corner, past a thin part, a few
+/// times at most: the envelopes are near convex), with `a` inside when the first crossing
+/// leaves, and all of it when it crosses nothing but `p` is inside. Entering and leaving are
+/// read from the facets' winding, not from the crossings' order: a segment grazing a ridge
+/// crosses two facets at one point, in and out, and taking crossings by turns after dropping
+/// one of the two as an edge's double made the overlap jump (Bolt's drop: a spring's overlap
+/// 1.8 → 9.5 cm in a 1 µs step, +0.48 J, at every step size); a segment that went wholly
+/// inside had no overlap at all (G1's hand: 3.2 cm of 3.2 to none and back, 3.7 J). So the
+/// overlap is continuous as the shapes move: a corner reaching the segment starts it at 0,
+/// not at its distance to `p`. `None` when the segment is wholly outside.
 pub fn segment_inside(
     env: &Envelope,
     triangles: &[[u32; 3]],
@@ -561,64 +626,72 @@ pub fn segment_inside(
 ) -> Option<Overlap> {
     // Every crossing, in order along the segment, from one walk of the BVH (it was one
     // best-first ray cast per crossing, 2 to 7 of them: most of flesh-on-flesh's time in a
-    // pile of bricks). Crossings within 1e-9 of the previous one are the same one found on two
-    // facets (an edge).
-    env.facets_along(a, p, facets);
-    let mut hits = [(0.0, [0.0; 3], [0u32; 3]); MAX_CROSSINGS];
-    let mut n = 0;
-    for &t in facets.iter() {
-        let tri = triangles[t as usize];
-        let [u, v, w] = tri.map(&vertex);
-        if let Some((f, bary)) = segment_triangle(a, p, &u, &v, &w) {
-            if n < MAX_CROSSINGS {
-                hits[n] = (f, bary, tri);
-                n += 1;
-            }
+    // pile of bricks). The segment is tested 1 nm off where it is, along a fixed slant: a
+    // segment that lies in a facet's plane or passes through an edge (as the springs of a leg
+    // turning about an axis in its base's side face do, step after step) is then on one side
+    // of it, not left to rounding. (Rounding alone decided whether such a spring of a
+    // quadruped's leg crossed a chamfer's edge: a 16 mm overlap came and went, 6e-3 J at every
+    // step size, measured.)
+    let jitter = Vec3::new(0.57, 0.61, 0.55) * 1e-9;
+    let (a, p) = (&(a + jitter), &(p + jitter));
+    let d = p - a;
+    let unit = d.try_normalize(1e-300)?;
+    let mut kept = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
+    let m = crossings(env, triangles, &vertex, a, p, facets, &mut kept);
+    if m == 0 {
+        // Wholly inside or wholly outside: inside if, going on from `p` out of the envelope's
+        // box, the first crossing leaves. All of it overlaps then, and stays so as it moves
+        // (no push: the overlap's gradient is zero).
+        if !(env.aabb.contains(a) && env.aabb.contains(p)) {
+            return None;
         }
+        let reach = (env.aabb.max - env.aabb.min).norm();
+        let beyond = p + unit * reach;
+        let m = crossings(env, triangles, &vertex, p, &beyond, facets, &mut kept);
+        let &(_, bary, tri, _, sign) = kept[..m].first()?;
+        return (sign > 0.0).then_some(Overlap {
+            outside: 0.0,
+            bary,
+            triangle: tri,
+            grad: Vec3::zeros(),
+            moment: Vec3::zeros(),
+            wholly: true,
+        });
     }
-    let hits = &mut hits[..n];
-    hits.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
-    let slope = |tri: [u32; 3]| {
-        let [u, v, w] = tri.map(&vertex);
-        let n = (v - u).cross(&(w - u)).try_normalize(1e-300)?;
-        let d = (p - a).try_normalize(1e-300)?;
-        Some(n / n.dot(&d).abs().max(cos_min))
-    };
-    let (&(f, bary, tri), rest) = hits.split_first()?;
+    let kept = &kept[..m];
+    let &(_, bary, tri, _, _) = kept.first()?;
+    // Inside at `a` as many times as the crossings leave more often than they enter before
+    // any point (never negative); then inside wherever that count is positive.
+    let (mut depth, mut lowest) = (0.0f64, 0.0f64);
+    for h in kept {
+        depth -= h.4;
+        lowest = lowest.min(depth);
+    }
+    let mut level = -lowest;
+    let (mut inside, mut at) = (0.0, 0.0);
     let (mut grad, mut moment) = (Vec3::zeros(), Vec3::zeros());
-    // A crossing at fraction `t` of facet `tri`: its terms of grad and moment.
-    let mut add = |t: f64, tri: [u32; 3]| {
-        if let Some(s) = slope(tri) {
-            grad += s;
-            moment += (a + (p - a) * t).cross(&s);
+    for &(t, _, _, normal, sign) in kept {
+        if level > 0.0 {
+            inside += t - at;
         }
-    };
-    add(f, tri);
-    // From the first crossing, in and out by turns (the first taken as an entry).
-    let (mut inside, mut entered, mut at) = (0.0, Some(f), f);
-    for &(t, _, tri_t) in rest {
-        if t <= at + 1e-9 {
-            continue;
-        }
-        add(t, tri_t);
-        entered = match entered {
-            Some(e) => {
-                inside += t - e;
-                None
-            }
-            None => Some(t),
-        };
+        level -= sign;
         at = t;
+        // Each crossing moves with the envelope by n / |cos| along the segment, entering or
+        // leaving alike (the overlap grows either way as the envelope moves along n).
+        let slope = normal / normal.dot(&unit).abs().max(cos_min);
+        grad += slope;
+        moment += (a + d * t).cross(&slope);
     }
-    if let Some(e) = entered {
-        inside += 1.0 - e;
+    if level > 0.0 {
+        inside += 1.0 - at;
     }
     Some(Overlap {
-        outside: 1.0 - f64::max(inside, 0.0),
+        outside: 1.0 - inside.clamp(0.0, 1.0),
         bary,
         triangle: tri,
         grad,
         moment,
+        wholly: false,
     })
 }
 
@@ -711,7 +784,8 @@ mod tests {
     fn a_segment_ending_inside_overlaps_by_its_inside_length() {
         // From x = −1 to x = 0.3 through the x = 0 face: 0.3 of 1.3 inside.
         let o = inside(Vec3::new(-1.0, 0.4, 0.6), Vec3::new(0.3, 0.4, 0.6)).unwrap();
-        assert!((o.outside - (1.0 - 0.3 / 1.3)).abs() < 1e-12, "{o:?}");
+        // (To the segment's 1 nm offset.)
+        assert!((o.outside - (1.0 - 0.3 / 1.3)).abs() < 1e-9, "{o:?}");
         assert!((o.grad - Vec3::new(-1.0, 0.0, 0.0)).norm() < 1e-12, "{o:?}");
         assert!((o.bary.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         // At a slant of 60° to the face normal the overlap's rate is 1/cos = 2.
@@ -719,7 +793,7 @@ mod tests {
         let p = Vec3::new(0.1, 0.5, 0.5);
         let o = inside(p - Vec3::new(c, s, 0.0) * 0.4, p).unwrap();
         assert!((o.grad.norm() - 2.0).abs() < 1e-9, "{o:?}");
-        assert!(((1.0 - o.outside) * 0.4 - 0.1 / c).abs() < 1e-12, "{o:?}");
+        assert!(((1.0 - o.outside) * 0.4 - 0.1 / c).abs() < 1e-8, "{o:?}");
     }
 
     #[test]
@@ -731,6 +805,55 @@ mod tests {
         // Missing it, or wholly outside: none.
         assert!(inside(Vec3::new(-1.0, 2.0, 0.5), Vec3::new(2.0, 2.0, 0.5)).is_none());
         assert!(inside(Vec3::new(-2.0, 0.5, 0.5), Vec3::new(-1.0, 0.5, 0.5)).is_none());
+    }
+
+    /// A segment from inside out overlaps by the stretch up to where it leaves, and the overlap
+    /// is continuous as its start crosses the surface (it was the stretch outside).
+    #[test]
+    fn a_segment_from_inside_out_counts_up_to_its_exit() {
+        // From x = 0.8 to x = 2: 0.2 of 1.2 inside.
+        let o = inside(Vec3::new(0.8, 0.4, 0.6), Vec3::new(2.0, 0.4, 0.6)).unwrap();
+        assert!((o.outside - (1.0 - 0.2 / 1.2)).abs() < 1e-9, "{o:?}");
+        assert!((o.grad - Vec3::new(1.0, 0.0, 0.0)).norm() < 1e-12, "{o:?}");
+        // Its start on either side of the x = 0 face, the end beyond x = 1: 1 ± 1e-7 inside.
+        let len = |x: f64| {
+            let (a, p) = (Vec3::new(x, 0.5, 0.5), Vec3::new(2.0, 0.5, 0.5));
+            (1.0 - inside(a, p).unwrap().outside) * (p - a).norm()
+        };
+        assert!((len(-1e-7) - 1.0).abs() < 3e-9 && (len(1e-7) - (1.0 - 1e-7)).abs() < 3e-9);
+    }
+
+    /// A segment wholly inside overlaps by all of it, with no push, continuing the overlap of
+    /// one that leaves near its end.
+    #[test]
+    fn a_segment_wholly_inside_overlaps_by_all_of_it() {
+        let o = inside(Vec3::new(0.2, 0.4, 0.6), Vec3::new(0.8, 0.4, 0.6)).unwrap();
+        assert!(
+            o.wholly && o.outside == 0.0 && o.grad == Vec3::zeros(),
+            "{o:?}"
+        );
+        let leaving = inside(Vec3::new(0.2, 0.4, 0.6), Vec3::new(1.0 + 1e-6, 0.4, 0.6)).unwrap();
+        assert!(!leaving.wholly && leaving.outside < 1e-5, "{leaving:?}");
+    }
+
+    /// A segment grazing an edge crosses two facets at one point, in through one and out through
+    /// the other: no overlap, in whichever order the two are found; just off the edge, none or
+    /// the little it cuts.
+    #[test]
+    fn a_segment_grazing_an_edge_does_not_overlap() {
+        // Touching the x = 0, z = 0 edge at (0, 0.5, 0) from outside.
+        for (a, p) in [
+            (Vec3::new(-1.0, 0.5, 1.0), Vec3::new(1.0, 0.5, -1.0)),
+            (Vec3::new(1.0, 0.5, -1.0), Vec3::new(-1.0, 0.5, 1.0)),
+        ] {
+            let o = inside(a, p);
+            assert!(o.is_none_or(|o| o.outside == 1.0), "{o:?}");
+            // Moved 1e-6 into the cube: it cuts the corner by about 2e-6 of its 2.8 m.
+            let e = Vec3::new(1e-6, 0.0, 1e-6);
+            let o = inside(a + e, p + e).unwrap();
+            let cut = (1.0 - o.outside) * (p - a).norm();
+            assert!(cut > 0.0 && cut < 1e-5, "{cut} {o:?}");
+        }
     }
 
     /// `grad` and `moment` are the overlap's derivatives as the envelope moves and turns

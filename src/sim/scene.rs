@@ -42,6 +42,15 @@ pub struct SceneFile {
     pub dt_min: Option<f64>,
     #[serde(default = "default_energy_tolerance")]
     pub energy_tolerance: f64,
+    /// How far (relative, of the same energies) the energy produced beyond the work done may
+    /// stand above its lowest level so far before a step's growth is held to
+    /// `energy_tolerance` again: the integration error of contacts at rest, which halving
+    /// does not cure and damping takes out again, is accepted up to it (issue 15). 0 (the
+    /// default): every step to `energy_tolerance`. Off by default: at 1e-3 the drops of
+    /// example-robot-data's robots took 181 240 steps instead of 250 590, but G1 with hands
+    /// went through the ground (docs/scenes.md).
+    #[serde(default = "default_energy_band")]
+    pub energy_band: f64,
     /// The rigid kernel's share of every spring's rest length (the flesh is the rest): when a
     /// contact crushes a spring to it, the kernels meet and an impulse stops their approach.
     /// Default 0.25: with none, soft flesh cannot stop a fast body (a 1 kg ball passes through
@@ -83,6 +92,7 @@ impl Default for SceneFile {
             adaptive: true,
             dt_min: None,
             energy_tolerance: default_energy_tolerance(),
+            energy_band: default_energy_band(),
             kernel: default_kernel(),
             restitution: 0.0,
             integrator: Integrator::default(),
@@ -98,6 +108,9 @@ fn default_true() -> bool {
 }
 fn default_energy_tolerance() -> f64 {
     1e-6
+}
+fn default_energy_band() -> f64 {
+    0.0
 }
 fn default_kernel() -> f64 {
     0.25
@@ -480,6 +493,12 @@ impl SceneFile {
             return Err(err(
                 "energy_tolerance",
                 format!("must be ≥ 0, got {}", s.energy_tolerance),
+            ));
+        }
+        if !(s.energy_band >= 0.0) || !s.energy_band.is_finite() {
+            return Err(err(
+                "energy_band",
+                format!("must be ≥ 0, got {}", s.energy_band),
             ));
         }
         if !(s.kernel >= 0.0 && s.kernel < 1.0) {

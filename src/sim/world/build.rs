@@ -96,6 +96,8 @@ impl World {
             saved_contacts: Vec::with_capacity(springs),
             saved_flesh_contacts: Vec::with_capacity(springs),
             hold: 0,
+            drift: 0.0,
+            drift_min: 0.0,
         };
         world.index_leaves();
         if !world.options.lod {

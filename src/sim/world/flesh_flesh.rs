@@ -111,12 +111,12 @@ impl World {
                 .map(|o| {
                     let grad = w2.rot * o.grad;
                     let moment = w2.rot * o.moment + w2.trans.cross(&grad);
-                    (o.outside, o.bary, o.triangle, grad, moment)
+                    (o.outside, o.bary, o.triangle, grad, moment, o.wholly)
                 });
                 (hit, el.cylinders())
             };
             let (anchor, p) = (w1.transform_point(&anchor_l), w1.transform_point(&p_l));
-            let Some((f, bary, tri, grad, moment)) = hit else {
+            let Some((f, bary, tri, grad, moment, wholly)) = hit else {
                 continue;
             };
             let k2 = self.bodies[b2].model.flesh.elements[e2].spring.stiffness;
@@ -163,9 +163,12 @@ impl World {
                     n
                 }
             };
-            // A, B, C move along their axes so that the facet passes through Mc.
+            // A, B, C move along their axes so that the facet passes through Mc (not for a
+            // segment wholly inside: its facet is only where it would leave).
             let i_pt = anchor + (p - anchor) * f;
-            self.move_corners((b1, e1), (b2, e2), &corners, &bary, k2, &mc, &i_pt, &normal);
+            if !wholly {
+                self.move_corners((b1, e1), (b2, e2), &corners, &bary, k2, &mc, &i_pt, &normal);
+            }
             self.bodies[b1].now.in_contact = true;
             self.bodies[b2].now.in_contact = true;
             self.flesh_contacts.push(FleshContact {

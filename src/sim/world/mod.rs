@@ -323,6 +323,9 @@ pub struct StepOptions {
     /// updated every step.
     pub lod: bool,
     pub energy_tolerance: f64,
+    /// How far the energy produced beyond the work may stand above its lowest level (relative;
+    /// see [`World::step_at_most`]).
+    pub energy_band: f64,
     /// The rigid kernel's share of each spring's rest length, and the restitution of kernel
     /// impulses and joint-limit stops.
     pub kernel: f64,
@@ -338,6 +341,7 @@ impl StepOptions {
             adaptive: scene.adaptive,
             lod: scene.level_of_detail,
             energy_tolerance: scene.energy_tolerance,
+            energy_band: scene.energy_band,
             kernel: scene.kernel,
             restitution: scene.restitution,
         }
@@ -381,6 +385,10 @@ pub struct World {
     saved_flesh_contacts: Vec<FleshContact>,
     /// Accepted steps to go before the step may double (after a rollback).
     hold: u32,
+    /// The energy produced beyond the work done, summed over the accepted steps (J), and its
+    /// lowest value so far: what `energy_band` measures.
+    drift: f64,
+    drift_min: f64,
     /// What bodies are built with (for [`World::add_body`]).
     shared: BodySettings,
     /// Per-stage CPU time, while asked for ([`World::time_stages`]).
@@ -534,6 +542,8 @@ impl World {
                     log::debug!("t={:.6} dt={dt:.3e} forced (excess {excess:.3e})", self.t);
                     self.stats.forced += 1;
                 }
+                self.drift += check.growth;
+                self.drift_min = self.drift_min.min(self.drift);
                 self.accept(dt, check.ratio());
                 return Ok(dt);
             }

@@ -24,6 +24,8 @@ pub(super) fn copy_inputs(dst: &mut Inputs, src: &Inputs) {
 pub(super) struct Excess {
     pub excess: f64,
     pub allowed: f64,
+    /// The energy the step produced beyond the work done (J; 0 with nothing in contact).
+    pub growth: f64,
 }
 
 impl Excess {
@@ -31,6 +33,7 @@ impl Excess {
     pub const NONE: Excess = Excess {
         excess: f64::NEG_INFINITY,
         allowed: 0.0,
+        growth: 0.0,
     };
 
     /// The growth in units of what is allowed (≤ 1: accepted; negative when damping took out
@@ -96,8 +99,17 @@ impl World {
             return Excess::NONE;
         }
         work += 0.5 * (self.saved_obstacle_power + self.obstacle_power) * dt + self.lift_work;
-        let allowed = self.options.energy_tolerance * scale;
-        let excess = after - before - work - allowed;
+        // A step may make up to the band above the lowest the produced energy has been (the
+        // band is refilled by what damping and friction take out), and `energy_tolerance`
+        // beyond it. At rest the contacts' integration error is a growth of 1e-4 J a step at
+        // 1 ms in a pile of bricks (0.34 J of kinetic and contact energy, so 3.4e-7 J
+        // allowed) that only steps of 0.5 ms and less kept under, that the flesh's damping
+        // took out again, and for which the pile took 345 rollbacks to end 0.2 mJ above where
+        // fixed 1 ms steps end (measured).
+        let growth = after - before - work;
+        let allowed = (self.options.energy_tolerance * scale)
+            .max(self.drift_min + self.options.energy_band * scale - self.drift);
+        let excess = growth - allowed;
         if excess > 0.0 {
             // Shown by the binary with SOFT_SKIN_DEBUG set.
             log::debug!(
@@ -107,7 +119,11 @@ impl World {
                 self.contacts.len() + self.flesh_contacts.len()
             );
         }
-        Excess { excess, allowed }
+        Excess {
+            excess,
+            allowed,
+            growth,
+        }
     }
 
     /// Whether an element moved, over the step just taken, by more than half its thinnest
