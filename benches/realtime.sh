@@ -18,10 +18,19 @@ field() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.ar
 for scene in octopus bowling brick_pile; do
   f=urdf/$scene.scene.toml
   [ -f "$f" ] || continue
+  # A binary from before `energy_band` refuses the key: it runs a copy without it (its URDFs
+  # named by absolute path), where the scene sets one.
+  old_f=$f
+  if grep -q '^energy_band' "$f"; then
+    old_f=$tmp/$scene.old.scene.toml
+    sed -e '/^energy_band/d' -e "s|^urdf = \"|urdf = \"$PWD/urdf/|" "$f" > "$old_f"
+  fi
   for k in 1 2 3; do
     for which in new old; do
       bin=${!which}
-      "$bin" simulate --scene "$f" --output-every 0.01 --summary "$tmp/$which.json" >/dev/null 2>&1 \
+      sf=$f
+      [ "$which" = old ] && sf=$old_f
+      "$bin" simulate --scene "$sf" --output-every 0.01 --summary "$tmp/$which.json" >/dev/null 2>&1 \
         || { echo "$scene: $which failed" >&2; continue; }
       field "$tmp/$which.json" realtime_factor >> "$tmp/$scene.$which"
       echo "$(field "$tmp/$which.json" steps) $(field "$tmp/$which.json" forced_steps)" > "$tmp/$scene.$which.steps"
