@@ -401,6 +401,19 @@ impl Obstacle {
         self.plane.map(|(p, n)| -n.dot(&(x - p)))
     }
 
+    /// Whether both ends of a segment stand clear above a half-space's plane (by far more than
+    /// parry's rounding): its ray cast would find nothing, and is not made. Most springs of an
+    /// element near the ground are such (a skittle standing on it, a robot lying on it): the
+    /// ray casts were a quarter of bowling's time (measured), and skipping them changes no bit.
+    #[inline]
+    fn segment_clear_of_plane(&self, a: &Vec3, b: &Vec3) -> bool {
+        const CLEAR: f64 = 1e-9;
+        match self.plane {
+            Some((p, n)) => n.dot(&(a - p)) > CLEAR && n.dot(&(b - p)) > CLEAR,
+            None => false,
+        }
+    }
+
     /// Whether a box lies wholly outside (a half-space) — no spring in it can touch.
     pub fn box_clear_of_plane(&self, b: &Aabb) -> bool {
         match self.plane {
@@ -456,6 +469,9 @@ impl Obstacle {
     /// Where the segment `a → b` enters the obstacle, as a fraction of its length (0 when `a`
     /// is already inside), or `None`.
     pub fn segment_entry(&self, a: &Vec3, b: &Vec3) -> Option<f64> {
+        if self.segment_clear_of_plane(a, b) {
+            return None;
+        }
         let (ray, len) = segment_ray(a, b)?;
         self.shape
             .cast_ray(&self.pose, &ray, len, true)
@@ -465,6 +481,14 @@ impl Obstacle {
     /// [`Self::segment_entry`] and the obstacle's outward unit normal there (`-(b - a)`'s
     /// direction when `a` is already inside, where the surface normal is undefined).
     pub fn segment_entry_normal(&self, a: &Vec3, b: &Vec3) -> Option<(f64, Vec3)> {
+        if self.segment_clear_of_plane(a, b) {
+            return None;
+        }
+        self.cast_segment(a, b)
+    }
+
+    /// [`Self::segment_entry_normal`] by parry's ray cast alone.
+    fn cast_segment(&self, a: &Vec3, b: &Vec3) -> Option<(f64, Vec3)> {
         let (ray, len) = segment_ray(a, b)?;
         let hit = self
             .shape
@@ -735,6 +759,40 @@ pub fn segment_triangle(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    proptest::proptest! {
+        /// Skipping the ray cast of a segment clear above a plane changes nothing: parry finds
+        /// no entry before the segment's end there either (any plane, any segment).
+        #[test]
+        fn a_segment_clear_of_a_plane_enters_it_nowhere(
+            n in proptest::array::uniform3(-1.0f64..1.0),
+            origin in proptest::array::uniform3(-2.0f64..2.0),
+            a in proptest::array::uniform3(-2.0f64..2.0),
+            b in proptest::array::uniform3(-2.0f64..2.0),
+            near in 0.0f64..1e-6,
+        ) {
+            let n = Vec3::from(n);
+            proptest::prop_assume!(n.norm() > 1e-3);
+            let pose = Pose::new(
+                *Rotation3::rotation_between(&Vec3::z(), &n.normalize())
+                    .unwrap_or_else(|| Rotation3::from_axis_angle(&Vec3::x_axis(), std::f64::consts::PI))
+                    .matrix(),
+                Vec3::from(origin),
+            );
+            let o = Obstacle::new(&Solid::HalfSpace { normal: Vec3::z() }, &pose).unwrap();
+            let (a, mut b) = (Vec3::from(a), Vec3::from(b));
+            // Some segments end just above the plane, where rounding would matter.
+            let (p, normal) = o.plane.unwrap();
+            if near > 5e-7 {
+                b -= normal * (normal.dot(&(b - p)) - near);
+            }
+            if o.segment_clear_of_plane(&a, &b) {
+                proptest::prop_assert!(o.cast_segment(&a, &b).is_none_or(|(f, _)| f >= 1.0));
+            } else {
+                proptest::prop_assert_eq!(o.segment_entry_normal(&a, &b), o.cast_segment(&a, &b));
+            }
+        }
+    }
     use crate::dynamics::spatial::Mat3;
 
     /// shape_msgs' cone: tip at +z, base at −z, bounding box centred.
