@@ -570,6 +570,11 @@ pub struct Overlap {
     /// The segment crosses nothing and lies wholly inside: `bary` and `triangle` are where
     /// it would leave, going on past `p`.
     pub wholly: bool,
+    /// The fraction of `a → p` where the segment is first inside (0 when `a` is): whether the
+    /// other surface has reached a point of the segment (a rigid kernel's) even where the
+    /// envelope is thinner than the overlap needed to reach it (a plate the segment passes
+    /// through).
+    pub entry: f64,
 }
 
 /// One crossing of a segment with an envelope: its fraction along the segment, barycentric
@@ -680,6 +685,7 @@ pub fn segment_inside(
             grad: Vec3::zeros(),
             moment: Vec3::zeros(),
             wholly: true,
+            entry: 0.0,
         });
     }
     let kept = &kept[..m];
@@ -692,6 +698,7 @@ pub fn segment_inside(
         lowest = lowest.min(depth);
     }
     let mut level = -lowest;
+    let mut entry = if level > 0.0 { Some(0.0) } else { None };
     let (mut inside, mut at) = (0.0, 0.0);
     let (mut grad, mut moment) = (Vec3::zeros(), Vec3::zeros());
     for &(t, _, _, normal, sign) in kept {
@@ -699,6 +706,9 @@ pub fn segment_inside(
             inside += t - at;
         }
         level -= sign;
+        if level > 0.0 && entry.is_none() {
+            entry = Some(t);
+        }
         at = t;
         // Each crossing moves with the envelope by n / |cos| along the segment, entering or
         // leaving alike (the overlap grows either way as the envelope moves along n).
@@ -716,6 +726,7 @@ pub fn segment_inside(
         grad,
         moment,
         wholly: false,
+        entry: entry.unwrap_or(1.0),
     })
 }
 
@@ -879,6 +890,24 @@ mod tests {
             (1.0 - inside(a, p).unwrap().outside) * (p - a).norm()
         };
         assert!((len(-1e-7) - 1.0).abs() < 3e-9 && (len(1e-7) - (1.0 - 1e-7)).abs() < 3e-9);
+    }
+
+    /// A segment passing through the envelope is first inside where it enters, however little
+    /// of it is inside (the kernel's test between bodies: a ball's kernel meeting a plate
+    /// thinner than its flesh, which the overlap's length alone never showed); from inside, at
+    /// its start.
+    #[test]
+    fn a_segment_is_first_inside_where_it_enters() {
+        // From x = -2 to x = 3 through the unit cube: enters at 2/5, 1/5 of it inside.
+        let o = inside(Vec3::new(-2.0, 0.4, 0.6), Vec3::new(3.0, 0.4, 0.6)).unwrap();
+        assert!(
+            (o.entry - 0.4).abs() < 1e-9 && (o.outside - 0.8).abs() < 1e-9,
+            "{o:?}"
+        );
+        let o = inside(Vec3::new(0.5, 0.4, 0.6), Vec3::new(3.0, 0.4, 0.6)).unwrap();
+        assert!(o.entry == 0.0, "{o:?}");
+        let o = inside(Vec3::new(0.2, 0.4, 0.6), Vec3::new(0.8, 0.4, 0.6)).unwrap();
+        assert!(o.wholly && o.entry == 0.0, "{o:?}");
     }
 
     /// A segment wholly inside overlaps by all of it, with no push, continuing the overlap of

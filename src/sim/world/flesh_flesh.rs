@@ -111,12 +111,14 @@ impl World {
                 .map(|o| {
                     let grad = w2.rot * o.grad;
                     let moment = w2.rot * o.moment + w2.trans.cross(&grad);
-                    (o.outside, o.bary, o.triangle, grad, moment, o.wholly)
+                    (
+                        o.outside, o.bary, o.triangle, grad, moment, o.wholly, o.entry,
+                    )
                 });
                 (hit, el.cylinders())
             };
             let (anchor, p) = (w1.transform_point(&anchor_l), w1.transform_point(&p_l));
-            let Some((f, bary, tri, grad, moment, wholly)) = hit else {
+            let Some((f, bary, tri, grad, moment, wholly, entry)) = hit else {
                 continue;
             };
             let k2 = self.bodies[b2].model.flesh.elements[e2].spring.stiffness;
@@ -181,6 +183,7 @@ impl World {
                 normal,
                 grad,
                 moment,
+                entry,
             });
         }
         self.candidates = candidates;

@@ -110,8 +110,11 @@ impl World {
         }
     }
 
-    /// Flesh against flesh: P's spring crushed to its kernel, or its kernel point inside the
-    /// other element's rest envelope (the overlap along P's rest segment reaches it). With the
+    /// Flesh against flesh: P's spring crushed to its kernel, or the other element's rest
+    /// envelope reaching P's kernel (P's rest segment first inside it at or before the kernel
+    /// point: the overlap's length alone missed a plate thinner than the flesh, which a segment
+    /// passes through; a ball went through a fixed 1 mm plate at 100 m/s once a segment from an
+    /// anchor inside the plate was measured to its exit, not past it). With the
     /// first alone two equal elements never met at a kernel below one half: each spring takes
     /// about half the overlap, and the contact is gone (P's anchor inside the other) before a
     /// spring is crushed: a ball went through a ball at 100 m/s. The second test is made between
@@ -131,7 +134,7 @@ impl World {
                 (
                     w.transform_point(&e.point(i, kf * e.rest[i])),
                     w.rot * e.axes[i],
-                    l < kf * e.rest[i] || (b1 != b2 && fc.depth >= (1.0 - kf) * e.rest[i]),
+                    l < kf * e.rest[i] || (b1 != b2 && fc.entry <= kf),
                 )
             };
             if !crushed {

@@ -240,6 +240,8 @@ pub struct FleshContact {
     /// The same for the other element's turning, about the world origin (Σ crossing point ×
     /// its term of `grad`): the push's moment, as if applied where the overlap changes.
     pub moment: Vec3,
+    /// The fraction of P's rest segment where it first lies inside the other envelope.
+    pub entry: f64,
 }
 
 /// A contact of one cylinder with an obstacle, this step.
