@@ -18,13 +18,16 @@ field() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.ar
 for scene in octopus bowling brick_pile; do
   f=urdf/$scene.scene.toml
   [ -f "$f" ] || continue
-  # A binary from before `energy_band` refuses the key: it runs a copy without it (its URDFs
-  # named by absolute path), where the scene sets one.
+  # A binary from before a key the scene sets (`threads`, then `energy_band`) refuses it: it
+  # runs a copy without the newest keys it refuses, one at a time (its URDFs named by
+  # absolute path).
   old_f=$f
-  if grep -q '^energy_band' "$f"; then
-    old_f=$tmp/$scene.old.scene.toml
-    sed -e '/^energy_band/d' -e "s|^urdf = \"|urdf = \"$PWD/urdf/|" "$f" > "$old_f"
-  fi
+  for key in threads energy_band; do
+    "$old" simulate --scene "$old_f" --duration 0.001 >/dev/null 2>&1 && break
+    grep -q "^$key" "$old_f" || continue
+    sed -e "/^$key/d" -e "s|^urdf = \"\([^/]\)|urdf = \"$PWD/urdf/\1|" "$old_f" > "$tmp/$scene.$key.scene.toml"
+    old_f=$tmp/$scene.$key.scene.toml
+  done
   for k in 1 2 3; do
     for which in new old; do
       bin=${!which}

@@ -923,3 +923,50 @@ normal = [0, 0, 1]
         z_at_1s - z_end
     );
 }
+
+/// The flesh-against-flesh tests on two threads (`threads = 2`) give the same bits as on one:
+/// the ten-brick pile while it lands and settles (thousands of flesh contacts between bodies),
+/// every coordinate, velocity and spring length, and the step sizes taken.
+#[test]
+fn two_threads_give_the_same_bits_as_one() {
+    let run = |threads: usize| {
+        let mut scene =
+            soft_skin::sim::scene::SceneFile::read(&repo("urdf/brick_pile.scene.toml")).unwrap();
+        scene.threads = threads;
+        let mut w = World::new(&scene).unwrap();
+        while w.t < 0.4 {
+            w.step().unwrap();
+        }
+        let mut bits: Vec<u64> = Vec::new();
+        for b in &w.bodies {
+            let s = &b.now.state;
+            bits.extend(s.q.iter().chain(s.v.iter()).map(|x| x.to_bits()));
+            bits.extend(
+                s.flesh
+                    .length
+                    .iter()
+                    .chain(&s.flesh.rate)
+                    .map(|x| x.to_bits()),
+            );
+        }
+        (
+            bits,
+            w.stats.steps,
+            w.stats.rollbacks,
+            w.stats.max_flesh_contacts,
+            w.stats.helper_cpu_ns,
+        )
+    };
+    let (one, two) = (run(1), run(2));
+    assert!(one.3 > 500, "{} flesh contacts at most", one.3);
+    assert_eq!(one.4, 0, "one thread counted helper CPU");
+    assert!(two.4 > 0, "two threads never ran the tests apart");
+    assert_eq!((one.1, one.2), (two.1, two.2), "steps and rollbacks");
+    assert!(one.0 == two.0, "the states differ");
+    println!(
+        "{} steps, {} rollbacks, the same bits; helper CPU {} ms",
+        one.1,
+        one.2,
+        two.4 / 1_000_000
+    );
+}

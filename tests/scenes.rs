@@ -132,6 +132,12 @@ fn bad_scene_files() {
         &GOOD.replace("dt = 0.001", "dt = 0.001\nenergy_band = -1e-3"),
         &["energy_band", "must be ≥ 0"],
     );
+    for n in ["0", "3"] {
+        scene_error(
+            &GOOD.replace("dt = 0.001", &format!("dt = 0.001\nthreads = {n}")),
+            &["threads", "must be 1 or 2"],
+        );
+    }
     scene_error(
         &GOOD.replace("dt = 0.001", "dt = 0.001\nflesh_integrator = \"leapfrog\""),
         &["flesh_integrator", "unknown flesh integrator 'leapfrog'"],

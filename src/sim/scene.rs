@@ -51,6 +51,12 @@ pub struct SceneFile {
     /// went through the ground (docs/scenes.md).
     #[serde(default = "default_energy_band")]
     pub energy_band: f64,
+    /// Threads for the flesh-against-flesh tests, 1 (the default) or 2: the pairs are dealt to
+    /// two fixed parts, so the results are the same bits either way (issue 15). Two pay in
+    /// scenes of many bodies in contact (a pile of bricks); the default keeps one thread, whose
+    /// CPU time is the whole cost (the benches measure thread CPU).
+    #[serde(default = "default_threads")]
+    pub threads: usize,
     /// The rigid kernel's share of every spring's rest length (the flesh is the rest): when a
     /// contact crushes a spring to it, the kernels meet and an impulse stops their approach.
     /// Default 0.25: with none, soft flesh cannot stop a fast body (a 1 kg ball passes through
@@ -93,6 +99,7 @@ impl Default for SceneFile {
             dt_min: None,
             energy_tolerance: default_energy_tolerance(),
             energy_band: default_energy_band(),
+            threads: default_threads(),
             kernel: default_kernel(),
             restitution: 0.0,
             integrator: Integrator::default(),
@@ -109,6 +116,10 @@ fn default_true() -> bool {
 fn default_energy_tolerance() -> f64 {
     1e-6
 }
+fn default_threads() -> usize {
+    1
+}
+
 fn default_energy_band() -> f64 {
     0.0
 }
@@ -500,6 +511,9 @@ impl SceneFile {
                 "energy_band",
                 format!("must be ≥ 0, got {}", s.energy_band),
             ));
+        }
+        if !(1..=2).contains(&s.threads) {
+            return Err(err("threads", format!("must be 1 or 2, got {}", s.threads)));
         }
         if !(s.kernel >= 0.0 && s.kernel < 1.0) {
             return Err(err(

@@ -34,11 +34,13 @@ pub(super) fn step(a: StepArgs) -> Result<(), CliError> {
     let mut contacts = 0usize;
     let start = world.stats;
     for _ in 0..a.steps {
-        let t0 = thread_cpu_s();
+        let (t0, h0) = (thread_cpu_s(), world.stats.helper_cpu_ns);
         world
             .step()
             .map_err(|e| crate::cli::runtime_error(e.into()))?;
-        whole.push((thread_cpu_s() - t0) * 1e9);
+        // With `threads = 2`, the CPU of the flesh tests on the other threads too.
+        let helper = (world.stats.helper_cpu_ns - h0) as f64;
+        whole.push((thread_cpu_s() - t0) * 1e9 + helper);
         contacts += world.contacts.len() + world.flesh_contacts.len();
     }
     let rollbacks = world.stats.rollbacks - start.rollbacks;

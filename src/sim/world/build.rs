@@ -85,7 +85,8 @@ impl World {
             welded: Vec::new(),
             boxes: Vec::new(),
             candidates: Vec::with_capacity(springs),
-            facets: Vec::new(),
+            narrow_jobs: Vec::new(),
+            narrow: Default::default(),
             bounded: Vec::new(),
             shared,
             timers: None,
@@ -151,8 +152,17 @@ impl World {
             .flat_map(|b| b.shape.envelope.iter().map(Vec::len))
             .max()
             .unwrap_or(0);
-        self.facets
-            .reserve(facets.saturating_sub(self.facets.len()));
+        // Both ways of every pair of elements (as many as the broad phase makes room for).
+        let m = self.leaves.len();
+        let jobs = (m * m.saturating_sub(1)).min(1 << 17);
+        self.narrow_jobs
+            .reserve(jobs.saturating_sub(self.narrow_jobs.len()));
+        for s in &mut self.narrow {
+            s.candidates
+                .reserve(springs.saturating_sub(s.candidates.len()));
+            s.facets.reserve(facets.saturating_sub(s.facets.len()));
+            s.hits.reserve(springs.saturating_sub(s.hits.len()));
+        }
     }
 
     /// A robot spawned between steps, coated as a scene's body would be (its name must be

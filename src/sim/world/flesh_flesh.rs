@@ -41,6 +41,7 @@ impl World {
     /// 1.6e-2 and 1.3 J with the adaptive step on, before these three changes).
     pub fn flesh_vs_flesh(&mut self) {
         self.flesh_contacts.clear();
+        self.narrow_jobs.clear();
         let n = self.leaves.len();
         for k in 0..self.broad.pairs.len() {
             let (a, b) = self.broad.pairs[k];
@@ -52,28 +53,82 @@ impl World {
             if (self.options.lod && self.welded[a] && self.welded[b]) || !self.may_touch(la, lb) {
                 continue;
             }
-            self.element_pair(la.0, la.1, lb.0, lb.1);
-            self.element_pair(lb.0, lb.1, la.0, la.1);
+            self.narrow_jobs.push((la.0, la.1, lb.0, lb.1));
+            self.narrow_jobs.push((lb.0, lb.1, la.0, la.1));
+        }
+        // The tests of P's rest segments against the other rest envelopes depend on the links'
+        // poses only (not on what earlier contacts deformed): they are made first, the pairs
+        // dealt out by turns to two fixed parts (on two threads when there are enough of them),
+        // and the contacts are then made from them in the pairs' order. The same bits on one
+        // thread or two. (The tests were most of a pile of bricks' step: perf.)
+        let (bodies, jobs) = (&self.bodies, &self.narrow_jobs);
+        let [s0, s1] = &mut self.narrow;
+        let run = |part: usize, s: &mut NarrowScratch| {
+            s.hits.clear();
+            for (j, &job) in jobs.iter().enumerate().skip(part).step_by(2) {
+                narrow_job(bodies, j as u32, job, s);
+            }
+        };
+        if self.options.threads > 1 && jobs.len() >= PARALLEL_JOBS {
+            // Both parts run on rayon's threads while this one waits: their CPU time is
+            // counted apart (and in the stage's timer), so that CPU figures stay whole.
+            let timed = |part: usize, s: &mut NarrowScratch| {
+                let t0 = super::thread_cpu_ns();
+                run(part, s);
+                super::thread_cpu_ns().saturating_sub(t0)
+            };
+            let (d0, d1) = rayon::join(|| timed(0, s0), || timed(1, s1));
+            self.stats.helper_cpu_ns += d0 + d1;
+            if let Some(t) = self.timers.as_mut() {
+                t.ns[Stage::FleshVsFlesh as usize] += d0 + d1;
+            }
+        } else {
+            run(0, s0);
+            run(1, s1);
+        }
+        let mut at = [0usize; 2];
+        for j in 0..self.narrow_jobs.len() {
+            let part = j % 2;
+            let from = at[part];
+            let hits = &self.narrow[part].hits;
+            let mut to = from;
+            while to < hits.len() && hits[to].job as usize == j {
+                to += 1;
+            }
+            at[part] = to;
+            if to > from {
+                let job = self.narrow_jobs[j];
+                self.element_pair(job, part, from..to);
+            }
         }
     }
 
-    pub(super) fn element_pair(&mut self, b1: usize, e1: usize, b2: usize, e2: usize) {
+    /// The contacts of element `e1` of body `b1` with element `e2` of body `b2`, from the hits
+    /// `range` of part `part`'s narrow phase.
+    fn element_pair(
+        &mut self,
+        (b1, e1, b2, e2): (usize, usize, usize, usize),
+        part: usize,
+        range: std::ops::Range<usize>,
+    ) {
         let (w1, w2) = (
             link_pose(&self.bodies[b1], e1),
             link_pose(&self.bodies[b2], e2),
         );
-        // e1's link frame → e2's, where e2's rest envelope is fixed.
-        let to_2 = w2.inverse().compose(&w1);
-        // Only P's springs that may reach e2's rest envelope: a box query in e1's link frame.
-        let mut candidates = std::mem::take(&mut self.candidates);
-        let mut facets = std::mem::take(&mut self.facets);
-        {
-            let in_1 = self.bodies[b2].shape.rest_box[e2].transformed(&to_2.inverse());
-            self.bodies[b1].shape.rest_springs[e1].overlapping(&in_1, &mut candidates);
-        }
-        for &i in &candidates {
+        let n2c = self.bodies[b2].model.flesh.elements[e2].cylinders();
+        for h in range {
+            let SpringHit {
+                i,
+                f,
+                bary,
+                tri,
+                grad,
+                moment,
+                wholly,
+                entry,
+                ..
+            } = self.narrow[part].hits[h];
             let i = i as usize;
-            // Gather what the test needs (copies: the two bodies may be the same).
             let (anchor_l, p_l, k1, locked, rest) = {
                 let el = &self.bodies[b1].model.flesh.elements[e1];
                 (
@@ -84,43 +139,7 @@ impl World {
                     el.rest[i],
                 )
             };
-            // Narrow phase in e2's frame: the segment's box against the envelope's (tight
-            // there: most candidates stop here), then the envelope's BVH gives the first facet
-            // crossed and Möller–Trumbore its fraction and barycentrics.
-            let (a_2, p_2) = (to_2.transform_point(&anchor_l), to_2.transform_point(&p_l));
-            let (hit, n2c) = {
-                let body = &self.bodies[b2];
-                let el = &body.model.flesh.elements[e2];
-                let seg = Aabb {
-                    min: a_2.inf(&p_2),
-                    max: a_2.sup(&p_2),
-                };
-                if !seg.intersects(&body.shape.rest_box[e2]) {
-                    continue;
-                }
-                let rest_v = &body.shape.rest_vertices[e2];
-                let hit = crate::collision::segment_inside(
-                    &body.shape.rest_envelope[e2],
-                    &body.shape.envelope[e2],
-                    |v| rest_v[v as usize],
-                    &a_2,
-                    &p_2,
-                    SLOPE_COS_MIN,
-                    &mut facets,
-                )
-                .map(|o| {
-                    let grad = w2.rot * o.grad;
-                    let moment = w2.rot * o.moment + w2.trans.cross(&grad);
-                    (
-                        o.outside, o.bary, o.triangle, grad, moment, o.wholly, o.entry,
-                    )
-                });
-                (hit, el.cylinders())
-            };
             let (anchor, p) = (w1.transform_point(&anchor_l), w1.transform_point(&p_l));
-            let Some((f, bary, tri, grad, moment, wholly, entry)) = hit else {
-                continue;
-            };
             let k2 = self.bodies[b2].model.flesh.elements[e2].spring.stiffness;
             // The end points (which have no spring) count as compliant as the facet's other
             // corners for the split: the split is then the same over the whole envelope. With
@@ -186,8 +205,6 @@ impl World {
                 entry,
             });
         }
-        self.candidates = candidates;
-        self.facets = facets;
     }
 
     /// The facet's sample corners A, B, C (element `e2` of body `b2`; `None` for its end
@@ -271,5 +288,91 @@ impl BodyState {
             &self.locked[r],
             work,
         );
+    }
+}
+
+/// Pairs of elements at which the narrow phase takes two threads: below, one is faster (a
+/// join costs microseconds; the demo's whole step is about 20).
+const PARALLEL_JOBS: usize = 8;
+
+/// What the narrow phase found for one spring: P's rest segment against the other element's
+/// rest envelope (see [`crate::collision::segment_inside`]), `grad` and `moment` in the world.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct SpringHit {
+    job: u32,
+    i: u32,
+    f: f64,
+    bary: [f64; 3],
+    tri: [u32; 3],
+    grad: Vec3,
+    moment: Vec3,
+    wholly: bool,
+    entry: f64,
+}
+
+/// One part's scratch for the narrow phase (reserved at build: no allocation per step).
+#[derive(Default)]
+pub(super) struct NarrowScratch {
+    pub candidates: Vec<u32>,
+    pub facets: Vec<u32>,
+    pub hits: Vec<SpringHit>,
+}
+
+/// The narrow phase of job `job`: element `e1` of body `b1`'s springs against element `e2` of
+/// body `b2`'s rest envelope, their hits appended to `s.hits` in spring order.
+fn narrow_job(
+    bodies: &[Robot],
+    job: u32,
+    (b1, e1, b2, e2): (usize, usize, usize, usize),
+    s: &mut NarrowScratch,
+) {
+    let (w1, w2) = (link_pose(&bodies[b1], e1), link_pose(&bodies[b2], e2));
+    // e1's link frame → e2's, where e2's rest envelope is fixed.
+    let to_2 = w2.inverse().compose(&w1);
+    // Only P's springs that may reach e2's rest envelope: a box query in e1's link frame.
+    let body = &bodies[b2];
+    let in_1 = body.shape.rest_box[e2].transformed(&to_2.inverse());
+    bodies[b1].shape.rest_springs[e1].overlapping(&in_1, &mut s.candidates);
+    let el = &bodies[b1].model.flesh.elements[e1];
+    let rest_v = &body.shape.rest_vertices[e2];
+    for &i in &s.candidates {
+        // Narrow phase in e2's frame: the segment's box against the envelope's (tight there:
+        // most candidates stop here), then the envelope's BVH gives the facets crossed and
+        // Möller–Trumbore their fractions and barycentrics.
+        let iu = i as usize;
+        let (a_2, p_2) = (
+            to_2.transform_point(&el.anchor),
+            to_2.transform_point(&el.point(iu, el.rest[iu])),
+        );
+        let seg = Aabb {
+            min: a_2.inf(&p_2),
+            max: a_2.sup(&p_2),
+        };
+        if !seg.intersects(&body.shape.rest_box[e2]) {
+            continue;
+        }
+        let Some(o) = crate::collision::segment_inside(
+            &body.shape.rest_envelope[e2],
+            &body.shape.envelope[e2],
+            |v| rest_v[v as usize],
+            &a_2,
+            &p_2,
+            SLOPE_COS_MIN,
+            &mut s.facets,
+        ) else {
+            continue;
+        };
+        let grad = w2.rot * o.grad;
+        s.hits.push(SpringHit {
+            job,
+            i,
+            f: o.outside,
+            bary: o.bary,
+            tri: o.triangle,
+            grad,
+            moment: w2.rot * o.moment + w2.trans.cross(&grad),
+            wholly: o.wholly,
+            entry: o.entry,
+        });
     }
 }

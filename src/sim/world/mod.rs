@@ -268,6 +268,9 @@ pub struct Stats {
     pub rollbacks: u64,
     /// Steps accepted at `dt_min` although the energy still grew.
     pub forced: u64,
+    /// CPU time of flesh-against-flesh tests run on other threads (`threads = 2`), ns: not in
+    /// the stepping thread's own CPU time.
+    pub helper_cpu_ns: u64,
     pub dt_min: f64,
     pub dt_max: f64,
     pub max_penetration: f64,
@@ -328,6 +331,8 @@ pub struct StepOptions {
     /// How far the energy produced beyond the work may stand above its lowest level (relative;
     /// see [`World::step_at_most`]).
     pub energy_band: f64,
+    /// Threads for flesh against flesh (1 or 2; the same bits either way).
+    pub threads: usize,
     /// The rigid kernel's share of each spring's rest length, and the restitution of kernel
     /// impulses and joint-limit stops.
     pub kernel: f64,
@@ -344,6 +349,7 @@ impl StepOptions {
             lod: scene.level_of_detail,
             energy_tolerance: scene.energy_tolerance,
             energy_band: scene.energy_band,
+            threads: scene.threads,
             kernel: scene.kernel,
             restitution: scene.restitution,
         }
@@ -373,8 +379,10 @@ pub struct World {
     boxes: Vec<Aabb>,
     /// Scratch for the narrow phase's candidate springs (reserved: no allocation per step).
     candidates: Vec<u32>,
-    /// Scratch for the facets along one spring (flesh against flesh; reserved likewise).
-    facets: Vec<u32>,
+    /// Flesh against flesh: the element pairs to test, both ways, and the two parts' scratch
+    /// (reserved likewise).
+    narrow_jobs: Vec<(usize, usize, usize, usize)>,
+    narrow: [flesh_flesh::NarrowScratch; 2],
     bounded: Vec<usize>,
     /// Power the moving obstacles put into the bodies at the last detection, W.
     obstacle_power: f64,
