@@ -1,0 +1,442 @@
+//! Segments against closed envelopes (an element's skin placed in the world): the first
+//! facet a spring's segment crosses, and how much of the segment lies inside (the overlap of
+//! flesh against flesh, with its derivatives).
+
+use super::{segment_ray, to_parry, Aabb, ShapeError};
+use crate::dynamics::spatial::Vec3;
+use parry3d_f64::math::{Pose as PPose, Vector as PVec};
+use parry3d_f64::partitioning::TraversalAction;
+use parry3d_f64::query::RayCast;
+use parry3d_f64::shape::TriMesh;
+
+/// A closed triangle mesh (an element's envelope, placed in the world) for segment tests.
+pub struct Envelope {
+    mesh: TriMesh,
+    pub aabb: Aabb,
+}
+
+impl Envelope {
+    pub fn new(vertices: &[Vec3], triangles: &[[u32; 3]]) -> Result<Self, ShapeError> {
+        let aabb = Aabb::of_points(vertices);
+        let v: Vec<PVec> = vertices.iter().map(to_parry).collect();
+        let mesh = TriMesh::new(v, triangles.to_vec()).map_err(ShapeError::Mesh)?;
+        Ok(Self { mesh, aabb })
+    }
+
+    /// The first triangle the segment `a → b` crosses (through the mesh's BVH), if any.
+    pub fn first_crossed_triangle(&self, a: &Vec3, b: &Vec3) -> Option<u32> {
+        let (ray, len) = segment_ray(a, b)?;
+        self.mesh
+            .cast_local_ray_and_get_normal(&ray, len, false)
+            .map(|hit| hit.subshape)
+    }
+
+    /// Every facet whose box the segment `a → b` passes through (one depth-first walk of the
+    /// BVH), into `out`; the facets themselves are for the caller to test.
+    pub fn facets_along(&self, a: &Vec3, b: &Vec3, out: &mut Vec<u32>) {
+        out.clear();
+        let Some((ray, len)) = segment_ray(a, b) else {
+            return;
+        };
+        self.mesh.bvh().traverse(|node| {
+            if node.cast_ray(&ray, len) == f64::MAX {
+                return TraversalAction::Prune;
+            }
+            if let Some(leaf) = node.leaf_data() {
+                out.push(leaf);
+            }
+            TraversalAction::Continue
+        });
+    }
+
+    /// Where the segment `a → b` first crosses the envelope, as a fraction of its length.
+    pub fn segment_crossing(&self, a: &Vec3, b: &Vec3) -> Option<f64> {
+        let (ray, len) = segment_ray(a, b)?;
+        self.mesh
+            .cast_ray(&PPose::IDENTITY, &ray, len, false)
+            .map(|toi| toi / len)
+    }
+}
+
+/// How a segment `a → p` lies inside a closed envelope (its facets `triangles` over vertices
+/// `vertex(i)`, with the BVH `env`), from the first facet it crosses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Overlap {
+    /// The fraction of `a → p` that is not inside the envelope (so `(1 − outside) |p − a|` is
+    /// the overlap): where the segment would enter if it went straight in.
+    pub outside: f64,
+    /// The barycentric coordinates and the facet of the first crossing.
+    pub bary: [f64; 3],
+    pub triangle: [u32; 3],
+    /// How fast the overlap grows as the envelope moves (in its frame): the sum over the facets
+    /// crossed of the outward unit normal over |cos| (the cosine floored at `cos_min`).
+    pub grad: Vec3,
+    /// How fast it grows as the envelope turns (in its frame, about its origin): the sum over
+    /// the facets crossed of the crossing point × its term of `grad`. A force pair along
+    /// `grad` then has this moment: applied at the crossings, where the overlap changes, not
+    /// at one point of the segment (that gave the pair a torque that did work: energy from
+    /// nowhere as two links turned against each other).
+    pub moment: Vec3,
+    /// The segment crosses nothing and lies wholly inside: `bary` and `triangle` are where
+    /// it would leave, going on past `p`.
+    pub wholly: bool,
+    /// The fraction of `a → p` where the segment is first inside (0 when `a` is): whether the
+    /// other surface has reached a point of the segment (a rigid kernel's) even where the
+    /// envelope is thinner than the overlap needed to reach it (a plate the segment passes
+    /// through).
+    pub entry: f64,
+}
+
+/// One crossing of a segment with an envelope: its fraction along the segment, barycentric
+/// coordinates and facet, the facet's outward unit normal, and +1 leaving / −1 entering.
+type Crossing = (f64, [f64; 3], [u32; 3], Vec3, f64);
+
+/// The crossings of `a → p` with the envelope, in order, into `kept` (returns how many).
+/// Crossings within 1e-9 of each other are one point found on several facets (an edge, a
+/// vertex): it enters or leaves by the sum of their signs, and is none when they cancel (the
+/// segment grazing a ridge or a valley); each kept crossing is its first facet of the winning
+/// sign. Whether a crossing enters or leaves is read from its facet's winding (outward).
+fn crossings(
+    env: &Envelope,
+    triangles: &[[u32; 3]],
+    vertex: &impl Fn(u32) -> Vec3,
+    a: &Vec3,
+    p: &Vec3,
+    facets: &mut Vec<u32>,
+    kept: &mut [Crossing; MAX_CROSSINGS],
+) -> usize {
+    env.facets_along(a, p, facets);
+    let d = p - a;
+    let mut hits = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
+    let mut n = 0;
+    for &t in facets.iter() {
+        let tri = triangles[t as usize];
+        let [u, v, w] = tri.map(vertex);
+        if let Some((f, bary)) = segment_triangle(a, p, &u, &v, &w) {
+            let Some(normal) = (v - u).cross(&(w - u)).try_normalize(1e-300) else {
+                continue;
+            };
+            if n < MAX_CROSSINGS {
+                hits[n] = (f, bary, tri, normal, normal.dot(&d).signum());
+                n += 1;
+            }
+        }
+    }
+    let hits = &mut hits[..n];
+    hits.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
+    let (mut m, mut i) = (0, 0);
+    while i < hits.len() {
+        let mut j = i + 1;
+        while j < hits.len() && hits[j].0 <= hits[i].0 + 1e-9 {
+            j += 1;
+        }
+        let net: f64 = hits[i..j].iter().map(|h| h.4).sum();
+        if let Some(h) = hits[i..j]
+            .iter()
+            .find(|h| net != 0.0 && h.4 == net.signum())
+        {
+            kept[m] = *h;
+            m += 1;
+        }
+        i = j;
+    }
+    m
+}
+
+/// The part of the segment `a → p` inside the envelope: the length of the stretches between
+/// where it enters and where it leaves (through a chamfered corner, past a thin part, a few
+/// times at most: the envelopes are near convex), with `a` inside when the first crossing
+/// leaves, and all of it when it crosses nothing but `p` is inside. Entering and leaving are
+/// read from the facets' winding, not from the crossings' order: a segment grazing a ridge
+/// crosses two facets at one point, in and out, and taking crossings by turns after dropping
+/// one of the two as an edge's double made the overlap jump (Bolt's drop: a spring's overlap
+/// 1.8 → 9.5 cm in a 1 µs step, +0.48 J, at every step size); a segment that went wholly
+/// inside had no overlap at all (G1's hand: 3.2 cm of 3.2 to none and back, 3.7 J). So the
+/// overlap is continuous as the shapes move: a corner reaching the segment starts it at 0,
+/// not at its distance to `p`. `None` when the segment is wholly outside.
+pub fn segment_inside(
+    env: &Envelope,
+    triangles: &[[u32; 3]],
+    vertex: impl Fn(u32) -> Vec3,
+    a: &Vec3,
+    p: &Vec3,
+    cos_min: f64,
+    facets: &mut Vec<u32>,
+) -> Option<Overlap> {
+    // Every crossing, in order along the segment, from one walk of the BVH (it was one
+    // best-first ray cast per crossing, 2 to 7 of them: most of flesh-on-flesh's time in a
+    // pile of bricks). The segment is tested 1 nm off where it is, along a fixed slant: a
+    // segment that lies in a facet's plane or passes through an edge (as the springs of a leg
+    // turning about an axis in its base's side face do, step after step) is then on one side
+    // of it, not left to rounding. (Rounding alone decided whether such a spring of a
+    // quadruped's leg crossed a chamfer's edge: a 16 mm overlap came and went, 6e-3 J at every
+    // step size, measured.)
+    let jitter = Vec3::new(0.57, 0.61, 0.55) * 1e-9;
+    let (a, p) = (&(a + jitter), &(p + jitter));
+    let d = p - a;
+    let unit = d.try_normalize(1e-300)?;
+    let mut kept = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
+    let m = crossings(env, triangles, &vertex, a, p, facets, &mut kept);
+    if m == 0 {
+        // Wholly inside or wholly outside: inside if, going on from `p` out of the envelope's
+        // box, the first crossing leaves. All of it overlaps then, and stays so as it moves
+        // (no push: the overlap's gradient is zero).
+        if !(env.aabb.contains(a) && env.aabb.contains(p)) {
+            return None;
+        }
+        let reach = (env.aabb.max - env.aabb.min).norm();
+        let beyond = p + unit * reach;
+        let m = crossings(env, triangles, &vertex, p, &beyond, facets, &mut kept);
+        let &(_, bary, tri, _, sign) = kept[..m].first()?;
+        return (sign > 0.0).then_some(Overlap {
+            outside: 0.0,
+            bary,
+            triangle: tri,
+            grad: Vec3::zeros(),
+            moment: Vec3::zeros(),
+            wholly: true,
+            entry: 0.0,
+        });
+    }
+    let kept = &kept[..m];
+    let &(_, bary, tri, _, _) = kept.first()?;
+    // Inside at `a` as many times as the crossings leave more often than they enter before
+    // any point (never negative); then inside wherever that count is positive.
+    let (mut depth, mut lowest) = (0.0f64, 0.0f64);
+    for h in kept {
+        depth -= h.4;
+        lowest = lowest.min(depth);
+    }
+    let mut level = -lowest;
+    let mut entry = if level > 0.0 { Some(0.0) } else { None };
+    let (mut inside, mut at) = (0.0, 0.0);
+    let (mut grad, mut moment) = (Vec3::zeros(), Vec3::zeros());
+    for &(t, _, _, normal, sign) in kept {
+        if level > 0.0 {
+            inside += t - at;
+        }
+        level -= sign;
+        if level > 0.0 && entry.is_none() {
+            entry = Some(t);
+        }
+        at = t;
+        // Each crossing moves with the envelope by n / |cos| along the segment, entering or
+        // leaving alike (the overlap grows either way as the envelope moves along n).
+        let slope = normal / normal.dot(&unit).abs().max(cos_min);
+        grad += slope;
+        moment += (a + d * t).cross(&slope);
+    }
+    if level > 0.0 {
+        inside += 1.0 - at;
+    }
+    Some(Overlap {
+        outside: 1.0 - inside.clamp(0.0, 1.0),
+        bary,
+        triangle: tri,
+        grad,
+        moment,
+        wholly: false,
+        entry: entry.unwrap_or(1.0),
+    })
+}
+
+/// The most crossings of one segment with one envelope that are counted (near-convex
+/// envelopes give 1 to 3).
+const MAX_CROSSINGS: usize = 8;
+
+/// Where segment `a → b` crosses triangle `(p0, p1, p2)` (either side): the fraction along the
+/// segment and the barycentric coordinates `(w0, w1, w2)` of the crossing (Möller–Trumbore).
+#[inline]
+pub fn segment_triangle(
+    a: &Vec3,
+    b: &Vec3,
+    p0: &Vec3,
+    p1: &Vec3,
+    p2: &Vec3,
+) -> Option<(f64, [f64; 3])> {
+    let d = b - a;
+    let e1 = p1 - p0;
+    let e2 = p2 - p0;
+    let h = d.cross(&e2);
+    let det = e1.dot(&h);
+    if det.abs() < 1e-18 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = a - p0;
+    let u = inv * s.dot(&h);
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(&e1);
+    let v = inv * d.dot(&q);
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = inv * e2.dot(&q);
+    (t > 0.0 && t < 1.0).then_some((t, [1.0 - u - v, u, v]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The unit cube [0, 1]³ as an envelope, facets wound outward.
+    fn cube() -> (Envelope, Vec<Vec3>, Vec<[u32; 3]>) {
+        let v: Vec<Vec3> = (0..8)
+            .map(|i| Vec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
+            .collect();
+        let quads = [
+            [0, 2, 3, 1], // z = 0, normal −z
+            [4, 5, 7, 6], // z = 1, +z
+            [0, 1, 5, 4], // y = 0, −y
+            [2, 6, 7, 3], // y = 1, +y
+            [0, 4, 6, 2], // x = 0, −x
+            [1, 3, 7, 5], // x = 1, +x
+        ];
+        let t: Vec<[u32; 3]> = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        (Envelope::new(&v, &t).unwrap(), v, t)
+    }
+
+    fn inside(a: Vec3, p: Vec3) -> Option<Overlap> {
+        let (env, v, t) = cube();
+        segment_inside(&env, &t, |i| v[i as usize], &a, &p, 0.25, &mut Vec::new())
+    }
+
+    #[test]
+    fn a_segment_ending_inside_overlaps_by_its_inside_length() {
+        // From x = −1 to x = 0.3 through the x = 0 face: 0.3 of 1.3 inside.
+        let o = inside(Vec3::new(-1.0, 0.4, 0.6), Vec3::new(0.3, 0.4, 0.6)).unwrap();
+        // (To the segment's 1 nm offset.)
+        assert!((o.outside - (1.0 - 0.3 / 1.3)).abs() < 1e-9, "{o:?}");
+        assert!((o.grad - Vec3::new(-1.0, 0.0, 0.0)).norm() < 1e-12, "{o:?}");
+        assert!((o.bary.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        // At a slant of 60° to the face normal the overlap's rate is 1/cos = 2.
+        let (c, s) = (0.5, 0.75f64.sqrt());
+        let p = Vec3::new(0.1, 0.5, 0.5);
+        let o = inside(p - Vec3::new(c, s, 0.0) * 0.4, p).unwrap();
+        assert!((o.grad.norm() - 2.0).abs() < 1e-9, "{o:?}");
+        assert!(((1.0 - o.outside) * 0.4 - 0.1 / c).abs() < 1e-8, "{o:?}");
+    }
+
+    #[test]
+    fn a_segment_through_and_out_counts_only_what_is_inside() {
+        // Through the whole cube: 1 of 3 inside; the two faces' normals cancel.
+        let o = inside(Vec3::new(-1.0, 0.5, 0.5), Vec3::new(2.0, 0.5, 0.5)).unwrap();
+        assert!((o.outside - 2.0 / 3.0).abs() < 1e-9, "{o:?}");
+        assert!(o.grad.norm() < 1e-12, "{o:?}");
+        // Missing it, or wholly outside: none.
+        assert!(inside(Vec3::new(-1.0, 2.0, 0.5), Vec3::new(2.0, 2.0, 0.5)).is_none());
+        assert!(inside(Vec3::new(-2.0, 0.5, 0.5), Vec3::new(-1.0, 0.5, 0.5)).is_none());
+    }
+
+    /// A segment from inside out overlaps by the stretch up to where it leaves, and the overlap
+    /// is continuous as its start crosses the surface (it was the stretch outside).
+    #[test]
+    fn a_segment_from_inside_out_counts_up_to_its_exit() {
+        // From x = 0.8 to x = 2: 0.2 of 1.2 inside.
+        let o = inside(Vec3::new(0.8, 0.4, 0.6), Vec3::new(2.0, 0.4, 0.6)).unwrap();
+        assert!((o.outside - (1.0 - 0.2 / 1.2)).abs() < 1e-9, "{o:?}");
+        assert!((o.grad - Vec3::new(1.0, 0.0, 0.0)).norm() < 1e-12, "{o:?}");
+        // Its start on either side of the x = 0 face, the end beyond x = 1: 1 ± 1e-7 inside.
+        let len = |x: f64| {
+            let (a, p) = (Vec3::new(x, 0.5, 0.5), Vec3::new(2.0, 0.5, 0.5));
+            (1.0 - inside(a, p).unwrap().outside) * (p - a).norm()
+        };
+        assert!((len(-1e-7) - 1.0).abs() < 3e-9 && (len(1e-7) - (1.0 - 1e-7)).abs() < 3e-9);
+    }
+
+    /// A segment passing through the envelope is first inside where it enters, however little
+    /// of it is inside (the kernel's test between bodies: a ball's kernel meeting a plate
+    /// thinner than its flesh, which the overlap's length alone never showed); from inside, at
+    /// its start.
+    #[test]
+    fn a_segment_is_first_inside_where_it_enters() {
+        // From x = -2 to x = 3 through the unit cube: enters at 2/5, 1/5 of it inside.
+        let o = inside(Vec3::new(-2.0, 0.4, 0.6), Vec3::new(3.0, 0.4, 0.6)).unwrap();
+        assert!(
+            (o.entry - 0.4).abs() < 1e-9 && (o.outside - 0.8).abs() < 1e-9,
+            "{o:?}"
+        );
+        let o = inside(Vec3::new(0.5, 0.4, 0.6), Vec3::new(3.0, 0.4, 0.6)).unwrap();
+        assert!(o.entry == 0.0, "{o:?}");
+        let o = inside(Vec3::new(0.2, 0.4, 0.6), Vec3::new(0.8, 0.4, 0.6)).unwrap();
+        assert!(o.wholly && o.entry == 0.0, "{o:?}");
+    }
+
+    /// A segment wholly inside overlaps by all of it, with no push, continuing the overlap of
+    /// one that leaves near its end.
+    #[test]
+    fn a_segment_wholly_inside_overlaps_by_all_of_it() {
+        let o = inside(Vec3::new(0.2, 0.4, 0.6), Vec3::new(0.8, 0.4, 0.6)).unwrap();
+        assert!(
+            o.wholly && o.outside == 0.0 && o.grad == Vec3::zeros(),
+            "{o:?}"
+        );
+        let leaving = inside(Vec3::new(0.2, 0.4, 0.6), Vec3::new(1.0 + 1e-6, 0.4, 0.6)).unwrap();
+        assert!(!leaving.wholly && leaving.outside < 1e-5, "{leaving:?}");
+    }
+
+    /// A segment grazing an edge crosses two facets at one point, in through one and out through
+    /// the other: no overlap, in whichever order the two are found; just off the edge, none or
+    /// the little it cuts.
+    #[test]
+    fn a_segment_grazing_an_edge_does_not_overlap() {
+        // Touching the x = 0, z = 0 edge at (0, 0.5, 0) from outside.
+        for (a, p) in [
+            (Vec3::new(-1.0, 0.5, 1.0), Vec3::new(1.0, 0.5, -1.0)),
+            (Vec3::new(1.0, 0.5, -1.0), Vec3::new(-1.0, 0.5, 1.0)),
+        ] {
+            let o = inside(a, p);
+            assert!(o.is_none_or(|o| o.outside == 1.0), "{o:?}");
+            // Moved 1e-6 into the cube: it cuts the corner by about 2e-6 of its 2.8 m.
+            let e = Vec3::new(1e-6, 0.0, 1e-6);
+            let o = inside(a + e, p + e).unwrap();
+            let cut = (1.0 - o.outside) * (p - a).norm();
+            assert!(cut > 0.0 && cut < 1e-5, "{cut} {o:?}");
+        }
+    }
+
+    /// `grad` and `moment` are the overlap's derivatives as the envelope moves and turns
+    /// (central differences; moving the segment the opposite way is the same): the contact's
+    /// push and its moment are then exactly the gradient of its energy.
+    #[test]
+    fn grad_and_moment_are_the_overlaps_derivatives() {
+        let overlap = |a: Vec3, p: Vec3| {
+            let o = inside(a, p).expect("crosses");
+            ((1.0 - o.outside) * (p - a).norm(), o)
+        };
+        for (a, p) in [
+            // Entering at slants through one face, through a top face, and through and out.
+            (Vec3::new(-0.3, 0.4, 0.6), Vec3::new(0.2, 0.5, 0.7)),
+            (Vec3::new(-0.3, 0.4, 0.6), Vec3::new(0.05, 0.9, 0.7)),
+            (Vec3::new(0.3, 0.4, 1.3), Vec3::new(0.35, 0.5, 0.95)),
+            (Vec3::new(-0.3, 0.4, 0.6), Vec3::new(1.3, 0.5, 0.7)),
+        ] {
+            let (_, o) = overlap(a, p);
+            let h = 1e-6;
+            let (mut fd_grad, mut fd_moment) = (Vec3::zeros(), Vec3::zeros());
+            for k in 0..3 {
+                let mut e = Vec3::zeros();
+                e[k] = h;
+                // The segment moved by ∓e is the envelope moved by ±e; turned by ∓e about the
+                // origin, the envelope turned by ±e.
+                let shift = |s: f64| overlap(a - e * s, p - e * s).0;
+                fd_grad[k] = (shift(1.0) - shift(-1.0)) / (2.0 * h);
+                let turn = |s: f64| {
+                    let r = |x: Vec3| x - (e * s).cross(&x);
+                    overlap(r(a), r(p)).0
+                };
+                fd_moment[k] = (turn(1.0) - turn(-1.0)) / (2.0 * h);
+            }
+            assert!((o.grad - fd_grad).norm() < 1e-6, "{o:?} vs {fd_grad:?}");
+            assert!(
+                (o.moment - fd_moment).norm() < 1e-6,
+                "{o:?} vs {fd_moment:?}"
+            );
+        }
+    }
+}
