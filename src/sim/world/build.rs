@@ -152,7 +152,9 @@ impl World {
             .flat_map(|b| b.shape.envelope.iter().map(Vec::len))
             .max()
             .unwrap_or(0);
-        // Both ways of every pair of elements (as many as the broad phase makes room for).
+        // Both ways of every pair of elements, capped (a scene of many elements has far fewer
+        // pairs near each other); past the cap, or past `springs` hits in a part, a buffer grows
+        // once and keeps its capacity.
         let m = self.leaves.len();
         let jobs = (m * m.saturating_sub(1)).min(1 << 17);
         self.narrow_jobs

@@ -310,7 +310,8 @@ pub(super) struct SpringHit {
     entry: f64,
 }
 
-/// One part's scratch for the narrow phase (reserved at build: no allocation per step).
+/// One part's scratch for the narrow phase (reserved at build; a buffer that outgrows it grows
+/// once and keeps its capacity).
 #[derive(Default)]
 pub(super) struct NarrowScratch {
     pub candidates: Vec<u32>,
