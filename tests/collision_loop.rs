@@ -107,6 +107,78 @@ fn energy_never_increases_in_a_damped_collision_rich_run() {
     assert!(w.stats.forced <= 1, "{} forced steps", w.stats.forced);
 }
 
+/// The flesh contacts' damping works against the overlap's own rate: `flesh_overlap_rate` is
+/// each contact's d(overlap)/dt, checked against a finite difference over a 1e-8 s step, with
+/// one block spinning fast against another. It was `−grad·v_rel` at Mc, which misses the
+/// links' turning: where a segment grazes facets far from Mc the damping pushed while the
+/// overlap shrank (13 W into a Solo12 whose legs touched its base, 1 134 forced steps of its
+/// drop; 6 with the rate, measured).
+#[test]
+fn the_flesh_damping_works_against_the_overlaps_rate() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = r#"dt = 0.0005
+duration = 0.5
+gravity = [0, 0, 0]
+[[body]]
+name = "spinning"
+urdf = "URDF/block.urdf"
+floating = true
+position = [-0.12, 0, 0]
+rpy = [0.3, 0.2, 0.1]
+v0 = { base_vx = 0.5, base_wx = 6.0, base_wz = 9.0 }
+[[body]]
+name = "still"
+urdf = "URDF/block.urdf"
+floating = true
+position = [0.12, 0.02, 0.01]
+"#;
+    let scene = write_scene(dir.path(), "spin.scene.toml", text);
+    let mut w = World::from_scene(&scene).unwrap();
+    let (mut checked, mut agree, mut turning) = (0usize, 0usize, 0.0f64);
+    let mut worst = (0.0f64, 0.0, 0.0);
+    while w.t < 0.5 && checked < 2000 {
+        w.step().unwrap();
+        let before: Vec<_> = (0..w.flesh_contacts.len())
+            .map(|k| {
+                let c = &w.flesh_contacts[k];
+                (c.p, c.q, c.depth, w.flesh_overlap_rate(k))
+            })
+            .collect();
+        if before.is_empty() {
+            continue;
+        }
+        let t0 = w.t;
+        w.step_at_most(1e-8).unwrap();
+        let h = w.t - t0;
+        for (p, q, d0, rate) in before {
+            let Some(c) = w.flesh_contacts.iter().find(|c| c.p == p && c.q == q) else {
+                continue;
+            };
+            let fd = (c.depth - d0) / h;
+            let err = (fd - rate).abs();
+            checked += 1;
+            if err <= 1e-3 * fd.abs().max(1e-3) {
+                agree += 1;
+            } else if err > worst.0 {
+                worst = (err, fd, rate);
+            }
+            turning = turning.max(rate.abs());
+        }
+    }
+    println!(
+        "{checked} contacts checked, {agree} agree; fastest overlap rate {turning:.3} m/s; \
+         worst disagreement {:.3e} m/s (finite difference {:.4e}, rate {:.4e})",
+        worst.0, worst.1, worst.2
+    );
+    assert!(checked >= 100, "only {checked} contacts to check");
+    // A segment moving onto another facet within the 1e-8 s step changes its overlap's
+    // derivative there: a few may disagree, not more.
+    assert!(
+        agree as f64 >= 0.98 * checked as f64,
+        "{agree} of {checked} agree"
+    );
+}
+
 /// The energy band's guarantee (issue 15): with `energy_band = 1e-3` the pile's energy (no work
 /// is done on it) never stands more than the band, 1e-3 of the kinetic and contact energy, above the
 /// lowest it has been (the rule allows `energy_tolerance` a step beyond that too: the test

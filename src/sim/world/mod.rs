@@ -473,6 +473,14 @@ fn point_velocity(b: &Robot, e: usize, x: &Vec3) -> Vec3 {
     }
 }
 
+/// World angular velocity of the link carrying element `e`.
+fn angular_velocity(b: &Robot, e: usize) -> Vec3 {
+    match b.model.frames[b.model.flesh.elements[e].frame].body {
+        Some(bi) => b.scratch.kinematics.pose_world[bi].rot * b.scratch.kinematics.vel[bi].w,
+        None => Vec3::zeros(),
+    }
+}
+
 /// Totals over every body.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Totals {

@@ -117,6 +117,7 @@ impl World {
             };
             let v_rel = point_velocity(&self.bodies[b1], e1, &fc.point)
                 - point_velocity(&self.bodies[b2], e2, &fc.point);
+            let rate = self.flesh_overlap_rate(k);
             // P's spring carries a share x_p / d of the overlap: the pair's stiffness is
             // k_P x_p / d, and its damping in the same proportion.
             let share = if fc.depth > 0.0 {
@@ -126,7 +127,7 @@ impl World {
             };
             // The gradient of ½ k_s d² for both links' motion, plus damping of d's rate.
             let g = fc.grad;
-            let s = (kp * share * fc.depth - cp * share * v_rel.dot(&g)).max(0.0);
+            let s = (kp * share * fc.depth + cp * share * rate).max(0.0);
             let (push, n) = match g.try_normalize(1e-300) {
                 Some(n) => (s * g.norm(), n),
                 None => (0.0, fc.normal),
@@ -172,6 +173,22 @@ impl World {
                 }
             }
         }
+    }
+
+    /// How fast flesh contact `k`'s overlap `d` grows (m/s) as the two links move now: the
+    /// rate its wrench works against, from the overlap's gradient for their relative
+    /// translation (`grad`) and turning (`moment`, about the world origin), so that the
+    /// contact's damping only takes energy out. (From the relative speed at Mc alone,
+    /// `−grad·v_rel`, the turning part was missed: where the segment grazes facets far from Mc,
+    /// |grad| ≈ 90, the damping pushed while the overlap shrank, 13 W into a Solo12 whose legs
+    /// touched its base, forced at the smallest step: measured.)
+    pub fn flesh_overlap_rate(&self, k: usize) -> f64 {
+        let fc = &self.flesh_contacts[k];
+        let ((b1, e1, _), (b2, e2)) = (fc.p, fc.q);
+        let (p, q) = (&self.bodies[b1], &self.bodies[b2]);
+        let v_rel = point_velocity(p, e1, &fc.point) - point_velocity(q, e2, &fc.point);
+        let dw = angular_velocity(p, e1) - angular_velocity(q, e2);
+        -v_rel.dot(&fc.grad) - (fc.moment - fc.point.cross(&fc.grad)).dot(&dw)
     }
 
     pub fn refresh_torques(&mut self) {
