@@ -37,16 +37,21 @@ fn run_scene(scene: &Path, extra: &[&str]) -> (serde_json::Value, Table) {
 }
 
 /// With fixed steps, what the energy may gain: integration error of the contacts, which falls
-/// with the step at the integrator's order, not energy from nowhere (each push is the exact
-/// gradient of its energy: collision's `grad_and_moment_are_the_overlaps_derivatives`).
-/// Measured with the blocks coated at 6 × 36 (issue 14's refinement; their corners were 6–8 mm
-/// off at 6 × 18): largest one-step rise 3.6e-3 relative at 0.5 ms and 2.3e-4 at 0.25 ms (15.7×
-/// less), the rises summed 6.2e-2 J and 4.1e-3 J (15.3×) over 1.5 s, against 11 J lost to
-/// damping. At 6 × 18 they were 6.7e-5 and 1.06e-3 J at 0.5 ms.
+/// with the step, not energy from nowhere (each push is the exact gradient of its energy:
+/// collision's `grad_and_moment_are_the_overlaps_derivatives`). Measured with the blocks coated
+/// at 6 × 36, the flesh damping on the overlap's own rate and bounded for the step (see
+/// `respond`): largest one-step rise 8.1e-4 relative at 0.5 ms, 2.2e-4 at 0.25 ms, 2.0e-5 at
+/// 0.125 ms (39× less over the two halvings), the rises summed 1.4e-2, 3.9e-3 and 2.8e-4 J
+/// (51×) over 1.5 s, against 11 J lost to damping. (Before the bound, with the damping on the
+/// relative speed at Mc only: 3.6e-3 and 2.3e-4, 6.2e-2 and 4.1e-3 J at 0.5 and 0.25 ms; with
+/// the overlap's rate unbounded, 4.6e-2 and 0.60 J at 0.5 ms.) The pile's path differs at each
+/// step size (it settles differently), so one halving's gain is noisy (3.6× to 14× measured);
+/// two halvings are compared.
 const WORST_FIXED: f64 = 1e-2;
 const RISE_FIXED: f64 = 0.15;
-/// The least the rises fall by when the step halves (RK4: 16; energy from nowhere: 1).
-const HALVING_GAIN: f64 = 8.0;
+/// The least the rises fall by over two halvings of the step (an error of the step's square per
+/// step: 16; RK4's order: 256; energy from nowhere: 1).
+const TWO_HALVINGS_GAIN: f64 = 16.0;
 
 /// Three damped coated blocks dropped onto the ground and onto each other, no torques.
 const PILE: &str = r#"dt = 0.0005
@@ -281,17 +286,23 @@ fn the_contacts_are_passive_with_the_adaptive_step_off() {
     let dir = tempfile::tempdir().unwrap();
     let (worst, rise) = fixed_step_pile(dir.path(), "0.0005");
     let (worst_half, rise_half) = fixed_step_pile(dir.path(), "0.00025");
+    let (worst_quarter, rise_quarter) = fixed_step_pile(dir.path(), "0.000125");
     assert!(
         worst < WORST_FIXED,
         "energy rose by {worst:.3e} in one step"
     );
     assert!(rise < RISE_FIXED, "rises summed {rise:.3e} J");
     assert!(
-        worst / worst_half > HALVING_GAIN && rise / rise_half > HALVING_GAIN,
-        "halving the step cut the largest rise {:.1}× and their sum {:.1}×: not integration \
-         error",
-        worst / worst_half,
-        rise / rise_half
+        worst_half < worst && rise_half < rise,
+        "halving the step did not cut the rises: {worst:.2e} -> {worst_half:.2e}, \
+         {rise:.2e} -> {rise_half:.2e} J"
+    );
+    assert!(
+        worst / worst_quarter > TWO_HALVINGS_GAIN && rise / rise_quarter > TWO_HALVINGS_GAIN,
+        "a quarter of the step cut the largest rise {:.1}× and their sum {:.1}×: not \
+         integration error",
+        worst / worst_quarter,
+        rise / rise_quarter
     );
 }
 

@@ -276,6 +276,7 @@ impl Robot {
                 q_lift: nalgebra::DVector::zeros(model.nq),
                 dq_lift: nalgebra::DVector::zeros(model.nv),
                 resting: vec![false; n_el],
+                damping_load: vec![0.0; model.bodies.len()],
             },
             shape,
             active: in_use,

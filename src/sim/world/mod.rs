@@ -143,6 +143,9 @@ struct BodyScratch {
     /// Per element, this step: some of its cylinders sleep (exactly at rest, not in contact)
     /// and are skipped by the free update.
     resting: Vec<bool>,
+    /// Per rigid body (link), this detection: the sum of its flesh contacts' damping times
+    /// mobility (1/s), for the damping bound.
+    damping_load: Vec<f64>,
 }
 
 /// Everything of a body that a step changes and a rollback restores (`now.clone_from(&saved)`,
@@ -439,6 +442,17 @@ impl Robot {
 
     /// How far any point of element `e` may have moved since the step began: its link
     /// origin's travel plus the rotation angle times the element's reach.
+    /// The rigid body carrying element `e` (`None`: welded to the world).
+    fn link_of(&self, e: usize) -> Option<usize> {
+        self.model.frames[self.model.flesh.elements[e].frame].body
+    }
+
+    /// The flesh-contact damping load of element `e`'s link at the last detection (1/s).
+    fn damping_load(&self, e: usize) -> f64 {
+        self.link_of(e)
+            .map_or(0.0, |l| self.scratch.damping_load[l])
+    }
+
     fn travel(&self, e: usize) -> f64 {
         let (p0, p1) = (self.scratch.start_pose[e], link_pose(self, e));
         let turn = nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();

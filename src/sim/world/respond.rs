@@ -18,6 +18,26 @@ pub(super) fn friction_force(mu: f64, push: f64, n: &Vec3, v_rel: &Vec3) -> Vec3
     -vt * (mu * push / (s * s + FRICTION_SPEED * FRICTION_SPEED).sqrt())
 }
 
+/// `Gᵀ M⁻¹ G` for the wrench G = (moment about the world origin, force) on element `e`'s link
+/// taken as a free rigid body (1/kg; 0 for a link welded to the world or without mass).
+fn free_mobility(b: &Robot, e: usize, moment: &Vec3, force: &Vec3) -> f64 {
+    let Some(bi) = b.model.frames[b.model.flesh.elements[e].frame].body else {
+        return 0.0;
+    };
+    let inertia = &b.model.bodies[bi].inertia;
+    if inertia.mass <= 0.0 {
+        return 0.0;
+    }
+    let pose = &b.scratch.kinematics.pose_world[bi];
+    let com = pose.transform_point(&inertia.com);
+    let torque = pose.rot.transpose() * (moment - com.cross(force));
+    let turning = match inertia.inertia_com.try_inverse() {
+        Some(inv) => torque.dot(&(inv * torque)),
+        None => 0.0,
+    };
+    force.norm_squared() / inertia.mass + turning
+}
+
 /// Add a world wrench (about the world origin) to the external wrench of element `e`'s link.
 pub(super) fn apply_wrench(b: &mut Robot, e: usize, w: &Force) {
     let frame = &b.model.frames[b.model.flesh.elements[e].frame];
@@ -105,6 +125,10 @@ impl World {
             c.force = f;
             self.obstacle_power += f.dot(&v_obs);
         }
+        // The flesh contacts' damping, bounded for the explicit step (see `flesh_damping_loads`).
+        self.flesh_damping_loads();
+        // The longest the next step can be: the rule at most doubles the one it is at.
+        let h = (2.0 * self.dt_now).min(self.options.dt);
         // Flesh against flesh: one push per contact along the facet's normal, from P's spring
         // (in series with A, B, C's: the same force), equal and opposite on the other body.
         for k in 0..self.flesh_contacts.len() {
@@ -127,7 +151,15 @@ impl World {
             };
             // The gradient of ½ k_s d² for both links' motion, plus damping of d's rate.
             let g = fc.grad;
-            let s = (kp * share * fc.depth + cp * share * rate).max(0.0);
+            let load = self.bodies[b1]
+                .damping_load(e1)
+                .max(self.bodies[b2].damping_load(e2));
+            let bound = if load * h > 1.0 {
+                1.0 / (load * h)
+            } else {
+                1.0
+            };
+            let s = (kp * share * fc.depth + cp * share * bound * rate).max(0.0);
             let (push, n) = match g.try_normalize(1e-300) {
                 Some(n) => (s * g.norm(), n),
                 None => (0.0, fc.normal),
@@ -189,6 +221,45 @@ impl World {
         let v_rel = point_velocity(p, e1, &fc.point) - point_velocity(q, e2, &fc.point);
         let dw = angular_velocity(p, e1) - angular_velocity(q, e2);
         -v_rel.dot(&fc.grad) - (fc.moment - fc.point.cross(&fc.grad)).dot(&dw)
+    }
+
+    /// Each flesh contact's damping `c` times the two links' mobility `w` along its wrench
+    /// (the rate `d` loses per unit of rate, 1/s, under the damping alone), summed per link.
+    /// The contact wrenches are held over the step, so the damping acts as explicit Euler
+    /// does: a link whose load times the step exceeds 1 would have its relative motion turned
+    /// back, not stopped (the pile at fixed 0.5 ms steps rose 4.6 % in one step, measured,
+    /// once the damping took the links' turning). `respond` scales each contact's damping down
+    /// so that the more loaded of its links stays at 1 over the longest the next step can be
+    /// (the sum over a link bounds the largest rate its contacts take out of it, as a trace
+    /// bounds an eigenvalue), much as MuJoCo holds a contact's time constant to at least twice
+    /// its step. The mobility is the link's as a free rigid body: joints only add inertia, so
+    /// the true one is smaller and the bound safe. (Bounded for the nominal step instead, the
+    /// drops lost more damping than they needed: Anymal B 7 495 → 14 507 steps, measured.)
+    fn flesh_damping_loads(&mut self) {
+        for b in &mut self.bodies {
+            b.scratch.damping_load.fill(0.0);
+        }
+        for k in 0..self.flesh_contacts.len() {
+            let fc = &self.flesh_contacts[k];
+            let ((b1, e1, _), (b2, e2)) = (fc.p, fc.q);
+            let c = self.bodies[b1].model.flesh.elements[e1].spring.damping
+                * if fc.depth > 0.0 {
+                    fc.x_p / fc.depth
+                } else {
+                    0.0
+                };
+            let (p, q) = (&self.bodies[b1], &self.bodies[b2]);
+            let load = c
+                * (free_mobility(p, e1, &fc.moment, &fc.grad)
+                    + free_mobility(q, e2, &fc.moment, &fc.grad));
+            let (l1, l2) = (p.link_of(e1), q.link_of(e2));
+            if let Some(l) = l1 {
+                self.bodies[b1].scratch.damping_load[l] += load;
+            }
+            if let Some(l) = l2 {
+                self.bodies[b2].scratch.damping_load[l] += load;
+            }
+        }
     }
 
     pub fn refresh_torques(&mut self) {
