@@ -165,6 +165,7 @@ fn a_spring_with_dry_friction_loses_two_f_over_k_per_half_period() {
         kp: nalgebra::DVector::from_element(1, k),
         kd: nalgebra::DVector::zeros(1),
         q_ref: nalgebra::DVector::zeros(1),
+        ..Default::default()
     };
     r.state.q[0] = a0;
     let h = 1e-5;

@@ -233,8 +233,9 @@ fn colliding_coated_bodies_keep_momentum_in_zero_gravity() {
 
 /// Two free bodies in zero gravity, one articulated: a 3-link chain (revolute joints limited
 /// to ±0.4 rad) thrown bending and tumbling, hit off-centre by a ball. Contacts, kernel
-/// impulses and hundreds of joint-limit stops are all internal to the pair: linear and angular
-/// momentum hold to 1e-9 relative (before the stops gave the base the momentum back, 5.9e-4
+/// impulses and the joint limits (springs past them, stops beyond; with stops alone, 594 of
+/// them) are all internal to the pair: linear and angular momentum hold to 1e-9 relative
+/// (before the stops gave the base the momentum back, 5.9e-4
 /// over three stops).
 #[test]
 fn joint_limit_stops_in_a_collision_keep_momentum() {
@@ -293,12 +294,26 @@ fn joint_limit_stops_in_a_collision_keep_momentum() {
     };
     let (lin, ang) = (rel(0..3), rel(3..6));
     let stops = s["joint_limit_stops"].as_u64().unwrap();
+    // The limits are springs past them (and stops beyond, the backstop): output rows with a
+    // joint past its limit say they were hit.
+    let t = Table::read(&dir.path().join("hit.csv")).unwrap();
+    let (c1, c2) = (
+        t.column("chain/q_j1").unwrap(),
+        t.column("chain/q_j2").unwrap(),
+    );
+    let past = t
+        .rows
+        .iter()
+        .filter(|r| r[c1].abs() > 0.4 || r[c2].abs() > 0.4)
+        .count();
     println!(
-        "chain hit by a ball, zero gravity: {stops} joint-limit stops, {} contacts at most, \
-         momentum drift linear {lin:.2e}, angular {ang:.2e} (relative)",
+        "chain hit by a ball, zero gravity: {past} of {} output rows with a joint past its \
+         limit, {stops} joint-limit stops, {} contacts at most, momentum drift linear \
+         {lin:.2e}, angular {ang:.2e} (relative)",
+        t.rows.len(),
         s["max_contacts"]
     );
-    assert!(stops > 100, "{stops} stops");
+    assert!(past > 5, "{past} rows past a limit");
     assert!(s["max_contacts"].as_u64().unwrap() > 0, "no contact");
     assert!(lin < 1e-9 && ang < 1e-9, "{lin:e} {ang:e}");
 }
@@ -357,4 +372,73 @@ fn every_bundled_scene_takes_few_steps_beyond_the_nominal_ones() {
         }
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+/// Joint limits in scenes are one-sided spring–dampers tuned to the step, `k = 0.25 / (dt²
+/// M⁻¹)`, with a stop 0.05 rad beyond as the backstop, and a joint set past a limit starts on
+/// it. The pendulum (1 kg bob 0.5 m below the pivot, I = 0.251 kg m²) resting on its lower
+/// limit at 0.5 rad under gravity sits below it by the statics' closed form `k δ = m g d
+/// sin(0.5 − δ)`; pressed by a torque far beyond its spring, it stops at the backstop.
+#[test]
+fn a_joint_rests_on_its_limit_spring_as_the_statics_say() {
+    use soft_skin::sim::world::World;
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = dir.path().join("stop.urdf");
+    let text = std::fs::read_to_string(repo("urdf/pendulum.urdf"))
+        .unwrap()
+        .replacen(
+            r#"<joint name="pivot" type="continuous">"#,
+            r#"<joint name="pivot" type="revolute"><limit lower="0.5" upper="2" effort="10" velocity="10"/>"#,
+            1,
+        );
+    std::fs::write(&urdf, text).unwrap();
+    let run = |q0: f64, torque: f64| {
+        let scene = dir.path().join("stop.scene.toml");
+        std::fs::write(
+            &scene,
+            format!(
+                "dt = 0.001\nduration = 1\n[[body]]\nname = \"p\"\nurdf = \"stop.urdf\"\n\
+                 q0 = {{ pivot = {q0} }}\ntorque = {{ pivot = {torque} }}\n"
+            ),
+        )
+        .unwrap();
+        let mut w = World::from_scene(&scene).unwrap();
+        let start = w.bodies[0].now.state.q[0];
+        let warnings = w.warnings.clone();
+        while w.t < 1.0 - 1e-9 {
+            w.step().unwrap();
+        }
+        (start, w.bodies[0].now.state.q[0], warnings)
+    };
+    let (m, g, d, i) = (1.0, 9.81, 0.5, 0.001 + 0.25);
+    let k = 0.25 * i / 1e-6;
+    let mut delta = 0.0;
+    for _ in 0..20 {
+        delta = m * g * d * (0.5f64 - delta).sin() / k;
+    }
+    let (start, q, warnings) = run(1.2, 0.0);
+    println!(
+        "on its limit: q = {q:.9}, closed form {:.9} (k = {k} N m/rad)",
+        0.5 - delta
+    );
+    assert_eq!(start, 1.2);
+    assert!(warnings.is_empty(), "{warnings:?}");
+    assert!(
+        ((0.5 - q) - delta).abs() < 1e-3 * delta,
+        "{q} vs {}",
+        0.5 - delta
+    );
+    // 10 kN m on a spring that holds 3.1 kN m at 0.05 rad: the stop holds it at 0.45.
+    let (_, q, _) = run(1.2, -1e4);
+    println!("pressed far beyond its spring: q = {q:.9}");
+    assert!((q - 0.45).abs() < 1e-3, "{q}");
+    // Set below its lower limit: started on it, and said.
+    let (start, _, warnings) = run(0.2, 0.0);
+    assert_eq!(start, 0.5);
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("'pivot'") && w.contains("q0")),
+        "{warnings:?}"
+    );
 }

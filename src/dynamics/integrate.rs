@@ -45,8 +45,11 @@ impl std::str::FromStr for Integrator {
 
 /// Joint torques that depend on the state, evaluated at every integrator stage (so that RK4
 /// stays fourth order with them): gravity compensation (g(q) added on every coordinate, which
-/// is gravity cancelled: the dynamics run without it) and a joint-space hold
-/// `kp (q_ref − q) − kd v` on the 1-DOF joints (gains 0 where unheld).
+/// is gravity cancelled: the dynamics run without it), a joint-space hold
+/// `kp (q_ref − q) − kd v` on the 1-DOF joints (gains 0 where unheld), and joint limits as
+/// spring–dampers past them (a scene's; stops applied after the step were the alternative: each
+/// put-back undid none of the contact work done over the over-travel, the growth that made
+/// go1's drop take 8 797 steps instead of 3 230, measured).
 #[derive(Clone, Debug, Default)]
 pub struct JointControl {
     pub gravity_compensation: bool,
@@ -55,6 +58,10 @@ pub struct JointControl {
     pub kd: DVector<f64>,
     /// Laid out like `q`.
     pub q_ref: DVector<f64>,
+    /// Joint limits as one-sided spring–dampers past them, per velocity index (empty: none;
+    /// 0 where a joint has no finite limits).
+    pub limit_k: DVector<f64>,
+    pub limit_c: DVector<f64>,
 }
 
 impl JointControl {
@@ -85,6 +92,50 @@ impl JointControl {
             let (iq, iv) = (j.idx_q, j.idx_v);
             tau[iv] += self.kp[iv] * (self.q_ref[iq] - q[iq]) - self.kd[iv] * v[iv];
         }
+    }
+
+    /// How far joint `j` is past its limits at `q` (signed: > 0 above the upper), 0 within.
+    fn past_limit(j: &crate::model::Body, q: &[f64]) -> f64 {
+        let x = q[j.idx_q];
+        if x > j.limits.upper {
+            x - j.limits.upper
+        } else if x < j.limits.lower {
+            x - j.limits.lower
+        } else {
+            0.0
+        }
+    }
+
+    /// Adds the limit springs' torques at `(q, v)` to `tau` (they only push back in).
+    pub fn add_limits(&self, model: &Model, q: &[f64], v: &[f64], tau: &mut DVector<f64>) {
+        if self.limit_k.is_empty() {
+            return;
+        }
+        for j in model.bodies.iter().filter(|j| j.nv() == 1) {
+            let iv = j.idx_v;
+            if self.limit_k[iv] == 0.0 {
+                continue;
+            }
+            let over = Self::past_limit(j, q);
+            if over == 0.0 {
+                continue;
+            }
+            let t = -self.limit_k[iv] * over - self.limit_c[iv] * v[iv];
+            tau[iv] += if over > 0.0 { t.min(0.0) } else { t.max(0.0) };
+        }
+    }
+
+    /// The limit springs' elastic energy, J.
+    pub fn limit_energy(&self, model: &Model, q: &[f64]) -> f64 {
+        if self.limit_k.is_empty() {
+            return 0.0;
+        }
+        model
+            .bodies
+            .iter()
+            .filter(|j| j.nv() == 1)
+            .map(|j| 0.5 * self.limit_k[j.idx_v] * Self::past_limit(j, q).powi(2))
+            .sum()
     }
 
     /// The hold's elastic energy ½ Σ kp (q − q_ref)², J.
@@ -284,6 +335,8 @@ impl Stepper {
         }
         self.control
             .add_hold(model, q.as_slice(), v.as_slice(), &mut self.tau_total);
+        self.control
+            .add_limits(model, q.as_slice(), v.as_slice(), &mut self.tau_total);
         let gravity = if self.control.gravity_compensation {
             Vec3::zeros()
         } else {

@@ -103,7 +103,20 @@ impl Impulses {
     /// its outward speed (restitution `e`), through the whole articulated body. Returns the
     /// number of stops.
     pub fn joint_limits(&mut self, model: &Model, state: &mut State, e: f64) -> u64 {
-        self.stop_at_limits(model, state, e, None)
+        self.stop_at_limits(model, state, e, 0.0, None)
+    }
+
+    /// [`Self::joint_limits`] at `margin` beyond each limit (rad or m; at most `margin` times
+    /// the joint's range): the backstop of the limit springs, for a joint that a load larger
+    /// than its spring holds carried that far past.
+    pub fn joint_limits_beyond(
+        &mut self,
+        model: &Model,
+        state: &mut State,
+        e: f64,
+        margin: f64,
+    ) -> u64 {
+        self.stop_at_limits(model, state, e, margin, None)
     }
 
     /// [`Self::joint_limits`], projecting an error estimate of the step (positions and
@@ -118,7 +131,7 @@ impl Impulses {
         error_q: &mut DVector<f64>,
         error_v: &mut DVector<f64>,
     ) -> u64 {
-        self.stop_at_limits(model, state, e, Some((error_q, error_v)))
+        self.stop_at_limits(model, state, e, 0.0, Some((error_q, error_v)))
     }
 
     fn stop_at_limits(
@@ -126,6 +139,7 @@ impl Impulses {
         model: &Model,
         state: &mut State,
         e: f64,
+        margin: f64,
         mut error: Option<(&mut DVector<f64>, &mut DVector<f64>)>,
     ) -> u64 {
         let mut stops = 0;
@@ -140,6 +154,8 @@ impl Impulses {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
                 continue;
             }
+            let beyond = margin.min(margin * (hi - lo));
+            let (lo, hi) = (lo - beyond, hi + beyond);
             let (iq, iv) = (b.idx_q, b.idx_v);
             let q = state.q[iq];
             let (limit, outward) = if q > hi {

@@ -61,6 +61,10 @@ pub struct DropRow {
     /// The deepest spring pressed in by the ground, m.
     pub ground_penetration_m: f64,
     pub max_penetration_m: f64,
+    /// The farthest any joint went past its URDF limits from 0.1 s on (rad or m; a robot at
+    /// `q = 0` may start past them), and which.
+    pub past_limit: f64,
+    pub past_limit_joint: String,
     /// Accepted steps, steps taken again at a smaller size, and steps accepted at the
     /// smallest size although the energy still grew (the step-size rule's record).
     pub steps: u64,
@@ -282,6 +286,19 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
             row.lowest_com_t = w.t;
         }
         row.lowest_kernel_m = row.lowest_kernel_m.min(lowest_kernel(w));
+        let m = &w.bodies[0].model;
+        let q = &w.bodies[0].now.state.q;
+        for j in m.bodies.iter().filter(|j| j.nv() == 1 && w.t >= 0.1) {
+            let (lo, hi) = (j.limits.lower, j.limits.upper);
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                continue;
+            }
+            let past = (q[j.idx_q] - hi).max(lo - q[j.idx_q]);
+            if past > row.past_limit {
+                row.past_limit = past;
+                row.past_limit_joint = j.joint.clone();
+            }
+        }
         for c in &w.contacts {
             row.ground_penetration_m = row.ground_penetration_m.max(c.depth);
         }
@@ -378,12 +395,14 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
             );
             if let Some(d) = &r.drop {
                 println!(
-                    "{:<34} drop: lowest centre {:.1} mm, lowest kernel {:.1} mm, ground {:.1} mm in, deepest {:.1} mm, {} steps ({} rollbacks, {} forced), {:.1} s CPU, real-time factor {:.2}{}",
+                    "{:<34} drop: lowest centre {:.1} mm, lowest kernel {:.1} mm, ground {:.1} mm in, deepest {:.1} mm, past a limit {:.4} ({}), {} steps ({} rollbacks, {} forced), {:.1} s CPU, real-time factor {:.2}{}",
                     "",
                     d.lowest_com_m * 1e3,
                     d.lowest_kernel_m * 1e3,
                     d.ground_penetration_m * 1e3,
                     d.max_penetration_m * 1e3,
+                    d.past_limit,
+                    d.past_limit_joint,
                     d.steps,
                     d.rollbacks,
                     d.forced,

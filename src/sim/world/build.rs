@@ -22,6 +22,8 @@ pub struct BodySettings {
     pub gravity: Vec3,
     pub integrator: Integrator,
     pub flesh_integrator: crate::flesh::FleshIntegrator,
+    /// The nominal step, s (the joint-limit springs are tuned to it).
+    pub dt: f64,
 }
 
 impl World {
@@ -37,6 +39,7 @@ impl World {
             gravity: Vec3::from(scene.gravity),
             integrator: scene.integrator,
             flesh_integrator: scene.flesh_integrator,
+            dt: scene.dt,
         };
         let mut warnings = Vec::new();
         let mut bodies = Vec::new();
@@ -230,8 +233,32 @@ impl Robot {
             let j = one_dof_joint(&model, "armature", n, &serr)?;
             model.bodies[j].armature = *x;
         }
-        let (state, mut inputs) = initial_state(b, &model, &serr)?;
-        let control = joint_control(b, &model, &state, &serr)?;
+        let (mut state, mut inputs) = initial_state(b, &model, &serr)?;
+        if b.joint_limits {
+            // Started past a limit, a joint's limit spring would hold the whole overshoot's
+            // energy (go1's calves at q = 0 are 0.89 rad past theirs): it starts on the limit,
+            // as the stops put it there on the first step. Said when `q0` asked for it.
+            for j in model.bodies.iter().filter(|j| j.nv() == 1) {
+                let (lo, hi) = (j.limits.lower, j.limits.upper);
+                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                    continue;
+                }
+                let q = state.q[j.idx_q];
+                let on = q.clamp(lo, hi);
+                if on != q {
+                    state.q[j.idx_q] = on;
+                    if b.q0.contains_key(&j.joint) {
+                        warnings.push(format!(
+                            "{}: joint '{}' starts at {q}, outside its limits [{lo}, {hi}]: \
+                             started at {on}",
+                            key("q0"),
+                            j.joint
+                        ));
+                    }
+                }
+            }
+        }
+        let control = joint_control(b, &model, &state, shared.dt, &serr)?;
         let forces = timed_forces(b, &model, &serr)?;
         inputs.f_ext = vec![Force::ZERO; model.bodies.len()];
         inputs.f_ext_world = vec![Force::ZERO; model.bodies.len()];
@@ -408,12 +435,47 @@ fn one_dof_joint(
         })
 }
 
+/// Each limited joint's limit spring and damper: `k = α / (h² m⁻¹)`, with `m⁻¹` the joint's
+/// diagonal of `M⁻¹` at the initial `q` (how fast the joint alone accelerates under its own
+/// torque, the rest of the robot free), so that the spring's period is a fixed number of
+/// nominal steps `h` (ω h = √α), critically damped.
+fn limit_springs(
+    model: &Model,
+    state: &State,
+    h: f64,
+) -> (nalgebra::DVector<f64>, nalgebra::DVector<f64>) {
+    const ALPHA: f64 = 0.25;
+    let mut k = nalgebra::DVector::zeros(model.nv);
+    let mut c = nalgebra::DVector::zeros(model.nv);
+    let mut s = Scratch::new(model);
+    crate::dynamics::crba::crba(model, &state.q, &mut s);
+    let Some(inv) = s.mass_matrix.clone().cholesky().map(|ch| ch.inverse()) else {
+        return (k, c);
+    };
+    for j in &model.bodies {
+        if !matches!(j.joint_type, JointType::Revolute | JointType::Prismatic) {
+            continue;
+        }
+        let (lo, hi) = (j.limits.lower, j.limits.upper);
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            continue;
+        }
+        let m_inv = inv[(j.idx_v, j.idx_v)];
+        if m_inv > 0.0 {
+            k[j.idx_v] = ALPHA / (h * h * m_inv);
+            c[j.idx_v] = 2.0 * ALPHA.sqrt() / (h * m_inv);
+        }
+    }
+    (k, c)
+}
+
 /// Gravity compensation and the joint-space hold (`hold_stiffness`, `hold_damping` by joint
 /// name, about the initial `q`).
 fn joint_control(
     b: &BodySpec,
     model: &Model,
     state: &State,
+    dt: f64,
     serr: SpecError,
 ) -> Result<JointControl, SceneError> {
     let mut hold_kp = nalgebra::DVector::zeros(model.nv);
@@ -429,7 +491,14 @@ fn joint_control(
     }
     // No hold: empty gains (the stepper then skips it).
     let held = !(b.hold_stiffness.is_empty() && b.hold_damping.is_empty());
+    let (limit_k, limit_c) = if b.joint_limits {
+        limit_springs(model, state, dt)
+    } else {
+        Default::default()
+    };
     Ok(JointControl {
+        limit_k,
+        limit_c,
         gravity_compensation: b.gravity_compensation,
         kp: if held { hold_kp } else { Default::default() },
         kd: if held { hold_kd } else { Default::default() },

@@ -45,6 +45,12 @@ pub(super) fn apply_wrench(b: &mut Robot, e: usize, w: &Force) {
     b.now.inputs.f_ext_world[bi] += *w;
 }
 
+/// How far past its limit a joint may go on its limit spring (rad or m, at most this share of
+/// its range) before a stop puts it back: the springs are tuned to the step, so a light joint
+/// under a heavy load (a fingertip under a fallen humanoid's weight) would otherwise go
+/// through (Talos's fingertip 0.96 rad past, measured).
+const LIMIT_MARGIN: f64 = 0.05;
+
 /// Springs meeting a surface at a grazing angle are taken as if at this cosine: the normal
 /// stiffness of a spring at angle θ is k / cos²θ, which has no bound at grazing incidence.
 pub(super) const COS_MIN: f64 = 0.25;
@@ -188,7 +194,10 @@ impl World {
             b.now.energy.hold = b
                 .stepper
                 .control
-                .hold_energy(&b.model, b.now.state.q.as_slice());
+                .hold_energy(&b.model, b.now.state.q.as_slice())
+                + b.stepper
+                    .control
+                    .limit_energy(&b.model, b.now.state.q.as_slice());
             joint_torques(b);
             for k in 0..b.forces.len() {
                 let f = &b.forces[k];
@@ -278,10 +287,12 @@ impl World {
             b.stepper
                 .step(&b.model, &mut b.now.state, &b.now.inputs, dt);
             if b.joint_limits {
-                self.stats.limit_stops +=
-                    b.scratch
-                        .impulses
-                        .joint_limits(&b.model, &mut b.now.state, e);
+                self.stats.limit_stops += b.scratch.impulses.joint_limits_beyond(
+                    &b.model,
+                    &mut b.now.state,
+                    e,
+                    LIMIT_MARGIN,
+                );
             }
             // A floating body's momentum changes by the wrenches on it, exactly (not with the
             // integrator's drift), from what it was when the step began (found once by `save`,
