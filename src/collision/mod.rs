@@ -353,6 +353,11 @@ impl Obstacle {
         self.plane.map(|(p, n)| -n.dot(&(x - p)))
     }
 
+    /// A half-space's world outward normal; `None` for a bounded solid.
+    pub fn plane_normal(&self) -> Option<Vec3> {
+        self.plane.map(|(_, n)| n)
+    }
+
     /// Whether both ends of a segment stand clear above a half-space's plane (by far more than
     /// parry's rounding): its ray cast would find nothing, and is not made. Most springs of an
     /// element near the ground are such (a skittle standing on it, a robot lying on it): the

@@ -304,6 +304,7 @@ impl Robot {
                 dq_lift: nalgebra::DVector::zeros(model.nv),
                 resting: vec![false; n_el],
                 damping_load: vec![0.0; model.bodies.len()],
+                free_links: vec![Default::default(); model.bodies.len()],
             },
             shape,
             active: in_use,

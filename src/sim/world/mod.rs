@@ -146,6 +146,8 @@ struct BodyScratch {
     /// Per rigid body (link), this detection: the sum of its flesh contacts' damping times
     /// mobility (1/s), for the damping bound.
     damping_load: Vec<f64>,
+    /// Per rigid body, this detection: it as a free rigid body (for the damping bound).
+    free_links: Vec<respond::FreeLink>,
 }
 
 /// Everything of a body that a step changes and a rollback restores (`now.clone_from(&saved)`,
@@ -451,6 +453,14 @@ impl Robot {
     fn damping_load(&self, e: usize) -> f64 {
         self.link_of(e)
             .map_or(0.0, |l| self.scratch.damping_load[l])
+    }
+
+    /// How far element `e` may have moved against the unit direction `n` over the step just
+    /// taken, m: the link origin's motion along `−n` plus the whole turn times the reach.
+    fn approach(&self, e: usize, n: &Vec3) -> f64 {
+        let (p0, p1) = (self.scratch.start_pose[e], link_pose(self, e));
+        let turn = nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();
+        -(p1.trans - p0.trans).dot(n) + turn * self.shape.reach[e]
     }
 
     fn travel(&self, e: usize) -> f64 {

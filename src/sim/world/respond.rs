@@ -18,24 +18,42 @@ pub(super) fn friction_force(mu: f64, push: f64, n: &Vec3, v_rel: &Vec3) -> Vec3
     -vt * (mu * push / (s * s + FRICTION_SPEED * FRICTION_SPEED).sqrt())
 }
 
-/// `Gᵀ M⁻¹ G` for the wrench G = (moment about the world origin, force) on element `e`'s link
-/// taken as a free rigid body (1/kg; 0 for a link welded to the world or without mass).
-fn free_mobility(b: &Robot, e: usize, moment: &Vec3, force: &Vec3) -> f64 {
-    let Some(bi) = b.model.frames[b.model.flesh.elements[e].frame].body else {
-        return 0.0;
-    };
-    let inertia = &b.model.bodies[bi].inertia;
-    if inertia.mass <= 0.0 {
-        return 0.0;
+/// A link taken as a free rigid body, at the current state: what `Gᵀ M⁻¹ G` needs.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct FreeLink {
+    /// 1 / mass (0: welded to the world or without mass), the world centre of mass and the
+    /// world inverse rotational inertia about it.
+    inv_mass: f64,
+    com: Vec3,
+    inv_inertia: crate::dynamics::spatial::Mat3,
+}
+
+impl FreeLink {
+    /// Every link of `b` at its current pose (after the kinematics).
+    fn update(b: &mut Robot) {
+        for (bi, body) in b.model.bodies.iter().enumerate() {
+            let i = &body.inertia;
+            let pose = &b.scratch.kinematics.pose_world[bi];
+            b.scratch.free_links[bi] = if i.mass > 0.0 {
+                FreeLink {
+                    inv_mass: 1.0 / i.mass,
+                    com: pose.transform_point(&i.com),
+                    inv_inertia: i
+                        .inertia_com
+                        .try_inverse()
+                        .map_or(Default::default(), |inv| pose.rot * inv * pose.rot.transpose()),
+                }
+            } else {
+                FreeLink::default()
+            };
+        }
     }
-    let pose = &b.scratch.kinematics.pose_world[bi];
-    let com = pose.transform_point(&inertia.com);
-    let torque = pose.rot.transpose() * (moment - com.cross(force));
-    let turning = match inertia.inertia_com.try_inverse() {
-        Some(inv) => torque.dot(&(inv * torque)),
-        None => 0.0,
-    };
-    force.norm_squared() / inertia.mass + turning
+
+    /// `Gᵀ M⁻¹ G` for the wrench G = (moment about the world origin, force) (1/kg).
+    fn mobility(&self, moment: &Vec3, force: &Vec3) -> f64 {
+        let torque = moment - self.com.cross(force);
+        force.norm_squared() * self.inv_mass + torque.dot(&(self.inv_inertia * torque))
+    }
 }
 
 /// Add a world wrench (about the world origin) to the external wrench of element `e`'s link.
@@ -147,7 +165,7 @@ impl World {
             };
             let v_rel = point_velocity(&self.bodies[b1], e1, &fc.point)
                 - point_velocity(&self.bodies[b2], e2, &fc.point);
-            let rate = self.flesh_overlap_rate(k);
+            let rate = self.overlap_rate_at(k, &v_rel);
             // P's spring carries a share x_p / d of the overlap: the pair's stiffness is
             // k_P x_p / d, and its damping in the same proportion.
             let share = if fc.depth > 0.0 {
@@ -228,6 +246,14 @@ impl World {
         let ((b1, e1, _), (b2, e2)) = (fc.p, fc.q);
         let (p, q) = (&self.bodies[b1], &self.bodies[b2]);
         let v_rel = point_velocity(p, e1, &fc.point) - point_velocity(q, e2, &fc.point);
+        self.overlap_rate_at(k, &v_rel)
+    }
+
+    /// [`World::flesh_overlap_rate`] given the links' relative velocity at Mc, `v_rel`.
+    fn overlap_rate_at(&self, k: usize, v_rel: &Vec3) -> f64 {
+        let fc = &self.flesh_contacts[k];
+        let ((b1, e1, _), (b2, e2)) = (fc.p, fc.q);
+        let (p, q) = (&self.bodies[b1], &self.bodies[b2]);
         let dw = angular_velocity(p, e1) - angular_velocity(q, e2);
         -v_rel.dot(&fc.grad) - (fc.moment - fc.point.cross(&fc.grad)).dot(&dw)
     }
@@ -245,8 +271,12 @@ impl World {
     /// the true one is smaller and the bound safe. (Bounded for the nominal step instead, the
     /// drops lost more damping than they needed: Anymal B 7 495 → 14 507 steps, measured.)
     fn flesh_damping_loads(&mut self) {
+        if self.flesh_contacts.is_empty() {
+            return;
+        }
         for b in &mut self.bodies {
             b.scratch.damping_load.fill(0.0);
+            FreeLink::update(b);
         }
         for k in 0..self.flesh_contacts.len() {
             let fc = &self.flesh_contacts[k];
@@ -257,11 +287,11 @@ impl World {
                 } else {
                     0.0
                 };
-            let (p, q) = (&self.bodies[b1], &self.bodies[b2]);
-            let load = c
-                * (free_mobility(p, e1, &fc.moment, &fc.grad)
-                    + free_mobility(q, e2, &fc.moment, &fc.grad));
-            let (l1, l2) = (p.link_of(e1), q.link_of(e2));
+            let (l1, l2) = (self.bodies[b1].link_of(e1), self.bodies[b2].link_of(e2));
+            let mobility = |b: &Robot, l: Option<usize>| {
+                l.map_or(0.0, |l| b.scratch.free_links[l].mobility(&fc.moment, &fc.grad))
+            };
+            let load = c * (mobility(&self.bodies[b1], l1) + mobility(&self.bodies[b2], l2));
             if let Some(l) = l1 {
                 self.bodies[b1].scratch.damping_load[l] += load;
             }

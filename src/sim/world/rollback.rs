@@ -158,9 +158,24 @@ impl World {
                 min: self.boxes[k].min.add_scalar(-travel),
                 max: self.boxes[k].max.add_scalar(travel),
             };
+            // A half-space is only passed into by moving towards it, and only by going wholly
+            // under it: what goes partly under is still in contact, and the energy check sees
+            // it. So an element whose motion against its normal (the turn counted whole) came
+            // to at most its whole flesh is not taken again, whatever its travel along the
+            // ground (a leg swinging past it, a body lifting off): Solo12's drop took 907 of
+            // its 1 930 rollbacks for such motion (8 051 steps; 6 325 now), measured. (Twice
+            // the default kernel's flesh let a ball at 100 m/s through the ground at 3 ms
+            // steps in `stability --panel tunnel`; this bound passes none.)
             let near_obstacle = self.obstacles.iter().any(|ob| match ob.solid.aabb {
                 Some(bx) => bx.intersects(&grown),
-                None => !thin_only && !ob.solid.box_clear_of_plane(&grown),
+                None => {
+                    !thin_only
+                        && ob
+                            .solid
+                            .plane_normal()
+                            .is_none_or(|n| b.approach(ei, &n) > flesh)
+                        && !ob.solid.box_clear_of_plane(&grown)
+                }
             });
             let near_body =
                 (0..n).any(|j| self.leaves[j].0 != bi && self.boxes[j].intersects(&grown));
