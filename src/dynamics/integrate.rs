@@ -49,7 +49,7 @@ impl std::str::FromStr for Integrator {
 /// `kp (q_ref − q) − kd v` on the 1-DOF joints (gains 0 where unheld), and joint limits as
 /// spring–dampers past them (a scene's; stops applied after the step were the alternative: each
 /// put-back undid none of the contact work done over the over-travel, the growth that made
-/// go1's drop take 8 797 steps instead of 3 230, measured).
+/// go1's drop take 8 797 steps instead of 3 230 with the springs, measured).
 #[derive(Clone, Debug, Default)]
 pub struct JointControl {
     pub gravity_compensation: bool,

@@ -163,7 +163,7 @@ impl World {
             // it. So an element whose motion against its normal (the turn counted whole) came
             // to at most its whole flesh is not taken again, whatever its travel along the
             // ground (a leg swinging past it, a body lifting off): Solo12's drop took 907 of
-            // its 1 930 rollbacks for such motion (8 051 steps; 6 325 now), measured. (Twice
+            // its 1 930 rollbacks for such motion (8 051 steps; 6 794 now), measured. (Twice
             // the default kernel's flesh let a ball at 100 m/s through the ground at 3 ms
             // steps in `stability --panel tunnel`; this bound passes none.)
             let near_obstacle = self.obstacles.iter().any(|ob| match ob.solid.aabb {
