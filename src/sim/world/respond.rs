@@ -41,7 +41,9 @@ impl FreeLink {
                     inv_inertia: i
                         .inertia_com
                         .try_inverse()
-                        .map_or(Default::default(), |inv| pose.rot * inv * pose.rot.transpose()),
+                        .map_or(Default::default(), |inv| {
+                            pose.rot * inv * pose.rot.transpose()
+                        }),
                 }
             } else {
                 FreeLink::default()
@@ -289,7 +291,9 @@ impl World {
                 };
             let (l1, l2) = (self.bodies[b1].link_of(e1), self.bodies[b2].link_of(e2));
             let mobility = |b: &Robot, l: Option<usize>| {
-                l.map_or(0.0, |l| b.scratch.free_links[l].mobility(&fc.moment, &fc.grad))
+                l.map_or(0.0, |l| {
+                    b.scratch.free_links[l].mobility(&fc.moment, &fc.grad)
+                })
             };
             let load = c * (mobility(&self.bodies[b1], l1) + mobility(&self.bodies[b2], l2));
             if let Some(l) = l1 {
