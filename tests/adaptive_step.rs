@@ -121,15 +121,7 @@ fn slow_motion_runs_at_the_nominal_step() {
 #[test]
 fn a_joint_resting_on_its_limit_does_not_shrink_the_step() {
     let dir = tempfile::tempdir().unwrap();
-    let urdf = dir.path().join("stop.urdf");
-    let text = std::fs::read_to_string(repo("urdf/pendulum.urdf"))
-        .unwrap()
-        .replacen(
-            r#"<joint name="pivot" type="continuous">"#,
-            r#"<joint name="pivot" type="revolute"><limit lower="0.5" upper="2" effort="10" velocity="10"/>"#,
-            1,
-        );
-    std::fs::write(&urdf, text).unwrap();
+    let urdf = limited_pendulum(dir.path());
     let csv = dir.path().join("stop.csv");
     // Released at 1.2 rad, it swings down onto its lower stop at 0.5 and gravity keeps it there.
     let (n, r) = simulate_for_a_second(&urdf, &csv, &["--q0", "pivot=1.2"]);

@@ -383,15 +383,7 @@ fn every_bundled_scene_takes_few_steps_beyond_the_nominal_ones() {
 fn a_joint_rests_on_its_limit_spring_as_the_statics_say() {
     use soft_skin::sim::world::World;
     let dir = tempfile::tempdir().unwrap();
-    let urdf = dir.path().join("stop.urdf");
-    let text = std::fs::read_to_string(repo("urdf/pendulum.urdf"))
-        .unwrap()
-        .replacen(
-            r#"<joint name="pivot" type="continuous">"#,
-            r#"<joint name="pivot" type="revolute"><limit lower="0.5" upper="2" effort="10" velocity="10"/>"#,
-            1,
-        );
-    std::fs::write(&urdf, text).unwrap();
+    let urdf = limited_pendulum(dir.path());
     let run = |q0: f64, torque: f64| {
         let scene = dir.path().join("stop.scene.toml");
         std::fs::write(

@@ -50,6 +50,13 @@ impl JointLimits {
         effort: f64::INFINITY,
         velocity: f64::INFINITY,
     };
+
+    /// The position range `(lower, upper)` when both ends are finite and ordered (the joints
+    /// that limits, limit springs and stops apply to); `None` otherwise.
+    pub fn range(&self) -> Option<(f64, f64)> {
+        (self.lower.is_finite() && self.upper.is_finite() && self.lower < self.upper)
+            .then_some((self.lower, self.upper))
+    }
 }
 
 /// One rigid body of the tree: a movable URDF link with every link fixed to it merged in.

@@ -150,10 +150,9 @@ impl Impulses {
             if !matches!(b.joint_type, JointType::Revolute | JointType::Prismatic) {
                 continue;
             }
-            let (lo, hi) = (b.limits.lower, b.limits.upper);
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            let Some((lo, hi)) = b.limits.range() else {
                 continue;
-            }
+            };
             let beyond = margin.min(margin * (hi - lo));
             let (lo, hi) = (lo - beyond, hi + beyond);
             let (iq, iv) = (b.idx_q, b.idx_v);

@@ -167,3 +167,17 @@ pub fn robot_share() -> std::path::PathBuf {
     );
     share
 }
+
+/// The bundled pendulum with its pivot limited to [0.5, 2] rad, written as `stop.urdf` in `dir`.
+pub fn limited_pendulum(dir: &std::path::Path) -> PathBuf {
+    let urdf = dir.join("stop.urdf");
+    let text = std::fs::read_to_string(repo("urdf/pendulum.urdf"))
+        .unwrap()
+        .replacen(
+            r#"<joint name="pivot" type="continuous">"#,
+            r#"<joint name="pivot" type="revolute"><limit lower="0.5" upper="2" effort="10" velocity="10"/>"#,
+            1,
+        );
+    std::fs::write(&urdf, text).unwrap();
+    urdf
+}

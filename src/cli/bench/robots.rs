@@ -289,10 +289,9 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
         let m = &w.bodies[0].model;
         let q = &w.bodies[0].now.state.q;
         for j in m.bodies.iter().filter(|j| j.nv() == 1 && w.t >= 0.1) {
-            let (lo, hi) = (j.limits.lower, j.limits.upper);
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            let Some((lo, hi)) = j.limits.range() else {
                 continue;
-            }
+            };
             let past = (q[j.idx_q] - hi).max(lo - q[j.idx_q]);
             if past > row.past_limit {
                 row.past_limit = past;

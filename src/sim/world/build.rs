@@ -239,10 +239,9 @@ impl Robot {
             // energy (go1's calves at q = 0 are 0.89 rad past theirs): it starts on the limit,
             // as the stops put it there on the first step. Said when `q0` asked for it.
             for j in model.bodies.iter().filter(|j| j.nv() == 1) {
-                let (lo, hi) = (j.limits.lower, j.limits.upper);
-                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                let Some((lo, hi)) = j.limits.range() else {
                     continue;
-                }
+                };
                 let q = state.q[j.idx_q];
                 let on = q.clamp(lo, hi);
                 if on != q {
@@ -457,8 +456,7 @@ fn limit_springs(
         if !matches!(j.joint_type, JointType::Revolute | JointType::Prismatic) {
             continue;
         }
-        let (lo, hi) = (j.limits.lower, j.limits.upper);
-        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        if j.limits.range().is_none() {
             continue;
         }
         let m_inv = inv[(j.idx_v, j.idx_v)];
