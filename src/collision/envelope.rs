@@ -208,6 +208,22 @@ pub fn segment_inside(
         lowest = lowest.min(depth);
     }
     let mut level = -lowest;
+    if level > 0.0 {
+        // The anchor looks inside: its winding number, the signs summed along a ray from it
+        // out of the envelope's box (through `p`), says whether it is. Where an envelope
+        // folds through itself the first crossings' order lies: a spring clipping such a fold
+        // from outside read leave-then-enter and went from no overlap to all of it.
+        let at_p: f64 = if env.aabb.contains(p) {
+            let reach = (env.aabb.max - env.aabb.min).norm();
+            let beyond = p + unit * reach;
+            let mut tail = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
+            let mb = crossings(env, triangles, &vertex, p, &beyond, facets, &mut tail);
+            tail[..mb].iter().map(|h| h.4).sum()
+        } else {
+            0.0
+        };
+        level = at_p - depth;
+    }
     let mut entry = if level > 0.0 { Some(0.0) } else { None };
     let (mut inside, mut at) = (0.0, 0.0);
     let (mut grad, mut moment) = (Vec3::zeros(), Vec3::zeros());
@@ -228,6 +244,9 @@ pub fn segment_inside(
     }
     if level > 0.0 {
         inside += 1.0 - at;
+    }
+    if inside <= 0.0 {
+        return None;
     }
     Some(Overlap {
         outside: 1.0 - inside.clamp(0.0, 1.0),
@@ -304,6 +323,29 @@ mod tests {
     fn inside(a: Vec3, p: Vec3) -> Option<Overlap> {
         let (env, v, t) = cube();
         segment_inside(&env, &t, |i| v[i as usize], &a, &p, 0.25, &mut Vec::new())
+    }
+
+    /// A segment from outside through a pocket whose facets are wound inward (an envelope
+    /// folded through itself, as a coated torso's is where its mesh folds: iCub's) reads
+    /// leave-then-enter; the anchor is outside by its winding number, so nothing overlaps.
+    /// (Read from the first crossing's sign, the anchor was inside and nearly all of it
+    /// overlapped: a spring went from no overlap to all of its 72 mm, 29.5 J in one 1 µs step
+    /// of iCub's drop, measured.) Through the unit cube itself, the same segment still counts.
+    #[test]
+    fn a_segment_through_an_inverted_pocket_does_not_overlap() {
+        let (_, mut v, mut t) = cube();
+        let n = v.len() as u32;
+        v.extend(v.clone().iter().map(|x| x * 0.2 + Vec3::new(2.0, 0.0, 0.0)));
+        let flipped: Vec<[u32; 3]> = t.iter().map(|f| [f[0] + n, f[2] + n, f[1] + n]).collect();
+        t.extend(flipped);
+        let env = Envelope::new(&v, &t).unwrap();
+        let seg = |a: Vec3, p: Vec3| {
+            segment_inside(&env, &t, |i| v[i as usize], &a, &p, 0.25, &mut Vec::new())
+        };
+        let o = seg(Vec3::new(1.9, 0.1, 0.1), Vec3::new(2.3, 0.1, 0.1));
+        assert!(o.is_none(), "{o:?}");
+        let o = seg(Vec3::new(-0.5, 0.1, 0.1), Vec3::new(0.5, 0.1, 0.1)).unwrap();
+        assert!((o.outside - 0.5).abs() < 1e-9, "{o:?}");
     }
 
     #[test]
