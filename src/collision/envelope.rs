@@ -91,6 +91,22 @@ pub struct Overlap {
 /// coordinates and facet, the facet's outward unit normal, and +1 leaving / −1 entering.
 type Crossing = (f64, [f64; 3], [u32; 3], Vec3, f64);
 
+/// The crossings of the ray from `p` along `unit` out of the envelope's box, in order, into
+/// `kept` (returns how many): the walk that tells whether `p` is inside.
+fn crossings_beyond(
+    env: &Envelope,
+    triangles: &[[u32; 3]],
+    vertex: &impl Fn(u32) -> Vec3,
+    p: &Vec3,
+    unit: &Vec3,
+    facets: &mut Vec<u32>,
+    kept: &mut [Crossing; MAX_CROSSINGS],
+) -> usize {
+    let reach = (env.aabb.max - env.aabb.min).norm();
+    let beyond = p + unit * reach;
+    crossings(env, triangles, vertex, p, &beyond, facets, kept)
+}
+
 /// The crossings of `a → p` with the envelope, in order, into `kept` (returns how many).
 /// Crossings within 1e-9 of each other are one point found on several facets (an edge, a
 /// vertex): it enters or leaves by the sum of their signs, and is none when they cancel (the
@@ -184,9 +200,7 @@ pub fn segment_inside(
         if !(env.aabb.contains(a) && env.aabb.contains(p)) {
             return None;
         }
-        let reach = (env.aabb.max - env.aabb.min).norm();
-        let beyond = p + unit * reach;
-        let m = crossings(env, triangles, &vertex, p, &beyond, facets, &mut kept);
+        let m = crossings_beyond(env, triangles, &vertex, p, &unit, facets, &mut kept);
         let &(_, bary, tri, _, sign) = kept[..m].first()?;
         return (sign > 0.0).then_some(Overlap {
             outside: 0.0,
@@ -214,10 +228,8 @@ pub fn segment_inside(
         // folds through itself the first crossings' order lies: a spring clipping such a fold
         // from outside read leave-then-enter and went from no overlap to all of it.
         let at_p: f64 = if env.aabb.contains(p) {
-            let reach = (env.aabb.max - env.aabb.min).norm();
-            let beyond = p + unit * reach;
             let mut tail = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
-            let mb = crossings(env, triangles, &vertex, p, &beyond, facets, &mut tail);
+            let mb = crossings_beyond(env, triangles, &vertex, p, &unit, facets, &mut tail);
             tail[..mb].iter().map(|h| h.4).sum()
         } else {
             0.0

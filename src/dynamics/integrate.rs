@@ -94,18 +94,6 @@ impl JointControl {
         }
     }
 
-    /// How far joint `j` is past its limits at `q` (signed: > 0 above the upper), 0 within.
-    fn past_limit(j: &crate::model::Body, q: &[f64]) -> f64 {
-        let x = q[j.idx_q];
-        if x > j.limits.upper {
-            x - j.limits.upper
-        } else if x < j.limits.lower {
-            x - j.limits.lower
-        } else {
-            0.0
-        }
-    }
-
     /// Adds the limit springs' torques at `(q, v)` to `tau` (they only push back in).
     pub fn add_limits(&self, model: &Model, q: &[f64], v: &[f64], tau: &mut DVector<f64>) {
         if self.limit_k.is_empty() {
@@ -116,7 +104,7 @@ impl JointControl {
             if self.limit_k[iv] == 0.0 {
                 continue;
             }
-            let over = Self::past_limit(j, q);
+            let over = j.limits.past(q[j.idx_q]);
             if over == 0.0 {
                 continue;
             }
@@ -134,7 +122,7 @@ impl JointControl {
             .bodies
             .iter()
             .filter(|j| j.nv() == 1)
-            .map(|j| 0.5 * self.limit_k[j.idx_v] * Self::past_limit(j, q).powi(2))
+            .map(|j| 0.5 * self.limit_k[j.idx_v] * j.limits.past(q[j.idx_q]).powi(2))
             .sum()
     }
 

@@ -57,6 +57,18 @@ impl JointLimits {
         (self.lower.is_finite() && self.upper.is_finite() && self.lower < self.upper)
             .then_some((self.lower, self.upper))
     }
+
+    /// How far position `x` is past the limits (signed: > 0 above the upper, < 0 below the
+    /// lower), 0 within them.
+    pub fn past(&self, x: f64) -> f64 {
+        if x > self.upper {
+            x - self.upper
+        } else if x < self.lower {
+            x - self.lower
+        } else {
+            0.0
+        }
+    }
 }
 
 /// One rigid body of the tree: a movable URDF link with every link fixed to it merged in.

@@ -289,10 +289,10 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
         let m = &w.bodies[0].model;
         let q = &w.bodies[0].now.state.q;
         for j in m.bodies.iter().filter(|j| j.nv() == 1 && w.t >= 0.1) {
-            let Some((lo, hi)) = j.limits.range() else {
+            if j.limits.range().is_none() {
                 continue;
-            };
-            let past = (q[j.idx_q] - hi).max(lo - q[j.idx_q]);
+            }
+            let past = j.limits.past(q[j.idx_q]).abs();
             if past > row.past_limit {
                 row.past_limit = past;
                 row.past_limit_joint = j.joint.clone();

@@ -261,7 +261,7 @@ impl Robot {
         let forces = timed_forces(b, &model, &serr)?;
         inputs.f_ext = vec![Force::ZERO; model.bodies.len()];
         inputs.f_ext_world = vec![Force::ZERO; model.bodies.len()];
-        let shape = BodyShape::of(&model.flesh).map_err(|(link, m)| SceneError {
+        let shape = BodyShape::of(&model).map_err(|(link, m)| SceneError {
             file: origin.to_string(),
             key: format!("body[{i}] ('{}')", b.name),
             msg: format!("link '{link}': its flesh envelope is not a valid mesh: {m}"),
@@ -542,10 +542,10 @@ fn timed_forces(
 }
 
 impl BodyShape {
-    /// The contact geometry of every element; `Err((link, why))` for an envelope that is not a
-    /// valid mesh.
-    fn of(flesh: &crate::flesh::Flesh) -> Result<BodyShape, (String, String)> {
-        let els = &flesh.elements;
+    /// The contact geometry of every element, and each rigid body's inverse inertia;
+    /// `Err((link, why))` for an envelope that is not a valid mesh.
+    fn of(model: &Model) -> Result<BodyShape, (String, String)> {
+        let els = &model.flesh.elements;
         let local_box: Vec<Aabb> = els
             .iter()
             .map(|e| {
@@ -567,6 +567,11 @@ impl BodyShape {
             })
             .collect();
         Ok(BodyShape {
+            inv_inertia: model
+                .bodies
+                .iter()
+                .map(|b| b.inertia.inertia_com.try_inverse())
+                .collect(),
             envelope: els.iter().map(|e| e.envelope_triangles()).collect(),
             rest_envelope: els
                 .iter()

@@ -201,6 +201,9 @@ impl Clone for BodyState {
 
 /// A body's contact geometry, fixed once it is coated: per element, in its link frame.
 pub(super) struct BodyShape {
+    /// Per rigid body, its rotational inertia about its centre of mass inverted, body frame
+    /// (`None` where singular): the flesh damping's bound takes each link as a free body.
+    pub(super) inv_inertia: Vec<Option<crate::dynamics::spatial::Mat3>>,
     /// Envelope triangles (topology: `0..n` the sample points, `n`, `n + 1` the end points).
     pub(super) envelope: Vec<Vec<[u32; 3]>>,
     /// The rest envelope with its BVH: the narrow phase finds the facet a spring crosses in
@@ -247,6 +250,18 @@ pub struct FleshContact {
     pub moment: Vec3,
     /// The fraction of P's rest segment where it first lies inside the other envelope.
     pub entry: f64,
+}
+
+impl FleshContact {
+    /// The share of the overlap P's own spring took, `x_p / d` (0 with no overlap): the
+    /// pair's stiffness and damping are P's times it, and the energy splits by it.
+    pub fn share(&self) -> f64 {
+        if self.depth > 0.0 {
+            self.x_p / self.depth
+        } else {
+            0.0
+        }
+    }
 }
 
 /// A contact of one cylinder with an obstacle, this step.
@@ -442,8 +457,6 @@ impl Robot {
         &self.stepper.control
     }
 
-    /// How far any point of element `e` may have moved since the step began: its link
-    /// origin's travel plus the rotation angle times the element's reach.
     /// The rigid body carrying element `e` (`None`: welded to the world).
     fn link_of(&self, e: usize) -> Option<usize> {
         self.model.frames[self.model.flesh.elements[e].frame].body
@@ -455,18 +468,20 @@ impl Robot {
             .map_or(0.0, |l| self.scratch.damping_load[l])
     }
 
-    /// How far element `e` may have moved against the unit direction `n` over the step just
-    /// taken, m: the link origin's motion along `−n` plus the whole turn times the reach.
-    fn approach(&self, e: usize, n: &Vec3) -> f64 {
+    /// How element `e`'s link moved since the step began: its origin's displacement, and the
+    /// rotation angle times the element's reach (the most any point moved by the turn). Its
+    /// travel, how far any point may have moved, is `|displacement| + turned`; its approach to
+    /// a unit direction `n`, `−displacement·n + turned`.
+    fn motion(&self, e: usize) -> (Vec3, f64) {
         let (p0, p1) = (self.scratch.start_pose[e], link_pose(self, e));
         let turn = nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();
-        -(p1.trans - p0.trans).dot(n) + turn * self.shape.reach[e]
+        (p1.trans - p0.trans, turn * self.shape.reach[e])
     }
 
+    /// How far any point of element `e` may have moved since the step began.
     fn travel(&self, e: usize) -> f64 {
-        let (p0, p1) = (self.scratch.start_pose[e], link_pose(self, e));
-        let turn = nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();
-        (p1.trans - p0.trans).norm() + turn * self.shape.reach[e]
+        let (moved, turned) = self.motion(e);
+        moved.norm() + turned
     }
 
     /// Per element: whether it is in use (false for the unused one of an automatic-resolution
@@ -487,7 +502,7 @@ impl Robot {
 
 /// World velocity of the point `x` (world) carried by element `e`'s link (zero on the world).
 fn point_velocity(b: &Robot, e: usize, x: &Vec3) -> Vec3 {
-    match b.model.frames[b.model.flesh.elements[e].frame].body {
+    match b.link_of(e) {
         Some(bi) => kinematics::point_velocity(
             &b.scratch.kinematics.pose_world[bi],
             &b.scratch.kinematics.vel[bi],
@@ -499,7 +514,7 @@ fn point_velocity(b: &Robot, e: usize, x: &Vec3) -> Vec3 {
 
 /// World angular velocity of the link carrying element `e`.
 fn angular_velocity(b: &Robot, e: usize) -> Vec3 {
-    match b.model.frames[b.model.flesh.elements[e].frame].body {
+    match b.link_of(e) {
         Some(bi) => b.scratch.kinematics.pose_world[bi].rot * b.scratch.kinematics.vel[bi].w,
         None => Vec3::zeros(),
     }

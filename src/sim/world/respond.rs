@@ -38,12 +38,9 @@ impl FreeLink {
                 FreeLink {
                     inv_mass: 1.0 / i.mass,
                     com: pose.transform_point(&i.com),
-                    inv_inertia: i
-                        .inertia_com
-                        .try_inverse()
-                        .map_or(Default::default(), |inv| {
-                            pose.rot * inv * pose.rot.transpose()
-                        }),
+                    inv_inertia: b.shape.inv_inertia[bi].map_or(Default::default(), |inv| {
+                        pose.rot * inv * pose.rot.transpose()
+                    }),
                 }
             } else {
                 FreeLink::default()
@@ -170,11 +167,7 @@ impl World {
             let rate = self.overlap_rate_at(k, &v_rel);
             // P's spring carries a share x_p / d of the overlap: the pair's stiffness is
             // k_P x_p / d, and its damping in the same proportion.
-            let share = if fc.depth > 0.0 {
-                fc.x_p / fc.depth
-            } else {
-                0.0
-            };
+            let share = fc.share();
             // The gradient of ½ k_s d² for both links' motion, plus damping of d's rate.
             let g = fc.grad;
             let load = self.bodies[b1]
@@ -283,12 +276,7 @@ impl World {
         for k in 0..self.flesh_contacts.len() {
             let fc = &self.flesh_contacts[k];
             let ((b1, e1, _), (b2, e2)) = (fc.p, fc.q);
-            let c = self.bodies[b1].model.flesh.elements[e1].spring.damping
-                * if fc.depth > 0.0 {
-                    fc.x_p / fc.depth
-                } else {
-                    0.0
-                };
+            let c = self.bodies[b1].model.flesh.elements[e1].spring.damping * fc.share();
             let (l1, l2) = (self.bodies[b1].link_of(e1), self.bodies[b2].link_of(e2));
             let mobility = |b: &Robot, l: Option<usize>| {
                 l.map_or(0.0, |l| {

@@ -137,7 +137,8 @@ impl World {
             if !b.active[ei] {
                 continue;
             }
-            let travel = b.travel(ei);
+            let (moved, turned) = b.motion(ei);
+            let travel = moved.norm() + turned;
             let flesh = b.shape.shortest[ei] * (1.0 - self.options.kernel);
             // In contact (at either end of the step) the flesh may be pressed most of the way to
             // the kernel already: against what is thin (a bounded obstacle, another body) a
@@ -173,7 +174,7 @@ impl World {
                         && ob
                             .solid
                             .plane_normal()
-                            .is_none_or(|n| b.approach(ei, &n) > flesh)
+                            .is_none_or(|n| turned - moved.dot(&n) > flesh)
                         && !ob.solid.box_clear_of_plane(&grown)
                 }
             });
