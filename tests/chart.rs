@@ -112,11 +112,12 @@ fn the_charts_follow_the_methods_theory() {
     };
     let r = rk(1e-3) / rk(5e-4);
     assert!(r > 12.0 && r < 1e3, "RK4 flesh ratio {r}");
-    // Contact, every row of the default sweep: at 4×8, 6×12 and 12×24 the peak-force error
-    // shrinks at every halving of the step (the step's part of the error; what stays is the
-    // resolution's); at 8×16 it does not converge (the peak depends on which samples meet the
-    // ground first): it falls from 2 ms to 1 ms, then rises again (measured 10.9, 6.3, 14.0,
-    // 15.8 N; the contact issue's material stiffness is to fix that).
+    // Contact, every row of the default sweep: the step's part of the peak-force error is gone
+    // by 0.5 ms (the pushes ramp over the step), so the two finest steps agree within 20 % at
+    // every resolution (what stays is the resolution's); at 4×8, 6×12 and 12×24 it falls over
+    // the first two halvings. At 8×16 the peak depends on which samples meet the ground first,
+    // and the coarsest step happens to land nearest (measured 0.9, 12.3, 17.1, 16.3 N; 4×8
+    // 41.3, 20.8, 14.4, 15.6; the contact issue's material stiffness is to fix that).
     let cf = rows(&std::fs::read_to_string(out.join("contact_force.csv")).unwrap());
     let mut resolutions: Vec<&str> = cf.iter().map(|r| r.0.as_str()).collect();
     resolutions.dedup();
@@ -133,10 +134,9 @@ fn the_charts_follow_the_methods_theory() {
             })
             .collect();
         println!("{res}: peak-force error {e:?} N at {dts:?} s");
-        if res == "8x16" {
-            assert!(e[1] < e[0] && e[3] > e[1], "{res}: {e:?}");
-        } else {
-            assert!(e.windows(2).all(|w| w[1] < w[0]), "{res}: {e:?}");
+        assert!((e[3] - e[2]).abs() < 0.2 * e[2], "{res}: {e:?}");
+        if res != "8x16" {
+            assert!(e[1] < e[0] && e[2] < e[1], "{res}: {e:?}");
         }
     }
 }

@@ -240,6 +240,7 @@ fn summary_json(
         "rollbacks": st.rollbacks,
         "forced_steps": st.forced,
         "kernel_impulses": st.kernel_impulses,
+        "onset_impulses": st.onset_impulses,
         "joint_limit_stops": st.limit_stops,
         "dt_min": dt_lo,
         "dt_max": dt_hi,

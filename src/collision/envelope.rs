@@ -194,15 +194,19 @@ pub fn segment_inside(
     let mut kept = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
     let m = crossings(env, triangles, &vertex, a, p, facets, &mut kept);
     if m == 0 {
-        // Wholly inside or wholly outside: inside if, going on from `p` out of the envelope's
-        // box, the first crossing leaves. All of it overlaps then, and stays so as it moves
-        // (no push: the overlap's gradient is zero).
+        // Wholly inside or wholly outside: inside if its winding number is, the crossings'
+        // signs summed going on from `p` out of the envelope's box. All of it overlaps then,
+        // and stays so as it moves (no push: the overlap's gradient is zero). (By the first
+        // crossing's sign instead, a spring beside a fold of the envelope, where the first
+        // crossing lies, came and went whole: Talos's gripper, 1.45 J at once at every step
+        // size, 355 forced steps, measured.)
         if !(env.aabb.contains(a) && env.aabb.contains(p)) {
             return None;
         }
         let m = crossings_beyond(env, triangles, &vertex, p, &unit, facets, &mut kept);
-        let &(_, bary, tri, _, sign) = kept[..m].first()?;
-        return (sign > 0.0).then_some(Overlap {
+        let winding: f64 = kept[..m].iter().map(|h| h.4).sum();
+        let &(_, bary, tri, _, _) = kept[..m].iter().find(|h| h.4 > 0.0)?;
+        return (winding > 0.0).then_some(Overlap {
             outside: 0.0,
             bary,
             triangle: tri,
@@ -358,6 +362,26 @@ mod tests {
         assert!(o.is_none(), "{o:?}");
         let o = seg(Vec3::new(-0.5, 0.1, 0.1), Vec3::new(0.5, 0.1, 0.1)).unwrap();
         assert!((o.outside - 0.5).abs() < 1e-9, "{o:?}");
+    }
+
+    /// A segment wholly inside an envelope folded through itself (a second, outward-wound
+    /// shell overlapping the first, ahead of it): the ray beyond it first enters the fold,
+    /// but its winding number says inside, and all of it overlaps. (By the first crossing's
+    /// sign it was outside, and came and went whole as the fold moved past: Talos's gripper,
+    /// 1.45 J at once at every step size, measured.)
+    #[test]
+    fn a_segment_wholly_inside_beside_a_fold_overlaps_by_all_of_it() {
+        let (_, mut v, mut t) = cube();
+        let n = v.len() as u32;
+        v.extend(v.clone().iter().map(|x| x * 0.2 + Vec3::new(0.6, 0.4, 0.4)));
+        let shell: Vec<[u32; 3]> = t.iter().map(|f| f.map(|i| i + n)).collect();
+        t.extend(shell);
+        let env = Envelope::new(&v, &t).unwrap();
+        let a = Vec3::new(0.1, 0.5, 0.5);
+        let p = Vec3::new(0.3, 0.5, 0.5);
+        let o = segment_inside(&env, &t, |i| v[i as usize], &a, &p, 0.25, &mut Vec::new());
+        let o = o.expect("inside by its winding number");
+        assert!(o.wholly && o.outside == 0.0, "{o:?}");
     }
 
     #[test]

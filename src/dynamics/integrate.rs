@@ -8,7 +8,7 @@
 
 use super::aba::{aba_parts, ImplicitDamping};
 use super::friction::DryFriction;
-use super::spatial::Vec3;
+use super::spatial::{Force, Vec3};
 use super::{base_quaternion, passive_forces, Inputs, Scratch, State};
 use crate::model::{JointMotion, Model};
 use nalgebra::{DVector, UnitQuaternion, Vector3};
@@ -149,6 +149,12 @@ impl JointControl {
     }
 }
 
+/// `out[i] = f[i] + at · rate[i]` (the world wrenches a stage `at` seconds into the step sees).
+fn ramped(f: &[Force], rate: &[Force], at: f64, out: &mut Vec<Force>) {
+    out.clear();
+    out.extend(f.iter().zip(rate).map(|(f, r)| *f + r.scale(at)));
+}
+
 /// Advances a [`State`] over a [`Model`]; holds every buffer a step needs, so that stepping
 /// allocates nothing.
 #[derive(Clone, Debug)]
@@ -164,6 +170,8 @@ pub struct Stepper {
     v_stage: DVector<f64>,
     tau_total: DVector<f64>,
     passive: DVector<f64>,
+    /// The world wrenches at a stage (`f_ext_world` ramped by its rate).
+    f_world_stage: Vec<Force>,
     /// The joints' dry friction (a constant torque over the step; impulses that stop them).
     friction: DryFriction,
     /// The positions when the step began (for the joints friction holds).
@@ -229,6 +237,7 @@ impl Stepper {
             v_stage: z(),
             tau_total: z(),
             passive: z(),
+            f_world_stage: vec![Force::ZERO; model.bodies.len()],
             friction: DryFriction::new(model),
             q_start: DVector::zeros(model.nq),
             dq: [z(), z(), z(), z()],
@@ -300,7 +309,9 @@ impl Stepper {
     }
 
     /// Accelerations at (q, v) into `dv[k]`, configuration rates into `dq[k]`, the joints'
-    /// damping taken implicitly over a step `h` (see [`ImplicitDamping`]).
+    /// damping taken implicitly over a step `h` (see [`ImplicitDamping`]), `at` seconds into
+    /// the step (where the world wrenches have ramped to).
+    #[allow(clippy::too_many_arguments)]
     fn derivative(
         &mut self,
         model: &Model,
@@ -309,6 +320,7 @@ impl Stepper {
         state: &State,
         inputs: &Inputs,
         h: f64,
+        at: f64,
     ) {
         let (q, v) = if use_stage {
             (&self.q_stage, &self.v_stage)
@@ -330,6 +342,17 @@ impl Stepper {
         } else {
             model.gravity
         };
+        let f_world = if at != 0.0 && !inputs.f_ext_world_rate.is_empty() {
+            ramped(
+                &inputs.f_ext_world,
+                &inputs.f_ext_world_rate,
+                at,
+                &mut self.f_world_stage,
+            );
+            &self.f_world_stage[..]
+        } else {
+            &inputs.f_ext_world[..]
+        };
         aba_parts(
             model,
             &gravity,
@@ -337,7 +360,7 @@ impl Stepper {
             v.as_slice(),
             self.tau_total.as_slice(),
             &inputs.f_ext,
-            &inputs.f_ext_world,
+            f_world,
             if self.implicit_damping {
                 ImplicitDamping {
                     h,
@@ -364,13 +387,13 @@ impl Stepper {
     ) {
         let h = dt;
         if !reuse {
-            self.derivative(model, 0, false, state, inputs, h);
+            self.derivative(model, 0, false, state, inputs, h, 0.0);
         }
         for (k, c) in [(1usize, 0.5), (2, 0.5), (3, 1.0)] {
             retract(model, &state.q, &self.dq[k - 1], c * h, &mut self.q_stage);
             self.v_stage.copy_from(&state.v);
             self.v_stage.axpy(c * h, &self.dv[k - 1], 1.0);
-            self.derivative(model, k, true, state, inputs, h);
+            self.derivative(model, k, true, state, inputs, h, c * h);
             // Pull the stage's body rate back to R0's algebra: u' = w + u×w/2 + u×(u×w)/12.
             for b in &model.bodies {
                 if b.motion == JointMotion::Free {
@@ -405,7 +428,7 @@ impl Stepper {
             // RK4 minus its embedded third-order pair: h/6 (k4 − k5), k5 the derivative at the
             // step's end (slot 0 is free now). Positions from the velocities themselves (k4's
             // velocity is v_stage), so that a base's rotation needs no change of algebra.
-            self.derivative(model, 0, false, state, inputs, h);
+            self.derivative(model, 0, false, state, inputs, h, h);
             self.error_v.copy_from(&self.dv[3]);
             self.error_v -= &self.dv[0];
             self.error_v *= h / 6.0;
@@ -422,7 +445,18 @@ impl Stepper {
                 last.v.copy_from(&state.v);
                 last.inputs.tau.copy_from(&inputs.tau);
                 last.inputs.f_ext.clone_from(&inputs.f_ext);
+                // The derivative at the end saw the world wrenches ramped over the step.
                 last.inputs.f_ext_world.clone_from(&inputs.f_ext_world);
+                if !inputs.f_ext_world_rate.is_empty() {
+                    for (f, r) in last
+                        .inputs
+                        .f_ext_world
+                        .iter_mut()
+                        .zip(&inputs.f_ext_world_rate)
+                    {
+                        *f += r.scale(h);
+                    }
+                }
                 last.gravity_compensation = self.control.gravity_compensation;
                 last.implicit_damping = self.implicit_damping;
             }
@@ -447,7 +481,7 @@ impl Stepper {
     }
 
     fn step_euler(&mut self, model: &Model, state: &mut State, inputs: &Inputs, dt: f64) {
-        self.derivative(model, 0, false, state, inputs, dt);
+        self.derivative(model, 0, false, state, inputs, dt, 0.0);
         if self.estimate_error {
             self.error_q.copy_from(&state.v);
         }
@@ -460,7 +494,7 @@ impl Stepper {
             tangent_of_velocity(model, &state.q, &state.v, &mut self.dq[1]);
             retract(model, &state.q, &self.dq[1], dt, &mut self.q_stage);
             self.v_stage.copy_from(&state.v);
-            self.derivative(model, 1, true, state, inputs, dt);
+            self.derivative(model, 1, true, state, inputs, dt, dt);
             self.error_v.copy_from(&self.dv[1]);
             self.error_v -= &self.dv[0];
             self.error_v *= 0.5 * dt;

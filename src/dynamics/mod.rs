@@ -86,6 +86,11 @@ pub struct Inputs {
     /// equal and opposite forces between two bodies stay so at every integrator stage
     /// (momentum is conserved). Either may be empty.
     pub f_ext_world: Vec<Force>,
+    /// How fast `f_ext_world` changes over the step (per second from the step's start; empty:
+    /// held): the integrator applies `f_ext_world + τ · f_ext_world_rate` at each stage. The
+    /// contacts' elastic pushes ramp so (a first-order hold), so that a spring compressed over
+    /// a step does the work its energy gains, not only its start's push times the travel.
+    pub f_ext_world_rate: Vec<Force>,
 }
 
 impl Inputs {
@@ -94,6 +99,7 @@ impl Inputs {
             tau: DVector::zeros(model.nv),
             f_ext: Vec::new(),
             f_ext_world: Vec::new(),
+            f_ext_world_rate: Vec::new(),
         }
     }
 }

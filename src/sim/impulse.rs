@@ -94,6 +94,20 @@ impl Impulses {
         (&self.dv, -(v1 - v2).dot(axis))
     }
 
+    /// The joint velocity change for the world wrench impulses `f` (per body, about the world
+    /// origin).
+    pub fn wrench_response(
+        &mut self,
+        model: &Model,
+        q: &DVector<f64>,
+        f: &[Force],
+    ) -> &DVector<f64> {
+        self.tau.fill(0.0);
+        self.f.copy_from_slice(f);
+        self.solve(model, q);
+        &self.dv
+    }
+
     /// The joint velocity change of the last response.
     pub fn last_response(&self) -> &DVector<f64> {
         &self.dv

@@ -261,6 +261,7 @@ impl Robot {
         let forces = timed_forces(b, &model, &serr)?;
         inputs.f_ext = vec![Force::ZERO; model.bodies.len()];
         inputs.f_ext_world = vec![Force::ZERO; model.bodies.len()];
+        inputs.f_ext_world_rate = vec![Force::ZERO; model.bodies.len()];
         let shape = BodyShape::of(&model).map_err(|(link, m)| SceneError {
             file: origin.to_string(),
             key: format!("body[{i}] ('{}')", b.name),
@@ -304,6 +305,8 @@ impl Robot {
                 resting: vec![false; n_el],
                 damping_load: vec![0.0; model.bodies.len()],
                 free_links: vec![Default::default(); model.bodies.len()],
+                onset: vec![Force::ZERO; model.bodies.len()],
+                onset_any: false,
             },
             shape,
             active: in_use,

@@ -19,6 +19,7 @@ mod flesh_flesh;
 mod kernel;
 mod lod;
 mod obstacles;
+mod onset;
 mod respond;
 mod rollback;
 mod timers;
@@ -148,6 +149,10 @@ struct BodyScratch {
     damping_load: Vec<f64>,
     /// Per rigid body, this detection: it as a free rigid body (for the damping bound).
     free_links: Vec<respond::FreeLink>,
+    /// Per rigid body, this detection: the onset impulses of the contacts that began within
+    /// the step (world wrench impulses about the origin), and whether there is any.
+    onset: Vec<Force>,
+    onset_any: bool,
 }
 
 /// Everything of a body that a step changes and a rollback restores (`now.clone_from(&saved)`,
@@ -301,6 +306,8 @@ pub struct Stats {
     pub kernel_impulses: u64,
     /// Kernels moved out of an obstacle (position corrections).
     pub kernel_lifts: u64,
+    /// Bodies given the impulses of contacts that began within a step (one per body and step).
+    pub onset_impulses: u64,
     pub limit_stops: u64,
     /// Element updates done and skipped (asleep) by the free update.
     pub element_updates: u64,
@@ -647,7 +654,10 @@ impl World {
             w.flesh_vs_flesh();
             w.wake_touched();
         });
-        self.timed(Stage::KernelImpulses, |w| w.kernel_impulses());
+        self.timed(Stage::KernelImpulses, |w| {
+            w.kernel_impulses();
+            w.onset_impulses(dt);
+        });
         self.timed(Stage::Respond, |w| w.respond());
         let n = self.contacts.len() + self.flesh_contacts.len();
         self.stats.max_contacts = self.stats.max_contacts.max(n);

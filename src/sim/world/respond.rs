@@ -30,7 +30,7 @@ pub(super) struct FreeLink {
 
 impl FreeLink {
     /// Every link of `b` at its current pose (after the kinematics).
-    fn update(b: &mut Robot) {
+    pub(super) fn update(b: &mut Robot) {
         for (bi, body) in b.model.bodies.iter().enumerate() {
             let i = &body.inertia;
             let pose = &b.scratch.kinematics.pose_world[bi];
@@ -49,17 +49,31 @@ impl FreeLink {
     }
 
     /// `Gᵀ M⁻¹ G` for the wrench G = (moment about the world origin, force) (1/kg).
-    fn mobility(&self, moment: &Vec3, force: &Vec3) -> f64 {
+    pub(super) fn mobility(&self, moment: &Vec3, force: &Vec3) -> f64 {
         let torque = moment - self.com.cross(force);
         force.norm_squared() * self.inv_mass + torque.dot(&(self.inv_inertia * torque))
     }
 }
 
-/// Add a world wrench (about the world origin) to the external wrench of element `e`'s link.
-pub(super) fn apply_wrench(b: &mut Robot, e: usize, w: &Force) {
+/// Add a world wrench (about the world origin) to the external wrench of element `e`'s link,
+/// ramping at `rate` over the step.
+pub(super) fn apply_wrench(b: &mut Robot, e: usize, w: &Force, rate: &Force) {
     let frame = &b.model.frames[b.model.flesh.elements[e].frame];
     let Some(bi) = frame.body else { return };
     b.now.inputs.f_ext_world[bi] += *w;
+    b.now.inputs.f_ext_world_rate[bi] += *rate;
+}
+
+/// How fast a contact's elastic push `push` grows over the next step, at most `h` long, from
+/// its stiffness along the normal `k_normal` and its approach rate (m/s): the first-order hold
+/// of [`crate::dynamics::Inputs::f_ext_world_rate`]. Held instead, a spring pressed over a step
+/// does `push₀ Δx` of work where its energy gains `push₀ Δx + ½ k Δx²`: the energy check's
+/// commonest growth, ∝ dt² a step (a quadruped lying on its legs: 1.5e-3 J at 1 ms, 2.5e-5 J at
+/// 125 µs, measured), for which the rule took the step down to a tenth. It never ramps the push
+/// below zero within the step: a contact opening ramps to nothing at most.
+#[inline]
+pub(super) fn push_rate(k_normal: f64, approach: f64, push: f64, h: f64) -> f64 {
+    (k_normal * approach).max(-push / h)
 }
 
 /// How far past its limit a joint may go on its limit spring (rad or m, at most this share of
@@ -108,8 +122,11 @@ impl World {
         for b in &mut self.bodies {
             b.now.inputs.f_ext.fill(Force::ZERO);
             b.now.inputs.f_ext_world.fill(Force::ZERO);
+            b.now.inputs.f_ext_world_rate.fill(Force::ZERO);
             b.now.energy.contact = 0.0;
         }
+        // The longest the next step can be: the rule at most doubles the one it is at.
+        let h = (2.0 * self.dt_now).min(self.options.dt);
         for c in &mut self.contacts {
             let b = &mut self.bodies[c.body];
             let e = &b.model.flesh.elements[c.element];
@@ -145,13 +162,16 @@ impl World {
             let f = c.normal * push + friction;
             b.now.inputs.f_ext_world[bi] +=
                 Force::new(at.cross(&(c.normal * push)) + c.point.cross(&friction), f);
+            // The elastic push k x / cos, x = depth / cos: k / cos² along the normal.
+            let cos_c = cos.max(COS_MIN);
+            let k_normal = e.spring.stiffness / (cos_c * cos_c);
+            let ramp = c.normal * push_rate(k_normal, -v_rel.dot(&c.normal), push, h);
+            b.now.inputs.f_ext_world_rate[bi] += Force::new(at.cross(&ramp), ramp);
             c.force = f;
             self.obstacle_power += f.dot(&v_obs);
         }
         // The flesh contacts' damping, bounded for the explicit step (see `flesh_damping_loads`).
         self.flesh_damping_loads();
-        // The longest the next step can be: the rule at most doubles the one it is at.
-        let h = (2.0 * self.dt_now).min(self.options.dt);
         // Flesh against flesh: one push per contact along the facet's normal, from P's spring
         // (in series with A, B, C's: the same force), equal and opposite on the other body.
         for k in 0..self.flesh_contacts.len() {
@@ -188,8 +208,10 @@ impl World {
             // The push with the overlap's own moment (exactly the gradient of ½ k d² as the
             // links move and turn); friction at Mc.
             let wrench = Force::new(fc.moment * s + fc.point.cross(&friction), g * s + friction);
-            apply_wrench(&mut self.bodies[b1], e1, &wrench);
-            apply_wrench(&mut self.bodies[b2], e2, &(-wrench));
+            // The elastic part k_s d ramps with d's rate (see `push_rate`).
+            let ramp = Force::new(fc.moment, g).scale(push_rate(kp * share, rate, s, h));
+            apply_wrench(&mut self.bodies[b1], e1, &wrench, &ramp);
+            apply_wrench(&mut self.bodies[b2], e2, &(-wrench), &(-ramp));
             self.flesh_contacts[k].force = g * s + friction;
             // ½ k_s d², split between the two bodies as the overlap is.
             let u = 0.5 * kp * fc.x_p * fc.depth;
@@ -320,12 +342,14 @@ impl World {
             // integrator's drift), from what it was when the step began (found once by `save`,
             // whichever try of the step this is).
             if let Some(before) = b.scratch.momentum_at_start {
-                let wrench = b
-                    .now
-                    .inputs
-                    .f_ext_world
-                    .iter()
-                    .fold(Force::ZERO, |a, f| a + *f);
+                // The wrenches ramp over the step (the contacts' first-order hold): their mean.
+                let inputs = &b.now.inputs;
+                let wrench = inputs.f_ext_world.iter().fold(Force::ZERO, |a, f| a + *f)
+                    + inputs
+                        .f_ext_world_rate
+                        .iter()
+                        .fold(Force::ZERO, |a, f| a + *f)
+                        .scale(0.5 * dt);
                 b.scratch
                     .impulses
                     .keep_momentum(&b.model, &mut b.now.state, &before, &wrench, dt);

@@ -16,6 +16,7 @@ pub(super) fn copy_inputs(dst: &mut Inputs, src: &Inputs) {
     dst.tau.copy_from(&src.tau);
     dst.f_ext.copy_from_slice(&src.f_ext);
     dst.f_ext_world.copy_from_slice(&src.f_ext_world);
+    dst.f_ext_world_rate.copy_from_slice(&src.f_ext_world_rate);
 }
 
 /// What the energy check found over a step: by how much the energy grew beyond what it may
@@ -110,13 +111,30 @@ impl World {
         let allowed = (self.options.energy_tolerance * scale)
             .max(self.drift_min + self.options.energy_band * scale - self.drift);
         let excess = growth - allowed;
-        if excess > 0.0 {
-            // Shown by the binary with SOFT_SKIN_DEBUG set.
+        if excess > 0.0 && log::log_enabled!(log::Level::Debug) {
+            // Shown by the binary with SOFT_SKIN_DEBUG set, with the parts' changes (kinetic,
+            // potential, contact, hold and limit springs) over the bodies in contact.
+            let mut parts = [0.0; 4];
+            for b in self
+                .bodies
+                .iter()
+                .filter(|b| b.now.in_contact || b.saved.in_contact)
+            {
+                let (e0, e1) = (&b.saved.energy, &b.now.energy);
+                parts[0] += e1.kinetic - e0.kinetic;
+                parts[1] += e1.potential - e0.potential;
+                parts[2] += e1.contact - e0.contact;
+                parts[3] += e1.hold - e0.hold;
+            }
             log::debug!(
-                "t={:.6} (from {:.6}) dt={dt:.3e} before={before:.9e} after={after:.9e} work={work:.3e} scale={scale:.3e} contacts={}",
+                "t={:.6} (from {:.6}) dt={dt:.3e} before={before:.9e} after={after:.9e} work={work:.3e} scale={scale:.3e} contacts={} dK={:.3e} dV={:.3e} dU={:.3e} dHold={:.3e}",
                 self.t,
                 self.saved_t,
-                self.contacts.len() + self.flesh_contacts.len()
+                self.contacts.len() + self.flesh_contacts.len(),
+                parts[0],
+                parts[1],
+                parts[2],
+                parts[3],
             );
         }
         Excess {
