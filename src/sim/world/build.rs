@@ -90,6 +90,7 @@ impl World {
             candidates: Vec::with_capacity(springs),
             narrow_jobs: Vec::new(),
             narrow: Default::default(),
+            onsets: Vec::new(),
             bounded: Vec::new(),
             shared,
             timers: None,
@@ -150,6 +151,8 @@ impl World {
         }
         self.candidates
             .reserve(springs.saturating_sub(self.candidates.len()));
+        self.onsets
+            .reserve(springs.saturating_sub(self.onsets.len()));
         // Room for every facet of the largest envelope along one spring.
         let facets = (self.bodies.iter())
             .flat_map(|b| b.shape.envelope.iter().map(Vec::len))
@@ -306,7 +309,7 @@ impl Robot {
                 damping_load: vec![0.0; model.bodies.len()],
                 free_links: vec![Default::default(); model.bodies.len()],
                 onset: vec![Force::ZERO; model.bodies.len()],
-                onset_any: false,
+                onset_budget: 0.0,
             },
             shape,
             active: in_use,

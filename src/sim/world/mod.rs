@@ -150,9 +150,10 @@ struct BodyScratch {
     /// Per rigid body, this detection: it as a free rigid body (for the damping bound).
     free_links: Vec<respond::FreeLink>,
     /// Per rigid body, this detection: the onset impulses of the contacts that began within
-    /// the step (world wrench impulses about the origin), and whether there is any.
+    /// the step (world wrench impulses about the origin).
     onset: Vec<Force>,
-    onset_any: bool,
+    /// This detection: the body's onset impulses' fractions of their stopping ones, summed.
+    onset_budget: f64,
 }
 
 /// Everything of a body that a step changes and a rollback restores (`now.clone_from(&saved)`,
@@ -410,6 +411,9 @@ pub struct World {
     /// (reserved likewise).
     narrow_jobs: Vec<(usize, usize, usize, usize)>,
     narrow: [flesh_flesh::NarrowScratch; 2],
+    /// The onset impulses of this detection, before the bodies' budgets (grows once, keeps
+    /// its capacity).
+    onsets: Vec<onset::Onset>,
     bounded: Vec<usize>,
     /// Power the moving obstacles put into the bodies at the last detection, W.
     obstacle_power: f64,

@@ -1,33 +1,48 @@
 //! Contacts that began within the step: the impulse their push would have given.
 //!
 //! A contact found at a step's end had no push during the step (the pushes are those of the
-//! step's start, ramped by their rates): its spring's energy `U` came from nowhere, the
-//! commonest growth the energy check saw once the held pushes ramped (a spring touching down
-//! mid-step, or a segment of one link sweeping into another's envelope at a grazing angle,
-//! where the overlap grows by hundreds of times the motion). Had its push ramped in from zero
-//! while the overlap grew at its rate `ḋ`, it would have given the impulse `½ k ḋ t² = U / ḋ`
-//! along its wrench, taking `U` out of the motion: that impulse is applied at the step's end,
-//! through the articulated bodies (equal and opposite between two bodies: momentum is kept).
-//! It vanishes as dt² (U does), so the step converges to what it did without it; at most it
-//! stops the approach of the link as a free rigid body (a bound on the true one: joints only
-//! add inertia), so it never turns the approach back.
+//! step's start, ramped by their rates): its spring's energy `U` came from nowhere (a spring
+//! touching down mid-step, or a segment of one link sweeping into another's envelope at a
+//! grazing angle, where the overlap grows by hundreds of times the motion). Had its push ramped
+//! in from zero while the overlap grew at its rate `ḋ`, it would have given the impulse
+//! `½ k ḋ t² = U / ḋ` along its wrench, taking `U` out of the motion: that impulse is applied
+//! at the step's end through the articulated bodies (equal and opposite between two bodies:
+//! momentum is kept). It vanishes as dt² (as U does), so the step converges to what it did
+//! without it.
+//!
+//! It never gives energy: each impulse `J` is a fraction `f = J w / ḋ` of the one that would
+//! stop its approach (`w` the mobility along its wrench, from the links as free rigid bodies,
+//! an upper bound: joints only add inertia), and where a body's fractions sum past 1 all of its
+//! impulses are scaled down to 1. Then, by Cauchy–Schwarz, their joint kinetic energy is at
+//! most half the energy they take out. (Capped one by one only, the 70 contacts that reached
+//! iCub's leg in one step together threw it: +0.9 J in a 0.5 ms step, measured.)
 
 use super::respond::{FreeLink, COS_MIN};
 use super::*;
+
+/// One contact's onset impulse before the bodies' budgets: its magnitude, its unit wrench (on
+/// `b1`'s link `l1`; minus it on `b2`'s link `l2`, if any), and its fraction of the stopping
+/// impulse.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Onset {
+    j: f64,
+    wrench: Force,
+    fraction: f64,
+    b1: usize,
+    l1: usize,
+    other: Option<(usize, usize)>,
+}
 
 impl World {
     /// The onset impulses of the contacts whose spring had none at the step's start (its
     /// cylinder not held by a contact then). Nothing at a detection of the current state
     /// (`dt` 0).
     pub(super) fn onset_impulses(&mut self, dt: f64) {
+        self.onsets.clear();
         if dt <= 0.0 {
             return;
         }
-        let mut any = false;
-        for b in &mut self.bodies {
-            b.scratch.onset.fill(Force::ZERO);
-            b.scratch.onset_any = false;
-        }
+        let mut refreshed = false;
         for k in 0..self.contacts.len() {
             let c = self.contacts[k];
             let b = &self.bodies[c.body];
@@ -52,26 +67,21 @@ impl World {
             if u <= 0.0 || approach <= 0.0 {
                 continue;
             }
-            let (moment, force) = (at.cross(&c.normal), c.normal);
-            if !any {
-                any = true;
+            if !refreshed {
+                refreshed = true;
                 self.refresh_free_links();
             }
-            let b = &mut self.bodies[c.body];
-            let w = b.scratch.free_links[link].mobility(&moment, &force);
-            let j = (u / approach).min(if w > 0.0 { approach / w } else { 0.0 });
-            b.scratch.onset[link] += Force::new(moment, force).scale(j);
-            b.scratch.onset_any = true;
+            let wrench = Force::new(at.cross(&c.normal), c.normal);
+            let w = self.bodies[c.body].scratch.free_links[link].mobility(&wrench.n, &wrench.f);
+            self.push_onset(u, approach, w, wrench, (c.body, link), None);
         }
         for k in 0..self.flesh_contacts.len() {
             let fc = self.flesh_contacts[k];
             let ((b1, e1, i), (b2, e2)) = (fc.p, fc.q);
             let (locked, kp) = {
                 let el = &self.bodies[b1].model.flesh.elements[e1];
-                (
-                    self.bodies[b1].saved.locked[el.offset + i],
-                    el.spring.stiffness,
-                )
+                let locked = self.bodies[b1].saved.locked[el.offset + i];
+                (locked, el.spring.stiffness)
             };
             if locked {
                 continue;
@@ -81,8 +91,8 @@ impl World {
             if u <= 0.0 || rate <= 0.0 {
                 continue;
             }
-            if !any {
-                any = true;
+            if !refreshed {
+                refreshed = true;
                 self.refresh_free_links();
             }
             let (l1, l2) = (self.bodies[b1].link_of(e1), self.bodies[b2].link_of(e2));
@@ -92,21 +102,45 @@ impl World {
                 })
             };
             let w = mobility(&self.bodies[b1], l1) + mobility(&self.bodies[b2], l2);
-            let j = (u / rate).min(if w > 0.0 { rate / w } else { 0.0 });
-            let g = Force::new(fc.moment, fc.grad).scale(j);
-            for (bi, l, s) in [(b1, l1, 1.0), (b2, l2, -1.0)] {
-                if let Some(l) = l {
-                    let b = &mut self.bodies[bi];
-                    b.scratch.onset[l] += g.scale(s);
-                    b.scratch.onset_any = true;
+            let wrench = Force::new(fc.moment, fc.grad);
+            match (l1, l2) {
+                (Some(l1), l2) => {
+                    self.push_onset(u, rate, w, wrench, (b1, l1), l2.map(|l| (b2, l)))
+                }
+                (None, Some(l2)) => self.push_onset(u, rate, w, -wrench, (b2, l2), None),
+                (None, None) => {}
+            }
+        }
+        if self.onsets.is_empty() {
+            return;
+        }
+        // Each body's budget: its contacts' fractions summed, scaled down to 1.
+        for b in &mut self.bodies {
+            b.scratch.onset.fill(Force::ZERO);
+            b.scratch.onset_budget = 0.0;
+        }
+        for o in &self.onsets {
+            self.bodies[o.b1].scratch.onset_budget += o.fraction;
+            if let Some((b2, _)) = o.other {
+                if b2 != o.b1 {
+                    self.bodies[b2].scratch.onset_budget += o.fraction;
                 }
             }
         }
-        if !any {
-            return;
+        for k in 0..self.onsets.len() {
+            let o = self.onsets[k];
+            let mut most = self.bodies[o.b1].scratch.onset_budget;
+            if let Some((b2, _)) = o.other {
+                most = most.max(self.bodies[b2].scratch.onset_budget);
+            }
+            let g = o.wrench.scale(o.j / most.max(1.0));
+            self.bodies[o.b1].scratch.onset[o.l1] += g;
+            if let Some((b2, l2)) = o.other {
+                self.bodies[b2].scratch.onset[l2] -= g;
+            }
         }
         for b in &mut self.bodies {
-            if !b.scratch.onset_any {
+            if b.scratch.onset_budget <= 0.0 {
                 continue;
             }
             let sc = &mut b.scratch;
@@ -117,6 +151,31 @@ impl World {
             b.refresh_kinematics();
             self.stats.onset_impulses += 1;
         }
+    }
+
+    /// A contact's onset impulse `U / ḋ` (at most the stopping one, `ḋ / w`), kept for the
+    /// bodies' budgets.
+    fn push_onset(
+        &mut self,
+        u: f64,
+        rate: f64,
+        w: f64,
+        wrench: Force,
+        (b1, l1): (usize, usize),
+        other: Option<(usize, usize)>,
+    ) {
+        if w <= 0.0 {
+            return;
+        }
+        let j = (u / rate).min(rate / w);
+        self.onsets.push(Onset {
+            j,
+            wrench,
+            fraction: j * w / rate,
+            b1,
+            l1,
+            other,
+        });
     }
 
     /// Every body's links as free rigid bodies at the current state.
