@@ -307,15 +307,16 @@ fn collision_objects_and_the_command_timeout_in_a_replay() {
     }
 }
 
-/// The node's own timeline and replay's are the same even when the adaptive step halves (the
-/// blocks collide: rollbacks, steps of 31 µs … 0.5 ms): the node, unpaced, records a run; its
+/// The node's own timeline and replay's are the same even when the adaptive step halves (a
+/// block lands: 11 rollbacks, steps of 0.25 … 1 ms; the two blocks colliding took none once the
+/// pushes ramped over the step, issue 15): the node, unpaced, records a run; its
 /// recording (no inputs: the scene on its own, with --duration) replays into the same /tf and
 /// /contacts, bit for bit.
 #[test]
 fn the_node_and_replay_agree_through_rollbacks() {
     let dir = tempfile::tempdir().unwrap();
     let (live, again) = (dir.path().join("live.mcap"), dir.path().join("again.mcap"));
-    let scene = repo("urdf/blocks_collide.scene.toml");
+    let scene = repo("urdf/block_drop.scene.toml");
     let o = soft_skin(&[
         "node",
         "--scene",

@@ -17,7 +17,7 @@
 //! most half the energy they take out. (Capped one by one only, the 70 contacts that reached
 //! iCub's leg in one step together threw it: +0.9 J in a 0.5 ms step, measured.)
 
-use super::respond::{FreeLink, COS_MIN};
+use super::respond::FreeLink;
 use super::*;
 
 /// One contact's onset impulse before the bodies' budgets: its magnitude, its unit wrench (on
@@ -53,14 +53,8 @@ impl World {
             let Some(link) = b.link_of(c.element) else {
                 continue;
             };
-            let axis = link_pose(b, c.element).rot * e.axes[c.cylinder];
-            let cos = -axis.dot(&c.normal);
-            // The energy and push point `respond` counts (see there).
-            let (x, at) = if cos >= COS_MIN {
-                (c.depth, c.point)
-            } else {
-                (c.depth * cos.max(0.0) / COS_MIN, c.point + axis * c.depth)
-            };
+            // The energy and push point `respond` counts.
+            let (x, at, _) = c.compression(b);
             let u = 0.5 * e.spring.stiffness * x * x;
             let v_obs = self.obstacles[c.obstacle].path.velocity(self.t);
             let approach = -(point_velocity(b, c.element, &c.point) - v_obs).dot(&c.normal);

@@ -82,6 +82,30 @@ pub(super) fn push_rate(k_normal: f64, approach: f64, push: f64, h: f64) -> f64 
 /// through (Talos's fingertip 0.96 rad past, measured).
 const LIMIT_MARGIN: f64 = 0.05;
 
+impl Contact {
+    /// The spring's compression `x` (its energy is ½ k x²), where it pushes, and the cosine
+    /// between it and the surface normal. A spring meeting the surface at a grazing angle: its
+    /// compression is taken as its rest point's depth over COS_MIN, pushed there (the gradient
+    /// of that energy); else its own compression, pushed where it meets the surface. Either
+    /// way the push is the gradient of the energy counted (with the push floored and the
+    /// compression not, the energy grew as a grazing spring went in, at any step size:
+    /// measured, 580 forced steps of 1 854 in a quadruped's drop).
+    pub(super) fn compression(&self, b: &Robot) -> (f64, Vec3, f64) {
+        let e = &b.model.flesh.elements[self.element];
+        let axis = link_pose(b, self.element).rot * e.axes[self.cylinder];
+        let cos = -axis.dot(&self.normal);
+        if cos >= COS_MIN {
+            (self.depth, self.point, cos)
+        } else {
+            (
+                self.depth * cos.max(0.0) / COS_MIN,
+                self.point + axis * self.depth,
+                cos,
+            )
+        }
+    }
+}
+
 /// Springs meeting a surface at a grazing angle are taken as if at this cosine: the normal
 /// stiffness of a spring at angle θ is k / cos²θ, which has no bound at grazing incidence.
 pub(super) const COS_MIN: f64 = 0.25;
@@ -133,19 +157,7 @@ impl World {
             let Some(bi) = b.model.frames[e.frame].body else {
                 continue;
             };
-            let axis = link_pose(b, c.element).rot * e.axes[c.cylinder];
-            let cos = -axis.dot(&c.normal);
-            // A spring meeting the surface at a grazing angle: its compression is taken as its
-            // rest point's depth over COS_MIN, pushed there (the gradient of that energy); else
-            // its own compression, pushed where it meets the surface. Either way the push is
-            // the gradient of the energy counted (with the push floored and the compression
-            // not, the energy grew as a grazing spring went in, at any step size: measured,
-            // 580 forced steps of 1 854 in a quadruped's drop).
-            let (x, at) = if cos >= COS_MIN {
-                (c.depth, c.point)
-            } else {
-                (c.depth * cos.max(0.0) / COS_MIN, c.point + axis * c.depth)
-            };
+            let (x, at, cos) = c.compression(b);
             b.now.energy.contact += 0.5 * e.spring.stiffness * x * x;
             let path = &self.obstacles[c.obstacle].path;
             let v_obs = path.velocity(self.t);
