@@ -89,42 +89,55 @@ pub struct Overlap {
 
 /// One crossing of a segment with an envelope: its fraction along the segment, barycentric
 /// coordinates and facet, the facet's outward unit normal, and +1 leaving / −1 entering.
-type Crossing = (f64, [f64; 3], [u32; 3], Vec3, f64);
+pub type Crossing = (f64, [f64; 3], [u32; 3], Vec3, f64);
+
+/// What [`segment_inside`] needs between calls: the facets along a segment and every one it
+/// crosses (reserve them once: the walks then allocate nothing).
+#[derive(Default)]
+pub struct SegmentScratch {
+    pub facets: Vec<u32>,
+    pub hits: Vec<Crossing>,
+}
 
 /// The crossings of the ray from `p` along `unit` out of the envelope's box, in order, into
-/// `kept` (returns how many): the walk that tells whether `p` is inside.
+/// `kept` (returns how many, and the signs summed over all of them: `p`'s winding number).
 fn crossings_beyond(
     env: &Envelope,
     triangles: &[[u32; 3]],
     vertex: &impl Fn(u32) -> Vec3,
     p: &Vec3,
     unit: &Vec3,
-    facets: &mut Vec<u32>,
+    scratch: &mut SegmentScratch,
     kept: &mut [Crossing; MAX_CROSSINGS],
-) -> usize {
+) -> (usize, f64) {
     let reach = (env.aabb.max - env.aabb.min).norm();
     let beyond = p + unit * reach;
-    crossings(env, triangles, vertex, p, &beyond, facets, kept)
+    crossings(env, triangles, vertex, p, &beyond, scratch, kept)
 }
 
-/// The crossings of `a → p` with the envelope, in order, into `kept` (returns how many).
-/// Crossings within 1e-9 of each other are one point found on several facets (an edge, a
-/// vertex): it enters or leaves by the sum of their signs, and is none when they cancel (the
-/// segment grazing a ridge or a valley); each kept crossing is its first facet of the winning
-/// sign. Whether a crossing enters or leaves is read from its facet's winding (outward).
+/// The crossings of `a → p` with the envelope, in order, into `kept` (returns how many, at
+/// most `MAX_CROSSINGS`, and the signs summed over all of them). Crossings within 1e-9 of each
+/// other are one point found on several facets (an edge, a vertex): it enters or leaves by the
+/// sum of their signs, and is none when they cancel (the segment grazing a ridge or a valley);
+/// each kept crossing is its first facet of the winning sign. Whether a crossing enters or
+/// leaves is read from its facet's winding (outward). Every facet crossed is counted, however
+/// many: with the first eight found kept (in the BVH's order, not the segment's), a ray out
+/// through a folded trunk (HyQ's) summed to a winding number that came and went as the legs
+/// moved, and a leg's springs were wholly inside it and then not, 8–13 J at once at every step
+/// size (19 forced steps, measured).
 fn crossings(
     env: &Envelope,
     triangles: &[[u32; 3]],
     vertex: &impl Fn(u32) -> Vec3,
     a: &Vec3,
     p: &Vec3,
-    facets: &mut Vec<u32>,
+    scratch: &mut SegmentScratch,
     kept: &mut [Crossing; MAX_CROSSINGS],
-) -> usize {
+) -> (usize, f64) {
+    let SegmentScratch { facets, hits } = scratch;
     env.facets_along(a, p, facets);
     let d = p - a;
-    let mut hits = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
-    let mut n = 0;
+    hits.clear();
     for &t in facets.iter() {
         let tri = triangles[t as usize];
         let [u, v, w] = tri.map(vertex);
@@ -132,15 +145,11 @@ fn crossings(
             let Some(normal) = (v - u).cross(&(w - u)).try_normalize(1e-300) else {
                 continue;
             };
-            if n < MAX_CROSSINGS {
-                hits[n] = (f, bary, tri, normal, normal.dot(&d).signum());
-                n += 1;
-            }
+            hits.push((f, bary, tri, normal, normal.dot(&d).signum()));
         }
     }
-    let hits = &mut hits[..n];
     hits.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
-    let (mut m, mut i) = (0, 0);
+    let (mut m, mut i, mut winding) = (0, 0, 0.0);
     while i < hits.len() {
         let mut j = i + 1;
         while j < hits.len() && hits[j].0 <= hits[i].0 + 1e-9 {
@@ -151,12 +160,15 @@ fn crossings(
             .iter()
             .find(|h| net != 0.0 && h.4 == net.signum())
         {
-            kept[m] = *h;
-            m += 1;
+            winding += h.4;
+            if m < MAX_CROSSINGS {
+                kept[m] = *h;
+                m += 1;
+            }
         }
         i = j;
     }
-    m
+    (m, winding)
 }
 
 /// The part of the segment `a → p` inside the envelope: the length of the stretches between
@@ -177,7 +189,7 @@ pub fn segment_inside(
     a: &Vec3,
     p: &Vec3,
     cos_min: f64,
-    facets: &mut Vec<u32>,
+    scratch: &mut SegmentScratch,
 ) -> Option<Overlap> {
     // Every crossing, in order along the segment, from one walk of the BVH (it was one
     // best-first ray cast per crossing, 2 to 7 of them: most of flesh-on-flesh's time in a
@@ -192,7 +204,7 @@ pub fn segment_inside(
     let d = p - a;
     let unit = d.try_normalize(1e-300)?;
     let mut kept = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
-    let m = crossings(env, triangles, &vertex, a, p, facets, &mut kept);
+    let (m, _) = crossings(env, triangles, &vertex, a, p, scratch, &mut kept);
     if m == 0 {
         // Wholly inside or wholly outside: inside if its winding number is, the crossings'
         // signs summed going on from `p` out of the envelope's box. All of it overlaps then,
@@ -203,8 +215,7 @@ pub fn segment_inside(
         if !(env.aabb.contains(a) && env.aabb.contains(p)) {
             return None;
         }
-        let m = crossings_beyond(env, triangles, &vertex, p, &unit, facets, &mut kept);
-        let winding: f64 = kept[..m].iter().map(|h| h.4).sum();
+        let (m, winding) = crossings_beyond(env, triangles, &vertex, p, &unit, scratch, &mut kept);
         let &(_, bary, tri, _, _) = kept[..m].iter().find(|h| h.4 > 0.0)?;
         return (winding > 0.0).then_some(Overlap {
             outside: 0.0,
@@ -233,8 +244,7 @@ pub fn segment_inside(
         // from outside read leave-then-enter and went from no overlap to all of it.
         let at_p: f64 = if env.aabb.contains(p) {
             let mut tail = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
-            let mb = crossings_beyond(env, triangles, &vertex, p, &unit, facets, &mut tail);
-            tail[..mb].iter().map(|h| h.4).sum()
+            crossings_beyond(env, triangles, &vertex, p, &unit, scratch, &mut tail).1
         } else {
             0.0
         };
@@ -275,8 +285,8 @@ pub fn segment_inside(
     })
 }
 
-/// The most crossings of one segment with one envelope that are counted (near-convex
-/// envelopes give 1 to 3).
+/// The most crossings of one segment with one envelope that are kept for its overlap
+/// (near-convex envelopes give 1 to 3; the winding number counts them all).
 const MAX_CROSSINGS: usize = 8;
 
 /// Where segment `a → b` crosses triangle `(p0, p1, p2)` (either side): the fraction along the
@@ -338,7 +348,15 @@ mod tests {
 
     fn inside(a: Vec3, p: Vec3) -> Option<Overlap> {
         let (env, v, t) = cube();
-        segment_inside(&env, &t, |i| v[i as usize], &a, &p, 0.25, &mut Vec::new())
+        segment_inside(
+            &env,
+            &t,
+            |i| v[i as usize],
+            &a,
+            &p,
+            0.25,
+            &mut SegmentScratch::default(),
+        )
     }
 
     /// A segment from outside through a pocket whose facets are wound inward (an envelope
@@ -356,7 +374,15 @@ mod tests {
         t.extend(flipped);
         let env = Envelope::new(&v, &t).unwrap();
         let seg = |a: Vec3, p: Vec3| {
-            segment_inside(&env, &t, |i| v[i as usize], &a, &p, 0.25, &mut Vec::new())
+            segment_inside(
+                &env,
+                &t,
+                |i| v[i as usize],
+                &a,
+                &p,
+                0.25,
+                &mut SegmentScratch::default(),
+            )
         };
         let o = seg(Vec3::new(1.9, 0.1, 0.1), Vec3::new(2.3, 0.1, 0.1));
         assert!(o.is_none(), "{o:?}");
@@ -379,7 +405,46 @@ mod tests {
         let env = Envelope::new(&v, &t).unwrap();
         let a = Vec3::new(0.1, 0.5, 0.5);
         let p = Vec3::new(0.3, 0.5, 0.5);
-        let o = segment_inside(&env, &t, |i| v[i as usize], &a, &p, 0.25, &mut Vec::new());
+        let o = segment_inside(
+            &env,
+            &t,
+            |i| v[i as usize],
+            &a,
+            &p,
+            0.25,
+            &mut SegmentScratch::default(),
+        );
+        let o = o.expect("inside by its winding number");
+        assert!(o.wholly && o.outside == 0.0, "{o:?}");
+    }
+
+    /// A segment wholly inside the unit cube with six small shells ahead of it: the ray
+    /// beyond it crosses thirteen facets, and every one counts towards its winding number (1:
+    /// inside). Counting the first eight the BVH gave, the number was 0 or 2 by the BVH's
+    /// order, and a spring came and went whole (HyQ's legs in its trunk, 8–13 J at once).
+    #[test]
+    fn a_winding_number_counts_every_crossing_however_many() {
+        let (_, mut v, mut t) = cube();
+        let base: Vec<Vec3> = v.clone();
+        let faces = t.clone();
+        for k in 0..6 {
+            let n = v.len() as u32;
+            let x0 = 0.35 + 0.1 * k as f64;
+            v.extend(base.iter().map(|x| x * 0.05 + Vec3::new(x0, 0.475, 0.475)));
+            t.extend(faces.iter().map(|f| f.map(|i| i + n)));
+        }
+        let env = Envelope::new(&v, &t).unwrap();
+        let a = Vec3::new(0.1, 0.5, 0.5);
+        let p = Vec3::new(0.3, 0.5, 0.5);
+        let o = segment_inside(
+            &env,
+            &t,
+            |i| v[i as usize],
+            &a,
+            &p,
+            0.25,
+            &mut SegmentScratch::default(),
+        );
         let o = o.expect("inside by its winding number");
         assert!(o.wholly && o.outside == 0.0, "{o:?}");
     }

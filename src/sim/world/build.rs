@@ -168,7 +168,9 @@ impl World {
         for s in &mut self.narrow {
             s.candidates
                 .reserve(springs.saturating_sub(s.candidates.len()));
-            s.facets.reserve(facets.saturating_sub(s.facets.len()));
+            let seg = &mut s.segment;
+            seg.facets.reserve(facets.saturating_sub(seg.facets.len()));
+            seg.hits.reserve(facets.saturating_sub(seg.hits.len()));
             s.hits.reserve(springs.saturating_sub(s.hits.len()));
         }
     }

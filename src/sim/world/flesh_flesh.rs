@@ -315,7 +315,7 @@ pub(super) struct SpringHit {
 #[derive(Default)]
 pub(super) struct NarrowScratch {
     pub candidates: Vec<u32>,
-    pub facets: Vec<u32>,
+    pub segment: crate::collision::SegmentScratch,
     pub hits: Vec<SpringHit>,
 }
 
@@ -359,7 +359,7 @@ fn narrow_job(
             &a_2,
             &p_2,
             SLOPE_COS_MIN,
-            &mut s.facets,
+            &mut s.segment,
         ) else {
             continue;
         };
