@@ -3,38 +3,8 @@
 
 mod common;
 use common::*;
-use soft_skin::cli::csv::Table;
 use soft_skin::sim::world::World;
 use std::path::Path;
-
-fn write_scene(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
-    let p = dir.join(name);
-    let urdf = repo("urdf");
-    std::fs::write(&p, text.replace("URDF/", &format!("{}/", urdf.display()))).unwrap();
-    p
-}
-
-fn summary(p: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-}
-
-fn run_scene(scene: &Path, extra: &[&str]) -> (serde_json::Value, Table) {
-    let dir = scene.parent().unwrap();
-    let (s, c) = (dir.join("out.json"), dir.join("out.csv"));
-    let mut args = vec![
-        "simulate",
-        "--scene",
-        scene.to_str().unwrap(),
-        "--summary",
-        s.to_str().unwrap(),
-        "--csv",
-        c.to_str().unwrap(),
-    ];
-    args.extend_from_slice(extra);
-    let o = soft_skin(&args);
-    assert!(o.status.success(), "{}", stderr(&o));
-    (summary(&s), Table::read(&c).unwrap())
-}
 
 /// With fixed steps, what the energy may gain: integration error of the contacts, which falls
 /// with the step, not energy from nowhere (each push is the exact gradient of its energy:

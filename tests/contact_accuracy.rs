@@ -3,7 +3,6 @@
 
 mod common;
 use common::*;
-use soft_skin::cli::csv::Table;
 
 /// A 2 kg coated block, tilted, dropped from 30 cm onto the ground.
 const BOUNCE: &str = r#"dt = DT
@@ -22,29 +21,11 @@ type = "plane"
 
 /// The highest the block's origin comes after its first bounce, and the energy at the end.
 fn bounce(dir: &std::path::Path, dt: &str, adaptive: bool) -> (f64, f64) {
-    let scene = dir.join(format!("bounce-{dt}.scene.toml"));
     let text = BOUNCE
-        .replace("URDF/", &format!("{}/", repo("urdf").display()))
         .replace("DT", dt)
         .replace("ADAPTIVE", &adaptive.to_string());
-    std::fs::write(&scene, text).unwrap();
-    let (csv, json) = (
-        dir.join(format!("{dt}.csv")),
-        dir.join(format!("{dt}.json")),
-    );
-    let o = soft_skin(&[
-        "simulate",
-        "--scene",
-        scene.to_str().unwrap(),
-        "--output-every",
-        "0.01",
-        "--csv",
-        csv.to_str().unwrap(),
-        "--summary",
-        json.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let table = Table::read(&csv).unwrap();
+    let scene = write_scene(dir, &format!("bounce-{dt}.scene.toml"), &text);
+    let (s, table) = run_scene(&scene, &["--output-every", "0.01"]);
     let (t, z) = (
         table.column("t").unwrap(),
         table.column("q_base_z").unwrap(),
@@ -55,8 +36,6 @@ fn bounce(dir: &std::path::Path, dt: &str, adaptive: bool) -> (f64, f64) {
         .filter(|r| r[t] > 0.3)
         .map(|r| r[z])
         .fold(f64::MIN, f64::max);
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     (apex, s["energy_end"].as_f64().unwrap())
 }
 
@@ -98,24 +77,8 @@ type = "plane"
 #[test]
 fn a_contact_that_begins_within_a_step_takes_its_energy_from_the_motion() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = dir.path().join("flat.scene.toml");
-    std::fs::write(
-        &scene,
-        FLAT.replace("URDF/", &format!("{}/", repo("urdf").display())),
-    )
-    .unwrap();
-    let csv = dir.path().join("flat.csv");
-    let o = soft_skin(&[
-        "simulate",
-        "--scene",
-        scene.to_str().unwrap(),
-        "--output-every",
-        "0.001",
-        "--csv",
-        csv.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let table = Table::read(&csv).unwrap();
+    let scene = write_scene(dir.path(), "flat.scene.toml", FLAT);
+    let (_, table) = run_scene(&scene, &["--output-every", "0.001"]);
     let (e, c) = (
         table.column("energy").unwrap(),
         table.column("contacts").unwrap(),

@@ -359,6 +359,28 @@ mod tests {
         )
     }
 
+    /// The unit cube with more cubes in it, each `(scale, corner)`, wound outward or, `flip`,
+    /// inward (an envelope folded through itself); and `a → p` against it.
+    fn with_shells(shells: &[(f64, Vec3)], flip: bool, a: Vec3, p: Vec3) -> Option<Overlap> {
+        let (_, mut v, mut t) = cube();
+        let (base, faces) = (v.clone(), t.clone());
+        for &(scale, corner) in shells {
+            let n = v.len() as u32;
+            v.extend(base.iter().map(|x| x * scale + corner));
+            t.extend(faces.iter().map(|f| {
+                let f = f.map(|i| i + n);
+                if flip {
+                    [f[0], f[2], f[1]]
+                } else {
+                    f
+                }
+            }));
+        }
+        let env = Envelope::new(&v, &t).unwrap();
+        let mut scratch = SegmentScratch::default();
+        segment_inside(&env, &t, |i| v[i as usize], &a, &p, 0.25, &mut scratch)
+    }
+
     /// A segment from outside through a pocket whose facets are wound inward (an envelope
     /// folded through itself, as a coated torso's is where its mesh folds: iCub's) reads
     /// leave-then-enter; the anchor is outside by its winding number, so nothing overlaps.
@@ -367,26 +389,21 @@ mod tests {
     /// of iCub's drop, measured.) Through the unit cube itself, the same segment still counts.
     #[test]
     fn a_segment_through_an_inverted_pocket_does_not_overlap() {
-        let (_, mut v, mut t) = cube();
-        let n = v.len() as u32;
-        v.extend(v.clone().iter().map(|x| x * 0.2 + Vec3::new(2.0, 0.0, 0.0)));
-        let flipped: Vec<[u32; 3]> = t.iter().map(|f| [f[0] + n, f[2] + n, f[1] + n]).collect();
-        t.extend(flipped);
-        let env = Envelope::new(&v, &t).unwrap();
-        let seg = |a: Vec3, p: Vec3| {
-            segment_inside(
-                &env,
-                &t,
-                |i| v[i as usize],
-                &a,
-                &p,
-                0.25,
-                &mut SegmentScratch::default(),
-            )
-        };
-        let o = seg(Vec3::new(1.9, 0.1, 0.1), Vec3::new(2.3, 0.1, 0.1));
+        let pocket = [(0.2, Vec3::new(2.0, 0.0, 0.0))];
+        let o = with_shells(
+            &pocket,
+            true,
+            Vec3::new(1.9, 0.1, 0.1),
+            Vec3::new(2.3, 0.1, 0.1),
+        );
         assert!(o.is_none(), "{o:?}");
-        let o = seg(Vec3::new(-0.5, 0.1, 0.1), Vec3::new(0.5, 0.1, 0.1)).unwrap();
+        let o = with_shells(
+            &pocket,
+            true,
+            Vec3::new(-0.5, 0.1, 0.1),
+            Vec3::new(0.5, 0.1, 0.1),
+        );
+        let o = o.unwrap();
         assert!((o.outside - 0.5).abs() < 1e-9, "{o:?}");
     }
 
@@ -397,22 +414,12 @@ mod tests {
     /// 1.45 J at once at every step size, measured.)
     #[test]
     fn a_segment_wholly_inside_beside_a_fold_overlaps_by_all_of_it() {
-        let (_, mut v, mut t) = cube();
-        let n = v.len() as u32;
-        v.extend(v.clone().iter().map(|x| x * 0.2 + Vec3::new(0.6, 0.4, 0.4)));
-        let shell: Vec<[u32; 3]> = t.iter().map(|f| f.map(|i| i + n)).collect();
-        t.extend(shell);
-        let env = Envelope::new(&v, &t).unwrap();
-        let a = Vec3::new(0.1, 0.5, 0.5);
-        let p = Vec3::new(0.3, 0.5, 0.5);
-        let o = segment_inside(
-            &env,
-            &t,
-            |i| v[i as usize],
-            &a,
-            &p,
-            0.25,
-            &mut SegmentScratch::default(),
+        let fold = [(0.2, Vec3::new(0.6, 0.4, 0.4))];
+        let o = with_shells(
+            &fold,
+            false,
+            Vec3::new(0.1, 0.5, 0.5),
+            Vec3::new(0.3, 0.5, 0.5),
         );
         let o = o.expect("inside by its winding number");
         assert!(o.wholly && o.outside == 0.0, "{o:?}");
@@ -424,26 +431,14 @@ mod tests {
     /// order, and a spring came and went whole (HyQ's legs in its trunk, 8–13 J at once).
     #[test]
     fn a_winding_number_counts_every_crossing_however_many() {
-        let (_, mut v, mut t) = cube();
-        let base: Vec<Vec3> = v.clone();
-        let faces = t.clone();
-        for k in 0..6 {
-            let n = v.len() as u32;
-            let x0 = 0.35 + 0.1 * k as f64;
-            v.extend(base.iter().map(|x| x * 0.05 + Vec3::new(x0, 0.475, 0.475)));
-            t.extend(faces.iter().map(|f| f.map(|i| i + n)));
-        }
-        let env = Envelope::new(&v, &t).unwrap();
-        let a = Vec3::new(0.1, 0.5, 0.5);
-        let p = Vec3::new(0.3, 0.5, 0.5);
-        let o = segment_inside(
-            &env,
-            &t,
-            |i| v[i as usize],
-            &a,
-            &p,
-            0.25,
-            &mut SegmentScratch::default(),
+        let shells: Vec<(f64, Vec3)> = (0..6)
+            .map(|k| (0.05, Vec3::new(0.35 + 0.1 * k as f64, 0.475, 0.475)))
+            .collect();
+        let o = with_shells(
+            &shells,
+            false,
+            Vec3::new(0.1, 0.5, 0.5),
+            Vec3::new(0.3, 0.5, 0.5),
         );
         let o = o.expect("inside by its winding number");
         assert!(o.wholly && o.outside == 0.0, "{o:?}");

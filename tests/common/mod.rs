@@ -181,3 +181,38 @@ pub fn limited_pendulum(dir: &std::path::Path) -> PathBuf {
     std::fs::write(&urdf, text).unwrap();
     urdf
 }
+
+/// A scene file `name` in `dir` from `text`, its `URDF/` standing for the bundled models.
+pub fn write_scene(dir: &std::path::Path, name: &str, text: &str) -> std::path::PathBuf {
+    let p = dir.join(name);
+    let urdf = repo("urdf");
+    std::fs::write(&p, text.replace("URDF/", &format!("{}/", urdf.display()))).unwrap();
+    p
+}
+
+/// A run's summary JSON.
+pub fn summary(p: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+/// `simulate --scene` with `extra` arguments: its summary and CSV (written beside the scene).
+pub fn run_scene(
+    scene: &std::path::Path,
+    extra: &[&str],
+) -> (serde_json::Value, soft_skin::cli::csv::Table) {
+    let dir = scene.parent().unwrap();
+    let (s, c) = (dir.join("out.json"), dir.join("out.csv"));
+    let mut args = vec![
+        "simulate",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--summary",
+        s.to_str().unwrap(),
+        "--csv",
+        c.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = soft_skin(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    (summary(&s), soft_skin::cli::csv::Table::read(&c).unwrap())
+}

@@ -660,6 +660,8 @@ impl World {
         });
         self.timed(Stage::KernelImpulses, |w| {
             w.kernel_impulses();
+            // Poses are final here (the impulses change only velocities).
+            w.refresh_free_links();
             w.onset_impulses(dt);
         });
         self.timed(Stage::Respond, |w| w.respond());

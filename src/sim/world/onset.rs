@@ -42,7 +42,6 @@ impl World {
         if dt <= 0.0 {
             return;
         }
-        let mut refreshed = false;
         for k in 0..self.contacts.len() {
             let c = self.contacts[k];
             let b = &self.bodies[c.body];
@@ -60,10 +59,6 @@ impl World {
             let approach = -(point_velocity(b, c.element, &c.point) - v_obs).dot(&c.normal);
             if u <= 0.0 || approach <= 0.0 {
                 continue;
-            }
-            if !refreshed {
-                refreshed = true;
-                self.refresh_free_links();
             }
             let wrench = Force::new(at.cross(&c.normal), c.normal);
             let w = self.bodies[c.body].scratch.free_links[link].mobility(&wrench.n, &wrench.f);
@@ -84,10 +79,6 @@ impl World {
             let rate = self.flesh_overlap_rate(k);
             if u <= 0.0 || rate <= 0.0 {
                 continue;
-            }
-            if !refreshed {
-                refreshed = true;
-                self.refresh_free_links();
             }
             let (l1, l2) = (self.bodies[b1].link_of(e1), self.bodies[b2].link_of(e2));
             let mobility = |b: &Robot, l: Option<usize>| {
@@ -172,8 +163,12 @@ impl World {
         });
     }
 
-    /// Every body's links as free rigid bodies at the current state.
+    /// Every body's links as free rigid bodies at the current state, once per detection with
+    /// contacts (the onset impulses and the flesh damping's bound both read them).
     pub(super) fn refresh_free_links(&mut self) {
+        if self.contacts.is_empty() && self.flesh_contacts.is_empty() {
+            return;
+        }
         for b in &mut self.bodies {
             FreeLink::update(b);
         }

@@ -305,7 +305,6 @@ impl World {
         }
         for b in &mut self.bodies {
             b.scratch.damping_load.fill(0.0);
-            FreeLink::update(b);
         }
         for k in 0..self.flesh_contacts.len() {
             let fc = &self.flesh_contacts[k];
