@@ -49,6 +49,39 @@ impl Envelope {
         });
     }
 
+    /// Every facet whose box, grown by `margin` on each side, the segment `a → b` passes
+    /// through, into `out` (one depth-first walk of the BVH; a slab test per node). With a
+    /// margin, the facets any segment within `margin` of this one (in each coordinate, at
+    /// both ends) can cross: the narrow phase keeps them across steps.
+    pub fn facets_near(&self, a: &Vec3, b: &Vec3, margin: f64, out: &mut Vec<u32>) {
+        out.clear();
+        let d = b - a;
+        let inv = d.map(|x| 1.0 / x);
+        self.mesh.bvh().traverse(|node| {
+            let (lo, hi) = (node.mins(), node.maxs());
+            let (mut t0, mut t1) = (0.0f64, 1.0f64);
+            for k in 0..3 {
+                let (l, h) = (lo[k] - margin, hi[k] + margin);
+                if d[k] == 0.0 {
+                    if a[k] < l || a[k] > h {
+                        return TraversalAction::Prune;
+                    }
+                    continue;
+                }
+                let (u, v) = ((l - a[k]) * inv[k], (h - a[k]) * inv[k]);
+                t0 = t0.max(u.min(v));
+                t1 = t1.min(u.max(v));
+            }
+            if t0 > t1 {
+                return TraversalAction::Prune;
+            }
+            if let Some(leaf) = node.leaf_data() {
+                out.push(leaf);
+            }
+            TraversalAction::Continue
+        });
+    }
+
     /// Where the segment `a → b` first crosses the envelope, as a fraction of its length.
     pub fn segment_crossing(&self, a: &Vec3, b: &Vec3) -> Option<f64> {
         let (ray, len) = segment_ray(a, b)?;
@@ -112,7 +145,7 @@ fn crossings_beyond(
 ) -> (usize, f64) {
     let reach = (env.aabb.max - env.aabb.min).norm();
     let beyond = p + unit * reach;
-    crossings(env, triangles, vertex, p, &beyond, scratch, kept)
+    crossings(env, triangles, vertex, p, &beyond, None, scratch, kept)
 }
 
 /// The crossings of `a → p` with the envelope, in order, into `kept` (returns how many, at
@@ -125,20 +158,28 @@ fn crossings_beyond(
 /// through a folded trunk (HyQ's) summed to a winding number that came and went as the legs
 /// moved, and a leg's springs were wholly inside it and then not, 8–13 J at once at every step
 /// size (19 forced steps, measured).
+#[allow(clippy::too_many_arguments)]
 fn crossings(
     env: &Envelope,
     triangles: &[[u32; 3]],
     vertex: &impl Fn(u32) -> Vec3,
     a: &Vec3,
     p: &Vec3,
+    given: Option<&[u32]>,
     scratch: &mut SegmentScratch,
     kept: &mut [Crossing; MAX_CROSSINGS],
 ) -> (usize, f64) {
     let SegmentScratch { facets, hits } = scratch;
-    env.facets_along(a, p, facets);
+    let facets: &[u32] = match given {
+        Some(f) => f,
+        None => {
+            env.facets_along(a, p, facets);
+            facets
+        }
+    };
     let d = p - a;
     hits.clear();
-    for &t in facets.iter() {
+    for &t in facets {
         let tri = triangles[t as usize];
         let [u, v, w] = tri.map(vertex);
         if let Some((f, bary)) = segment_triangle(a, p, &u, &v, &w) {
@@ -181,7 +222,10 @@ fn crossings(
 /// 1.8 → 9.5 cm in a 1 µs step, +0.48 J, at every step size); a segment that went wholly
 /// inside had no overlap at all (G1's hand: 3.2 cm of 3.2 to none and back, 3.7 J). So the
 /// overlap is continuous as the shapes move: a corner reaching the segment starts it at 0,
-/// not at its distance to `p`. `None` when the segment is wholly outside.
+/// not at its distance to `p`. `None` when the segment is wholly outside. `near`, when given,
+/// holds every facet the segment can cross (from [`Envelope::facets_near`] about a segment
+/// within its margin): they are tested instead of walking the BVH, with the same result.
+#[allow(clippy::too_many_arguments)]
 pub fn segment_inside(
     env: &Envelope,
     triangles: &[[u32; 3]],
@@ -189,6 +233,7 @@ pub fn segment_inside(
     a: &Vec3,
     p: &Vec3,
     cos_min: f64,
+    near: Option<&[u32]>,
     scratch: &mut SegmentScratch,
 ) -> Option<Overlap> {
     // Every crossing, in order along the segment, from one walk of the BVH (it was one
@@ -204,7 +249,7 @@ pub fn segment_inside(
     let d = p - a;
     let unit = d.try_normalize(1e-300)?;
     let mut kept = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
-    let (m, _) = crossings(env, triangles, &vertex, a, p, scratch, &mut kept);
+    let (m, _) = crossings(env, triangles, &vertex, a, p, near, scratch, &mut kept);
     if m == 0 {
         // Wholly inside or wholly outside: inside if its winding number is, the crossings'
         // signs summed going on from `p` out of the envelope's box. All of it overlaps then,
@@ -346,17 +391,15 @@ mod tests {
         (Envelope::new(&v, &t).unwrap(), v, t)
     }
 
+    /// `a → p` against the envelope of facets `t` over vertices `v` (its BVH walked).
+    fn walked(env: &Envelope, v: &[Vec3], t: &[[u32; 3]], a: Vec3, p: Vec3) -> Option<Overlap> {
+        let mut scratch = SegmentScratch::default();
+        segment_inside(env, t, |i| v[i as usize], &a, &p, 0.25, None, &mut scratch)
+    }
+
     fn inside(a: Vec3, p: Vec3) -> Option<Overlap> {
         let (env, v, t) = cube();
-        segment_inside(
-            &env,
-            &t,
-            |i| v[i as usize],
-            &a,
-            &p,
-            0.25,
-            &mut SegmentScratch::default(),
-        )
+        walked(&env, &v, &t, a, p)
     }
 
     /// The unit cube with more cubes in it, each `(scale, corner)`, wound outward or, `flip`,
@@ -376,9 +419,7 @@ mod tests {
                 }
             }));
         }
-        let env = Envelope::new(&v, &t).unwrap();
-        let mut scratch = SegmentScratch::default();
-        segment_inside(&env, &t, |i| v[i as usize], &a, &p, 0.25, &mut scratch)
+        walked(&Envelope::new(&v, &t).unwrap(), &v, &t, a, p)
     }
 
     /// A segment from outside through a pocket whose facets are wound inward (an envelope
@@ -575,6 +616,65 @@ mod tests {
                 (o.moment - fd_moment).norm() < 1e-6,
                 "{o:?} vs {fd_moment:?}"
             );
+        }
+    }
+
+    /// A closed sphere of radius 1 as `rings × around` quads (two triangles each, poles
+    /// fanned), wound outward: a curved envelope with many facets.
+    fn sphere(rings: usize, around: usize) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let mut v = vec![Vec3::new(0.0, 0.0, -1.0)];
+        for r in 1..rings {
+            let th = std::f64::consts::PI * r as f64 / rings as f64;
+            for k in 0..around {
+                let ph = std::f64::consts::TAU * k as f64 / around as f64;
+                v.push(Vec3::new(
+                    th.sin() * ph.cos(),
+                    th.sin() * ph.sin(),
+                    -th.cos(),
+                ));
+            }
+        }
+        v.push(Vec3::new(0.0, 0.0, 1.0));
+        let (n, top) = (around as u32, v.len() as u32 - 1);
+        let at = |r: u32, k: u32| 1 + (r - 1) * n + k % n;
+        let mut t = Vec::new();
+        for k in 0..n {
+            t.push([0, at(1, k + 1), at(1, k)]);
+            t.push([top, at(rings as u32 - 1, k), at(rings as u32 - 1, k + 1)]);
+            for r in 1..rings as u32 - 1 {
+                let (a, b, c, d) = (at(r, k), at(r, k + 1), at(r + 1, k + 1), at(r + 1, k));
+                t.push([a, b, c]);
+                t.push([a, c, d]);
+            }
+        }
+        (v, t)
+    }
+
+    proptest::proptest! {
+        /// The facets near a segment, gathered with a margin, stand for the BVH walk of any
+        /// segment whose ends have moved less than half the margin: the overlap is the same to
+        /// the bit (the narrow phase keeps them across steps on that ground).
+        #[test]
+        fn facets_gathered_with_a_margin_give_the_same_overlap_as_the_walk(
+            a in proptest::array::uniform3(-1.5f64..1.5),
+            p in proptest::array::uniform3(-1.2f64..1.2),
+            da in proptest::array::uniform3(-1.0f64..1.0),
+            dp in proptest::array::uniform3(-1.0f64..1.0),
+            margin in 1e-4f64..0.1,
+        ) {
+            let (v, t) = sphere(12, 24);
+            let env = Envelope::new(&v, &t).unwrap();
+            let (a, p) = (Vec3::from(a), Vec3::from(p));
+            let mut near = Vec::new();
+            env.facets_near(&a, &p, margin, &mut near);
+            let (a2, p2) = (a + Vec3::from(da) * 0.5 * margin, p + Vec3::from(dp) * 0.5 * margin);
+            let mut scratch = SegmentScratch::default();
+            let vertex = |i: u32| v[i as usize];
+            let walked = segment_inside(&env, &t, vertex, &a2, &p2, 1e-3, None, &mut scratch);
+            let kept = segment_inside(&env, &t, vertex, &a2, &p2, 1e-3, Some(&near), &mut scratch);
+            proptest::prop_assert_eq!(walked, kept);
+            // And the margin keeps few: not the whole envelope for a short move.
+            proptest::prop_assert!(near.len() < t.len());
         }
     }
 }

@@ -82,9 +82,16 @@ pub(super) fn step(a: StepArgs) -> Result<(), CliError> {
         .iter()
         .map(|s| format!("{}_ns={:.0}", s.name(), m[*s as usize]))
         .collect();
+    // The share of flesh-against-flesh tests that used facets kept from an earlier step.
+    let st = &world.stats;
+    let (k, g) = (
+        st.facets_kept - start.facets_kept,
+        st.facets_gathered - start.facets_gathered,
+    );
+    let kept = k as f64 / (k + g).max(1) as f64;
     println!(
         "step_ns={:.0} samples={samples} contacts={:.1} rollbacks={rollbacks} {} \
-         response_and_aba_ns={:.0}",
+         response_and_aba_ns={:.0} facets_kept={kept:.3}",
         step_ns,
         contacts as f64 / a.steps as f64,
         per_stage.join(" "),

@@ -90,6 +90,7 @@ impl World {
             candidates: Vec::with_capacity(springs),
             narrow_jobs: Vec::new(),
             narrow: Default::default(),
+            narrow_home: Vec::new(),
             onsets: Vec::new(),
             bounded: Vec::new(),
             shared,
@@ -165,7 +166,20 @@ impl World {
         let jobs = (m * m.saturating_sub(1)).min(1 << 17);
         self.narrow_jobs
             .reserve(jobs.saturating_sub(self.narrow_jobs.len()));
-        for s in &mut self.narrow {
+        // The parts alternate over the leaves; each keeps facets for its elements' springs.
+        let mut per_part = [0usize; 2];
+        self.narrow_home = (self.bodies.iter())
+            .map(|b| vec![(0, 0); b.model.flesh.elements.len()])
+            .collect();
+        for (k, &(bi, ei)) in self.leaves.iter().enumerate() {
+            let part = k % 2;
+            let base = per_part[part] * narrow::SLOTS_PER_SPRING;
+            self.narrow_home[bi][ei] = (part as u8, base as u32);
+            per_part[part] += self.bodies[bi].model.flesh.elements[ei].cylinders();
+        }
+        for (s, springs) in self.narrow.iter_mut().zip(per_part) {
+            s.reset_slots(springs);
+            s.near.reserve(facets.saturating_sub(s.near.len()));
             s.candidates
                 .reserve(springs.saturating_sub(s.candidates.len()));
             let seg = &mut s.segment;

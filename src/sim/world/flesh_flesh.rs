@@ -2,12 +2,7 @@
 
 use super::*;
 
-/// The floor of |cos| in the overlap's slope (n / |cos| per facet crossed): only keeps a segment
-/// parallel to a facet finite. The overlap itself is not floored, so a floor that bites makes
-/// the push less than the overlap's gradient: energy from nowhere as a grazing segment goes in,
-/// at any step size. Measured on solo12 dropped for 0.6 s: with the obstacles' 0.25, 10 845
-/// forced steps of 27 900; 0.02, 485 of 2 763; 1e-3, 2 of 1 968.
-const SLOPE_COS_MIN: f64 = 1e-3;
+use super::narrow::{narrow_job, NarrowScratch, SpringHit, PARALLEL_JOBS};
 
 impl World {
     /// Whether two elements may touch (elements of one rigid body never; links joined by a
@@ -57,16 +52,20 @@ impl World {
             self.narrow_jobs.push((lb.0, lb.1, la.0, la.1));
         }
         // The tests of P's rest segments against the other rest envelopes depend on the links'
-        // poses only (not on what earlier contacts deformed): they are made first, the pairs
-        // dealt out by turns to two fixed parts (on two threads when there are enough of them),
-        // and the contacts are then made from them in the pairs' order. The same bits on one
-        // thread or two. (The tests were most of a pile of bricks' step: perf.)
-        let (bodies, jobs) = (&self.bodies, &self.narrow_jobs);
+        // poses only (not on what earlier contacts deformed): they are made first, in two
+        // fixed parts (on two threads when there are enough pairs), and the contacts are then
+        // made from them in the pairs' order. The same bits on one thread or two. A pair goes
+        // to the part of P's element (`narrow_home`), which keeps its springs' facets across
+        // steps. (The tests were most of a pile of bricks' step: perf.)
+        let (bodies, jobs, home) = (&self.bodies, &self.narrow_jobs, &self.narrow_home);
         let [s0, s1] = &mut self.narrow;
         let run = |part: usize, s: &mut NarrowScratch| {
             s.hits.clear();
-            for (j, &job) in jobs.iter().enumerate().skip(part).step_by(2) {
-                narrow_job(bodies, j as u32, job, s);
+            for (j, &job) in jobs.iter().enumerate() {
+                let (p, base) = home[job.0][job.1];
+                if p as usize == part {
+                    narrow_job(bodies, j as u32, job, base as usize, s);
+                }
             }
         };
         if self.options.threads > 1 && jobs.len() >= PARALLEL_JOBS {
@@ -86,9 +85,14 @@ impl World {
             run(0, s0);
             run(1, s1);
         }
+        for s in &mut self.narrow {
+            self.stats.facets_kept += std::mem::take(&mut s.kept_used);
+            self.stats.facets_gathered += std::mem::take(&mut s.gathered);
+        }
         let mut at = [0usize; 2];
         for j in 0..self.narrow_jobs.len() {
-            let part = j % 2;
+            let (b1, e1, ..) = self.narrow_jobs[j];
+            let part = self.narrow_home[b1][e1].0 as usize;
             let from = at[part];
             let hits = &self.narrow[part].hits;
             let mut to = from;
@@ -288,92 +292,5 @@ impl BodyState {
             &self.locked[r],
             work,
         );
-    }
-}
-
-/// Pairs of elements at which the narrow phase takes two threads: below, one is faster (a
-/// join costs microseconds; the demo's whole step is about 20).
-const PARALLEL_JOBS: usize = 8;
-
-/// What the narrow phase found for one spring: P's rest segment against the other element's
-/// rest envelope (see [`crate::collision::segment_inside`]), `grad` and `moment` in the world.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct SpringHit {
-    job: u32,
-    i: u32,
-    f: f64,
-    bary: [f64; 3],
-    tri: [u32; 3],
-    grad: Vec3,
-    moment: Vec3,
-    wholly: bool,
-    entry: f64,
-}
-
-/// One part's scratch for the narrow phase (reserved at build; a buffer that outgrows it grows
-/// once and keeps its capacity).
-#[derive(Default)]
-pub(super) struct NarrowScratch {
-    pub candidates: Vec<u32>,
-    pub segment: crate::collision::SegmentScratch,
-    pub hits: Vec<SpringHit>,
-}
-
-/// The narrow phase of job `job`: element `e1` of body `b1`'s springs against element `e2` of
-/// body `b2`'s rest envelope, their hits appended to `s.hits` in spring order.
-fn narrow_job(
-    bodies: &[Robot],
-    job: u32,
-    (b1, e1, b2, e2): (usize, usize, usize, usize),
-    s: &mut NarrowScratch,
-) {
-    let (w1, w2) = (link_pose(&bodies[b1], e1), link_pose(&bodies[b2], e2));
-    // e1's link frame → e2's, where e2's rest envelope is fixed.
-    let to_2 = w2.inverse().compose(&w1);
-    // Only P's springs that may reach e2's rest envelope: a box query in e1's link frame.
-    let body = &bodies[b2];
-    let in_1 = body.shape.rest_box[e2].transformed(&to_2.inverse());
-    bodies[b1].shape.rest_springs[e1].overlapping(&in_1, &mut s.candidates);
-    let el = &bodies[b1].model.flesh.elements[e1];
-    let rest_v = &body.shape.rest_vertices[e2];
-    for &i in &s.candidates {
-        // Narrow phase in e2's frame: the segment's box against the envelope's (tight there:
-        // most candidates stop here), then the envelope's BVH gives the facets crossed and
-        // Möller–Trumbore their fractions and barycentrics.
-        let iu = i as usize;
-        let (a_2, p_2) = (
-            to_2.transform_point(&el.anchor),
-            to_2.transform_point(&el.point(iu, el.rest[iu])),
-        );
-        let seg = Aabb {
-            min: a_2.inf(&p_2),
-            max: a_2.sup(&p_2),
-        };
-        if !seg.intersects(&body.shape.rest_box[e2]) {
-            continue;
-        }
-        let Some(o) = crate::collision::segment_inside(
-            &body.shape.rest_envelope[e2],
-            &body.shape.envelope[e2],
-            |v| rest_v[v as usize],
-            &a_2,
-            &p_2,
-            SLOPE_COS_MIN,
-            &mut s.segment,
-        ) else {
-            continue;
-        };
-        let grad = w2.rot * o.grad;
-        s.hits.push(SpringHit {
-            job,
-            i,
-            f: o.outside,
-            bary: o.bary,
-            tri: o.triangle,
-            grad,
-            moment: w2.rot * o.moment + w2.trans.cross(&grad),
-            wholly: o.wholly,
-            entry: o.entry,
-        });
     }
 }

@@ -18,6 +18,7 @@ mod build;
 mod flesh_flesh;
 mod kernel;
 mod lod;
+mod narrow;
 mod obstacles;
 mod onset;
 mod respond;
@@ -317,6 +318,10 @@ pub struct Stats {
     /// in contact in an awake one).
     pub cylinder_updates: u64,
     pub cylinder_updates_asleep: u64,
+    /// Flesh-against-flesh segment tests that used facets kept from an earlier step, and that
+    /// gathered them from the envelope's BVH.
+    pub facets_kept: u64,
+    pub facets_gathered: u64,
     /// Automatic resolution: switches to the fine flesh and back.
     pub refinements: u64,
     pub coarsenings: u64,
@@ -410,7 +415,10 @@ pub struct World {
     /// Flesh against flesh: the element pairs to test, both ways, and the two parts' scratch
     /// (reserved likewise).
     narrow_jobs: Vec<(usize, usize, usize, usize)>,
-    narrow: [flesh_flesh::NarrowScratch; 2],
+    narrow: [narrow::NarrowScratch; 2],
+    /// Per body, per element: the narrow-phase part that tests its springs, and where their
+    /// kept facets begin in that part's slots (set with the leaves).
+    narrow_home: Vec<Vec<(u8, u32)>>,
     /// The onset impulses of this detection, before the bodies' budgets (grows once, keeps
     /// its capacity).
     onsets: Vec<onset::Onset>,
