@@ -41,6 +41,9 @@ pub struct RobotsArgs {
     /// Only the robots named in `--drop`.
     #[arg(long)]
     pub only_drop: bool,
+    /// The drops' `energy_band` (the scene key; default 0, as a scene's).
+    #[arg(long, default_value_t = 0.0, value_name = "X")]
+    pub energy_band: f64,
 }
 
 /// A drop onto the ground: how it ended.
@@ -121,8 +124,9 @@ pub struct RowOptions {
     pub duration: f64,
     /// Where to write its skin and report, and the file stem to write them as.
     pub mesh_dir: Option<(PathBuf, String)>,
-    /// Drop it for this long (s).
+    /// Drop it for this long (s), with this `energy_band`.
     pub drop: Option<f64>,
+    pub energy_band: f64,
 }
 
 /// One robot through load, coat and a run of `duration` s.
@@ -173,7 +177,7 @@ pub fn robot_row(urdf: &Path, o: &RowOptions) -> RobotRow {
         Err(e) => row.coat_error = Some(e.to_string()),
     }
     if let (Some(t), None) = (o.drop, &row.coat_error) {
-        row.drop = Some(drop_onto_ground(urdf, package_path, t));
+        row.drop = Some(drop_onto_ground(urdf, package_path, t, o.energy_band));
     }
     let mut state = State::new(&model);
     let inputs = Inputs::new(&model);
@@ -200,7 +204,7 @@ pub fn robot_row(urdf: &Path, o: &RowOptions) -> RobotRow {
 }
 
 /// The robot, floating, its lowest skin point 5 cm above a ground plane, let fall for `t` s.
-fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
+fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64, band: f64) -> DropRow {
     use crate::sim::scene::{BodySpec, ObstacleKind, ObstacleSpec, SceneFile};
     use crate::sim::world::World;
     let mut row = DropRow::default();
@@ -218,6 +222,7 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64) -> DropRow {
         } else {
             Vec::new()
         },
+        energy_band: band,
         ..SceneFile::default()
     };
     // The lowest of the points at `share` × each rest length (1: the skin at rest; the kernel's
@@ -361,6 +366,7 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
                 (d, stem)
             }),
             drop: a.drop.contains(&name).then_some(a.drop_duration),
+            energy_band: a.energy_band,
         };
         let r = robot_row(f, &o);
         n += 1;
