@@ -653,14 +653,15 @@ mod tests {
     proptest::proptest! {
         /// The facets near a segment, gathered with a margin, stand for the BVH walk of any
         /// segment whose ends have moved less than half the margin: the overlap is the same to
-        /// the bit (the narrow phase keeps them across steps on that ground).
+        /// the bit (the narrow phase keeps them across steps on that ground). Margins of
+        /// millimetres, as kept between steps, and of 1e-8 m, as for a segment moving fast.
         #[test]
         fn facets_gathered_with_a_margin_give_the_same_overlap_as_the_walk(
             a in proptest::array::uniform3(-1.5f64..1.5),
             p in proptest::array::uniform3(-1.2f64..1.2),
             da in proptest::array::uniform3(-1.0f64..1.0),
             dp in proptest::array::uniform3(-1.0f64..1.0),
-            margin in 1e-4f64..0.1,
+            margin in proptest::prop_oneof![1e-4f64..0.1, 1e-8f64..1e-7],
         ) {
             let (v, t) = sphere(12, 24);
             let env = Envelope::new(&v, &t).unwrap();

@@ -20,6 +20,12 @@ pub(super) const PARALLEL_JOBS: usize = 8;
 /// they were gathered: at rest for many steps, a limb at 1 m/s against its body for one.
 const NEAR_MARGIN: f64 = 2e-3;
 
+/// The margin for a segment that moved farther than `NEAR_MARGIN` since its facets were last
+/// gathered: no margin would keep them for the next test, so only the facets it can cross now
+/// are gathered (this margin covers `segment_inside`'s 1 nm slant and rounding, and a move of
+/// half of it).
+const TIGHT_MARGIN: f64 = 1e-8;
+
 /// The most facets kept for one segment (more than these are gathered again at each test).
 const SLOT_FACETS: usize = 14;
 
@@ -48,9 +54,11 @@ pub(super) struct SpringHit {
 pub(super) struct FacetSlot {
     /// The other element `(body, element)`; `u32::MAX` when the slot is empty.
     other: (u32, u32),
-    /// The segment's ends when the facets were gathered (the other element's frame).
+    /// The segment's ends when the facets were gathered (the other element's frame), and the
+    /// margin they were gathered with.
     a: Vec3,
     p: Vec3,
+    margin: f64,
     /// The part's test count when last used: of two slots, the older gives way.
     used: u64,
     /// How many facets are kept; `None` when more were near than fit.
@@ -63,6 +71,7 @@ impl FacetSlot {
         other: (u32::MAX, u32::MAX),
         a: Vec3::new(0.0, 0.0, 0.0),
         p: Vec3::new(0.0, 0.0, 0.0),
+        margin: 0.0,
         used: 0,
         n: None,
         facets: [0; SLOT_FACETS],
@@ -155,15 +164,23 @@ pub(super) fn narrow_job(
         let slot = &mut spring[k];
         slot.used = *tests;
         let moved = (a_2 - slot.a).amax().max((p_2 - slot.p).amax());
-        let kept = slot.other == other && slot.n.is_some() && moved <= 0.5 * NEAR_MARGIN;
+        let same = slot.other == other;
+        let kept = same && slot.n.is_some() && moved <= 0.5 * slot.margin;
         if kept {
             *kept_used += 1;
         } else {
             *gathered += 1;
-            env.facets_near(&a_2, &p_2, NEAR_MARGIN, near);
+            // A segment moving faster than the margin a step would miss again next time.
+            let margin = if same && moved > NEAR_MARGIN {
+                TIGHT_MARGIN
+            } else {
+                NEAR_MARGIN
+            };
+            env.facets_near(&a_2, &p_2, margin, near);
             slot.other = other;
             slot.a = a_2;
             slot.p = p_2;
+            slot.margin = margin;
             slot.n = (near.len() <= SLOT_FACETS).then_some(near.len() as u8);
             if slot.n.is_some() {
                 slot.facets[..near.len()].copy_from_slice(near);
