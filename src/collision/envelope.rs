@@ -9,6 +9,10 @@ use parry3d_f64::partitioning::TraversalAction;
 use parry3d_f64::query::RayCast;
 use parry3d_f64::shape::TriMesh;
 
+/// The margin of [`Envelope::facets_near`] that gathers only what a segment can cross: it
+/// covers [`segment_inside`]'s 1 nm slant and rounding, and a move of half of it.
+pub const TIGHT_MARGIN: f64 = 1e-8;
+
 /// A closed triangle mesh (an element's envelope, placed in the world) for segment tests.
 pub struct Envelope {
     mesh: TriMesh,
@@ -31,28 +35,11 @@ impl Envelope {
             .map(|hit| hit.subshape)
     }
 
-    /// Every facet whose box the segment `a → b` passes through (one depth-first walk of the
-    /// BVH), into `out`; the facets themselves are for the caller to test.
-    pub fn facets_along(&self, a: &Vec3, b: &Vec3, out: &mut Vec<u32>) {
-        out.clear();
-        let Some((ray, len)) = segment_ray(a, b) else {
-            return;
-        };
-        self.mesh.bvh().traverse(|node| {
-            if node.cast_ray(&ray, len) == f64::MAX {
-                return TraversalAction::Prune;
-            }
-            if let Some(leaf) = node.leaf_data() {
-                out.push(leaf);
-            }
-            TraversalAction::Continue
-        });
-    }
-
     /// Every facet whose box, grown by `margin` on each side, the segment `a → b` passes
     /// through, into `out` (one depth-first walk of the BVH; a slab test per node). With a
     /// margin, the facets any segment within `margin` of this one (in each coordinate, at
-    /// both ends) can cross: the narrow phase keeps them across steps.
+    /// both ends) can cross: the narrow phase keeps them across steps; with [`TIGHT_MARGIN`],
+    /// the facets this segment can cross.
     pub fn facets_near(&self, a: &Vec3, b: &Vec3, margin: f64, out: &mut Vec<u32>) {
         out.clear();
         let d = b - a;
@@ -173,7 +160,7 @@ fn crossings(
     let facets: &[u32] = match given {
         Some(f) => f,
         None => {
-            env.facets_along(a, p, facets);
+            env.facets_near(a, p, TIGHT_MARGIN, facets);
             facets
         }
     };
@@ -422,6 +409,14 @@ mod tests {
         walked(&Envelope::new(&v, &t).unwrap(), &v, &t, a, p)
     }
 
+    /// The segment (0.1 → 0.3, 0.5, 0.5) inside the unit cube with `shells` (outward) ahead of
+    /// it, crossing none of their facets: wholly inside, all of it overlapping.
+    fn assert_wholly_inside(shells: &[(f64, Vec3)]) {
+        let (a, p) = (Vec3::new(0.1, 0.5, 0.5), Vec3::new(0.3, 0.5, 0.5));
+        let o = with_shells(shells, false, a, p).expect("inside by its winding number");
+        assert!(o.wholly && o.outside == 0.0, "{o:?}");
+    }
+
     /// A segment from outside through a pocket whose facets are wound inward (an envelope
     /// folded through itself, as a coated torso's is where its mesh folds: iCub's) reads
     /// leave-then-enter; the anchor is outside by its winding number, so nothing overlaps.
@@ -456,14 +451,7 @@ mod tests {
     #[test]
     fn a_segment_wholly_inside_beside_a_fold_overlaps_by_all_of_it() {
         let fold = [(0.2, Vec3::new(0.6, 0.4, 0.4))];
-        let o = with_shells(
-            &fold,
-            false,
-            Vec3::new(0.1, 0.5, 0.5),
-            Vec3::new(0.3, 0.5, 0.5),
-        );
-        let o = o.expect("inside by its winding number");
-        assert!(o.wholly && o.outside == 0.0, "{o:?}");
+        assert_wholly_inside(&fold);
     }
 
     /// A segment wholly inside the unit cube with six small shells ahead of it: the ray
@@ -475,14 +463,7 @@ mod tests {
         let shells: Vec<(f64, Vec3)> = (0..6)
             .map(|k| (0.05, Vec3::new(0.35 + 0.1 * k as f64, 0.475, 0.475)))
             .collect();
-        let o = with_shells(
-            &shells,
-            false,
-            Vec3::new(0.1, 0.5, 0.5),
-            Vec3::new(0.3, 0.5, 0.5),
-        );
-        let o = o.expect("inside by its winding number");
-        assert!(o.wholly && o.outside == 0.0, "{o:?}");
+        assert_wholly_inside(&shells);
     }
 
     #[test]

@@ -11,7 +11,9 @@ use parry3d_f64::shape::{SharedShape, TriMesh};
 mod envelope;
 mod groups;
 mod surface;
-pub use envelope::{segment_inside, segment_triangle, Envelope, Overlap, SegmentScratch};
+pub use envelope::{
+    segment_inside, segment_triangle, Envelope, Overlap, SegmentScratch, TIGHT_MARGIN,
+};
 pub use surface::{closed_pieces, sample_triangles, triangles_area, MeshSurface};
 
 #[inline]

@@ -20,12 +20,6 @@ pub(super) const PARALLEL_JOBS: usize = 8;
 /// they were gathered: at rest for many steps, a limb at 1 m/s against its body for one.
 const NEAR_MARGIN: f64 = 2e-3;
 
-/// The margin for a segment that moved farther than `NEAR_MARGIN` since its facets were last
-/// gathered: no margin would keep them for the next test, so only the facets it can cross now
-/// are gathered (this margin covers `segment_inside`'s 1 nm slant and rounding, and a move of
-/// half of it).
-const TIGHT_MARGIN: f64 = 1e-8;
-
 /// The most facets kept for one segment (more than these are gathered again at each test).
 const SLOT_FACETS: usize = 14;
 
@@ -172,7 +166,8 @@ pub(super) fn narrow_job(
             *gathered += 1;
             // A segment moving faster than the margin a step would miss again next time.
             let margin = if same && moved > NEAR_MARGIN {
-                TIGHT_MARGIN
+                // Only what it crosses now.
+                crate::collision::TIGHT_MARGIN
             } else {
                 NEAR_MARGIN
             };
