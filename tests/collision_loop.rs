@@ -58,8 +58,23 @@ type = "plane"
 fn energy_never_increases_in_a_damped_collision_rich_run() {
     // Three damped coated blocks dropped onto the ground and onto each other, no torques: the
     // total energy (skeleton + the springs in contact) may only fall, step after step.
+    passive_pile(PILE, "pile");
+}
+
+#[test]
+fn energy_never_increases_with_sticking_friction() {
+    // The same pile with friction 0.5 on every block and the ground: the tangential springs'
+    // energy is counted, and a slip only lowers it.
+    let text = PILE
+        .replace("floating = true", "floating = true\nfriction = 0.5")
+        .replace("type = \"plane\"", "type = \"plane\"\nfriction = 0.5");
+    assert_eq!(text.matches("friction = 0.5").count(), 4);
+    passive_pile(&text, "pile with friction 0.5");
+}
+
+fn passive_pile(text: &str, what: &str) {
     let dir = tempfile::tempdir().unwrap();
-    let scene = write_scene(dir.path(), "pile.scene.toml", PILE);
+    let scene = write_scene(dir.path(), "pile.scene.toml", text);
     let mut w = World::from_scene(&scene).unwrap();
     let mut e = w.totals().energy;
     let (mut worst, mut steps, mut flesh) = (f64::NEG_INFINITY, 0, 0usize);
@@ -72,7 +87,7 @@ fn energy_never_increases_in_a_damped_collision_rich_run() {
         flesh = flesh.max(w.flesh_contacts.len());
     }
     println!(
-        "pile: {steps} steps, {} rollbacks, {} forced, largest relative energy rise per step {worst:.2e}, \
+        "{what}: {steps} steps, {} rollbacks, {} forced, largest relative energy rise per step {worst:.2e}, \
          up to {flesh} flesh contacts",
         w.stats.rollbacks, w.stats.forced
     );

@@ -295,6 +295,7 @@ impl CollisionObjects {
                     velocity,
                     t0: t,
                     until,
+                    static_friction: p.static_friction,
                     ..ObstaclePath::fixed(object_pose.compose(&rel), p.friction)
                 };
             }

@@ -184,9 +184,14 @@ pub struct BodySpec {
     #[serde(default)]
     pub strict: bool,
     /// Coulomb friction coefficient of this body's flesh (a contact uses the larger of its two
-    /// sides'; 0, the default, is the paper's frictionless model).
+    /// sides'; 0, the default, is the paper's frictionless model): the kinetic one, what a
+    /// sliding contact carries.
     #[serde(default)]
     pub friction: f64,
+    /// The static one: a contact sticks (an anchored tangential spring, docs/scenes.md) until
+    /// its tangential force would exceed this times its push. Absent: `friction`.
+    #[serde(default)]
+    pub static_friction: Option<f64>,
     /// Stop joints at their URDF limits (an inelastic impulse through the articulated body).
     #[serde(default = "default_true")]
     pub joint_limits: bool,
@@ -230,6 +235,7 @@ impl BodySpec {
             package_path: Vec::new(),
             strict: false,
             friction: 0.0,
+            static_friction: None,
             joint_limits: true,
             forces: Vec::new(),
             hold_stiffness: BTreeMap::new(),
@@ -273,6 +279,8 @@ impl BodySpec {
                 format!("must be ≥ 0, got {}", b.friction),
             ));
         }
+        check_static_friction(b.friction, b.static_friction)
+            .map_err(|m| err(&key("static_friction"), m))?;
         for (name, map) in [
             ("hold_stiffness", &b.hold_stiffness),
             ("hold_damping", &b.hold_damping),
@@ -357,9 +365,11 @@ pub struct ObstacleSpec {
     pub amplitude: [f64; 3],
     #[serde(default)]
     pub frequency: f64,
-    /// Coulomb friction coefficient (see the body's).
+    /// Coulomb friction coefficients, kinetic and static (see the body's).
     #[serde(default)]
     pub friction: f64,
+    #[serde(default)]
+    pub static_friction: Option<f64>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -410,6 +420,7 @@ impl ObstacleSpec {
             amplitude: [0.0; 3],
             frequency: 0.0,
             friction: 0.0,
+            static_friction: None,
         }
     }
 }
@@ -562,6 +573,8 @@ impl SceneFile {
                     format!("must be ≥ 0, got {}", o.friction),
                 ));
             }
+            check_static_friction(o.friction, o.static_friction)
+                .map_err(|m| err(&key("static_friction"), m))?;
             if o.frequency < 0.0 {
                 return Err(err(
                     &key("frequency"),
@@ -643,5 +656,16 @@ impl SceneFile {
                 }
             }
         })
+    }
+}
+
+/// A static friction coefficient, where given, is finite and at least the kinetic one (a
+/// contact that slid at μ could not have held below it).
+fn check_static_friction(kinetic: f64, stat: Option<f64>) -> Result<(), String> {
+    match stat {
+        Some(s) if !(s.is_finite() && s >= kinetic) => Err(format!(
+            "must be finite and ≥ friction ({kinetic}), got {s}"
+        )),
+        _ => Ok(()),
     }
 }

@@ -23,6 +23,7 @@ mod lod;
 mod outputs;
 mod robots;
 mod scaling;
+mod slope;
 mod step;
 
 pub use dynamics::{random_state, read_pin_state, DynamicsArgs, FleshArgs};
@@ -30,6 +31,7 @@ pub use lod::LodArgs;
 pub use outputs::OutputsArgs;
 pub use robots::{robot_row, RobotRow, RobotsArgs};
 pub use scaling::{loglog_slope, ScalingArgs};
+pub use slope::SlopeArgs;
 pub use step::StepArgs;
 
 #[derive(Subcommand, Debug)]
@@ -57,6 +59,9 @@ pub enum BenchCommand {
     /// Every URDF under a directory loaded, coated and simulated at the defaults: per robot
     /// its warnings, DOF, samples, rest intersections, coating ms and skeleton step µs.
     Robots(RobotsArgs),
+    /// Sticking friction: coated boxes on planes tilted below their friction angle (how far
+    /// each moves over 2 s) and above it (its acceleration against g (sin θ − μ cos θ)).
+    Slope(SlopeArgs),
 }
 
 pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
@@ -70,6 +75,7 @@ pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
         BenchCommand::Outputs(a) => outputs::outputs(a),
         BenchCommand::Lod(a) => lod::lod(a),
         BenchCommand::Robots(a) => robots::robots(a),
+        BenchCommand::Slope(a) => slope::slope(a),
     }
 }
 

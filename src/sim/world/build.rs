@@ -61,6 +61,7 @@ impl World {
                     velocity: Vec3::from(o.velocity),
                     amplitude: Vec3::from(o.amplitude),
                     frequency: o.frequency,
+                    static_friction: o.static_friction.unwrap_or(o.friction),
                     ..ObstaclePath::fixed(pose, o.friction)
                 },
             });
@@ -105,6 +106,7 @@ impl World {
             drift: 0.0,
             drift_min: 0.0,
         };
+        world.size_sticks();
         world.index_leaves();
         if !world.options.lod {
             world.set_level_of_detail(false);
@@ -208,6 +210,7 @@ impl World {
         let mut body = Robot::build(spec, i, &origin, &self.shared, &mut warnings)?;
         body.now.state.t = self.t;
         self.bodies.push(body);
+        self.size_sticks();
         self.index_leaves();
         if !self.options.lod {
             self.set_level_of_detail(false);
@@ -224,9 +227,32 @@ impl World {
             return false;
         };
         self.bodies.remove(i);
+        // The stick points name bodies by index.
+        for b in &mut self.bodies {
+            b.now.stick_flesh.fill(Default::default());
+        }
         self.index_leaves();
         self.detect(0.0);
         true
+    }
+}
+
+impl World {
+    /// Where any body or obstacle has friction, every body's cylinders get room for their
+    /// stick points (see `sticking`); else none, and a step copies nothing for them.
+    fn size_sticks(&mut self) {
+        let frictional = self.bodies.iter().any(|b| b.static_friction > 0.0)
+            || self.obstacles.iter().any(|o| o.path.static_friction > 0.0);
+        if !frictional {
+            return;
+        }
+        for b in &mut self.bodies {
+            let n = b.model.flesh.cylinders;
+            for s in [&mut b.now, &mut b.saved] {
+                s.stick_obstacle.resize(n, Default::default());
+                s.stick_flesh.resize(n, Default::default());
+            }
+        }
     }
 }
 
@@ -302,6 +328,9 @@ impl Robot {
             awake: in_use.clone(),
             touched: vec![false; n_el],
             locked: vec![false; n],
+            stick_obstacle: Vec::new(),
+            stick_flesh: Vec::new(),
+            stick_epoch: 0,
         };
         Ok(Robot {
             name: b.name.clone(),
@@ -309,6 +338,7 @@ impl Robot {
             applied: inputs.tau.clone(),
             self_collision: b.self_collision,
             friction: b.friction,
+            static_friction: b.static_friction.unwrap_or(b.friction),
             joint_limits: b.joint_limits,
             forces,
             stepper: Stepper::with_control(&model, shared.integrator, control),

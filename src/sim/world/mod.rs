@@ -23,6 +23,7 @@ mod obstacles;
 mod onset;
 mod respond;
 mod rollback;
+mod sticking;
 mod timers;
 
 pub use obstacles::{ObstacleEntry, ObstaclePath};
@@ -110,7 +111,9 @@ pub struct Robot {
     /// `/joint_states` reports as effort).
     pub applied: nalgebra::DVector<f64>,
     pub self_collision: SelfCollision,
+    /// Coulomb friction of its flesh, kinetic and static (≥ kinetic).
     pub friction: f64,
+    pub static_friction: f64,
     pub joint_limits: bool,
     pub forces: Vec<TimedForce>,
     stepper: Stepper,
@@ -177,6 +180,11 @@ pub struct BodyState {
     /// Cylinders already deformed this step (by a contact or its propagation); between
     /// detections, those the last detection deformed (in contact: they do not sleep).
     pub(super) locked: Vec<bool>,
+    /// Per cylinder, its stick points on an obstacle and on another link's flesh (empty in a
+    /// world without friction), and the detection they were set at.
+    pub(super) stick_obstacle: Vec<sticking::Stick>,
+    pub(super) stick_flesh: Vec<sticking::Stick>,
+    pub(super) stick_epoch: u32,
 }
 
 impl Clone for BodyState {
@@ -190,6 +198,9 @@ impl Clone for BodyState {
             awake: self.awake.clone(),
             touched: self.touched.clone(),
             locked: self.locked.clone(),
+            stick_obstacle: self.stick_obstacle.clone(),
+            stick_flesh: self.stick_flesh.clone(),
+            stick_epoch: self.stick_epoch,
         }
     }
 
@@ -203,6 +214,9 @@ impl Clone for BodyState {
         self.awake.copy_from_slice(&src.awake);
         self.touched.copy_from_slice(&src.touched);
         self.locked.copy_from_slice(&src.locked);
+        self.stick_obstacle.copy_from_slice(&src.stick_obstacle);
+        self.stick_flesh.copy_from_slice(&src.stick_flesh);
+        self.stick_epoch = src.stick_epoch;
     }
 }
 

@@ -13,7 +13,9 @@ pub struct ObstaclePath {
     pub velocity: Vec3,
     pub amplitude: Vec3,
     pub frequency: f64,
+    /// Coulomb friction, kinetic and static (≥ kinetic).
     pub friction: f64,
+    pub static_friction: f64,
     pub t0: f64,
     pub until: f64,
 }
@@ -27,6 +29,7 @@ impl ObstaclePath {
             amplitude: Vec3::zeros(),
             frequency: 0.0,
             friction,
+            static_friction: friction,
             t0: 0.0,
             until: f64::INFINITY,
         }
@@ -78,6 +81,10 @@ impl World {
             k += 1;
             !remove[k - 1]
         });
+        // The stick points name obstacles by index.
+        for b in &mut self.bodies {
+            b.now.stick_obstacle.fill(Default::default());
+        }
     }
 
     /// After obstacles were added, removed or moved between steps: the broad phase's leaves

@@ -1,22 +1,8 @@
 //! Stage 5: contact wrenches, joint torques and energies (the response), then ABA and the
 //! integrator with joint-limit stops.
 
+use super::sticking::{friction_at, ContactFrame, FrictionForce, Partner, Tangential};
 use super::*;
-
-/// Below this tangential speed Coulomb friction is scaled down smoothly (m/s), so that a
-/// sticking contact does not chatter.
-pub(super) const FRICTION_SPEED: f64 = 0.01;
-
-/// Coulomb friction opposing the tangential part (to `n`) of the sliding velocity `v_rel`,
-/// for a normal push `push`.
-pub(super) fn friction_force(mu: f64, push: f64, n: &Vec3, v_rel: &Vec3) -> Vec3 {
-    if mu == 0.0 || push == 0.0 {
-        return Vec3::zeros();
-    }
-    let vt = v_rel - n * n.dot(v_rel);
-    let s = vt.norm();
-    -vt * (mu * push / (s * s + FRICTION_SPEED * FRICTION_SPEED).sqrt())
-}
 
 /// A link taken as a free rigid body, at the current state: what `Gᵀ M⁻¹ G` needs.
 #[derive(Clone, Copy, Debug, Default)]
@@ -148,6 +134,7 @@ impl World {
             b.now.inputs.f_ext_world.fill(Force::ZERO);
             b.now.inputs.f_ext_world_rate.fill(Force::ZERO);
             b.now.energy.contact = 0.0;
+            b.now.stick_epoch = b.now.stick_epoch.wrapping_add(1);
         }
         // The longest the next step can be: the rule at most doubles the one it is at.
         let h = (2.0 * self.dt_now).min(self.options.dt);
@@ -169,16 +156,49 @@ impl World {
                 cos,
                 -v_rel.dot(&c.normal),
             );
-            let mu = b.friction.max(path.friction);
-            let friction = friction_force(mu, push, &c.normal, &v_rel);
+            let tangential = Tangential {
+                k: e.spring.stiffness,
+                c: e.spring.damping,
+                kinetic: b.friction.max(path.friction),
+                stat: b.static_friction.max(path.static_friction),
+            };
+            let g = e.offset + c.cylinder;
+            let fr = match b.now.stick_obstacle.get(g) {
+                Some(&stick) => {
+                    let mut stick = stick;
+                    let frame = ContactFrame {
+                        point: &c.point,
+                        normal: &c.normal,
+                        body: &link_pose(b, c.element),
+                        partner: &path.pose(self.t),
+                    };
+                    let element = c.element;
+                    let b_ref = &*b;
+                    let fr = friction_at(
+                        &mut stick,
+                        b.now.stick_epoch,
+                        Partner::Obstacle(c.obstacle as u32),
+                        &frame,
+                        |p| point_velocity(b_ref, element, p) - v_obs,
+                        push,
+                        &tangential,
+                    );
+                    b.now.stick_obstacle[g] = stick;
+                    fr
+                }
+                None => FrictionForce::none(c.point),
+            };
+            b.now.energy.contact += fr.energy;
+            let friction = fr.force;
             let f = c.normal * push + friction;
             b.now.inputs.f_ext_world[bi] +=
-                Force::new(at.cross(&(c.normal * push)) + c.point.cross(&friction), f);
+                Force::new(at.cross(&(c.normal * push)) + fr.at.cross(&friction), f);
             // The elastic push k x / cos, x = depth / cos: k / cos² along the normal.
             let cos_c = cos.max(COS_MIN);
             let k_normal = e.spring.stiffness / (cos_c * cos_c);
             let ramp = c.normal * push_rate(k_normal, -v_rel.dot(&c.normal), push, h);
-            b.now.inputs.f_ext_world_rate[bi] += Force::new(at.cross(&ramp), ramp);
+            b.now.inputs.f_ext_world_rate[bi] +=
+                Force::new(at.cross(&ramp) + fr.at.cross(&fr.rate), ramp + fr.rate);
             c.force = f;
             self.obstacle_power += f.dot(&v_obs);
         }
@@ -215,19 +235,53 @@ impl World {
                 Some(n) => (s * g.norm(), n),
                 None => (0.0, fc.normal),
             };
-            let mu = self.bodies[b1].friction.max(self.bodies[b2].friction);
-            let friction = friction_force(mu, push, &n, &v_rel);
+            let tangential = Tangential {
+                k: kp * share,
+                c: cp * share * bound,
+                kinetic: self.bodies[b1].friction.max(self.bodies[b2].friction),
+                stat: self.bodies[b1]
+                    .static_friction
+                    .max(self.bodies[b2].static_friction),
+            };
+            let g1 = self.bodies[b1].model.flesh.elements[e1].offset + fc.p.2;
+            let fr = match self.bodies[b1].now.stick_flesh.get(g1) {
+                Some(&stick) => {
+                    let mut stick = stick;
+                    let (p, q) = (&self.bodies[b1], &self.bodies[b2]);
+                    let frame = ContactFrame {
+                        point: &fc.point,
+                        normal: &n,
+                        body: &link_pose(p, e1),
+                        partner: &link_pose(q, e2),
+                    };
+                    let fr = friction_at(
+                        &mut stick,
+                        p.now.stick_epoch,
+                        Partner::Flesh(b2 as u32, e2 as u32),
+                        &frame,
+                        |x| point_velocity(p, e1, x) - point_velocity(q, e2, x),
+                        push,
+                        &tangential,
+                    );
+                    self.bodies[b1].now.stick_flesh[g1] = stick;
+                    fr
+                }
+                None => FrictionForce::none(fc.point),
+            };
+            let friction = fr.force;
             // The push with the overlap's own moment (exactly the gradient of ½ k d² as the
             // links move and turn); friction at Mc.
-            let wrench = Force::new(fc.moment * s + fc.point.cross(&friction), g * s + friction);
-            // The elastic part k_s d ramps with d's rate (see `push_rate`).
-            let ramp = Force::new(fc.moment, g).scale(push_rate(kp * share, rate, s, h));
+            let wrench = Force::new(fc.moment * s + fr.at.cross(&friction), g * s + friction);
+            // The elastic part k_s d ramps with d's rate (see `push_rate`), and so does a
+            // sticking tangential spring.
+            let ramp = Force::new(fc.moment, g).scale(push_rate(kp * share, rate, s, h))
+                + Force::new(fr.at.cross(&fr.rate), fr.rate);
             apply_wrench(&mut self.bodies[b1], e1, &wrench, &ramp);
             apply_wrench(&mut self.bodies[b2], e2, &(-wrench), &(-ramp));
             self.flesh_contacts[k].force = g * s + friction;
             // ½ k_s d², split between the two bodies as the overlap is.
             let u = 0.5 * kp * fc.x_p * fc.depth;
-            self.bodies[b1].now.energy.contact += u * share;
+            self.bodies[b1].now.energy.contact += u * share + fr.energy;
             self.bodies[b2].now.energy.contact += u * (1.0 - share);
         }
         let t = self.t;

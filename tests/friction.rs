@@ -1,0 +1,210 @@
+//! Dry friction with sticking (issue 16): bodies resting on planes tilted below their friction
+//! angle stay put, above it they slide with Coulomb's closed form, static above kinetic holds
+//! what kinetic alone lets go, and the scene file refuses a static coefficient below the
+//! kinetic one.
+
+mod common;
+use common::*;
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+/// A box of `size` (m) and `mass` (kg) as a one-link URDF in `dir`.
+fn box_urdf(dir: &Path, name: &str, size: [f64; 3], mass: f64) -> PathBuf {
+    let [x, y, z] = size;
+    let i = |a: f64, b: f64| mass * (a * a + b * b) / 12.0;
+    let text = format!(
+        r#"<?xml version="1.0"?>
+<robot name="{name}">
+  <link name="{name}">
+    <inertial>
+      <mass value="{mass}"/>
+      <inertia ixx="{}" ixy="0" ixz="0" iyy="{}" iyz="0" izz="{}"/>
+    </inertial>
+    <collision><geometry><box size="{x} {y} {z}"/></geometry></collision>
+  </link>
+</robot>
+"#,
+        i(y, z),
+        i(x, z),
+        i(x, y)
+    );
+    let p = dir.join(format!("{name}.urdf"));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// A plane through the origin tilted by `tilt` (rad) about y, so that it falls towards +x,
+/// with the box lying flat on it, 4 mm above its rest: the scene's text.
+fn on_slope(urdf: &Path, height: f64, tilt: f64, body: &str, plane_friction: f64) -> String {
+    let n = [tilt.sin(), 0.0, tilt.cos()];
+    let up = height / 2.0 + 0.004;
+    format!(
+        r#"dt = 0.001
+duration = 3.0
+[[body]]
+name = "box"
+urdf = "{}"
+floating = true
+position = [{}, 0, {}]
+rpy = [0, {tilt}, 0]
+{body}
+[[obstacle]]
+name = "slope"
+type = "plane"
+normal = [{}, 0, {}]
+friction = {plane_friction}
+"#,
+        urdf.display(),
+        n[0] * up,
+        n[2] * up,
+        n[0],
+        n[2]
+    )
+}
+
+/// The box's distance downhill (m) at each CSV row, and the rows' times.
+fn downhill(table: &soft_skin::cli::csv::Table, tilt: f64) -> Vec<(f64, f64)> {
+    let (t, x, z) = (
+        table.column("t").unwrap(),
+        table.column("q_base_x").unwrap(),
+        table.column("q_base_z").unwrap(),
+    );
+    table
+        .rows
+        .iter()
+        .map(|r| (r[t], r[x] * tilt.cos() - r[z] * tilt.sin()))
+        .collect()
+}
+
+fn at(path: &[(f64, f64)], t: f64) -> f64 {
+    path.iter()
+        .find(|(ti, _)| (ti - t).abs() < 1e-9)
+        .unwrap_or_else(|| panic!("no row at t = {t}"))
+        .1
+}
+
+/// (name, size, mass): a brick, the bundled block's proportions at 2 kg, a wide heavy box.
+const BOXES: [(&str, [f64; 3], f64); 3] = [
+    ("brick", [0.1, 0.06, 0.04], 0.5),
+    ("block", [0.2, 0.2, 0.1], 2.0),
+    ("crate", [0.4, 0.3, 0.15], 8.0),
+];
+
+#[test]
+fn a_box_below_its_friction_angle_stays_put() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut worst: f64 = 0.0;
+    for (name, size, mass) in BOXES {
+        let urdf = box_urdf(dir.path(), name, size, mass);
+        for mu in [0.8, 0.3] {
+            for share in [0.3, 0.6, 0.9] {
+                let tilt = share * f64::atan(mu);
+                let text = on_slope(&urdf, size[2], tilt, &format!("friction = {mu}"), mu);
+                let scene = write_scene(dir.path(), "slope.scene.toml", &text);
+                let (s, table) = run_scene(&scene, &["--output-every", "0.01"]);
+                let path = downhill(&table, tilt);
+                // Landed from 4 mm, hopped on its flesh (an 8 kg crate at 0.9 × slides
+                // 56 mm so) and settled by 1 s; then 2 s on the slope.
+                let creep = (at(&path, 3.0) - at(&path, 1.0)).abs();
+                let steps = s["steps"].as_u64().unwrap();
+                let forced = s["forced_steps"].as_u64().unwrap();
+                println!(
+                    "{name} μ {mu} tilt {:.1}° ({share} × the friction angle): moved {:.4} mm \
+                     over 2 s, {steps} steps, {forced} forced",
+                    tilt * 180.0 / PI,
+                    creep * 1e3
+                );
+                assert!(creep < 0.05e-3, "{name} μ {mu} tilt {tilt}: {creep} m");
+                assert!(forced * 100 <= steps, "{forced} forced of {steps}");
+                worst = worst.max(creep);
+            }
+        }
+    }
+    println!("the most any moved: {:.4} mm", worst * 1e3);
+}
+
+#[test]
+fn a_box_above_its_friction_angle_slides_at_coulombs_acceleration() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, size, mass) in BOXES {
+        let urdf = box_urdf(dir.path(), name, size, mass);
+        for (mu, deg) in [(0.3, 30.0), (0.5, 40.0), (0.2, 15.0)] {
+            let tilt = f64::to_radians(deg);
+            let text = on_slope(&urdf, size[2], tilt, &format!("friction = {mu}"), mu);
+            let scene = write_scene(dir.path(), "slide.scene.toml", &text);
+            let (_, table) = run_scene(&scene, &["--output-every", "0.01"]);
+            let path = downhill(&table, tilt);
+            // From three positions half a second apart, well after the landing.
+            let a = (at(&path, 2.5) - 2.0 * at(&path, 2.0) + at(&path, 1.5)) / 0.25;
+            let expected = 9.81 * (tilt.sin() - mu * tilt.cos());
+            let err = (a - expected).abs() / expected;
+            println!(
+                "{name} μ {mu} tilt {deg}°: {a:.5} m/s² against g (sin θ − μ cos θ) = \
+                 {expected:.5} ({:.3} %)",
+                err * 100.0
+            );
+            assert!(err < 0.01, "{name} μ {mu} {deg}°: {a} against {expected}");
+        }
+    }
+}
+
+#[test]
+fn a_push_inside_the_cone_is_held_and_one_beyond_it_slides_at_coulombs_rate() {
+    // A 2 kg block settled on flat ground, pushed sideways at its centre by a force ramped
+    // over 1 s (40 steps of 1/40) to half its weight: held at μ 0.6, sliding at μ 0.4 with
+    // (0.5 − 0.4) g once the ramp is done.
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = box_urdf(dir.path(), "block", [0.2, 0.2, 0.1], 2.0);
+    let n = 40;
+    let push: String = (0..n)
+        .map(|k| {
+            format!(
+                "[[body.force]]\nlink = \"block\"\nforce = [{}, 0, 0]\nstart = {}\nend = 5.0\n",
+                0.5 * 2.0 * 9.81 / n as f64,
+                0.5 + 0.025 * k as f64
+            )
+        })
+        .collect();
+    let run = |friction: &str| {
+        let text = on_slope(&urdf, 0.1, 0.0, friction, 0.0)
+            .replace("duration = 3.0", "duration = 3.5")
+            .replace("[[obstacle]]", &format!("{push}[[obstacle]]"));
+        let scene = write_scene(dir.path(), "s.scene.toml", &text);
+        let (_, table) = run_scene(&scene, &["--output-every", "0.01"]);
+        downhill(&table, 0.0)
+    };
+    let held = run("friction = 0.6");
+    let moved = at(&held, 3.5) - at(&held, 1.5);
+    let slid = run("friction = 0.4");
+    let a = (at(&slid, 3.5) - 2.0 * at(&slid, 2.75) + at(&slid, 2.0)) / (0.75 * 0.75);
+    println!(
+        "pushed by 0.5 m g: at μ 0.6 moved {moved:.2e} m from 1.5 s to 3.5 s; at μ 0.4 slid at \
+         {a:.4} m/s² (Coulomb 0.981)"
+    );
+    assert!(moved.abs() < 0.05e-3, "{moved}");
+    assert!((a - 0.1 * 9.81).abs() < 0.01 * 0.981, "{a}");
+}
+
+#[test]
+fn a_static_coefficient_below_the_kinetic_one_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = box_urdf(dir.path(), "block", [0.2, 0.2, 0.1], 2.0);
+    for (body, plane, key) in [
+        (
+            "friction = 0.5\nstatic_friction = 0.4",
+            0.0,
+            "body[0] ('box').static_friction",
+        ),
+        ("", 0.5, "obstacle[0] ('slope').static_friction"),
+    ] {
+        let mut text = on_slope(&urdf, 0.1, 0.2, body, plane);
+        if plane > 0.0 {
+            text.push_str("static_friction = 0.3\n");
+        }
+        let scene = write_scene(dir.path(), "bad.scene.toml", &text);
+        let o = soft_skin(&["simulate", "--scene", scene.to_str().unwrap()]);
+        let err = stderr(&o);
+        assert!(!o.status.success());
+        assert!(err.contains(key) && err.contains("≥ friction"), "{err}");
+    }
+}
