@@ -181,7 +181,8 @@ pub struct BodyState {
     /// detections, those the last detection deformed (in contact: they do not sleep).
     pub(super) locked: Vec<bool>,
     /// Per cylinder, its stick points on an obstacle and on another link's flesh (empty in a
-    /// world without friction), and the detection they were set at.
+    /// world without friction), and the detection they were set at. Only those of the last
+    /// detection's contacts are live, and only they are saved and restored.
     pub(super) stick_obstacle: Vec<sticking::Stick>,
     pub(super) stick_flesh: Vec<sticking::Stick>,
     pub(super) stick_epoch: u32,
@@ -214,8 +215,8 @@ impl Clone for BodyState {
         self.awake.copy_from_slice(&src.awake);
         self.touched.copy_from_slice(&src.touched);
         self.locked.copy_from_slice(&src.locked);
-        self.stick_obstacle.copy_from_slice(&src.stick_obstacle);
-        self.stick_flesh.copy_from_slice(&src.stick_flesh);
+        // Only the stick points of the contacts are copied, by `World::save` and `restore`:
+        // whole, they were an eighth of bowling's CPU (memmove, perf).
         self.stick_epoch = src.stick_epoch;
     }
 }

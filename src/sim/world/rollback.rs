@@ -225,6 +225,22 @@ impl World {
                 b.scratch.start_pose[e] = link_pose(b, e);
             }
         }
+        // The live stick points: those of the contacts.
+        for c in &self.contacts {
+            let b = &mut self.bodies[c.body];
+            let g = b.model.flesh.elements[c.element].offset + c.cylinder;
+            if let Some(&s) = b.now.stick_obstacle.get(g) {
+                b.saved.stick_obstacle[g] = s;
+            }
+        }
+        for fc in &self.flesh_contacts {
+            let (bi, e, cyl) = fc.p;
+            let b = &mut self.bodies[bi];
+            let g = b.model.flesh.elements[e].offset + cyl;
+            if let Some(&s) = b.now.stick_flesh.get(g) {
+                b.saved.stick_flesh[g] = s;
+            }
+        }
         self.saved_t = self.t;
         self.saved_obstacle_power = self.obstacle_power;
         self.saved_contacts.clone_from(&self.contacts);
@@ -236,6 +252,39 @@ impl World {
     pub(super) fn restore(&mut self) {
         for b in &mut self.bodies {
             b.now.clone_from(&b.saved);
+        }
+        // The stick points the failed try set are let go (else one left where the retry has
+        // no contact would count as held at the next detection), then the step's start's put
+        // back.
+        for c in &self.contacts {
+            let b = &mut self.bodies[c.body];
+            let g = b.model.flesh.elements[c.element].offset + c.cylinder;
+            if let Some(s) = b.now.stick_obstacle.get_mut(g) {
+                *s = Default::default();
+            }
+        }
+        for fc in &self.flesh_contacts {
+            let (bi, e, cyl) = fc.p;
+            let b = &mut self.bodies[bi];
+            let g = b.model.flesh.elements[e].offset + cyl;
+            if let Some(s) = b.now.stick_flesh.get_mut(g) {
+                *s = Default::default();
+            }
+        }
+        for c in &self.saved_contacts {
+            let b = &mut self.bodies[c.body];
+            let g = b.model.flesh.elements[c.element].offset + c.cylinder;
+            if let Some(&s) = b.saved.stick_obstacle.get(g) {
+                b.now.stick_obstacle[g] = s;
+            }
+        }
+        for fc in &self.saved_flesh_contacts {
+            let (bi, e, cyl) = fc.p;
+            let b = &mut self.bodies[bi];
+            let g = b.model.flesh.elements[e].offset + cyl;
+            if let Some(&s) = b.saved.stick_flesh.get(g) {
+                b.now.stick_flesh[g] = s;
+            }
         }
         self.t = self.saved_t;
         self.obstacle_power = self.saved_obstacle_power;
