@@ -149,17 +149,18 @@ fn a_box_above_its_friction_angle_slides_at_coulombs_acceleration() {
 }
 
 #[test]
-fn a_push_inside_the_cone_is_held_and_one_beyond_it_slides_at_coulombs_rate() {
+fn a_push_inside_the_static_cone_is_held_and_one_beyond_it_slides_at_coulombs_rate() {
     // A 2 kg block settled on flat ground, pushed sideways at its centre by a force ramped
-    // over 1 s (40 steps of 1/40) to half its weight: held at μ 0.6, sliding at μ 0.4 with
-    // (0.5 − 0.4) g once the ramp is done.
+    // over 1 s (40 steps of 1/40, done at 1.475 s) to half its weight, settled by 2 s (at μk
+    // 0.4, μs 0.6 some contacts slip as the load spreads: 1.2 mm in all): held at μ 0.6 and at μk 0.4 with μs
+    // 0.6, sliding at μ 0.4 with (0.5 − 0.4) g once the ramp is done.
     let dir = tempfile::tempdir().unwrap();
     let urdf = box_urdf(dir.path(), "block", [0.2, 0.2, 0.1], 2.0);
     let n = 40;
     let push: String = (0..n)
         .map(|k| {
             format!(
-                "[[body.force]]\nlink = \"block\"\nforce = [{}, 0, 0]\nstart = {}\nend = 5.0\n",
+                "[[body.force]]\nlink = \"block\"\nforce = [{}, 0, 0]\nstart = {}\nend = 9.0\n",
                 0.5 * 2.0 * 9.81 / n as f64,
                 0.5 + 0.025 * k as f64
             )
@@ -167,21 +168,27 @@ fn a_push_inside_the_cone_is_held_and_one_beyond_it_slides_at_coulombs_rate() {
         .collect();
     let run = |friction: &str| {
         let text = on_slope(&urdf, 0.1, 0.0, friction, 0.0)
-            .replace("duration = 3.0", "duration = 3.5")
+            .replace("duration = 3.0", "duration = 4.0")
             .replace("[[obstacle]]", &format!("{push}[[obstacle]]"));
         let scene = write_scene(dir.path(), "s.scene.toml", &text);
         let (_, table) = run_scene(&scene, &["--output-every", "0.01"]);
         downhill(&table, 0.0)
     };
     let held = run("friction = 0.6");
-    let moved = at(&held, 3.5) - at(&held, 1.5);
+    let moved = at(&held, 4.0) - at(&held, 2.0);
+    // Static above kinetic: held by the static coefficient (the contacts that slip as the
+    // load spreads keep nearly their static share while slow: `sticking::STRIBECK_SPEED`).
+    let held_static = run("friction = 0.4\nstatic_friction = 0.6");
+    let moved_static = at(&held_static, 4.0) - at(&held_static, 2.0);
     let slid = run("friction = 0.4");
-    let a = (at(&slid, 3.5) - 2.0 * at(&slid, 2.75) + at(&slid, 2.0)) / (0.75 * 0.75);
+    let a = at(&slid, 4.0) - 2.0 * at(&slid, 3.0) + at(&slid, 2.0);
     println!(
-        "pushed by 0.5 m g: at μ 0.6 moved {moved:.2e} m from 1.5 s to 3.5 s; at μ 0.4 slid at \
+        "pushed by 0.5 m g: at μ 0.6 moved {moved:.2e} m from 2 s to 4 s; at μ 0.4 slid at \
          {a:.4} m/s² (Coulomb 0.981)"
     );
+    println!("at μk 0.4, μs 0.6 moved {moved_static:.2e} m");
     assert!(moved.abs() < 0.05e-3, "{moved}");
+    assert!(moved_static.abs() < 0.05e-3, "{moved_static}");
     assert!((a - 0.1 * 9.81).abs() < 0.01 * 0.981, "{a}");
 }
 

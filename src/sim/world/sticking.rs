@@ -11,6 +11,14 @@
 
 use super::*;
 
+/// The sliding speed below which a contact's friction is still mostly static (m/s; the
+/// Stribeck speed). Only matters where `static_friction` exceeds `friction`. Measured on a
+/// 2 kg block pushed sideways by a force ramped over 1 s (40 steps) at μk 0.4, μs 0.6: at
+/// 1 mm/s it held 0.41 m g (the ramp's steps set its contacts vibrating at about 1 mm/s, and
+/// the lightly pressed ones, slipping, dropped to kinetic), at 1 cm/s 0.5 m g but not
+/// 0.56 m g, at 3 cm/s both.
+pub const STRIBECK_SPEED: f64 = 1e-2;
+
 /// What a stick point is on: nothing, an obstacle (its index), or a body's element.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Partner {
@@ -119,10 +127,17 @@ pub(super) fn friction_at(
     // μk 0.4, μs 0.6 let go). Past its cone it slides, and the stick point follows just far
     // enough that the spring carries Coulomb's kinetic force: set to that outright, a contact
     // sliding while its push grew had its spring's energy raised from nothing.
-    let limit = if stick.sliding { t.kinetic } else { t.stat } * push;
+    // A sliding contact's coefficient falls from the static to the kinetic one as it speeds up
+    // (Stribeck's curve): dropped to kinetic at any speed, the lightly pressed springs of a
+    // flat patch, which slip first, let go of their share as the load grew, and the patch
+    // held little more than the kinetic force (a block ramped to half its weight at μk 0.4,
+    // μs 0.6 slid away; held at 0.41 of it).
+    let slow = vt.norm_squared() / (STRIBECK_SPEED * STRIBECK_SPEED);
+    let sliding_mu = t.kinetic + (t.stat - t.kinetic) * (-slow).exp();
+    let limit = if stick.sliding { sliding_mu } else { t.stat } * push;
     let mut stretch = stretch;
     let s2 = stretch.norm_squared();
-    let kinetic = t.kinetic * push;
+    let kinetic = sliding_mu * push;
     if s2 * t.k * t.k > limit * limit {
         stick.sliding = true;
         stretch *= kinetic / (t.k * s2.sqrt());
@@ -177,9 +192,9 @@ mod tests {
         stat: 0.6,
     };
 
-    /// The friction on a body translated to `x` (its link frame at x), touching at `x` a fixed
-    /// partner, at detection `epoch`.
-    fn at(s: &mut Stick, epoch: u32, x: Vec3, push: f64) -> FrictionForce {
+    /// The friction on a body translated to `x` (its link frame at x), moving at `v` and
+    /// touching at `x` a fixed partner, at detection `epoch`.
+    fn at_speed(s: &mut Stick, epoch: u32, x: Vec3, v: Vec3, push: f64) -> FrictionForce {
         let body = Pose::new(Pose::IDENTITY.rot, x);
         let frame = ContactFrame {
             point: &x,
@@ -187,15 +202,11 @@ mod tests {
             body: &body,
             partner: &Pose::IDENTITY,
         };
-        friction_at(
-            s,
-            epoch,
-            Partner::Obstacle(2),
-            &frame,
-            |_| Vec3::zeros(),
-            push,
-            &T,
-        )
+        friction_at(s, epoch, Partner::Obstacle(2), &frame, |_| v, push, &T)
+    }
+
+    fn at(s: &mut Stick, epoch: u32, x: Vec3, push: f64) -> FrictionForce {
+        at_speed(s, epoch, x, Vec3::zeros(), push)
     }
 
     #[test]
@@ -214,17 +225,23 @@ mod tests {
     fn beyond_the_static_cone_it_slides_at_the_kinetic_force_and_the_point_follows() {
         let mut s = Stick::default();
         at(&mut s, 1, Vec3::zeros(), 10.0);
-        // 7 mm: 7 N > 0.6 × 10 N.
-        let x = Vec3::new(0.0, 7e-3, 0.0);
-        let f = at(&mut s, 2, x, 10.0);
-        assert!((f.force - Vec3::new(0.0, -5.0, 0.0)).norm() < 1e-12);
-        // The next detection at the same place: 5 mm stretch, inside the cone, held.
+        // 7 mm: 7 N > 0.6 × 10 N, sliding fast (50 Stribeck speeds): the kinetic 5 N.
+        let (x, v) = (Vec3::new(0.0, 7e-3, 0.0), Vec3::new(0.0, 0.5, 0.0));
+        let f = at_speed(&mut s, 2, x, v, 10.0);
+        assert!((f.force - Vec3::new(0.0, -5.0, 0.0)).norm() < 1e-9, "{f:?}");
+        // The next detection at the same place, at rest: 5 mm stretch, inside the kinetic
+        // cone, held (and sticking again).
         let f = at(&mut s, 3, x, 10.0);
-        assert!((f.force - Vec3::new(0.0, -5.0, 0.0)).norm() < 1e-12);
+        assert!((f.force - Vec3::new(0.0, -5.0, 0.0)).norm() < 1e-9);
         assert!((f.energy - 0.5 * 1000.0 * 25e-6).abs() < 1e-12);
+        assert!(!s.sliding);
         // Normal motion stretches nothing.
         let f = at(&mut s, 4, x + Vec3::z() * 1e-3, 10.0);
-        assert!((f.force - Vec3::new(0.0, -5.0, 0.0)).norm() < 1e-12);
+        assert!((f.force - Vec3::new(0.0, -5.0, 0.0)).norm() < 1e-9);
+        // Slipping slowly (a tenth of the Stribeck speed) it keeps nearly the static force.
+        let f = at_speed(&mut s, 5, Vec3::new(0.0, 9e-3, 0.0), v * 2e-3, 10.0);
+        let mu = 0.5 + 0.1 * f64::exp(-1e-2);
+        assert!((f.force.norm() - mu * 10.0).abs() < 1e-9, "{f:?}");
     }
 
     #[test]
