@@ -215,3 +215,58 @@ fn a_static_coefficient_below_the_kinetic_one_is_refused() {
         assert!(err.contains(key) && err.contains("≥ friction"), "{err}");
     }
 }
+
+#[test]
+fn a_links_coating_friction_holds_where_the_bodys_lets_it_slide() {
+    // The brick at 20° (tan 20° = 0.36) with the body's friction 0.1: it slides; with its link
+    // given 0.8 in the coating file (the plane at 0.1 too), it stays put.
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = box_urdf(dir.path(), "brick", [0.1, 0.06, 0.04], 0.5);
+    let coating = dir.path().join("grip.coating.toml");
+    std::fs::write(&coating, "[links.brick]\nfriction = 0.8\n").unwrap();
+    let tilt = f64::to_radians(20.0);
+    let moved = |body: &str| {
+        let text = on_slope(&urdf, 0.04, tilt, body, 0.1);
+        let scene = write_scene(dir.path(), "grip.scene.toml", &text);
+        let (_, table) = run_scene(&scene, &["--output-every", "0.01"]);
+        let path = downhill(&table, tilt);
+        at(&path, 3.0) - at(&path, 1.0)
+    };
+    let slid = moved("friction = 0.1");
+    let held = moved(&format!(
+        "friction = 0.1\ncoating = \"{}\"",
+        coating.display()
+    ));
+    println!("20° slope, body friction 0.1: slid {slid:.3} m; its link at 0.8: {held:.2e} m");
+    assert!(slid > 1.0, "{slid}");
+    assert!(held.abs() < 0.05e-3, "{held}");
+}
+
+#[test]
+fn bad_friction_in_a_coating_file_is_refused_by_table_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = box_urdf(dir.path(), "brick", [0.1, 0.06, 0.04], 0.5);
+    for (text, key) in [
+        ("[links.brick]\nfriction = -0.2\n", "links.brick.friction"),
+        (
+            "[defaults]\nfriction = 0.5\nstatic_friction = 0.3\n",
+            "defaults.static_friction",
+        ),
+    ] {
+        let coating = dir.path().join("bad.coating.toml");
+        std::fs::write(&coating, text).unwrap();
+        let body = format!("coating = \"{}\"", coating.display());
+        let scene = write_scene(
+            dir.path(),
+            "bad.scene.toml",
+            &on_slope(&urdf, 0.04, 0.0, &body, 0.0),
+        );
+        let o = soft_skin(&["simulate", "--scene", scene.to_str().unwrap()]);
+        let err = stderr(&o);
+        assert!(!o.status.success());
+        assert!(
+            err.contains(key) && err.contains("bad.coating.toml"),
+            "{err}"
+        );
+    }
+}

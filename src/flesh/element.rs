@@ -65,6 +65,9 @@ pub struct Element {
     pub zone_index: Vec<u32>,
     /// Whether contacts are tested (the coating file's `collides`).
     pub collides: bool,
+    /// The coating file's friction for this link, kinetic and static (`None`: the body's).
+    pub friction: Option<f64>,
+    pub static_friction: Option<f64>,
     /// Its place in an automatic-resolution pair (the coating file's `auto_resolution`).
     pub variant: Variant,
 }
@@ -390,6 +393,8 @@ mod tests {
             zone_start,
             zone_index,
             collides: true,
+            friction: None,
+            static_friction: None,
             variant: Variant::Only,
         }
     }

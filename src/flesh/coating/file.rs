@@ -77,6 +77,11 @@ pub struct LinkSettings {
     /// on the side `v` points to and unchanged on the other half (default none). Makes a
     /// joint's angle limits differ in its two directions.
     pub thicken: Option<[f64; 3]>,
+    /// Coulomb friction of this link's flesh, kinetic and static (≥ kinetic; default: the
+    /// scene body's `friction` and `static_friction`). A contact uses the larger of its two
+    /// sides'; a fingertip can grip harder than the arm it is on.
+    pub friction: Option<f64>,
+    pub static_friction: Option<f64>,
 }
 
 impl LinkSettings {
@@ -103,7 +108,9 @@ impl LinkSettings {
             zone_size,
             zones,
             radius_scale,
-            thicken
+            thicken,
+            friction,
+            static_friction
         )
     }
 }
@@ -182,11 +189,24 @@ impl CoatingFile {
                     return Err(err("thicken", format!("must be finite, got {v:?}")));
                 }
             }
-            for (f, v) in [("damping", s.damping), ("damping_ratio", s.damping_ratio)] {
+            for (f, v) in [
+                ("damping", s.damping),
+                ("damping_ratio", s.damping_ratio),
+                ("friction", s.friction),
+                ("static_friction", s.static_friction),
+            ] {
                 if let Some(x) = v {
                     if !(x >= 0.0) || !x.is_finite() {
                         return Err(err(f, format!("must be ≥ 0, got {x}")));
                     }
+                }
+            }
+            if let (Some(st), Some(k)) = (s.static_friction, s.friction) {
+                if st < k {
+                    return Err(err(
+                        "static_friction",
+                        format!("must be ≥ friction ({k}), got {st}"),
+                    ));
                 }
             }
             if let Some(k) = s.kappa {

@@ -655,6 +655,8 @@ pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
         zone_start,
         zone_index,
         collides: t.settings.collides.unwrap_or(true),
+        friction: t.settings.friction,
+        static_friction: t.settings.static_friction,
         variant: crate::flesh::element::Variant::Only,
     })
 }

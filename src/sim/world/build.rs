@@ -241,7 +241,10 @@ impl World {
     /// Where any body or obstacle has friction, every body's cylinders get room for their
     /// stick points (see `sticking`); else none, and a step copies nothing for them.
     fn size_sticks(&mut self) {
-        let frictional = self.bodies.iter().any(|b| b.static_friction > 0.0)
+        let frictional = self
+            .bodies
+            .iter()
+            .any(|b| b.element_friction.iter().any(|f| f.1 > 0.0))
             || self.obstacles.iter().any(|o| o.path.static_friction > 0.0);
         if !frictional {
             return;
@@ -339,6 +342,17 @@ impl Robot {
             self_collision: b.self_collision,
             friction: b.friction,
             static_friction: b.static_friction.unwrap_or(b.friction),
+            element_friction: elements
+                .iter()
+                .map(|e| {
+                    let kinetic = e.friction.unwrap_or(b.friction);
+                    let stat = e
+                        .static_friction
+                        .or(e.friction)
+                        .unwrap_or(b.static_friction.unwrap_or(b.friction));
+                    (kinetic, stat.max(kinetic))
+                })
+                .collect(),
             joint_limits: b.joint_limits,
             forces,
             stepper: Stepper::with_control(&model, shared.integrator, control),

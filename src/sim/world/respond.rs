@@ -159,8 +159,8 @@ impl World {
             let tangential = Tangential {
                 k: e.spring.stiffness,
                 c: e.spring.damping,
-                kinetic: b.friction.max(path.friction),
-                stat: b.static_friction.max(path.static_friction),
+                kinetic: b.element_friction[c.element].0.max(path.friction),
+                stat: b.element_friction[c.element].1.max(path.static_friction),
             };
             let g = e.offset + c.cylinder;
             let fr = match b.now.stick_obstacle.get(g) {
@@ -238,10 +238,12 @@ impl World {
             let tangential = Tangential {
                 k: kp * share,
                 c: cp * share * bound,
-                kinetic: self.bodies[b1].friction.max(self.bodies[b2].friction),
-                stat: self.bodies[b1]
-                    .static_friction
-                    .max(self.bodies[b2].static_friction),
+                kinetic: self.bodies[b1].element_friction[e1]
+                    .0
+                    .max(self.bodies[b2].element_friction[e2].0),
+                stat: self.bodies[b1].element_friction[e1]
+                    .1
+                    .max(self.bodies[b2].element_friction[e2].1),
             };
             let g1 = self.bodies[b1].model.flesh.elements[e1].offset + fc.p.2;
             let fr = match self.bodies[b1].now.stick_flesh.get(g1) {
