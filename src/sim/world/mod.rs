@@ -223,6 +223,17 @@ impl Clone for BodyState {
     }
 }
 
+impl BodyState {
+    /// Its stick points against obstacles (`true`) or against flesh.
+    pub(super) fn sticks(&mut self, on_obstacle: bool) -> &mut Vec<sticking::Stick> {
+        if on_obstacle {
+            &mut self.stick_obstacle
+        } else {
+            &mut self.stick_flesh
+        }
+    }
+}
+
 /// A body's contact geometry, fixed once it is coated: per element, in its link frame.
 pub(super) struct BodyShape {
     /// Per rigid body, its rotational inertia about its centre of mass inverted, body frame

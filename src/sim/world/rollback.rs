@@ -226,21 +226,17 @@ impl World {
             }
         }
         // The live stick points: those of the contacts.
-        for c in &self.contacts {
-            let b = &mut self.bodies[c.body];
-            let g = b.model.flesh.elements[c.element].offset + c.cylinder;
-            if let Some(&s) = b.now.stick_obstacle.get(g) {
-                b.saved.stick_obstacle[g] = s;
-            }
-        }
-        for fc in &self.flesh_contacts {
-            let (bi, e, cyl) = fc.p;
-            let b = &mut self.bodies[bi];
-            let g = b.model.flesh.elements[e].offset + cyl;
-            if let Some(&s) = b.now.stick_flesh.get(g) {
-                b.saved.stick_flesh[g] = s;
-            }
-        }
+        for_each_stick(
+            &mut self.bodies,
+            &self.contacts,
+            &self.flesh_contacts,
+            |b, g, on| {
+                let (now, saved) = (b.now.sticks(on), b.saved.sticks(on));
+                if let Some(&s) = now.get(g) {
+                    saved[g] = s;
+                }
+            },
+        );
         self.saved_t = self.t;
         self.saved_obstacle_power = self.obstacle_power;
         self.saved_contacts.clone_from(&self.contacts);
@@ -256,39 +252,47 @@ impl World {
         // The stick points the failed try set are let go (else one left where the retry has
         // no contact would count as held at the next detection), then the step's start's put
         // back.
-        for c in &self.contacts {
-            let b = &mut self.bodies[c.body];
-            let g = b.model.flesh.elements[c.element].offset + c.cylinder;
-            if let Some(s) = b.now.stick_obstacle.get_mut(g) {
-                *s = Default::default();
+        for_each_stick(
+            &mut self.bodies,
+            &self.contacts,
+            &self.flesh_contacts,
+            |b, g, on| {
+                if let Some(s) = b.now.sticks(on).get_mut(g) {
+                    *s = Default::default();
+                }
+            },
+        );
+        let (contacts, flesh) = (&self.saved_contacts, &self.saved_flesh_contacts);
+        for_each_stick(&mut self.bodies, contacts, flesh, |b, g, on| {
+            let (now, saved) = (b.now.sticks(on), b.saved.sticks(on));
+            if let Some(&s) = saved.get(g) {
+                now[g] = s;
             }
-        }
-        for fc in &self.flesh_contacts {
-            let (bi, e, cyl) = fc.p;
-            let b = &mut self.bodies[bi];
-            let g = b.model.flesh.elements[e].offset + cyl;
-            if let Some(s) = b.now.stick_flesh.get_mut(g) {
-                *s = Default::default();
-            }
-        }
-        for c in &self.saved_contacts {
-            let b = &mut self.bodies[c.body];
-            let g = b.model.flesh.elements[c.element].offset + c.cylinder;
-            if let Some(&s) = b.saved.stick_obstacle.get(g) {
-                b.now.stick_obstacle[g] = s;
-            }
-        }
-        for fc in &self.saved_flesh_contacts {
-            let (bi, e, cyl) = fc.p;
-            let b = &mut self.bodies[bi];
-            let g = b.model.flesh.elements[e].offset + cyl;
-            if let Some(&s) = b.saved.stick_flesh.get(g) {
-                b.now.stick_flesh[g] = s;
-            }
-        }
+        });
         self.t = self.saved_t;
         self.obstacle_power = self.saved_obstacle_power;
         self.contacts.clone_from(&self.saved_contacts);
         self.flesh_contacts.clone_from(&self.saved_flesh_contacts);
+    }
+}
+
+/// `f(body, cylinder, against_obstacle)` for the stick point of each of `contacts` (against
+/// obstacles) and `flesh` (flesh against flesh, P's cylinder).
+fn for_each_stick(
+    bodies: &mut [Robot],
+    contacts: &[Contact],
+    flesh: &[FleshContact],
+    mut f: impl FnMut(&mut Robot, usize, bool),
+) {
+    for c in contacts {
+        let b = &mut bodies[c.body];
+        let g = b.model.flesh.elements[c.element].offset + c.cylinder;
+        f(b, g, true);
+    }
+    for fc in flesh {
+        let (bi, e, cyl) = fc.p;
+        let b = &mut bodies[bi];
+        let g = b.model.flesh.elements[e].offset + cyl;
+        f(b, g, false);
     }
 }
