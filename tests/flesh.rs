@@ -43,6 +43,8 @@ fn tube(rings: usize, samples: usize, r: f64, h: f64, mode: PropagationMode) -> 
         zone_start,
         zone_index,
         collides: true,
+        friction: None,
+        static_friction: None,
         variant: soft_skin::flesh::element::Variant::Only,
     }
 }
