@@ -244,7 +244,7 @@ impl World {
         let frictional = self
             .bodies
             .iter()
-            .any(|b| b.element_friction.iter().any(|f| f.1 > 0.0))
+            .any(|b| b.element_friction.iter().any(|f| f.stat > 0.0))
             || self.obstacles.iter().any(|o| o.path.static_friction > 0.0);
         if !frictional {
             return;
@@ -340,8 +340,6 @@ impl Robot {
             torque: inputs.tau.clone(),
             applied: inputs.tau.clone(),
             self_collision: b.self_collision,
-            friction: b.friction,
-            static_friction: b.static_friction.unwrap_or(b.friction),
             element_friction: elements
                 .iter()
                 .map(|e| {
@@ -350,7 +348,10 @@ impl Robot {
                         .static_friction
                         .or(e.friction)
                         .unwrap_or(b.static_friction.unwrap_or(b.friction));
-                    (kinetic, stat.max(kinetic))
+                    sticking::Coefficients {
+                        kinetic,
+                        stat: stat.max(kinetic),
+                    }
                 })
                 .collect(),
             joint_limits: b.joint_limits,

@@ -111,11 +111,9 @@ pub struct Robot {
     /// `/joint_states` reports as effort).
     pub applied: nalgebra::DVector<f64>,
     pub self_collision: SelfCollision,
-    /// Coulomb friction of its flesh, kinetic and static (≥ kinetic), and per element as its
-    /// coating file sets it over those (`Robot::element_friction`).
-    pub friction: f64,
-    pub static_friction: f64,
-    element_friction: Vec<(f64, f64)>,
+    /// Per element, the Coulomb friction of its flesh: its coating file's, else the scene
+    /// body's `friction` and `static_friction`.
+    element_friction: Vec<sticking::Coefficients>,
     pub joint_limits: bool,
     pub forces: Vec<TimedForce>,
     stepper: Stepper,

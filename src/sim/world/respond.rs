@@ -1,7 +1,9 @@
 //! Stage 5: contact wrenches, joint torques and energies (the response), then ABA and the
 //! integrator with joint-limit stops.
 
-use super::sticking::{friction_at, ContactFrame, FrictionForce, Partner, Tangential};
+use super::sticking::{
+    friction_at, Coefficients, ContactFrame, FrictionForce, Partner, Tangential,
+};
 use super::*;
 
 /// A link taken as a free rigid body, at the current state: what `Gᵀ M⁻¹ G` needs.
@@ -159,27 +161,27 @@ impl World {
             let tangential = Tangential {
                 k: e.spring.stiffness,
                 c: e.spring.damping,
-                kinetic: b.element_friction[c.element].0.max(path.friction),
-                stat: b.element_friction[c.element].1.max(path.static_friction),
+                mu: b.element_friction[c.element].with(Coefficients {
+                    kinetic: path.friction,
+                    stat: path.static_friction,
+                }),
             };
             let g = e.offset + c.cylinder;
-            let fr = match b.now.stick_obstacle.get(g) {
-                Some(&stick) => {
-                    let mut stick = stick;
+            // No room for stick points: no friction anywhere in the world.
+            let fr = match b.now.stick_obstacle.get(g).copied() {
+                Some(mut stick) => {
                     let frame = ContactFrame {
                         point: &c.point,
                         normal: &c.normal,
                         body: &link_pose(b, c.element),
                         partner: &path.pose(self.t),
                     };
-                    let element = c.element;
-                    let b_ref = &*b;
                     let fr = friction_at(
                         &mut stick,
                         b.now.stick_epoch,
                         Partner::Obstacle(c.obstacle as u32),
                         &frame,
-                        |p| point_velocity(b_ref, element, p) - v_obs,
+                        |p| point_velocity(b, c.element, p) - v_obs,
                         push,
                         &tangential,
                     );
@@ -238,17 +240,11 @@ impl World {
             let tangential = Tangential {
                 k: kp * share,
                 c: cp * share * bound,
-                kinetic: self.bodies[b1].element_friction[e1]
-                    .0
-                    .max(self.bodies[b2].element_friction[e2].0),
-                stat: self.bodies[b1].element_friction[e1]
-                    .1
-                    .max(self.bodies[b2].element_friction[e2].1),
+                mu: self.bodies[b1].element_friction[e1].with(self.bodies[b2].element_friction[e2]),
             };
             let g1 = self.bodies[b1].model.flesh.elements[e1].offset + fc.p.2;
-            let fr = match self.bodies[b1].now.stick_flesh.get(g1) {
-                Some(&stick) => {
-                    let mut stick = stick;
+            let fr = match self.bodies[b1].now.stick_flesh.get(g1).copied() {
+                Some(mut stick) => {
                     let (p, q) = (&self.bodies[b1], &self.bodies[b2]);
                     let frame = ContactFrame {
                         point: &fc.point,

@@ -1,8 +1,9 @@
 //! Dry friction with sticking: a cylinder in contact keeps a stick point on what it touches
 //! (an obstacle, or the link whose flesh it entered), and a tangential spring–damper pulls it
-//! back there; when that force would leave the friction cone (`static_friction` × push) the
-//! contact slides at `friction` × push and the stick point follows it (the paper's spring
-//! vocabulary; Hayward & Armstrong's stick-slip spring). Regularised Coulomb friction, which
+//! back there; when the spring's force would leave the friction cone (`static_friction` ×
+//! push) the contact slides, at `friction` × push once faster than [`STRIBECK_SPEED`], and the
+//! stick point follows it (the paper's spring vocabulary; Hayward & Armstrong's stick-slip
+//! spring). Regularised Coulomb friction, which
 //! this replaces, let anything held by friction alone creep at a share of its 1 cm/s
 //! tolerance (a brick on a 20° slope at μ 0.8: 5 mm/s, measured, issue 16).
 //!
@@ -43,11 +44,29 @@ pub struct Stick {
     /// The detection that last set it: it is held only from one detection to the next, so a
     /// contact that opened starts afresh where it closes again.
     epoch: u32,
-    /// It slid at the last detection: the kinetic cone holds it until what the spring and
-    /// damper ask falls inside that (the contact has stopped sliding). Let go at the kinetic
-    /// level and held again at once by the static cone, a sliding contact alternated between
-    /// the two, and a block pushed by half its weight at μk 0.4, μs 0.6 slid away (measured).
+    /// It slid at the last detection: the sliding cone (between the kinetic and the static
+    /// one, by speed) holds it until its spring falls inside that (the contact has stopped
+    /// sliding). Let go at the kinetic level and held again at once by the static cone, a
+    /// sliding contact alternated between the two, and a block pushed by half its weight at
+    /// μk 0.4, μs 0.6 slid away (measured).
     sliding: bool,
+}
+
+/// Coulomb coefficients, kinetic and static (static ≥ kinetic).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Coefficients {
+    pub kinetic: f64,
+    pub stat: f64,
+}
+
+impl Coefficients {
+    /// A contact's: the larger of its two sides', each.
+    pub fn with(self, other: Coefficients) -> Coefficients {
+        Coefficients {
+            kinetic: self.kinetic.max(other.kinetic),
+            stat: self.stat.max(other.stat),
+        }
+    }
 }
 
 /// A contact's tangential spring and its friction cone.
@@ -56,9 +75,7 @@ pub(super) struct Tangential {
     /// Stiffness and damping of the tangential spring (N/m, N·s/m).
     pub k: f64,
     pub c: f64,
-    /// Kinetic and static coefficients (static ≥ kinetic).
-    pub kinetic: f64,
-    pub stat: f64,
+    pub mu: Coefficients,
 }
 
 /// What friction does at a contact over the next step.
@@ -105,7 +122,7 @@ pub(super) fn friction_at(
     push: f64,
     t: &Tangential,
 ) -> FrictionForce {
-    if !(push > 0.0) || t.stat == 0.0 || t.k == 0.0 {
+    if !(push > 0.0) || t.mu.stat == 0.0 || t.k == 0.0 {
         stick.partner = Partner::None;
         return FrictionForce::none(*at.point);
     }
@@ -125,39 +142,46 @@ pub(super) fn friction_at(
     // The spring alone decides between sticking and sliding (with its damper, any contact
     // moving fast over a short transient would slide: a block pushed by half its weight at
     // μk 0.4, μs 0.6 let go). Past its cone it slides, and the stick point follows just far
-    // enough that the spring carries Coulomb's kinetic force: set to that outright, a contact
+    // enough that the spring carries the sliding force: set to that outright, a contact
     // sliding while its push grew had its spring's energy raised from nothing.
     // A sliding contact's coefficient falls from the static to the kinetic one as it speeds up
     // (Stribeck's curve): dropped to kinetic at any speed, the lightly pressed springs of a
     // flat patch, which slip first, let go of their share as the load grew, and the patch
     // held little more than the kinetic force (a block ramped to half its weight at μk 0.4,
     // μs 0.6 slid away; held at 0.41 of it).
-    let slow = vt.norm_squared() / (STRIBECK_SPEED * STRIBECK_SPEED);
-    let sliding_mu = t.kinetic + (t.stat - t.kinetic) * (-slow).exp();
-    let limit = if stick.sliding { sliding_mu } else { t.stat } * push;
+    let (kinetic, stat) = (t.mu.kinetic, t.mu.stat);
+    let sliding_mu = if stat > kinetic {
+        let slow = vt.norm_squared() / (STRIBECK_SPEED * STRIBECK_SPEED);
+        kinetic + (stat - kinetic) * (-slow).exp()
+    } else {
+        kinetic
+    };
+    let sliding_force = sliding_mu * push;
+    let limit = if stick.sliding {
+        sliding_force
+    } else {
+        stat * push
+    };
     let mut stretch = stretch;
     let s2 = stretch.norm_squared();
-    let kinetic = sliding_mu * push;
     if s2 * t.k * t.k > limit * limit {
         stick.sliding = true;
-        stretch *= kinetic / (t.k * s2.sqrt());
-        stick.on_partner = to_local(at.partner, &(p_body - stretch));
-    } else {
-        if s2 * t.k * t.k <= kinetic * kinetic * (1.0 + 1e-9) {
-            // Within the kinetic cone: no longer sliding (or never was).
-            stick.sliding = false;
-        }
-        // The partner's point brought into the tangent plane: kept off it, the offset's normal
-        // part (the body pressed in since the point was set) turned tangential as the normal
-        // jumped between an envelope's facets, and the spring gained energy from nothing (a
-        // pile of three blocks with friction 0.5: 2e-3 to 9e-3 J in a step at any step size).
-        stick.on_partner = to_local(at.partner, &(p_body - stretch));
+        stretch *= sliding_force / (t.k * s2.sqrt());
+    } else if s2 * t.k * t.k <= sliding_force * sliding_force * (1.0 + 1e-9) {
+        // Within the sliding cone: no longer sliding (or never was).
+        stick.sliding = false;
     }
+    // The partner's point where the spring (after any slip) ends, in the tangent plane: kept
+    // off it, the offset's normal part (the body pressed in since the point was set) turned
+    // tangential as the normal jumped between an envelope's facets, and the spring gained
+    // energy from nothing (a pile of three blocks with friction 0.5: 2e-3 to 9e-3 J in a step
+    // at any step size).
+    stick.on_partner = to_local(at.partner, &(p_body - stretch));
     // The spring and its damper, within the cone the contact is in.
     let limit = if stick.sliding {
-        kinetic
+        sliding_force
     } else {
-        t.stat * push
+        stat * push
     };
     let mut f = -stretch * t.k - vt * t.c;
     let f_norm = f.norm();
@@ -188,8 +212,10 @@ mod tests {
     const T: Tangential = Tangential {
         k: 1000.0,
         c: 0.0,
-        kinetic: 0.5,
-        stat: 0.6,
+        mu: Coefficients {
+            kinetic: 0.5,
+            stat: 0.6,
+        },
     };
 
     /// The friction on a body translated to `x` (its link frame at x), moving at `v` and
