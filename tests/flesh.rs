@@ -46,6 +46,8 @@ fn tube(rings: usize, samples: usize, r: f64, h: f64, mode: PropagationMode) -> 
         friction: None,
         static_friction: None,
         variant: soft_skin::flesh::element::Variant::Only,
+        weight: vec![1.0; rings * samples],
+        modulus: None,
     }
 }
 

@@ -6,7 +6,7 @@
 //! - flesh: the closed-form cylinders against explicit Euler, semi-implicit Euler and RK4 on the
 //!   same spring → length error against the exact solution, against ns per spring and step;
 //! - contact: step × skin resolution on a canonical contact (the bundled 2 kg block dropped
-//!   2 cm onto the ground, 0.3 s) → error of the net ground force and of the largest
+//!   4 cm onto the ground, 0.3 s) → error of the net ground force and of the largest
 //!   penetration (peak) against a run at 0.125 ms and 16×32, against CPU seconds per simulated second.
 
 use super::plot;
@@ -44,7 +44,7 @@ pub struct ChartArgs {
     #[arg(long, default_value_t = 0.3)]
     pub offset: f64,
     /// Contact sweep: step sizes, s (each must divide 2 ms), for the bundled 2 kg block dropped
-    /// 2 cm onto the ground.
+    /// 4 cm onto the ground.
     #[arg(long, value_delimiter = ',', default_value = "2e-3,1e-3,5e-4,2.5e-4")]
     pub contact_dt: Vec<f64>,
     /// Contact sweep: skin resolutions, rings×samples.
@@ -481,7 +481,7 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
 
     let cpu = "cpu_s_per_sim_s";
     let contact_title = |what: &str| {
-        format!("contact: 2 kg block dropped 2 cm, {what} against 16x32 at {CONTACT_REF_DT} s")
+        format!("contact: 2 kg block dropped 4 cm, {what} against 16x32 at {CONTACT_REF_DT} s")
     };
     let contact_x = "CPU s per simulated s (lines: one resolution, steps 2 ms → 0.25 ms)";
     // Each sweep: its files' name, points, front, CSV columns, chart and table.
@@ -536,7 +536,7 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
             axes: (contact_x, "peak ground force error, N"),
             default: c_default,
             heading: format!(
-                "contact, peak ground force (2 kg block dropped 2 cm; method = rings x samples; \
+                "contact, peak ground force (2 kg block dropped 4 cm; method = rings x samples; \
                  reference peak {ref_peak:.1} N):"
             ),
         },

@@ -115,7 +115,7 @@ pub fn run(a: CoatArgs) -> Result<(), CliError> {
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         println!(
-            "{:<28} {:>6} {:>9} {:>5} {:>7} {:>9} {:>9} {:>11} {:>11}",
+            "{:<28} {:>6} {:>9} {:>5} {:>7} {:>9} {:>9} {:>11} {:>11} {:>10}",
             "link",
             "coated",
             "source",
@@ -124,11 +124,12 @@ pub fn run(a: CoatArgs) -> Result<(), CliError> {
             "cylinders",
             "triangles",
             "volume_m3",
-            "geometry_m3"
+            "geometry_m3",
+            "K_N_per_m3"
         );
         for l in &r.links {
             println!(
-                "{:<28} {:>6} {:>9} {:>5} {:>7} {:>9} {:>9} {:>11.3e} {:>11.3e}",
+                "{:<28} {:>6} {:>9} {:>5} {:>7} {:>9} {:>9} {:>11.3e} {:>11.3e} {:>10}",
                 l.name,
                 l.coated,
                 l.source,
@@ -137,7 +138,9 @@ pub fn run(a: CoatArgs) -> Result<(), CliError> {
                 l.cylinders,
                 l.triangles,
                 l.volume_m3,
-                l.geometry_volume_m3
+                l.geometry_volume_m3,
+                l.stiffness_per_area
+                    .map_or("-".to_string(), |k| format!("{k:.3e}"))
             );
         }
         println!(

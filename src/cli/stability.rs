@@ -255,7 +255,7 @@ fn energy(w: &World, held: &mut [bool]) -> f64 {
             if !held[g] {
                 let x = b.now.state.flesh.length[g] - el.rest[i];
                 let v = b.now.state.flesh.rate[g];
-                e += 0.5 * p.stiffness * x * x + 0.5 * p.mass * v * v;
+                e += el.weight[i] * (0.5 * p.stiffness * x * x + 0.5 * p.mass * v * v);
             }
         }
     }

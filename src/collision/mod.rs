@@ -178,6 +178,29 @@ impl Geometry {
                 Some(acc.map_or(r, |a| a.max(r)))
             })
     }
+
+    /// [`Self::outermost`] with the outward unit normal of the surface there (`None` where
+    /// parry gives none, e.g. exactly on an edge).
+    pub fn outermost_normal(
+        &self,
+        origin: &Vec3,
+        dir: &Vec3,
+        reach: f64,
+    ) -> Option<(f64, Option<Vec3>)> {
+        let start = to_parry(&(origin + dir * reach));
+        let ray = Ray::new(start, to_parry(&-dir));
+        self.shapes
+            .iter()
+            .filter_map(|(p, s)| s.cast_ray_and_get_normal(p, &ray, reach, true))
+            .map(|hit| {
+                let n = Vec3::new(hit.normal.x, hit.normal.y, hit.normal.z);
+                (reach - hit.time_of_impact, n.try_normalize(1e-12))
+            })
+            .fold(None, |acc: Option<(f64, Option<Vec3>)>, h| match acc {
+                Some(a) if a.0 >= h.0 => Some(a),
+                _ => Some(h),
+            })
+    }
 }
 
 impl Default for Geometry {

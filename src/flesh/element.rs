@@ -70,6 +70,15 @@ pub struct Element {
     pub static_friction: Option<f64>,
     /// Its place in an automatic-resolution pair (the coating file's `auto_resolution`).
     pub variant: Variant,
+    /// Each cylinder's share of the springs, mean 1: the skin area it stands for projected on
+    /// its slanted spring (`coating/area.rs`). Cylinder i's stiffness, damping and mass are
+    /// `spring`'s times `weight[i]`, so that every cylinder has the same free motion (one
+    /// propagator for the element) and the flesh pushes back as a material: `modulus` times
+    /// the area pressed times the depth.
+    pub weight: Vec<f64>,
+    /// The flesh's foundation modulus, N/m³ (stiffness per unit of skin area), when the
+    /// coating file sets the flesh as a material (`None`: per cylinder, all alike).
+    pub modulus: Option<f64>,
 }
 
 /// An element on its own, or one of a link's two resolutions (each naming the other's index).
@@ -179,6 +188,18 @@ impl Element {
 
     pub fn zone(&self, i: usize) -> &[u32] {
         &self.zone_index[self.zone_start[i] as usize..self.zone_start[i + 1] as usize]
+    }
+
+    /// Cylinder i's stiffness, N/m.
+    #[inline]
+    pub fn stiffness(&self, i: usize) -> f64 {
+        self.spring.stiffness * self.weight[i]
+    }
+
+    /// Cylinder i's damping, N·s/m.
+    #[inline]
+    pub fn damping(&self, i: usize) -> f64 {
+        self.spring.damping * self.weight[i]
     }
 
     /// Sample point `i` for cylinder length `len`, link frame.
@@ -396,6 +417,8 @@ mod tests {
             friction: None,
             static_friction: None,
             variant: Variant::Only,
+            weight: vec![1.0; n],
+            modulus: None,
         }
     }
 

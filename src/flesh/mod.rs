@@ -157,20 +157,22 @@ impl FreeUpdate {
             spring::advance_all(
                 p,
                 1.0 / e.spring.stiffness,
-                &e.rest[run],
+                &e.rest[run.clone()],
                 &mut state.length[g.clone()],
                 &mut state.rate[g],
                 f,
+                &e.weight[run],
             );
         } else {
             spring::advance_all_explicit(
                 self.method,
                 &e.spring,
                 dt,
-                &e.rest[run],
+                &e.rest[run.clone()],
                 &mut state.length[g.clone()],
                 &mut state.rate[g],
                 f,
+                &e.weight[run],
             );
         }
     }

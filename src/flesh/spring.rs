@@ -238,10 +238,11 @@ pub fn advance_all_explicit(
     length: &mut [f64],
     rate: &mut [f64],
     force: &[f64],
+    weight: &[f64],
 ) {
     let (k, c) = (p.stiffness / p.mass, p.damping / p.mass);
     for (i, ((l, r), l0)) in length.iter_mut().zip(rate.iter_mut()).zip(rest).enumerate() {
-        let a_f = force.get(i).map_or(0.0, |f| f / p.mass);
+        let a_f = force.get(i).map_or(0.0, |f| f / (p.mass * weight[i]));
         let (x, v) = explicit_step(m, k, c, a_f, dt, *l - l0, *r);
         *l = l0 + x;
         *r = v;
@@ -249,7 +250,9 @@ pub fn advance_all_explicit(
 }
 
 /// Advance a whole set of springs sharing one propagator (an element's cylinders) in place.
-/// `force` may be empty (no external force). Straight loops over slices, so it vectorises.
+/// `force` may be empty (no external force); spring i's stiffness is `weight[i] /
+/// inv_stiffness` (its mass and damping in the same proportion). Straight loops over slices,
+/// so it vectorises.
 pub fn advance_all(
     prop: &Propagator,
     inv_stiffness: f64,
@@ -257,6 +260,7 @@ pub fn advance_all(
     length: &mut [f64],
     rate: &mut [f64],
     force: &[f64],
+    weight: &[f64],
 ) {
     // A spring that has come to rest decays towards 0 through subnormal numbers, which are
     // ~20x slower on x86: deviations below 1e-200 m (or m/s) are flushed to zero.
@@ -269,8 +273,14 @@ pub fn advance_all(
             *r = prop.vy * y + prop.vv * v;
         }
     } else {
-        for (((l, r), l0), f) in length.iter_mut().zip(rate.iter_mut()).zip(rest).zip(force) {
-            let (x, v) = prop.apply(flush(*l - l0), flush(*r), f * inv_stiffness);
+        for ((((l, r), l0), f), w) in length
+            .iter_mut()
+            .zip(rate.iter_mut())
+            .zip(rest)
+            .zip(force)
+            .zip(weight)
+        {
+            let (x, v) = prop.apply(flush(*l - l0), flush(*r), f * inv_stiffness / w);
             *l = l0 + x;
             *r = v;
         }

@@ -51,9 +51,17 @@ pub struct LinkSettings {
     pub auto_resolution: Option<bool>,
     pub fine_rings: Option<usize>,
     pub fine_samples: Option<usize>,
-    /// Radial stiffness per cylinder, N/m (default: the link's weight on an eighth of its
-    /// cylinders compresses them by 5 % of its mean radius).
+    /// The mean cylinder's radial stiffness, N/m (default: the link's weight on an eighth of
+    /// its cylinders compresses them by 5 % of its mean radius); each cylinder gets its share
+    /// by the skin area it stands for.
     pub stiffness: Option<f64>,
+    /// Or the flesh as a material: its stiffness per unit of skin area (a foundation modulus,
+    /// N/m³: a face of area A pressed d into it carries `stiffness_per_area · A · d`), or
+    /// Young's modulus (Pa) and the layer's thickness (m), whose ratio that is. One of the
+    /// three ways per table; a link's table overrides `[defaults]`' whichever it uses.
+    pub stiffness_per_area: Option<f64>,
+    pub young_modulus: Option<f64>,
+    pub thickness: Option<f64>,
     /// Damping per cylinder, N·s/m; or as a ratio of critical (default ratio 0.5).
     pub damping: Option<f64>,
     pub damping_ratio: Option<f64>,
@@ -87,6 +95,18 @@ pub struct LinkSettings {
 impl LinkSettings {
     /// `self` with the unset fields taken from `base`.
     pub(super) fn over(&self, base: &LinkSettings) -> LinkSettings {
+        // The stiffness is set one way: a table that sets it takes none of the base's.
+        let base = &if self.sets_stiffness() {
+            LinkSettings {
+                stiffness: None,
+                stiffness_per_area: None,
+                young_modulus: None,
+                thickness: None,
+                ..base.clone()
+            }
+        } else {
+            base.clone()
+        };
         macro_rules! pick {
             ($($f:ident),*) => { LinkSettings { $($f: self.$f.clone().or_else(|| base.$f.clone())),* } };
         }
@@ -99,6 +119,9 @@ impl LinkSettings {
             fine_rings,
             fine_samples,
             stiffness,
+            stiffness_per_area,
+            young_modulus,
+            thickness,
             damping,
             damping_ratio,
             mass,
@@ -112,6 +135,25 @@ impl LinkSettings {
             friction,
             static_friction
         )
+    }
+}
+
+impl LinkSettings {
+    fn sets_stiffness(&self) -> bool {
+        self.stiffness.is_some()
+            || self.stiffness_per_area.is_some()
+            || self.young_modulus.is_some()
+            || self.thickness.is_some()
+    }
+
+    /// The foundation modulus these settings give, N/m³ (`None`: the stiffness per cylinder,
+    /// or the default).
+    pub fn modulus(&self) -> Option<f64> {
+        self.stiffness_per_area
+            .or(match (self.young_modulus, self.thickness) {
+                (Some(e), Some(h)) => Some(e / h),
+                _ => None,
+            })
     }
 }
 
@@ -182,6 +224,33 @@ impl CoatingFile {
                 _ => Ok(()),
             };
             positive("stiffness", s.stiffness)?;
+            positive("stiffness_per_area", s.stiffness_per_area)?;
+            positive("young_modulus", s.young_modulus)?;
+            positive("thickness", s.thickness)?;
+            let ways = [
+                s.stiffness.is_some(),
+                s.stiffness_per_area.is_some(),
+                s.young_modulus.is_some() || s.thickness.is_some(),
+            ];
+            if ways.iter().filter(|&&w| w).count() > 1 {
+                return Err(err(
+                    "stiffness_per_area",
+                    "set the stiffness one way: stiffness (per cylinder), stiffness_per_area, \
+                     or young_modulus with thickness"
+                        .into(),
+                ));
+            }
+            if s.young_modulus.is_some() != s.thickness.is_some() {
+                let (field, other) = if s.young_modulus.is_some() {
+                    ("young_modulus", "thickness")
+                } else {
+                    ("thickness", "young_modulus")
+                };
+                return Err(err(
+                    field,
+                    format!("needs {other} too (their ratio is the stiffness per area)"),
+                ));
+            }
             positive("mass", s.mass)?;
             positive("radius_scale", s.radius_scale)?;
             if let Some(v) = s.thicken {

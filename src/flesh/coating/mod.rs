@@ -26,6 +26,7 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+mod area;
 mod crossings;
 mod fidelity;
 mod file;
@@ -61,6 +62,11 @@ pub struct LinkReport {
     pub volume_m3: f64,
     /// Volume of the geometry it was coated from (primitives, mesh or inertia box).
     pub geometry_volume_m3: f64,
+    /// Its (first) element's flesh as a material, when the coating file sets it so:
+    /// stiffness per unit of skin area, N/m³ (a face of area A pressed d into it carries this
+    /// × A × d); and its damping ratio.
+    pub stiffness_per_area: Option<f64>,
+    pub damping_ratio: f64,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -178,6 +184,8 @@ pub fn coat(
             if r.pieces == 0 {
                 r.rings = e.rings;
                 r.samples_per_ring = e.samples;
+                r.stiffness_per_area = e.modulus;
+                r.damping_ratio = e.spring.damping_ratio();
             }
             r.pieces += 1;
             r.cylinders += e.cylinders();
@@ -246,6 +254,8 @@ fn plan_tubes(
                 triangles: 0,
                 volume_m3: 0.0,
                 geometry_volume_m3: 0.0,
+                stiffness_per_area: None,
+                damping_ratio: 0.0,
             });
             continue;
         }
@@ -263,6 +273,8 @@ fn plan_tubes(
             triangles: 0,
             volume_m3: 0.0,
             geometry_volume_m3: tube.geometry_volume,
+            stiffness_per_area: None,
+            damping_ratio: 0.0,
         });
         tubes.push(tube);
     }

@@ -619,10 +619,24 @@ pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
     ];
     let mean_radius = radii.iter().sum::<f64>() / n as f64 * t.radius_scale;
     let mass = s.mass.unwrap_or(0.1 * t.mass.max(1e-6) / n as f64);
-    let stiffness = s.stiffness.unwrap_or_else(|| {
-        let support = (n as f64 / 8.0).max(1.0);
-        (t.load.max(1e-6) * 9.81 / (support * 0.05 * mean_radius.max(1e-4))).max(1.0)
-    });
+    // As a material, each cylinder's share of the springs is the skin area it stands for, as
+    // its spring sees it, `A cos²` (see `area.rs`); set per cylinder (the default), all alike.
+    let (weight, stiffness, modulus) = match s.modulus() {
+        Some(modulus) => {
+            let points: Vec<Vec3> = (0..n).map(|i| t.anchor + axes[i] * rest[i]).collect();
+            let areas = super::area::projected_areas(t, &dirs, &centers, &points, &axes);
+            let (weight, projected) =
+                super::area::weights(&areas.iter().map(|a| a.1).collect::<Vec<_>>());
+            (weight, modulus * projected / n as f64, Some(modulus))
+        }
+        None => {
+            let k = s.stiffness.unwrap_or_else(|| {
+                let support = (n as f64 / 8.0).max(1.0);
+                (t.load.max(1e-6) * 9.81 / (support * 0.05 * mean_radius.max(1e-4))).max(1.0)
+            });
+            (vec![1.0; n], k, None)
+        }
+    };
     let damping = s
         .damping
         .unwrap_or_else(|| s.damping_ratio.unwrap_or(0.5) * 2.0 * (stiffness * mass).sqrt());
@@ -658,6 +672,8 @@ pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
         friction: t.settings.friction,
         static_friction: t.settings.static_friction,
         variant: crate::flesh::element::Variant::Only,
+        weight,
+        modulus,
     })
 }
 

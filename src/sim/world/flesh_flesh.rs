@@ -133,27 +133,39 @@ impl World {
                 ..
             } = self.narrow[part].hits[h];
             let i = i as usize;
-            let (anchor_l, p_l, k1, locked, rest) = {
+            let (anchor_l, p_l, locked, rest) = {
                 let el = &self.bodies[b1].model.flesh.elements[e1];
                 (
                     el.anchor,
                     el.point(i, el.rest[i]),
-                    el.spring.stiffness,
                     self.bodies[b1].now.locked[el.offset + i],
                     el.rest[i],
                 )
             };
             let (anchor, p) = (w1.transform_point(&anchor_l), w1.transform_point(&p_l));
-            let k2 = self.bodies[b2].model.flesh.elements[e2].spring.stiffness;
-            // The end points (which have no spring) count as compliant as the facet's other
-            // corners for the split: the split is then the same over the whole envelope. With
-            // rigid end points it jumped when a segment moved from a side facet to an end fan
-            // (P's share of the overlap from ½ to all of it: +0.14 J in one step of a pile of
-            // blocks, measured). They are still not moved.
             let corners: [Option<usize>; 3] =
                 tri.map(|v| ((v as usize) < n2c).then_some(v as usize));
-            let denom = k1 + (0..3).map(|j| bary[j] * k2).sum::<f64>();
-            let k = k1 / denom;
+            // The overlap splits between the two flesh layers by their moduli (a material in
+            // series with a material; else by their mean cylinders' stiffness): the same share
+            // over the whole envelope, so that the push is the gradient of the energy counted. (With the corners' own stiffnesses the
+            // share moved across each facet and the pair gained energy: 71 rollbacks in two
+            // blocks' collision instead of none, measured. With rigid end points it jumped
+            // where a segment moved from a side facet to an end fan: +0.14 J in one step of a
+            // pile of blocks.)
+            let el2 = &self.bodies[b2].model.flesh.elements[e2];
+            let k2 = corners.map(|c| c.map_or(el2.spring.stiffness, |c| el2.stiffness(c)));
+            let k = {
+                let el1 = &self.bodies[b1].model.flesh.elements[e1];
+                match (el1.modulus, el2.modulus) {
+                    (Some(m1), Some(m2)) => m1 / (m1 + m2),
+                    // Flesh set per cylinder (all alike) on either side: by the mean cylinders
+                    // (summed over the facet's corners as the paper's α kA + β kB + γ kC).
+                    _ => {
+                        let k1 = el1.spring.stiffness;
+                        k1 / (k1 + (0..3).map(|j| bary[j] * el2.spring.stiffness).sum::<f64>())
+                    }
+                }
+            };
             // P moves to Mc along its own spring.
             let frac_mc = k + (1.0 - k) * f;
             let new_len = frac_mc * rest;
@@ -223,7 +235,7 @@ impl World {
         (b2, e2): (usize, usize),
         corners: &[Option<usize>; 3],
         bary: &[f64; 3],
-        k2: f64,
+        k2: [f64; 3],
         mc: &Vec3,
         i_pt: &Vec3,
         normal: &Vec3,
@@ -247,7 +259,7 @@ impl World {
         for j in 0..3 {
             if let Some(cj) = corners[j] {
                 let u = w.rot * el.axes[cj];
-                denom += bary[j] * bary[j] * normal.dot(&u) / k2;
+                denom += bary[j] * bary[j] * normal.dot(&u) / k2[j];
             }
         }
         if denom.abs() > 1e-300 {
@@ -258,7 +270,7 @@ impl World {
                     if body.now.locked[g] {
                         continue;
                     }
-                    let d = s * bary[j] / k2;
+                    let d = s * bary[j] / k2[j];
                     let new = (el.rest[cj] + d).max(0.0);
                     body.now
                         .deform(el, cj, new, rates[j], &mut body.scratch.propagate);

@@ -54,7 +54,7 @@ impl World {
             };
             // The energy and push point `respond` counts.
             let (x, at, _) = c.compression(b);
-            let u = 0.5 * e.spring.stiffness * x * x;
+            let u = 0.5 * e.stiffness(c.cylinder) * x * x;
             let v_obs = self.obstacles[c.obstacle].path.velocity(self.t);
             let approach = -(point_velocity(b, c.element, &c.point) - v_obs).dot(&c.normal);
             if u <= 0.0 || approach <= 0.0 {
@@ -70,7 +70,7 @@ impl World {
             let (locked, kp) = {
                 let el = &self.bodies[b1].model.flesh.elements[e1];
                 let locked = self.bodies[b1].saved.locked[el.offset + i];
-                (locked, el.spring.stiffness)
+                (locked, el.stiffness(i))
             };
             if locked {
                 continue;

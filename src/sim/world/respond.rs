@@ -147,20 +147,15 @@ impl World {
                 continue;
             };
             let (x, at, cos) = c.compression(b);
-            b.now.energy.contact += 0.5 * e.spring.stiffness * x * x;
+            let (ke, ce) = (e.stiffness(c.cylinder), e.damping(c.cylinder));
+            b.now.energy.contact += 0.5 * ke * x * x;
             let path = &self.obstacles[c.obstacle].path;
             let v_obs = path.velocity(self.t);
             let v_rel = point_velocity(b, c.element, &c.point) - v_obs;
-            let push = normal_push(
-                e.spring.stiffness,
-                e.spring.damping,
-                x,
-                cos,
-                -v_rel.dot(&c.normal),
-            );
+            let push = normal_push(ke, ce, x, cos, -v_rel.dot(&c.normal));
             let tangential = Tangential {
-                k: e.spring.stiffness,
-                c: e.spring.damping,
+                k: ke,
+                c: ce,
                 mu: b.element_friction[c.element].with(Coefficients {
                     kinetic: path.friction,
                     stat: path.static_friction,
@@ -197,7 +192,7 @@ impl World {
                 Force::new(at.cross(&(c.normal * push)) + fr.at.cross(&friction), f);
             // The elastic push k x / cos, x = depth / cos: k / cos² along the normal.
             let cos_c = cos.max(COS_MIN);
-            let k_normal = e.spring.stiffness / (cos_c * cos_c);
+            let k_normal = ke / (cos_c * cos_c);
             let ramp = c.normal * push_rate(k_normal, -v_rel.dot(&c.normal), push, h);
             b.now.inputs.f_ext_world_rate[bi] +=
                 Force::new(at.cross(&ramp) + fr.at.cross(&fr.rate), ramp + fr.rate);
@@ -214,7 +209,7 @@ impl World {
             let (b2, e2) = fc.q;
             let (kp, cp) = {
                 let e = &self.bodies[b1].model.flesh.elements[e1];
-                (e.spring.stiffness, e.spring.damping)
+                (e.stiffness(fc.p.2), e.damping(fc.p.2))
             };
             let v_rel = point_velocity(&self.bodies[b1], e1, &fc.point)
                 - point_velocity(&self.bodies[b2], e2, &fc.point);
@@ -360,8 +355,8 @@ impl World {
         }
         for k in 0..self.flesh_contacts.len() {
             let fc = &self.flesh_contacts[k];
-            let ((b1, e1, _), (b2, e2)) = (fc.p, fc.q);
-            let c = self.bodies[b1].model.flesh.elements[e1].spring.damping * fc.share();
+            let ((b1, e1, i), (b2, e2)) = (fc.p, fc.q);
+            let c = self.bodies[b1].model.flesh.elements[e1].damping(i) * fc.share();
             let (l1, l2) = (self.bodies[b1].link_of(e1), self.bodies[b2].link_of(e2));
             let mobility = |b: &Robot, l: Option<usize>| {
                 l.map_or(0.0, |l| {
