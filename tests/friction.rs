@@ -270,3 +270,42 @@ fn bad_friction_in_a_coating_file_is_refused_by_table_and_key() {
         );
     }
 }
+
+/// Five of the bundled 2 kg blocks stacked exactly on each other on the ground, friction 0.5:
+/// the stack stands 10 s with every block within 0.1 mm of its start in x and y, and the ground
+/// carries 5 m g within 0.1 %. Measured: 1e-9 m, 98.1000 N. (Frictionless, the same stack
+/// shears apart within 3 s: `tests/stack_stiffness.rs` says why. Five 0.5 kg bricks of
+/// 0.1 × 0.06 × 0.04 m topple even with friction, 0.35 m in 10 s: a column 20 cm high on 6 cm
+/// of soft flesh.)
+#[test]
+fn an_aligned_stack_with_friction_stands() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("dt = 0.001\nduration = 10.0\n");
+    for k in 0..5 {
+        text += &format!(
+            "[[body]]\nname = \"b{k}\"\nurdf = \"URDF/block.urdf\"\nfloating = true\n\
+             friction = 0.5\nposition = [0, 0, {}]\n",
+            0.0505 + 0.1 * k as f64
+        );
+    }
+    text += "[[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n";
+    let scene = write_scene(dir.path(), "stack.scene.toml", &text);
+    let (_, table) = run_scene(&scene, &["--output-every", "0.5"]);
+    let mut worst: f64 = 0.0;
+    for k in 0..5 {
+        for axis in ["x", "y"] {
+            let c = table.column(&format!("b{k}/q_base_{axis}")).unwrap();
+            for r in &table.rows {
+                worst = worst.max(r[c].abs());
+            }
+        }
+    }
+    let f = table.column("contact_force_z").unwrap();
+    let ground = table.rows.last().unwrap()[f];
+    println!("five blocks with friction: drifted at most {worst:.2e} m, ground {ground:.5} N");
+    assert!(worst < 0.1e-3, "{worst}");
+    assert!(
+        (ground - 5.0 * 2.0 * 9.81).abs() < 1e-3 * 5.0 * 2.0 * 9.81,
+        "{ground}"
+    );
+}
