@@ -112,12 +112,12 @@ fn the_charts_follow_the_methods_theory() {
     };
     let r = rk(1e-3) / rk(5e-4);
     assert!(r > 12.0 && r < 1e3, "RK4 flesh ratio {r}");
-    // Contact, every row of the default sweep: the step's part of the peak-force error is gone
-    // by 0.5 ms (the pushes ramp over the step), so the two finest steps agree within 20 % at
-    // every resolution (what stays is the resolution's); at 4×8, 6×12 and 12×24 it falls over
-    // the first two halvings. At 8×16 the peak depends on which samples meet the ground first,
-    // and the coarsest step happens to land nearest (measured 0.9, 12.3, 17.1, 16.3 N; 4×8
-    // 41.3, 20.8, 14.4, 15.6; the contact issue's material stiffness is to fix that).
+    // Contact, every row of the default sweep (one material at every resolution): the error
+    // of the peak force falls with the step over the first two halvings at every resolution
+    // (the pushes ramp over the step), and by 0.5 ms it is under 1 % of the ~199 N peak at every
+    // resolution (converged in resolution from 4×8: measured 5.4, 2.1, 0.14, 0.58 N at 4×8 for
+    // 2 … 0.25 ms, 5.4, 2.0, 0.004, 0.45 N at 12×24; before the flesh was a material, 41.3,
+    // 20.8, 14.4, 15.6 N at 4×8 and 8×16's peak set by which samples met the ground first).
     let cf = rows(&std::fs::read_to_string(out.join("contact_force.csv")).unwrap());
     let mut resolutions: Vec<&str> = cf.iter().map(|r| r.0.as_str()).collect();
     resolutions.dedup();
@@ -134,10 +134,8 @@ fn the_charts_follow_the_methods_theory() {
             })
             .collect();
         println!("{res}: peak-force error {e:?} N at {dts:?} s");
-        assert!((e[3] - e[2]).abs() < 0.2 * e[2], "{res}: {e:?}");
-        if res != "8x16" {
-            assert!(e[1] < e[0] && e[2] < e[1], "{res}: {e:?}");
-        }
+        assert!(e[1] < e[0] && e[2] < e[1], "{res}: {e:?}");
+        assert!(e[2] < 2.0 && e[3] < 2.0, "{res}: {e:?}");
     }
 }
 

@@ -66,6 +66,10 @@ const CONTACT_SAMPLE: f64 = 0.002;
 /// The contact reference: this step, this resolution.
 const CONTACT_REF_DT: f64 = 1.25e-4;
 const CONTACT_REF_RES: (usize, usize) = (16, 32);
+/// The contact sweep's flesh, one material at every resolution (so that resolution is a
+/// discretisation, `docs/flesh.md` "The flesh is a material"): the bundled block's default flesh
+/// as a modulus, its total stiffness at the default 6 × 36 over `Σ A cos²`, N/m³.
+const CONTACT_MODULUS: f64 = 7.25e5;
 
 /// A sweep's values: positive, finite, each dividing the sampling period, none twice. (A
 /// sweep is a set of points, charted in order of step: the order given does not matter.)
@@ -117,7 +121,7 @@ fn parse_resolution(v: &[String]) -> Result<Vec<(usize, usize)>, CliError> {
 }
 
 /// The block drop at one step and resolution: the largest net ground force in each 2 ms, the
-/// largest penetration, and CPU s per simulated s.
+/// largest penetration of its face, and CPU s per simulated s.
 fn contact_run(
     dt: f64,
     (rings, samples): (usize, usize),
@@ -126,6 +130,7 @@ fn contact_run(
     let mut coating = crate::flesh::coating::CoatingFile::default();
     coating.defaults.rings = Some(rings);
     coating.defaults.samples = Some(samples);
+    coating.defaults.stiffness_per_area = Some(CONTACT_MODULUS);
     let scene = SceneFile {
         dt,
         adaptive: false,
@@ -143,6 +148,10 @@ fn contact_run(
     let per = (CONTACT_SAMPLE / dt).round() as usize;
     let n = (w.duration / CONTACT_SAMPLE).round() as usize;
     let mut force = Vec::with_capacity(n);
+    // How deep the block's bottom face went below the ground (its flesh lies on its faces, the
+    // face 5 cm below its origin): the drop's own depth. (The run's `max_penetration`, the
+    // deepest spring's overlap along its slanted axis, measures the end rings' slant too.)
+    let mut depth: f64 = 0.0;
     let t0 = cpu_s();
     for _ in 0..n {
         // The largest net force over the sample's steps (an impact's peak lasts a few ms).
@@ -152,11 +161,12 @@ fn contact_run(
                 return Ok((vec![f64::INFINITY; n], f64::INFINITY, f64::INFINITY));
             }
             f = f.max(w.contacts.iter().map(|c| c.force.z).sum::<f64>());
+            depth = depth.max(0.05 - w.bodies[0].now.state.q[2]);
         }
         force.push(f);
     }
     let cpu = cpu_s() - t0;
-    Ok((force, w.stats.max_penetration, cpu / w.duration))
+    Ok((force, depth, cpu / w.duration))
 }
 
 /// The contact sweep: per (step, resolution), the error of the peak net ground force (N) and
