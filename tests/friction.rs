@@ -309,3 +309,61 @@ fn an_aligned_stack_with_friction_stands() {
         "{ground}"
     );
 }
+
+/// Against a peer: MuJoCo 3.3.2 (tests/py/peer_slope.py) on the same brick, slope and friction
+/// reproduces the creep issue 16 measured (2.2 mm with its pyramidal cone, 1.3 mm elliptic, from
+/// 0.5 s to 2 s, at every step); `soft_skin bench slope --peers` runs the same case at the
+/// same steps and charts both. soft_skin's creep is under the issue's 0.05 mm and under a
+/// hundredth of MuJoCo's at every step. Measured: 1.3–2.1 µm (the brick still settling from
+/// its 1 mm drop).
+#[test]
+fn sticking_friction_creeps_far_less_than_mujocos_soft_contacts() {
+    let dir = tempfile::tempdir().unwrap();
+    let peer = dir.path().join("mujoco.csv");
+    std::fs::write(&peer, run_py("peer_slope.py", &["--dt", "2e-3,1e-3,5e-4"])).unwrap();
+    let out = dir.path().join("chart");
+    let o = soft_skin(&[
+        "bench",
+        "slope",
+        "--peers",
+        peer.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("slope_peers.csv")).unwrap();
+    let rows: Vec<(String, f64, f64)> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (
+                f[0].to_string(),
+                f[1].parse().unwrap(),
+                f[3].parse().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(rows.len(), 9, "{csv}");
+    for dt in [2e-3, 1e-3, 5e-4] {
+        let creep = |engine: &str| {
+            rows.iter()
+                .find(|r| r.0.contains(engine) && (r.1 - dt).abs() < 1e-12)
+                .unwrap_or_else(|| panic!("no {engine} row at {dt}: {csv}"))
+                .2
+        };
+        let (ours, pyr, ell) = (creep("soft_skin"), creep("pyramidal"), creep("elliptic"));
+        println!("dt {dt}: soft_skin {ours:.2e} m, MuJoCo pyramidal {pyr:.2e}, elliptic {ell:.2e}");
+        assert!((pyr - 2.2e-3).abs() < 0.2e-3, "{pyr}");
+        assert!((ell - 1.3e-3).abs() < 0.2e-3, "{ell}");
+        assert!(ours < 0.05e-3 && ours < ell / 100.0, "{ours}");
+    }
+    for f in ["slope_peers.svg", "slope_peers.png"] {
+        assert!(std::fs::metadata(out.join(f)).unwrap().len() > 1000, "{f}");
+    }
+    // A bad peer file: a clear error naming it and its line.
+    std::fs::write(&peer, "engine,dt_s,cpu_s_per_sim_s,creep_m\nx,abc,1,1\n").unwrap();
+    let o = soft_skin(&["bench", "slope", "--peers", peer.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("line 2"), "{}", stderr(&o));
+}

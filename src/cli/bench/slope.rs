@@ -12,6 +12,16 @@ pub struct SlopeArgs {
     /// One JSON object per case instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Instead: the peer chart. A peer engine's CSV (`engine,dt_s,cpu_s_per_sim_s,creep_m`, as
+    /// `benches/peer_slope.py` prints for MuJoCo): soft_skin runs the same case (a 0.5 kg brick
+    /// flat on a 20° plane, friction 0.8, from 1 mm above) at each step size in it, and the
+    /// creep from 0.5 s to 2 s against CPU per simulated second of every engine goes to `--out`
+    /// (CSV, SVG and PNG).
+    #[arg(long, value_name = "CSV")]
+    pub peers: Option<std::path::PathBuf>,
+    /// Where the peer chart goes (made if missing).
+    #[arg(long, value_name = "DIR", default_value = "chart")]
+    pub out: std::path::PathBuf,
 }
 
 /// (name, size m, mass kg): a brick, the bundled block, a wide heavy crate.
@@ -94,7 +104,161 @@ fn run(
     Ok((marks, w, cpu))
 }
 
+/// A peer engine's rows: (engine, step s, CPU s per simulated s, creep m), checked.
+fn read_peers(path: &std::path::Path) -> Result<Vec<(String, f64, f64, f64)>, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| anyhow::anyhow!("--peers {}: cannot read it: {e}", path.display()))?;
+    let mut lines = text.lines().enumerate();
+    match lines.next() {
+        Some((_, h)) if h.trim() == "engine,dt_s,cpu_s_per_sim_s,creep_m" => {}
+        _ => {
+            return Err(anyhow::anyhow!(
+                "--peers {}: line 1 must be `engine,dt_s,cpu_s_per_sim_s,creep_m`",
+                path.display()
+            )
+            .into())
+        }
+    }
+    let mut rows = Vec::new();
+    for (i, line) in lines.filter(|(_, l)| !l.trim().is_empty()) {
+        let bad = |why: &str| anyhow::anyhow!("--peers {} line {}: {why}", path.display(), i + 1);
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 4 || f[0].trim().is_empty() {
+            return Err(bad("want 4 fields, an engine's name first").into());
+        }
+        let num = |k: usize| -> Result<f64, CliError> {
+            f[k].trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite() && *x >= 0.0)
+                .ok_or_else(|| {
+                    bad(&format!("field {} is not a number ≥ 0: {:?}", k + 1, f[k])).into()
+                })
+        };
+        let (dt, cpu, creep) = (num(1)?, num(2)?, num(3)?);
+        if !(1e-6..=1e-2).contains(&dt) || (0.5 / dt - (0.5 / dt).round()).abs() > 1e-6 {
+            return Err(bad(&format!("step {dt} s: want 1 µs … 10 ms, dividing 0.5 s")).into());
+        }
+        rows.push((f[0].trim().to_string(), dt, cpu, creep));
+    }
+    if rows.is_empty() {
+        return Err(anyhow::anyhow!("--peers {}: no rows", path.display()).into());
+    }
+    Ok(rows)
+}
+
+/// The peer case at step `dt`: the brick's creep downhill from 0.5 s to 2 s, and CPU per
+/// simulated second.
+fn peer_case(dt: f64) -> Result<(f64, f64), CliError> {
+    let (size, mass, mu, tilt) = ([0.1, 0.06, 0.04], 0.5, 0.8, 20f64.to_radians());
+    let n = [tilt.sin(), 0.0, tilt.cos()];
+    let up = size[2] / 2.0 + 0.001;
+    let mut plane = ObstacleSpec::new("slope", ObstacleKind::Plane, [0.0; 3]);
+    plane.normal = Some(n);
+    plane.friction = mu;
+    let scene = SceneFile {
+        dt,
+        duration: 2.0,
+        bodies: vec![BodySpec {
+            floating: true,
+            position: [n[0] * up, 0.0, n[2] * up],
+            rpy: [0.0, tilt, 0.0],
+            friction: mu,
+            urdf_text: Some(box_urdf("brick", size, mass)),
+            ..BodySpec::new("box", "brick.urdf")
+        }],
+        obstacles: vec![plane],
+        ..SceneFile::default()
+    };
+    let mut w = World::new(&scene).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let cpu0 = thread_cpu_s();
+    let mut at = [0.0; 2];
+    for (k, t) in [0.5, 2.0].into_iter().enumerate() {
+        while w.t < t - 1e-9 {
+            w.step_at_most(t - w.t)
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+        }
+        let q = &w.bodies[0].now.state.q;
+        at[k] = q[0] * tilt.cos() - q[2] * tilt.sin();
+    }
+    Ok(((at[1] - at[0]).abs(), (thread_cpu_s() - cpu0) / 2.0))
+}
+
+/// `--peers`: soft_skin's creep beside the peer's, per step, charted.
+fn peers(a: &SlopeArgs, path: &std::path::Path) -> Result<(), CliError> {
+    use crate::cli::plot;
+    let rows = read_peers(path)?;
+    std::fs::create_dir_all(&a.out).map_err(|e| {
+        anyhow::anyhow!(
+            "cannot create the output directory {}: {e}",
+            a.out.display()
+        )
+    })?;
+    let mut dts: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    dts.sort_by(|x, y| y.total_cmp(x));
+    dts.dedup();
+    let mut all: Vec<(String, f64, f64, f64)> = Vec::new();
+    for &dt in &dts {
+        let (creep, cpu) = peer_case(dt)?;
+        all.push(("soft_skin".into(), dt, cpu, creep));
+    }
+    all.extend(rows);
+    // Creep is floored at 1e-12 m for the log axis (a brick that does not move at all).
+    let names: Vec<&'static str> = all
+        .iter()
+        .map(|r| &*Box::leak(r.0.clone().into_boxed_str()))
+        .collect();
+    let points: Vec<plot::Point> = all
+        .iter()
+        .zip(&names)
+        .map(|(r, &method)| plot::Point {
+            method,
+            dt: r.1,
+            cost: r.2.max(1e-9),
+            error: r.3.max(1e-12),
+        })
+        .collect();
+    let default = all
+        .iter()
+        .position(|r| r.0 == "soft_skin" && (r.1 - 1e-3).abs() < 1e-12);
+    let chart = plot::Chart::of(
+        "0.5 kg brick on a 20° slope, μ 0.8: creep from 0.5 s to 2 s".into(),
+        "CPU s per simulated s",
+        "creep, m (ideal 0)",
+        &points,
+        &[],
+        default,
+    );
+    let mut csv = String::from("engine,dt_s,cpu_s_per_sim_s,creep_m\n");
+    println!(
+        "{:<28} {:>9} {:>15} {:>11}",
+        "engine", "dt_s", "cpu_s_per_sim_s", "creep_m"
+    );
+    for r in &all {
+        csv += &format!("{},{},{:e},{:e}\n", r.0, r.1, r.2, r.3);
+        println!("{:<28} {:>9.2e} {:>15.3e} {:>11.3e}", r.0, r.1, r.2, r.3);
+    }
+    let svg = plot::svg(&chart).map_err(|e| anyhow::anyhow!("the chart: {e}"))?;
+    let drawn = vec![("slope_peers.png".to_string(), plot::png(&chart, &a.out)?)];
+    plot::write_all(
+        &a.out,
+        &[
+            ("slope_peers.csv".to_string(), csv),
+            ("slope_peers.svg".to_string(), svg),
+        ],
+        drawn,
+    )?;
+    println!(
+        "wrote {} (slope_peers.csv, slope_peers.svg, slope_peers.png)",
+        a.out.display()
+    );
+    Ok(())
+}
+
 pub fn slope(a: SlopeArgs) -> Result<(), CliError> {
+    if let Some(p) = a.peers.clone() {
+        return peers(&a, &p);
+    }
     let mut cases = Vec::new();
     for (name, size, mass) in BOXES {
         for mu in [0.8, 0.3] {
