@@ -246,3 +246,107 @@ fn the_scaling_chart_is_drawn_with_its_exponents() {
         stdout(&o)
     );
 }
+
+/// `chart --peers`: the block drop against MuJoCo 3.3.2 (tests/py/peer_drop.py, its contact
+/// matched to the spring and damper the chart prints), every engine's peak against that
+/// spring-damper's closed form. soft_skin at 0.5 ms within 1 % of it; MuJoCo's rows charted as
+/// they come (measured 1.2–3 % off at 2 … 0.25 ms: its reference dynamics are not a
+/// spring-damper's). A bad peer file: exit 2 naming its line, nothing written.
+#[test]
+fn the_block_drop_is_charted_against_mujoco() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = repo("urdf/double_pendulum.urdf");
+    let out = dir.path().join("charts");
+    let chart = |extra: &[&str]| {
+        let mut args = vec![
+            "chart",
+            "--urdf",
+            urdf.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--dt",
+            "1e-2",
+            "--flesh-dt",
+            "1e-2",
+            "--contact-dt",
+            "1e-3,5e-4",
+            "--resolution",
+            "6x12",
+        ];
+        args.extend_from_slice(extra);
+        soft_skin(&args)
+    };
+    let o = chart(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let line = stdout(&o)
+        .lines()
+        .find(|l| l.starts_with("contact spring for peers"))
+        .unwrap()
+        .to_string();
+    let after = |key: &str| -> String {
+        let i = line.find(key).unwrap() + key.len();
+        line[i..]
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .trim_end_matches(')')
+            .to_string()
+    };
+    let (k, c) = (after("--stiffness "), after("--damping "));
+    let peer = dir.path().join("mujoco.csv");
+    std::fs::write(
+        &peer,
+        run_py(
+            "peer_drop.py",
+            &["--stiffness", &k, "--damping", &c, "--dt", "1e-3,5e-4"],
+        ),
+    )
+    .unwrap();
+    let o = chart(&["--peers", peer.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let exact: f64 = {
+        let s = stdout(&o);
+        let h = s
+            .lines()
+            .find(|l| l.starts_with("contact against peers"))
+            .unwrap();
+        let i = h.find("peak ").unwrap() + 5;
+        h[i..].split_whitespace().next().unwrap().parse().unwrap()
+    };
+    let rows = rows(&std::fs::read_to_string(out.join("contact_peers.csv")).unwrap());
+    let find = |m: &str, dt: f64| {
+        rows.iter()
+            .find(|r| r.0.starts_with(m) && (r.1 - dt).abs() < 1e-12)
+            .unwrap_or_else(|| panic!("no {m} at {dt}: {rows:?}"))
+            .3
+    };
+    let (ours, theirs) = (find("soft_skin 6x12", 5e-4), find("mujoco", 5e-4));
+    println!("closed form {exact} N: soft_skin off by {ours:.3} N, MuJoCo by {theirs:.3} N");
+    assert!(ours < 0.01 * exact, "{ours}");
+    assert!(theirs.is_finite() && theirs < 0.2 * exact, "{theirs}");
+    assert!(
+        std::fs::metadata(out.join("contact_peers.png"))
+            .unwrap()
+            .len()
+            > 1000
+    );
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(
+        &bad,
+        "engine,dt_s,cpu_s_per_sim_s,peak_force_n\nx,1e-3,zero,1\n",
+    )
+    .unwrap();
+    let fresh = dir.path().join("fresh");
+    let o = soft_skin(&[
+        "chart",
+        "--urdf",
+        urdf.to_str().unwrap(),
+        "--out",
+        fresh.to_str().unwrap(),
+        "--peers",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("line 2"), "{}", stderr(&o));
+    assert!(!fresh.exists());
+}

@@ -50,6 +50,12 @@ pub struct ChartArgs {
     /// Contact sweep: skin resolutions, rings×samples.
     #[arg(long, value_delimiter = ',', default_value = "4x8,6x12,8x16,12x24")]
     pub resolution: Vec<String>,
+    /// Also chart the contact sweep's block drop against a peer engine's: its CSV
+    /// (`engine,dt_s,cpu_s_per_sim_s,peak_force_n`, as `tests/py/peer_drop.py` prints for
+    /// MuJoCo with the spring and damper this command prints), every engine's peak against the
+    /// closed form of that spring-damper (`contact_peers.csv`, `.svg`, `.png`).
+    #[arg(long, value_name = "CSV")]
+    pub peers: Option<PathBuf>,
     /// Flesh step sizes, s (each must divide the 10 ms sampling period).
     #[arg(
         long,
@@ -120,18 +126,14 @@ fn parse_resolution(v: &[String]) -> Result<Vec<(usize, usize)>, CliError> {
     Ok(parsed)
 }
 
-/// The block drop at one step and resolution: the largest net ground force in each 2 ms, the
-/// largest penetration of its face, and CPU s per simulated s.
-fn contact_run(
-    dt: f64,
-    (rings, samples): (usize, usize),
-) -> Result<(Vec<f64>, f64, f64), CliError> {
+/// The block drop's scene at one step and resolution.
+fn contact_scene(dt: f64, (rings, samples): (usize, usize)) -> crate::sim::scene::SceneFile {
     use crate::sim::scene::{BodySpec, ObstacleKind, ObstacleSpec, SceneFile};
     let mut coating = crate::flesh::coating::CoatingFile::default();
     coating.defaults.rings = Some(rings);
     coating.defaults.samples = Some(samples);
     coating.defaults.stiffness_per_area = Some(CONTACT_MODULUS);
-    let scene = SceneFile {
+    SceneFile {
         dt,
         adaptive: false,
         duration: 0.3,
@@ -143,8 +145,13 @@ fn contact_run(
         }],
         obstacles: vec![ObstacleSpec::new("ground", ObstacleKind::Plane, [0.0; 3])],
         ..SceneFile::default()
-    };
-    let mut w = crate::sim::world::World::new(&scene)?;
+    }
+}
+
+/// The block drop at one step and resolution: the largest net ground force in each 2 ms, the
+/// largest penetration of its face, and CPU s per simulated s.
+fn contact_run(dt: f64, resolution: (usize, usize)) -> Result<(Vec<f64>, f64, f64), CliError> {
+    let mut w = crate::sim::world::World::new(&contact_scene(dt, resolution))?;
     let per = (CONTACT_SAMPLE / dt).round() as usize;
     let n = (w.duration / CONTACT_SAMPLE).round() as usize;
     let mut force = Vec::with_capacity(n);
@@ -171,11 +178,9 @@ fn contact_run(
 
 /// The contact sweep: per (step, resolution), the error of the peak net ground force (N) and
 /// of the largest penetration (m) against the reference run.
-fn contact(
-    a: &ChartArgs,
-    res: &[(usize, usize)],
-) -> Result<(Vec<Point>, Vec<Point>, f64, f64), CliError> {
+fn contact(a: &ChartArgs, res: &[(usize, usize)]) -> Result<ContactSweep, CliError> {
     let (f_ref, p_ref, _) = contact_run(CONTACT_REF_DT, CONTACT_REF_RES)?;
+    let mut peaks = Vec::new();
     let bar = indicatif::ProgressBar::new((res.len() * a.contact_dt.len()) as u64);
     let (mut forces, mut depths) = (Vec::new(), Vec::new());
     for &r in res {
@@ -186,6 +191,7 @@ fn contact(
             // would make a pointwise difference measure the timing, not the force.
             let peak = |f: &[f64]| f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             let rms = (peak(&f) - peak(&f_ref)).abs();
+            peaks.push((method, dt, cost, peak(&f)));
             let bad = |e: f64| {
                 if e.is_finite() {
                     e.max(1e-300)
@@ -210,7 +216,24 @@ fn contact(
     }
     bar.finish_and_clear();
     let peak = f_ref.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    Ok((forces, depths, peak, p_ref))
+    Ok((forces, depths, peak, p_ref, peaks))
+}
+
+/// One contact run's (resolution, step, cost, peak ground force).
+type Peak = (&'static str, f64, f64, f64);
+
+/// The contact sweep: its peak-force and penetration points, the reference's peak and
+/// penetration, and every run's peak.
+type ContactSweep = (Vec<Point>, Vec<Point>, f64, f64, Vec<Peak>);
+
+/// The spring and damper the contact sweep's flesh makes of the block's face (N/m, N·s/m):
+/// the modulus times the face, and its normal damping `2ζ K A / ω` (each cylinder's `c / k`;
+/// the reference resolution's flesh).
+fn contact_spring() -> Result<(f64, f64), CliError> {
+    let w = crate::sim::world::World::new(&contact_scene(CONTACT_REF_DT, CONTACT_REF_RES))?;
+    let s = w.bodies[0].model.flesh.elements[0].spring;
+    let k = CONTACT_MODULUS * super::chart_peers::FACE;
+    Ok((k, 2.0 * s.damping_ratio() * k / s.natural_frequency()))
 }
 
 /// Indices of the points no other point beats on both cost and error (finite errors only).
@@ -452,6 +475,10 @@ fn table(title: &str, points: &[Point], front: &[usize], cost: &str, error: &str
 
 pub fn run(a: ChartArgs) -> Result<(), CliError> {
     let res = check_args(&a)?;
+    let peer_rows = match &a.peers {
+        Some(p) => Some(super::chart_peers::read(p)?),
+        None => None,
+    };
     let world = super::world_from(a.scene.as_deref(), a.urdf.as_deref())?;
     super::warn_all(&world.warnings);
     let body = world
@@ -476,7 +503,19 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
     let sk_front = pareto(&sk);
     let fl = flesh(&a, &spring);
     let fl_front = pareto(&fl);
-    let (cf, cp, ref_peak, ref_pen) = contact(&a, &res)?;
+    let (cf, cp, ref_peak, ref_pen, peaks) = contact(&a, &res)?;
+    let (spring_k, spring_c) = contact_spring()?;
+    let v0 = (2.0 * 9.81 * super::chart_peers::DROP).sqrt();
+    let exact =
+        super::chart_peers::kelvin_voigt_peak(spring_k, spring_c, super::chart_peers::MASS, v0);
+    let peer_points = match &peer_rows {
+        Some(rows) => super::chart_peers::points(&peaks, rows, exact),
+        None => Vec::new(),
+    };
+    let peer_front = pareto(&peer_points);
+    let peer_default = peer_points
+        .iter()
+        .position(|p| p.method == "soft_skin 6x12" && (p.dt - 1e-3).abs() < 1e-12);
     let (cf_front, cp_front) = (pareto(&cf), pareto(&cp));
     // The default: the default coating (6 rings × 12 samples) at 1 ms, when swept.
     let c_default = cf
@@ -563,8 +602,32 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
                 ref_pen * 1e3
             ),
         },
+        Panel {
+            name: "contact_peers",
+            points: &peer_points,
+            front: &peer_front,
+            columns: (cpu, "peak_force_error_n", "peak_force_error_n"),
+            title: format!(
+                "2 kg block dropped 4 cm: peak ground force against the spring-damper's {exact:.1} N"
+            ),
+            axes: (contact_x, "peak ground force error, N"),
+            default: peer_default,
+            heading: format!(
+                "contact against peers (the closed form of K = {spring_k:.0} N/m, C = {spring_c:.2} \
+                 N·s/m: peak {exact:.2} N):"
+            ),
+        },
     ];
-    write_panels(&a.out, &panels)
+    println!(
+        "contact spring for peers: K = {spring_k:.1} N/m, C = {spring_c:.4} N·s/m \
+         (tests/py/peer_drop.py --stiffness {spring_k:.1} --damping {spring_c:.4})"
+    );
+    let shown = if a.peers.is_some() {
+        &panels[..]
+    } else {
+        &panels[..4]
+    };
+    write_panels(&a.out, shown)
 }
 
 /// Each panel's CSV, SVG and PNG, written whole or not at all, then its table.
