@@ -247,13 +247,15 @@ fn the_scaling_chart_is_drawn_with_its_exponents() {
     );
 }
 
-/// `chart --peers`: the block drop against MuJoCo 3.3.2 (tests/py/peer_drop.py, its contact
-/// matched to the spring and damper the chart prints), every engine's peak against that
-/// spring-damper's closed form. soft_skin at 0.5 ms within 1 % of it; MuJoCo's rows charted as
-/// they come (measured 1.2–3 % off at 2 … 0.25 ms: its reference dynamics are not a
-/// spring-damper's). A bad peer file: exit 2 naming its line, nothing written.
+/// `chart --peers`: the block drop against MuJoCo 3.3.2 (tests/py/peer_drop.py) and Drake 1.51.1
+/// (tests/py/peer_drop_drake.py, hydroelastic), their contacts matched to the spring and damper
+/// the chart prints, every engine's peak against that spring-damper's closed form. soft_skin at
+/// 0.5 ms within 1 % of it; the peers' rows charted as they come (measured: MuJoCo 1.2–3 % off
+/// at 2 … 0.25 ms, its reference dynamics not a spring-damper's; Drake 11–15 % low, its box's
+/// pressure field falling off towards the edges). A bad peer file: exit 2 naming its line,
+/// nothing written.
 #[test]
-fn the_block_drop_is_charted_against_mujoco() {
+fn the_block_drop_is_charted_against_mujoco_and_drake() {
     let dir = tempfile::tempdir().unwrap();
     let urdf = repo("urdf/double_pendulum.urdf");
     let out = dir.path().join("charts");
@@ -293,13 +295,13 @@ fn the_block_drop_is_charted_against_mujoco() {
             .to_string()
     };
     let (k, c) = (after("--stiffness "), after("--damping "));
-    let peer = dir.path().join("mujoco.csv");
+    // Both peers' rows in one file (the second's header dropped).
+    let args = ["--stiffness", &k, "--damping", &c, "--dt", "1e-3,5e-4"];
+    let drake = run_py("peer_drop_drake.py", &args);
+    let peer = dir.path().join("peers.csv");
     std::fs::write(
         &peer,
-        run_py(
-            "peer_drop.py",
-            &["--stiffness", &k, "--damping", &c, "--dt", "1e-3,5e-4"],
-        ),
+        run_py("peer_drop.py", &args) + drake.split_once('\n').unwrap().1,
     )
     .unwrap();
     let o = chart(&["--peers", peer.to_str().unwrap()]);
@@ -320,10 +322,17 @@ fn the_block_drop_is_charted_against_mujoco() {
             .unwrap_or_else(|| panic!("no {m} at {dt}: {rows:?}"))
             .3
     };
-    let (ours, theirs) = (find("soft_skin 6x12", 5e-4), find("mujoco", 5e-4));
-    println!("closed form {exact} N: soft_skin off by {ours:.3} N, MuJoCo by {theirs:.3} N");
+    let (ours, mj, dr) = (
+        find("soft_skin 6x12", 5e-4),
+        find("mujoco", 5e-4),
+        find("drake", 5e-4),
+    );
+    println!(
+        "closed form {exact} N: soft_skin off by {ours:.3} N, MuJoCo by {mj:.3} N, Drake by {dr:.3} N"
+    );
     assert!(ours < 0.01 * exact, "{ours}");
-    assert!(theirs.is_finite() && theirs < 0.2 * exact, "{theirs}");
+    assert!(mj.is_finite() && mj < 0.2 * exact, "{mj}");
+    assert!(dr.is_finite() && dr < 0.3 * exact, "{dr}");
     assert!(
         std::fs::metadata(out.join("contact_peers.png"))
             .unwrap()

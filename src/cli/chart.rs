@@ -52,7 +52,8 @@ pub struct ChartArgs {
     pub resolution: Vec<String>,
     /// Also chart the contact sweep's block drop against a peer engine's: its CSV
     /// (`engine,dt_s,cpu_s_per_sim_s,peak_force_n`, as `tests/py/peer_drop.py` prints for
-    /// MuJoCo with the spring and damper this command prints), every engine's peak against the
+    /// MuJoCo and `tests/py/peer_drop_drake.py` for Drake, given the spring and damper this
+    /// command prints), every engine's peak against the
     /// closed form of that spring-damper (`contact_peers.csv`, `.svg`, `.png`).
     #[arg(long, value_name = "CSV")]
     pub peers: Option<PathBuf>,
