@@ -310,17 +310,24 @@ fn an_aligned_stack_with_friction_stands() {
     );
 }
 
-/// Against a peer: MuJoCo 3.3.2 (tests/py/peer_slope.py) on the same brick, slope and friction
+/// Against peers: MuJoCo 3.3.2 (tests/py/peer_slope.py) on the same brick, slope and friction
 /// reproduces the creep issue 16 measured (2.2 mm with its pyramidal cone, 1.3 mm elliptic, from
-/// 0.5 s to 2 s, at every step); `soft_skin bench slope --peers` runs the same case at the
-/// same steps and charts both. soft_skin's creep is under the issue's 0.05 mm and under a
-/// hundredth of MuJoCo's at every step. Measured: 1.3–2.1 µm (the brick still settling from
-/// its 1 mm drop).
+/// 0.5 s to 2 s, at every step); Drake 1.51.1 (tests/py/peer_slope_drake.py, hydroelastic, SAP)
+/// creeps micrometres; `soft_skin bench slope --peers` runs the same case at the same steps and
+/// charts them all. soft_skin's creep is under the issue's 0.05 mm and under a hundredth of
+/// MuJoCo's at every step. Measured: soft_skin 1.3–2.1 µm (the brick still settling from its
+/// 1 mm drop), Drake 1.1–3.8 µm.
 #[test]
 fn sticking_friction_creeps_far_less_than_mujocos_soft_contacts() {
     let dir = tempfile::tempdir().unwrap();
     let peer = dir.path().join("mujoco.csv");
-    std::fs::write(&peer, run_py("peer_slope.py", &["--dt", "2e-3,1e-3,5e-4"])).unwrap();
+    let args = ["--dt", "2e-3,1e-3,5e-4"];
+    let drake = run_py("peer_slope_drake.py", &args);
+    std::fs::write(
+        &peer,
+        run_py("peer_slope.py", &args) + drake.split_once('\n').unwrap().1,
+    )
+    .unwrap();
     let out = dir.path().join("chart");
     let o = soft_skin(&[
         "bench",
@@ -344,7 +351,7 @@ fn sticking_friction_creeps_far_less_than_mujocos_soft_contacts() {
             )
         })
         .collect();
-    assert_eq!(rows.len(), 9, "{csv}");
+    assert_eq!(rows.len(), 12, "{csv}");
     for dt in [2e-3, 1e-3, 5e-4] {
         let creep = |engine: &str| {
             rows.iter()
@@ -353,7 +360,12 @@ fn sticking_friction_creeps_far_less_than_mujocos_soft_contacts() {
                 .2
         };
         let (ours, pyr, ell) = (creep("soft_skin"), creep("pyramidal"), creep("elliptic"));
-        println!("dt {dt}: soft_skin {ours:.2e} m, MuJoCo pyramidal {pyr:.2e}, elliptic {ell:.2e}");
+        let drake = creep("drake");
+        println!(
+            "dt {dt}: soft_skin {ours:.2e} m, MuJoCo pyramidal {pyr:.2e}, elliptic {ell:.2e}, \
+             Drake {drake:.2e}"
+        );
+        assert!(drake.is_finite() && drake < 0.05e-3, "{drake}");
         assert!((pyr - 2.2e-3).abs() < 0.2e-3, "{pyr}");
         assert!((ell - 1.3e-3).abs() < 0.2e-3, "{ell}");
         assert!(ours < 0.05e-3 && ours < ell / 100.0, "{ours}");

@@ -12,8 +12,9 @@ pub struct SlopeArgs {
     /// One JSON object per case instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Instead: the peer chart. A peer engine's CSV (`engine,dt_s,cpu_s_per_sim_s,creep_m`, as
-    /// `benches/peer_slope.py` prints for MuJoCo): soft_skin runs the same case (a 0.5 kg brick
+    /// Instead: the peer chart. Peer engines' CSV (`engine,dt_s,cpu_s_per_sim_s,creep_m`, as
+    /// tests/py/peer_slope.py prints for MuJoCo and tests/py/peer_slope_drake.py for Drake):
+    /// soft_skin runs the same case (a 0.5 kg brick
     /// flat on a 20° plane, friction 0.8, from 1 mm above) at each step size in it, and the
     /// creep from 0.5 s to 2 s against CPU per simulated second of every engine goes to `--out`
     /// (CSV, SVG and PNG).
