@@ -61,9 +61,63 @@ struct Case {
     cpu_s: f64,
 }
 
-/// The box lying flat on a plane through the origin tilted by `tilt` about y, 4 mm above its
-/// rest; its distance downhill at 1, 1.5, 2, 2.5 and 3 s (it lands, hops on its
-/// flesh, and has settled by 1 s).
+/// A box of `size` (m) and `mass` (kg) lying flat on a plane through the origin tilted by
+/// `tilt` about y, `gap` (m) above its rest, friction `mu` on both; `dt` (s), `duration` (s).
+struct OnSlope<'a> {
+    name: &'a str,
+    size: [f64; 3],
+    mass: f64,
+    mu: f64,
+    tilt: f64,
+    gap: f64,
+    dt: f64,
+    duration: f64,
+}
+
+impl OnSlope<'_> {
+    fn scene(&self) -> SceneFile {
+        let n = [self.tilt.sin(), 0.0, self.tilt.cos()];
+        let up = self.size[2] / 2.0 + self.gap;
+        let mut plane = ObstacleSpec::new("slope", ObstacleKind::Plane, [0.0; 3]);
+        plane.normal = Some(n);
+        plane.friction = self.mu;
+        SceneFile {
+            dt: self.dt,
+            duration: self.duration,
+            bodies: vec![BodySpec {
+                floating: true,
+                position: [n[0] * up, 0.0, n[2] * up],
+                rpy: [0.0, self.tilt, 0.0],
+                friction: self.mu,
+                urdf_text: Some(box_urdf(self.name, self.size, self.mass)),
+                ..BodySpec::new("box", format!("{}.urdf", self.name))
+            }],
+            obstacles: vec![plane],
+            ..SceneFile::default()
+        }
+    }
+
+    /// Its distance downhill at the times `at` (s, increasing), stepping to each exactly;
+    /// the world after, and the stepping's CPU seconds.
+    fn downhill(&self, at: &[f64]) -> Result<(Vec<f64>, World, f64), CliError> {
+        let mut w = World::new(&self.scene()).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let cpu0 = thread_cpu_s();
+        let mut marks = Vec::with_capacity(at.len());
+        for &t in at {
+            while w.t < t - 1e-9 {
+                w.step_at_most(t - w.t)
+                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+            }
+            let q = &w.bodies[0].now.state.q;
+            marks.push(q[0] * self.tilt.cos() - q[2] * self.tilt.sin());
+        }
+        let cpu = thread_cpu_s() - cpu0;
+        Ok((marks, w, cpu))
+    }
+}
+
+/// The box 4 mm above its rest at the default step, 3 s; its distance downhill at 1, 1.5, 2,
+/// 2.5 and 3 s (it lands, hops on its flesh, and has settled by 1 s).
 fn run(
     name: &str,
     size: [f64; 3],
@@ -71,40 +125,18 @@ fn run(
     mu: f64,
     tilt: f64,
 ) -> Result<(Vec<f64>, World, f64), CliError> {
-    let n = [tilt.sin(), 0.0, tilt.cos()];
-    let up = size[2] / 2.0 + 0.004;
-    let mut plane = ObstacleSpec::new("slope", ObstacleKind::Plane, [0.0; 3]);
-    plane.normal = Some(n);
-    plane.friction = mu;
-    let scene = SceneFile {
+    OnSlope {
+        name,
+        size,
+        mass,
+        mu,
+        tilt,
+        gap: 0.004,
+        dt: SceneFile::default().dt,
         duration: 3.0,
-        bodies: vec![BodySpec {
-            floating: true,
-            position: [n[0] * up, 0.0, n[2] * up],
-            rpy: [0.0, tilt, 0.0],
-            friction: mu,
-            urdf_text: Some(box_urdf(name, size, mass)),
-            ..BodySpec::new("box", format!("{name}.urdf"))
-        }],
-        obstacles: vec![plane],
-        ..SceneFile::default()
-    };
-    let mut w = World::new(&scene).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let cpu0 = thread_cpu_s();
-    let mut marks = Vec::new();
-    for k in 2..=6 {
-        let t = 0.5 * k as f64;
-        while w.t < t - 1e-9 {
-            w.step_at_most(t - w.t)
-                .map_err(|e| anyhow::anyhow!("{e}"))?;
-        }
-        let q = &w.bodies[0].now.state.q;
-        marks.push(q[0] * tilt.cos() - q[2] * tilt.sin());
     }
-    let cpu = thread_cpu_s() - cpu0;
-    Ok((marks, w, cpu))
+    .downhill(&[1.0, 1.5, 2.0, 2.5, 3.0])
 }
-
 /// A peer engine's rows: (engine, step s, CPU s per simulated s, creep m), checked.
 fn read_peers(path: &std::path::Path) -> Result<Vec<(String, f64, f64, f64)>, CliError> {
     let text = std::fs::read_to_string(path)
@@ -151,38 +183,18 @@ fn read_peers(path: &std::path::Path) -> Result<Vec<(String, f64, f64, f64)>, Cl
 /// The peer case at step `dt`: the brick's creep downhill from 0.5 s to 2 s, and CPU per
 /// simulated second.
 fn peer_case(dt: f64) -> Result<(f64, f64), CliError> {
-    let (size, mass, mu, tilt) = ([0.1, 0.06, 0.04], 0.5, 0.8, 20f64.to_radians());
-    let n = [tilt.sin(), 0.0, tilt.cos()];
-    let up = size[2] / 2.0 + 0.001;
-    let mut plane = ObstacleSpec::new("slope", ObstacleKind::Plane, [0.0; 3]);
-    plane.normal = Some(n);
-    plane.friction = mu;
-    let scene = SceneFile {
+    let case = OnSlope {
+        name: "brick",
+        size: [0.1, 0.06, 0.04],
+        mass: 0.5,
+        mu: 0.8,
+        tilt: 20f64.to_radians(),
+        gap: 0.001,
         dt,
         duration: 2.0,
-        bodies: vec![BodySpec {
-            floating: true,
-            position: [n[0] * up, 0.0, n[2] * up],
-            rpy: [0.0, tilt, 0.0],
-            friction: mu,
-            urdf_text: Some(box_urdf("brick", size, mass)),
-            ..BodySpec::new("box", "brick.urdf")
-        }],
-        obstacles: vec![plane],
-        ..SceneFile::default()
     };
-    let mut w = World::new(&scene).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let cpu0 = thread_cpu_s();
-    let mut at = [0.0; 2];
-    for (k, t) in [0.5, 2.0].into_iter().enumerate() {
-        while w.t < t - 1e-9 {
-            w.step_at_most(t - w.t)
-                .map_err(|e| anyhow::anyhow!("{e}"))?;
-        }
-        let q = &w.bodies[0].now.state.q;
-        at[k] = q[0] * tilt.cos() - q[2] * tilt.sin();
-    }
-    Ok(((at[1] - at[0]).abs(), (thread_cpu_s() - cpu0) / 2.0))
+    let (at, _, cpu) = case.downhill(&[0.5, 2.0])?;
+    Ok(((at[1] - at[0]).abs(), cpu / 2.0))
 }
 
 /// `--peers`: soft_skin's creep beside the peer's, per step, charted.
