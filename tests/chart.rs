@@ -139,22 +139,25 @@ fn the_charts_follow_the_methods_theory() {
     }
 }
 
+/// `soft_skin chart` on the double pendulum into `out`, with `extra` arguments.
+fn chart_into(out: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    let urdf = repo("urdf/double_pendulum.urdf");
+    let mut args = vec![
+        "chart",
+        "--urdf",
+        urdf.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    soft_skin(&args)
+}
+
 #[test]
 fn bad_sweeps_and_unwritable_outputs_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
-    let urdf = repo("urdf/double_pendulum.urdf");
     let out = dir.path().join("charts");
-    let run = |extra: &[&str]| {
-        let mut args = vec![
-            "chart",
-            "--urdf",
-            urdf.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        soft_skin(&args)
-    };
+    let run = |extra: &[&str]| chart_into(&out, extra);
     for (args, needle) in [
         (vec!["--dt", "0"], "is not a positive step"),
         (vec!["--dt=-1e-3"], "is not a positive step"),
@@ -257,15 +260,9 @@ fn the_scaling_chart_is_drawn_with_its_exponents() {
 #[test]
 fn the_block_drop_is_charted_against_mujoco_and_drake() {
     let dir = tempfile::tempdir().unwrap();
-    let urdf = repo("urdf/double_pendulum.urdf");
     let out = dir.path().join("charts");
     let chart = |extra: &[&str]| {
         let mut args = vec![
-            "chart",
-            "--urdf",
-            urdf.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
             "--dt",
             "1e-2",
             "--flesh-dt",
@@ -276,7 +273,7 @@ fn the_block_drop_is_charted_against_mujoco_and_drake() {
             "6x12",
         ];
         args.extend_from_slice(extra);
-        soft_skin(&args)
+        chart_into(&out, &args)
     };
     let o = chart(&[]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -346,15 +343,7 @@ fn the_block_drop_is_charted_against_mujoco_and_drake() {
     )
     .unwrap();
     let fresh = dir.path().join("fresh");
-    let o = soft_skin(&[
-        "chart",
-        "--urdf",
-        urdf.to_str().unwrap(),
-        "--out",
-        fresh.to_str().unwrap(),
-        "--peers",
-        bad.to_str().unwrap(),
-    ]);
+    let o = chart_into(&fresh, &["--peers", bad.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("line 2"), "{}", stderr(&o));
     assert!(!fresh.exists());

@@ -149,10 +149,19 @@ fn contact_scene(dt: f64, (rings, samples): (usize, usize)) -> crate::sim::scene
     }
 }
 
-/// The block drop at one step and resolution: the largest net ground force in each 2 ms, the
-/// largest penetration of its face, and CPU s per simulated s.
-fn contact_run(dt: f64, resolution: (usize, usize)) -> Result<(Vec<f64>, f64, f64), CliError> {
+/// One block drop: the largest net ground force in each 2 ms, the largest penetration of its
+/// face, CPU s per simulated s, and its flesh's springs (the first element's).
+struct DropRun {
+    force: Vec<f64>,
+    depth: f64,
+    cost: f64,
+    spring: SpringParams,
+}
+
+/// The block drop at one step and resolution.
+fn contact_run(dt: f64, resolution: (usize, usize)) -> Result<DropRun, CliError> {
     let mut w = crate::sim::world::World::new(&contact_scene(dt, resolution))?;
+    let spring = w.bodies[0].model.flesh.elements[0].spring;
     let per = (CONTACT_SAMPLE / dt).round() as usize;
     let n = (w.duration / CONTACT_SAMPLE).round() as usize;
     let mut force = Vec::with_capacity(n);
@@ -166,7 +175,12 @@ fn contact_run(dt: f64, resolution: (usize, usize)) -> Result<(Vec<f64>, f64, f6
         let mut f = f64::NEG_INFINITY;
         for _ in 0..per {
             if w.step().is_err() {
-                return Ok((vec![f64::INFINITY; n], f64::INFINITY, f64::INFINITY));
+                return Ok(DropRun {
+                    force: vec![f64::INFINITY; n],
+                    depth: f64::INFINITY,
+                    cost: f64::INFINITY,
+                    spring,
+                });
             }
             f = f.max(w.contacts.iter().map(|c| c.force.z).sum::<f64>());
             depth = depth.max(0.05 - w.bodies[0].now.state.q[2]);
@@ -174,24 +188,35 @@ fn contact_run(dt: f64, resolution: (usize, usize)) -> Result<(Vec<f64>, f64, f6
         force.push(f);
     }
     let cpu = cpu_s() - t0;
-    Ok((force, depth, cpu / w.duration))
+    Ok(DropRun {
+        force,
+        depth,
+        cost: cpu / w.duration,
+        spring,
+    })
 }
 
 /// The contact sweep: per (step, resolution), the error of the peak net ground force (N) and
 /// of the largest penetration (m) against the reference run.
 fn contact(a: &ChartArgs, res: &[(usize, usize)]) -> Result<ContactSweep, CliError> {
-    let (f_ref, p_ref, _) = contact_run(CONTACT_REF_DT, CONTACT_REF_RES)?;
+    // The peak of the impact, not the force's history: a bounce a little early or late would
+    // make a pointwise difference measure the timing, not the force.
+    let peak = |f: &[f64]| f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let reference = contact_run(CONTACT_REF_DT, CONTACT_REF_RES)?;
+    let (peak_ref, p_ref) = (peak(&reference.force), reference.depth);
     let mut peaks = Vec::new();
     let bar = indicatif::ProgressBar::new((res.len() * a.contact_dt.len()) as u64);
     let (mut forces, mut depths) = (Vec::new(), Vec::new());
     for &r in res {
         let method: &'static str = Box::leak(format!("{}x{}", r.0, r.1).into_boxed_str());
         for &dt in &a.contact_dt {
-            let (f, p, cost) = contact_run(dt, r)?;
-            // The peak of the impact, not the force's history: a bounce a little early or late
-            // would make a pointwise difference measure the timing, not the force.
-            let peak = |f: &[f64]| f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            let rms = (peak(&f) - peak(&f_ref)).abs();
+            let DropRun {
+                force: f,
+                depth: p,
+                cost,
+                ..
+            } = contact_run(dt, r)?;
+            let rms = (peak(&f) - peak_ref).abs();
             peaks.push((method, dt, cost, peak(&f)));
             let bad = |e: f64| {
                 if e.is_finite() {
@@ -216,25 +241,22 @@ fn contact(a: &ChartArgs, res: &[(usize, usize)]) -> Result<ContactSweep, CliErr
         }
     }
     bar.finish_and_clear();
-    let peak = f_ref.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    Ok((forces, depths, peak, p_ref, peaks))
+    Ok((forces, depths, peak_ref, p_ref, peaks, reference.spring))
 }
 
 /// One contact run's (resolution, step, cost, peak ground force).
 type Peak = (&'static str, f64, f64, f64);
 
 /// The contact sweep: its peak-force and penetration points, the reference's peak and
-/// penetration, and every run's peak.
-type ContactSweep = (Vec<Point>, Vec<Point>, f64, f64, Vec<Peak>);
+/// penetration, every run's peak, and the reference's flesh springs.
+type ContactSweep = (Vec<Point>, Vec<Point>, f64, f64, Vec<Peak>, SpringParams);
 
-/// The spring and damper the contact sweep's flesh makes of the block's face (N/m, N·s/m):
-/// the modulus times the face, and its normal damping `2ζ K A / ω` (each cylinder's `c / k`;
-/// the reference resolution's flesh).
-fn contact_spring() -> Result<(f64, f64), CliError> {
-    let w = crate::sim::world::World::new(&contact_scene(CONTACT_REF_DT, CONTACT_REF_RES))?;
-    let s = w.bodies[0].model.flesh.elements[0].spring;
+/// The spring and damper the contact sweep's flesh (springs `s`) makes of the block's face
+/// (N/m, N·s/m): the modulus times the face, and its normal damping `2ζ K A / ω` (each
+/// cylinder's `c / k`).
+fn contact_spring(s: &SpringParams) -> (f64, f64) {
     let k = CONTACT_MODULUS * super::chart_peers::FACE;
-    Ok((k, 2.0 * s.damping_ratio() * k / s.natural_frequency()))
+    (k, 2.0 * s.damping_ratio() * k / s.natural_frequency())
 }
 
 /// Indices of the points no other point beats on both cost and error (finite errors only).
@@ -477,7 +499,9 @@ fn table(title: &str, points: &[Point], front: &[usize], cost: &str, error: &str
 pub fn run(a: ChartArgs) -> Result<(), CliError> {
     let res = check_args(&a)?;
     let peer_rows = match &a.peers {
-        Some(p) => Some(super::chart_peers::read(p)?),
+        Some(p) => Some(super::chart_peers::read(p, "peak_force_n", false, |_| {
+            Ok(())
+        })?),
         None => None,
     };
     let world = super::world_from(a.scene.as_deref(), a.urdf.as_deref())?;
@@ -504,8 +528,8 @@ pub fn run(a: ChartArgs) -> Result<(), CliError> {
     let sk_front = pareto(&sk);
     let fl = flesh(&a, &spring);
     let fl_front = pareto(&fl);
-    let (cf, cp, ref_peak, ref_pen, peaks) = contact(&a, &res)?;
-    let (spring_k, spring_c) = contact_spring()?;
+    let (cf, cp, ref_peak, ref_pen, peaks, ref_spring) = contact(&a, &res)?;
+    let (spring_k, spring_c) = contact_spring(&ref_spring);
     let v0 = (2.0 * 9.81 * super::chart_peers::DROP).sqrt();
     let exact =
         super::chart_peers::kelvin_voigt_peak(spring_k, spring_c, super::chart_peers::MASS, v0);

@@ -36,18 +36,22 @@ pub fn kelvin_voigt_peak(k: f64, c: f64, m: f64, v0: f64) -> f64 {
     peak
 }
 
-/// A peer's rows (`engine,dt_s,cpu_s_per_sim_s,peak_force_n`), checked: each error names the
-/// file and the line.
-pub fn read(path: &Path) -> Result<Vec<(String, f64, f64, f64)>, CliError> {
+/// A peer engine's rows, `engine,dt_s,cpu_s_per_sim_s,<last>` (the header must say so): each
+/// (engine, step s, CPU s per simulated s, last value), every number finite and positive (the
+/// CPU and the last also 0 where `zero_ok`), and each step accepted by `step_ok` (`Err`: why not). An error
+/// names the file and the line. (Read by `chart --peers` and `bench slope --peers`.)
+pub(crate) fn read(
+    path: &Path,
+    last: &str,
+    zero_ok: bool,
+    step_ok: impl Fn(f64) -> Result<(), String>,
+) -> Result<Vec<(String, f64, f64, f64)>, CliError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| anyhow!("--peers {}: cannot read it: {e}", path.display()))?;
+    let header = format!("engine,dt_s,cpu_s_per_sim_s,{last}");
     let mut lines = text.lines().enumerate();
-    if lines.next().map(|(_, h)| h.trim()) != Some("engine,dt_s,cpu_s_per_sim_s,peak_force_n") {
-        return Err(anyhow!(
-            "--peers {}: line 1 must be `engine,dt_s,cpu_s_per_sim_s,peak_force_n`",
-            path.display()
-        )
-        .into());
+    if lines.next().map(|(_, h)| h.trim()) != Some(header.as_str()) {
+        return Err(anyhow!("--peers {}: line 1 must be `{header}`", path.display()).into());
     }
     let mut rows = Vec::new();
     for (i, line) in lines.filter(|(_, l)| !l.trim().is_empty()) {
@@ -58,19 +62,23 @@ pub fn read(path: &Path) -> Result<Vec<(String, f64, f64, f64)>, CliError> {
         }
         let mut num = [0.0; 3];
         for (k, x) in num.iter_mut().enumerate() {
+            let zero = zero_ok && k > 0;
+            let floor_ok = |x: f64| x > 0.0 || (zero && x == 0.0);
             *x = f[k + 1]
                 .trim()
                 .parse::<f64>()
                 .ok()
-                .filter(|x| x.is_finite() && *x > 0.0)
+                .filter(|&x| x.is_finite() && floor_ok(x))
                 .ok_or_else(|| {
-                    bad(format!(
-                        "field {} is not a positive number: {:?}",
-                        k + 2,
-                        f[k + 1]
-                    ))
+                    let want = if zero {
+                        "a number ≥ 0"
+                    } else {
+                        "a positive number"
+                    };
+                    bad(format!("field {} is not {want}: {:?}", k + 2, f[k + 1]))
                 })?;
         }
+        step_ok(num[0]).map_err(|why| bad(format!("step {} s: {why}", num[0])))?;
         rows.push((f[0].trim().to_string(), num[0], num[1], num[2]));
     }
     if rows.is_empty() {

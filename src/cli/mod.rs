@@ -7,7 +7,7 @@ mod accuracy;
 pub mod bench;
 pub mod bundled;
 pub mod chart;
-mod chart_peers;
+pub(crate) mod chart_peers;
 pub mod coat;
 mod compare;
 pub mod csv;

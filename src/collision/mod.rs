@@ -21,6 +21,11 @@ fn to_parry(v: &Vec3) -> PVec {
     PVec::new(v.x, v.y, v.z)
 }
 
+/// The ray from `origin + reach·dir` back along `-dir` (the outermost surface is its first hit).
+fn back_ray(origin: &Vec3, dir: &Vec3, reach: f64) -> Ray {
+    Ray::new(to_parry(&(origin + dir * reach)), to_parry(&-dir))
+}
+
 /// The ray along segment `a → b` and the segment's length (`None` if it has none).
 fn segment_ray(a: &Vec3, b: &Vec3) -> Option<(Ray, f64)> {
     let d = b - a;
@@ -168,8 +173,7 @@ impl Geometry {
     /// Distance from `origin` along unit `dir` to the outermost surface crossing within
     /// `reach` (a ray cast back from `origin + reach·dir`), or `None` if the ray misses.
     pub fn outermost(&self, origin: &Vec3, dir: &Vec3, reach: f64) -> Option<f64> {
-        let start = to_parry(&(origin + dir * reach));
-        let ray = Ray::new(start, to_parry(&-dir));
+        let ray = back_ray(origin, dir, reach);
         self.shapes
             .iter()
             .filter_map(|(p, s)| s.cast_ray(p, &ray, reach, true))
@@ -187,8 +191,7 @@ impl Geometry {
         dir: &Vec3,
         reach: f64,
     ) -> Option<(f64, Option<Vec3>)> {
-        let start = to_parry(&(origin + dir * reach));
-        let ray = Ray::new(start, to_parry(&-dir));
+        let ray = back_ray(origin, dir, reach);
         self.shapes
             .iter()
             .filter_map(|(p, s)| s.cast_ray_and_get_normal(p, &ray, reach, true))

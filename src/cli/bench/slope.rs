@@ -137,49 +137,6 @@ fn run(
     }
     .downhill(&[1.0, 1.5, 2.0, 2.5, 3.0])
 }
-/// A peer engine's rows: (engine, step s, CPU s per simulated s, creep m), checked.
-fn read_peers(path: &std::path::Path) -> Result<Vec<(String, f64, f64, f64)>, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| anyhow::anyhow!("--peers {}: cannot read it: {e}", path.display()))?;
-    let mut lines = text.lines().enumerate();
-    match lines.next() {
-        Some((_, h)) if h.trim() == "engine,dt_s,cpu_s_per_sim_s,creep_m" => {}
-        _ => {
-            return Err(anyhow::anyhow!(
-                "--peers {}: line 1 must be `engine,dt_s,cpu_s_per_sim_s,creep_m`",
-                path.display()
-            )
-            .into())
-        }
-    }
-    let mut rows = Vec::new();
-    for (i, line) in lines.filter(|(_, l)| !l.trim().is_empty()) {
-        let bad = |why: &str| anyhow::anyhow!("--peers {} line {}: {why}", path.display(), i + 1);
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 4 || f[0].trim().is_empty() {
-            return Err(bad("want 4 fields, an engine's name first").into());
-        }
-        let num = |k: usize| -> Result<f64, CliError> {
-            f[k].trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite() && *x >= 0.0)
-                .ok_or_else(|| {
-                    bad(&format!("field {} is not a number ≥ 0: {:?}", k + 1, f[k])).into()
-                })
-        };
-        let (dt, cpu, creep) = (num(1)?, num(2)?, num(3)?);
-        if !(1e-6..=1e-2).contains(&dt) || (0.5 / dt - (0.5 / dt).round()).abs() > 1e-6 {
-            return Err(bad(&format!("step {dt} s: want 1 µs … 10 ms, dividing 0.5 s")).into());
-        }
-        rows.push((f[0].trim().to_string(), dt, cpu, creep));
-    }
-    if rows.is_empty() {
-        return Err(anyhow::anyhow!("--peers {}: no rows", path.display()).into());
-    }
-    Ok(rows)
-}
-
 /// The peer case at step `dt`: the brick's creep downhill from 0.5 s to 2 s, and CPU per
 /// simulated second.
 fn peer_case(dt: f64) -> Result<(f64, f64), CliError> {
@@ -200,7 +157,14 @@ fn peer_case(dt: f64) -> Result<(f64, f64), CliError> {
 /// `--peers`: soft_skin's creep beside the peer's, per step, charted.
 fn peers(a: &SlopeArgs, path: &std::path::Path) -> Result<(), CliError> {
     use crate::cli::plot;
-    let rows = read_peers(path)?;
+    // Steps from 1 µs to 10 ms that land on 0.5 s, where the creep is measured from.
+    let rows = crate::cli::chart_peers::read(path, "creep_m", true, |dt| {
+        if (1e-6..=1e-2).contains(&dt) && (0.5 / dt - (0.5 / dt).round()).abs() <= 1e-6 {
+            Ok(())
+        } else {
+            Err("want 1 µs … 10 ms, dividing 0.5 s".into())
+        }
+    })?;
     std::fs::create_dir_all(&a.out).map_err(|e| {
         anyhow::anyhow!(
             "cannot create the output directory {}: {e}",

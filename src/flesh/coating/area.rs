@@ -11,7 +11,7 @@ const MIN_WEIGHT: f64 = 1e-2;
 /// Rays cast in each gap between two samples of a ring to find the surface between them.
 const SUB_RAYS: usize = 8;
 
-/// Per cylinder (ring-major), `A` and `A cos²`: the area of the geometry's surface it stands for,
+/// Per cylinder (ring-major), `A cos²`: the area of the geometry's surface it stands for,
 /// projected on the plane normal to the surface there (`A`), times the squared cosine between
 /// its spring and that normal. Pushed a depth `δ` along the surface normal, a spring of
 /// stiffness `K A cos²` pushes back `K A δ` (the spring shortens `δ / cos` and its force acts
@@ -23,10 +23,10 @@ const SUB_RAYS: usize = 8;
 /// between it and its neighbours, found by `SUB_RAYS` rays in each gap, each piece going to
 /// whichever of the gap's two samples faces most as it does, projected on that sample's normal
 /// (or, between two samples facing apart by more than 30°, split along their two faces): a
-/// box's face up to its edge goes to the samples on that face, not to one round the corner. An end's cap (the fan to the end point, which has no spring) is carried by
-/// its rim's springs as they stand, not counted: one spring cannot stand for two faces (with
-/// the caps counted on the end rings, the block's bottom face carried 1.9 times `K A d`,
-/// measured). `points` are the samples' rest points, `axes` their springs' unit axes,
+/// box's face up to its edge goes to the samples on that face, not to one round the corner.
+/// An end's cap (the fan to the end point, which has no spring) is carried by its rim's
+/// springs as they stand, not counted: one spring cannot stand for two faces (with the caps
+/// counted on the end rings, the block's bottom face carried 1.9 times `K A d`, measured). `points` are the samples' rest points, `axes` their springs' unit axes,
 /// `centres` the rings' centres and `dirs` the sample directions.
 pub(super) fn projected_areas(
     t: &Tube,
@@ -34,7 +34,7 @@ pub(super) fn projected_areas(
     centres: &[Vec3],
     points: &[Vec3],
     axes: &[Vec3],
-) -> Vec<(f64, f64)> {
+) -> Vec<f64> {
     let (rings, samples) = (centres.len(), dirs.len());
     let along: Vec<f64> = centres
         .iter()
@@ -55,7 +55,7 @@ pub(super) fn projected_areas(
         let side = 1.0 + d.dot(&t.thicken).max(0.0);
         Some(t.clip(c + d * (l * t.radius_scale * side)))
     };
-    let mut out = vec![(0.0, 0.0); rings * samples];
+    let mut out = vec![0.0; rings * samples];
     let mut normals = vec![Vec3::zeros(); samples];
     for r in 0..rings {
         let length = bound(r + 1) - bound(r);
@@ -102,9 +102,8 @@ pub(super) fn projected_areas(
                     let a2 = t1.cross(&run).dot(&t.axis) / det;
                     for (owner, a) in [(k, a1), (k2, a2)] {
                         let i = r * samples + owner;
-                        let (area, cos) = (length * a.abs(), axes[i].dot(&normals[owner]));
-                        out[i].0 += area;
-                        out[i].1 += area * cos * cos;
+                        let cos = axes[i].dot(&normals[owner]);
+                        out[i] += length * a.abs() * cos * cos;
                     }
                     continue;
                 }
@@ -121,9 +120,8 @@ pub(super) fn projected_areas(
                     (k2, f2)
                 };
                 let i = r * samples + owner;
-                let (area, cos) = (piece.norm() * facing.max(0.0), axes[i].dot(&normals[owner]));
-                out[i].0 += area;
-                out[i].1 += area * cos * cos;
+                let cos = axes[i].dot(&normals[owner]);
+                out[i] += piece.norm() * facing.max(0.0) * cos * cos;
             }
         }
     }

@@ -136,9 +136,8 @@ impl LinkSettings {
             static_friction
         )
     }
-}
 
-impl LinkSettings {
+    /// Whether it sets the stiffness (any of its three ways).
     fn sets_stiffness(&self) -> bool {
         self.stiffness.is_some()
             || self.stiffness_per_area.is_some()

@@ -624,9 +624,9 @@ pub(super) fn build_element(t: &Tube) -> Result<Element, CoatError> {
     let (weight, stiffness, modulus) = match s.modulus() {
         Some(modulus) => {
             let points: Vec<Vec3> = (0..n).map(|i| t.anchor + axes[i] * rest[i]).collect();
-            let areas = super::area::projected_areas(t, &dirs, &centers, &points, &axes);
-            let (weight, projected) =
-                super::area::weights(&areas.iter().map(|a| a.1).collect::<Vec<_>>());
+            let (weight, projected) = super::area::weights(&super::area::projected_areas(
+                t, &dirs, &centers, &points, &axes,
+            ));
             (weight, modulus * projected / n as f64, Some(modulus))
         }
         None => {

@@ -147,11 +147,11 @@ impl World {
                 tri.map(|v| ((v as usize) < n2c).then_some(v as usize));
             // The overlap splits between the two flesh layers by their moduli (a material in
             // series with a material; else by their mean cylinders' stiffness): the same share
-            // over the whole envelope, so that the push is the gradient of the energy counted. (With the corners' own stiffnesses the
-            // share moved across each facet and the pair gained energy: 71 rollbacks in two
-            // blocks' collision instead of none, measured. With rigid end points it jumped
-            // where a segment moved from a side facet to an end fan: +0.14 J in one step of a
-            // pile of blocks.)
+            // over the whole envelope, so that the push is the gradient of the energy counted.
+            // (With the corners' own stiffnesses the share moved across each facet and the pair
+            // gained energy: 71 rollbacks in two blocks' collision instead of none, measured.
+            // With rigid end points it jumped where a segment moved from a side facet to an end
+            // fan: +0.14 J in one step of a pile of blocks.)
             let el2 = &self.bodies[b2].model.flesh.elements[e2];
             let k2 = corners.map(|c| c.map_or(el2.spring.stiffness, |c| el2.stiffness(c)));
             let k = {
