@@ -62,9 +62,58 @@ pub struct JointControl {
     /// 0 where a joint has no finite limits).
     pub limit_k: DVector<f64>,
     pub limit_c: DVector<f64>,
+    /// The hold's reference over time, one per held joint that a scene's waypoints move
+    /// (empty: `q_ref` stays where it was set).
+    pub tracks: Vec<Track>,
+}
+
+/// One held joint's reference over time: straight lines between `(t, q)` points (by rising
+/// `t`; the first at t = 0, the joint's `q0`), held at the last point after it and at the first
+/// before it. A joint trajectory of positions only, interpolated as ros2_control's
+/// JointTrajectoryController interpolates one.
+#[derive(Clone, Debug, Default)]
+pub struct Track {
+    /// The joint's `q` and `v` indices.
+    pub iq: usize,
+    pub iv: usize,
+    pub points: Vec<(f64, f64)>,
+}
+
+impl Track {
+    /// The reference at time `t`.
+    pub fn at(&self, t: f64) -> f64 {
+        let p = &self.points;
+        // The first point after t (the points are few: a scan).
+        match p.iter().position(|&(ti, _)| ti > t) {
+            Some(0) => p[0].1,
+            Some(k) => {
+                let ((t0, q0), (t1, q1)) = (p[k - 1], p[k]);
+                q0 + (q1 - q0) * ((t - t0) / (t1 - t0))
+            }
+            None => p.last().map_or(0.0, |x| x.1),
+        }
+    }
 }
 
 impl JointControl {
+    /// Moves `q_ref` along the tracks to time `t` (between steps: the reference is held over
+    /// each step, so the energy check sees a fixed spring within it and the reference's own
+    /// work falls between steps, as a command's does), adding the change in the hold's torque
+    /// at `q` to `applied`. Whether anything moved.
+    pub fn follow(&mut self, t: f64, applied: &mut DVector<f64>) -> bool {
+        let mut moved = false;
+        for tr in &self.tracks {
+            let q = tr.at(t);
+            let dq = q - self.q_ref[tr.iq];
+            if dq != 0.0 {
+                applied[tr.iv] += self.kp[tr.iv] * dq;
+                self.q_ref[tr.iq] = q;
+                moved = true;
+            }
+        }
+        moved
+    }
+
     /// Whether a hold is set.
     pub fn holds(&self) -> bool {
         !self.kp.is_empty()

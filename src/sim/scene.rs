@@ -206,6 +206,12 @@ pub struct BodySpec {
     pub hold_stiffness: BTreeMap<String, f64>,
     #[serde(default)]
     pub hold_damping: BTreeMap<String, f64>,
+    /// The hold's reference over time (`[[body.waypoint]]`): each names a time and positions
+    /// of held joints; a joint's reference runs in straight lines from its `q0` at t = 0
+    /// through the waypoints that name it, and stays at the last (a joint trajectory of
+    /// positions, interpolated as ros2_control's JointTrajectoryController does).
+    #[serde(default, rename = "waypoint")]
+    pub waypoints: Vec<WaypointSpec>,
     /// Rotor inertia reflected through each joint's gearing, by joint name (kg·m² or kg):
     /// added to the joint's diagonal of the mass matrix, as MuJoCo's `armature`.
     #[serde(default)]
@@ -240,6 +246,7 @@ impl BodySpec {
             forces: Vec::new(),
             hold_stiffness: BTreeMap::new(),
             hold_damping: BTreeMap::new(),
+            waypoints: Vec::new(),
             armature: BTreeMap::new(),
         }
     }
@@ -293,6 +300,32 @@ impl BodySpec {
                 ));
             }
         }
+        let mut last_t = 0.0;
+        for (k, w) in b.waypoints.iter().enumerate() {
+            let wk = key(&format!("waypoint[{k}]"));
+            if !(w.t > last_t) || !w.t.is_finite() {
+                return Err(err(
+                    &format!("{wk}.t"),
+                    format!(
+                        "must be finite and after the previous waypoint's ({last_t} s), got {}",
+                        w.t
+                    ),
+                ));
+            }
+            last_t = w.t;
+            if let Some((j, x)) = w.q.iter().find(|(_, x)| !x.is_finite()) {
+                return Err(err(
+                    &format!("{wk}.q.{j}"),
+                    format!("must be finite, got {x}"),
+                ));
+            }
+            if let Some(j) = w.q.keys().find(|j| !b.hold_stiffness.contains_key(*j)) {
+                return Err(err(
+                    &format!("{wk}.q.{j}"),
+                    format!("'{j}' is not held: give it a hold_stiffness to follow waypoints"),
+                ));
+            }
+        }
         for (k, f) in b.forces.iter().enumerate() {
             let fk = key(&format!("force[{k}]"));
             if !f
@@ -315,6 +348,14 @@ impl BodySpec {
         }
         Ok(())
     }
+}
+
+/// Where the hold's reference is at time `t` (s, > 0), by held joint name.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaypointSpec {
+    pub t: f64,
+    pub q: BTreeMap<String, f64>,
 }
 
 /// A constant world-frame force (and torque) on a link from `start` to `end` seconds, applied

@@ -2,6 +2,7 @@
 //! (envelopes, spring trees, boxes); obstacles from the scene.
 
 use super::*;
+use crate::dynamics::integrate::Track;
 use crate::flesh::coating::CoatError;
 use crate::model::ModelError;
 
@@ -305,7 +306,7 @@ impl Robot {
                 }
             }
         }
-        let control = joint_control(b, &model, &state, shared.dt, &serr)?;
+        let control = joint_control(b, &model, &state, shared.dt, &serr, warnings)?;
         let forces = timed_forces(b, &model, &serr)?;
         inputs.f_ext = vec![Force::ZERO; model.bodies.len()];
         inputs.f_ext_world = vec![Force::ZERO; model.bodies.len()];
@@ -508,17 +509,12 @@ fn one_dof_joint(
 /// nominal steps `h` (ω h = √α), critically damped.
 fn limit_springs(
     model: &Model,
-    state: &State,
+    m_inv: &nalgebra::DVector<f64>,
     h: f64,
 ) -> (nalgebra::DVector<f64>, nalgebra::DVector<f64>) {
     const ALPHA: f64 = 0.25;
     let mut k = nalgebra::DVector::zeros(model.nv);
     let mut c = nalgebra::DVector::zeros(model.nv);
-    let mut s = Scratch::new(model);
-    crate::dynamics::crba::crba(model, &state.q, &mut s);
-    let Some(inv) = s.mass_matrix.clone().cholesky().map(|ch| ch.inverse()) else {
-        return (k, c);
-    };
     for j in &model.bodies {
         if !matches!(j.joint_type, JointType::Revolute | JointType::Prismatic) {
             continue;
@@ -526,13 +522,23 @@ fn limit_springs(
         if j.limits.range().is_none() {
             continue;
         }
-        let m_inv = inv[(j.idx_v, j.idx_v)];
+        let m_inv = m_inv[j.idx_v];
         if m_inv > 0.0 {
             k[j.idx_v] = ALPHA / (h * h * m_inv);
             c[j.idx_v] = 2.0 * ALPHA.sqrt() / (h * m_inv);
         }
     }
     (k, c)
+}
+
+/// The diagonal of `M⁻¹` at `state.q` (zeros where the mass matrix is singular).
+fn mobility(model: &Model, state: &State) -> nalgebra::DVector<f64> {
+    let mut s = Scratch::new(model);
+    crate::dynamics::crba::crba(model, &state.q, &mut s);
+    match s.mass_matrix.clone().cholesky().map(|ch| ch.inverse()) {
+        Some(inv) => inv.diagonal(),
+        None => nalgebra::DVector::zeros(model.nv),
+    }
 }
 
 /// Gravity compensation and the joint-space hold (`hold_stiffness`, `hold_damping` by joint
@@ -543,6 +549,7 @@ fn joint_control(
     state: &State,
     dt: f64,
     serr: SpecError,
+    warnings: &mut Vec<String>,
 ) -> Result<JointControl, SceneError> {
     let mut hold_kp = nalgebra::DVector::zeros(model.nv);
     let mut hold_kd = nalgebra::DVector::zeros(model.nv);
@@ -557,12 +564,48 @@ fn joint_control(
     }
     // No hold: empty gains (the stepper then skips it).
     let held = !(b.hold_stiffness.is_empty() && b.hold_damping.is_empty());
+    let m_inv = mobility(model, state);
+    // The hold's damper is explicit: past kd·dt/m = 2 a step turns the joint's motion back
+    // instead of stopping it, and the joint diverges (measured: a 15 g Panda finger at
+    // kd = 100 N·s/m and 0.5 ms). Said, not changed: the user's gains are theirs.
+    for (n, kd) in &b.hold_damping {
+        let j = &model.bodies[one_dof_joint(model, "hold_damping", n, serr)?];
+        let r = kd * dt * m_inv[j.idx_v];
+        if r > 2.0 {
+            warnings.push(format!(
+                "body '{}': hold_damping.{n} = {kd} is too stiff for the step: kd·dt/m = {r:.2} \
+                 > 2 (the joint's mass {:.4}, dt {dt} s), and the joint may diverge; use at \
+                 most {:.3} or a smaller dt",
+                b.name,
+                1.0 / m_inv[j.idx_v],
+                2.0 / (dt * m_inv[j.idx_v]),
+            ));
+        }
+    }
     let (limit_k, limit_c) = if b.joint_limits {
-        limit_springs(model, state, dt)
+        limit_springs(model, &m_inv, dt)
     } else {
         Default::default()
     };
+    let mut tracks = Vec::new();
+    for name in b.hold_stiffness.keys() {
+        let j = &model.bodies[one_dof_joint(model, "hold_stiffness", name, serr)?];
+        let mut points = vec![(0.0, state.q[j.idx_q])];
+        points.extend(
+            b.waypoints
+                .iter()
+                .filter_map(|w| w.q.get(name).map(|q| (w.t, *q))),
+        );
+        if points.len() > 1 {
+            tracks.push(Track {
+                iq: j.idx_q,
+                iv: j.idx_v,
+                points,
+            });
+        }
+    }
     Ok(JointControl {
+        tracks,
         limit_k,
         limit_c,
         gravity_compensation: b.gravity_compensation,

@@ -585,6 +585,7 @@ impl World {
         if self.options.lod {
             self.timed(Stage::Refine, |w| w.refine());
         }
+        self.follow_references();
         self.timed(Stage::Rollback, |w| w.save());
         loop {
             // A `max_dt` that falls short of the step by rounding only (time landing on an

@@ -373,6 +373,20 @@ impl World {
         }
     }
 
+    /// The holds' references moved to the step's start on the scene's waypoints, and the
+    /// hold energy with them (before `save`, so that the step's energy check starts from it).
+    pub(super) fn follow_references(&mut self) {
+        let t = self.t;
+        for b in &mut self.bodies {
+            let control = &mut b.stepper.control;
+            if control.follow(t, &mut b.applied) {
+                let q = b.now.state.q.as_slice();
+                b.now.energy.hold =
+                    control.hold_energy(&b.model, q) + control.limit_energy(&b.model, q);
+            }
+        }
+    }
+
     pub fn refresh_torques(&mut self) {
         for b in &mut self.bodies {
             joint_torques(b);
