@@ -819,3 +819,41 @@ fn a_collada_mesh_is_the_links_collision_geometry() {
         assert!(e.contains("zero.dae: a COLLADA file of more than"), "{e}");
     }
 }
+
+/// A link's springs start at its centre of gravity only when that lies inside its geometry's
+/// box, clear of its faces: a placeholder `<inertial>` on a face (the Panda fingers' sits at
+/// the joint, on the pad) would have springs lying along that face, so they start at the
+/// geometry's centre, said under `adjustments`; a centre of gravity just inside is kept.
+#[test]
+fn springs_do_not_start_on_the_geometrys_face() {
+    let dir = tempfile::tempdir().unwrap();
+    for (com, moved) in [
+        ("0 0 0", true),
+        ("0 0.0002 0.03", true),
+        ("0 0.002 0.03", false),
+    ] {
+        let urdf = dir.path().join("pad.urdf");
+        std::fs::write(
+            &urdf,
+            format!(
+                r#"<robot name="pad"><link name="pad">
+    <inertial><mass value="0.015"/><origin xyz="{com}"/>
+      <inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin xyz="0 0.015 0.03"/><geometry><box size="0.02 0.03 0.06"/></geometry></collision>
+  </link></robot>"#
+            ),
+        )
+        .unwrap();
+        let report = coat_json(&urdf, &[]);
+        let said = report["adjustments"].as_array().unwrap().iter().any(|a| {
+            a.as_str()
+                .unwrap()
+                .contains("link 'pad': its centre of gravity")
+        });
+        assert_eq!(
+            said, moved,
+            "centre of gravity at {com}: {}",
+            report["adjustments"]
+        );
+    }
+}

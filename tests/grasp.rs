@@ -160,3 +160,82 @@ fn bad_waypoints_are_refused_by_name() {
         assert!(e.contains(want), "{to}: {e}");
     }
 }
+
+/// The same grasp through the node: the scene without its finger torques and its lift 3 s
+/// later (time for the peer to be discovered), the node at real time on the loopback, and a
+/// Cyclone DDS peer (tests/py/dds_grasp_peer.py) that commands both fingers' 20 N on
+/// /joint_commands and composes the hand's and the box's poses from /tf and /tf_static.
+#[test]
+fn the_grasp_holds_through_joint_commands_from_a_cyclone_peer() {
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    let urdf_dir = repo("urdf");
+    let mut text = std::fs::read_to_string(urdf_dir.join("panda_grasp.scene.toml")).unwrap();
+    let torque = "torque = { panda_finger_joint1 = -20, panda_finger_joint2 = -20 }\n";
+    assert!(text.contains(torque));
+    text = text.replace(torque, "");
+    for (from, to) in [("t = 0.5\n", "t = 3.5\n"), ("t = 1.5\n", "t = 4.5\n")] {
+        assert!(text.contains(from));
+        text = text.replacen(from, to, 1);
+    }
+    for key in ["urdf = \"", "srdf = \"", "coating = \""] {
+        text = text.replace(key, &format!("{key}{}/", urdf_dir.display()));
+    }
+    let scene = dir.path().join("grasp.scene.toml");
+    std::fs::write(&scene, text).unwrap();
+    let domain = "47";
+    let node = Command::new(env!("CARGO_BIN_EXE_soft_skin"))
+        .args(["node", "--scene", scene.to_str().unwrap(), "--loopback"])
+        .args(["--ros-args", "-p", "realtime_factor:=1"])
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let peer = Command::new(python())
+        .arg(repo("tests/py/dds_grasp_peer.py"))
+        .args([
+            "--joints",
+            "panda/panda_finger_joint1",
+            "panda/panda_finger_joint2",
+        ])
+        .args([
+            "--effort",
+            "-20",
+            "--hand",
+            "panda/panda_hand",
+            "--box",
+            "box/box",
+        ])
+        .args(["--hold-from", "4.5", "--hold-to", "7.5"])
+        .env("ROS_DOMAIN_ID", domain)
+        .env("CYCLONEDDS_URI", CYCLONE_LOOPBACK)
+        .output()
+        .unwrap();
+    unsafe {
+        libc::kill(node.id() as i32, libc::SIGINT);
+    }
+    let out = node.wait_with_output().unwrap();
+    let node_err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        peer.status.success(),
+        "peer: {}\nnode: {node_err}",
+        String::from_utf8_lossy(&peer.stderr)
+    );
+    assert_eq!(out.status.code(), Some(0), "node: {node_err}");
+    let j: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&peer.stdout).trim()).unwrap();
+    println!("grasp through /joint_commands: {j}");
+    let f = |k: &str| j[k].as_f64().unwrap_or_else(|| panic!("{k}: {j}"));
+    // Closed before the lift began, lifted about 10 cm, held within a millimetre.
+    assert!(f("closing_from") < 3.0, "{j}");
+    let rise = f("box_z_end") - f("box_z_start");
+    assert!(rise > 0.09 && rise < 0.105, "rose {rise} m: {j}");
+    assert!(f("hold_span") > 2.9 && f("hold_samples") > 100.0, "{j}");
+    assert!(f("slip_max") < 1e-3, "{j}");
+}
+
+/// Cyclone DDS on the loopback without multicast (as tests/dds.rs).
+const CYCLONE_LOOPBACK: &str = "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>\
+<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto\
+</ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>";

@@ -143,7 +143,8 @@ pub fn coat(
             let c = t.anchor;
             adjustments.push(format!(
                 "link '{}': its centre of gravity ({:.3}, {:.3}, {:.3}) m lies outside its \
-                 geometry's box: its springs start at the geometry's centre ({:.3}, {:.3}, {:.3})",
+                 geometry's box or lies on its face: its springs start at \
+                 the geometry's centre ({:.3}, {:.3}, {:.3})",
                 t.link, com.x, com.y, com.z, c.x, c.y, c.z
             ));
         }

@@ -6,6 +6,12 @@ use super::*;
 use crate::collision::{sample_triangles, triangles_area};
 use crate::dynamics::spatial::RigidInertia;
 
+/// How far inside its geometry's box, as a share of the box's size on each axis, a link's
+/// centre of gravity must be for its springs to start there: enough to move a placeholder
+/// `<inertial>` on a face (measured at 5 %, the reduced iCub's drop took 8 850 steps instead
+/// of 4 828).
+pub(super) const COM_CLEARANCE: f64 = 0.01;
+
 /// A link's tube before it becomes an element: where it is and how to sample it.
 #[derive(Clone)]
 pub(super) struct Tube {
@@ -29,7 +35,8 @@ pub(super) struct Tube {
     /// The weight the flesh is sized to carry, kg (at least `mass`): a floating robot's whole
     /// mass (it stands, lands or lies on any of its links), else the link's own.
     pub(super) load: f64,
-    /// Its centre of gravity, when that lies outside its geometry's box (the anchor is then the
+    /// Its centre of gravity, when that lies outside its geometry's box less
+    /// [`COM_CLEARANCE`] of its size at each face (the anchor is then the
     /// geometry's centre; said in the coating report's adjustments).
     pub(super) com_outside: Option<Vec3>,
     pub(super) anchor: Vec3,
@@ -276,15 +283,21 @@ pub(super) fn plan_tube(
     }
     let u = orthogonal(&axis);
     let w = axis.cross(&u);
-    // The springs start at the centre of gravity when it lies within the geometry's box; one
-    // outside it (a placeholder `<inertial>` at the link's origin, the geometry elsewhere)
-    // would have springs through whatever lies between: the geometry's centre instead.
+    // The springs start at the centre of gravity when it lies within the geometry's box,
+    // `COM_CLEARANCE` of its size clear of each face; one outside it (a placeholder `<inertial>` at the
+    // link's origin, the geometry elsewhere) would have springs through whatever lies between,
+    // and one on a face springs along that face (the Panda's fingers have their `<inertial>`
+    // at the joint, on the pad's face: a spring lying in the pad entered a grasped box 14 mm
+    // deep at once as the pad touched, measured): the geometry's centre instead.
     let (lo, hi) = points.iter().fold(
         (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
         |(lo, hi), p| (lo.inf(p), hi.sup(p)),
     );
+    let clear = (hi - lo) * COM_CLEARANCE;
     let com_inside = inertia.mass > 0.0
-        && (0..3).all(|k| inertia.com[k] >= lo[k] - 1e-9 && inertia.com[k] <= hi[k] + 1e-9);
+        && (0..3).all(|k| {
+            inertia.com[k] >= lo[k] + clear[k] - 1e-9 && inertia.com[k] <= hi[k] - clear[k] + 1e-9
+        });
     // A massless link: its springs' parameters those of a link of water of its geometry's
     // volume.
     let mass = if inertia.mass > 0.0 {
