@@ -114,9 +114,6 @@ impl World {
         }
         // The contacts, forces and energy of the initial state.
         world.detect(0.0);
-        world.stats.max_contacts = 0;
-        world.stats.max_flesh_contacts = 0;
-        world.stats.max_penetration = 0.0;
         Ok(world)
     }
 

@@ -670,6 +670,7 @@ impl World {
     /// A step of `dt` kept, its energy growth `ratio` times what was allowed: the next may
     /// double if this one left room for it (and no rollback came just before).
     fn accept(&mut self, dt: f64, ratio: f64) {
+        self.count_contacts();
         let s = &mut self.stats;
         s.steps += 1;
         s.dt_min = s.dt_min.min(dt);
@@ -700,6 +701,12 @@ impl World {
             w.onset_impulses(dt);
         });
         self.timed(Stage::Respond, |w| w.respond());
+    }
+
+    /// The contact counts and depth of the step just accepted, into the run's maxima (a try
+    /// that was rolled back is not the run: counted at every detection, the grasp scene
+    /// reported 24 mm where no accepted step went past 14, measured).
+    fn count_contacts(&mut self) {
         let n = self.contacts.len() + self.flesh_contacts.len();
         self.stats.max_contacts = self.stats.max_contacts.max(n);
         self.stats.max_flesh_contacts =
