@@ -7,58 +7,23 @@
 
 mod common;
 use common::*;
-use soft_skin::dynamics::spatial::Vec3;
 use soft_skin::sim::scene::SceneFile;
 use soft_skin::sim::world::World;
 
-/// The lift ends at 1.5 s; the hold runs from there to the scene's end, 4.5 s.
-const HOLD_FROM: f64 = 1.5;
-
-/// What a run of the grasp scene gave.
-struct Grasp {
-    /// The box's rise from its start, m, at the end.
-    rise: f64,
-    /// The largest distance, over the hold, of the box's centre from where it was in the
-    /// hand's frame when the hold began, m.
-    slip: f64,
-    steps: u64,
-    rollbacks: u64,
-}
-
-fn frame(w: &World, body: usize, name: &str) -> usize {
-    w.bodies[body]
-        .model
-        .frames
-        .iter()
-        .position(|f| f.name == name)
-        .unwrap_or_else(|| panic!("no frame {name}"))
-}
-
-fn run(scene: &SceneFile) -> Grasp {
-    let mut w = World::new(scene).unwrap();
-    let (hand, boxf) = (frame(&w, 0, "panda_hand"), frame(&w, 1, "box"));
-    let at = |w: &World| {
-        let (h, b) = (w.bodies[0].frame_pose(hand), w.bodies[1].frame_pose(boxf));
-        (b.trans, h.rot.transpose() * (b.trans - h.trans))
-    };
-    let (start, _) = at(&w);
-    let mut held: Option<Vec3> = None;
-    let mut slip = 0.0f64;
-    while w.t < scene.duration - 1e-9 {
-        w.step_at_most(scene.duration - w.t).unwrap();
-        let (_, rel) = at(&w);
-        if w.t >= HOLD_FROM {
-            let r0 = *held.get_or_insert(rel);
-            slip = slip.max((rel - r0).norm());
-        }
-    }
-    let (end, _) = at(&w);
-    Grasp {
-        rise: end.z - start.z,
-        slip,
-        steps: w.stats.steps,
-        rollbacks: w.stats.rollbacks,
-    }
+/// `soft_skin bench grasp --json EXTRA…` on the bundled scene, which must succeed.
+fn bench_grasp(extra: &[&str]) -> serde_json::Value {
+    let scene = repo("urdf/panda_grasp.scene.toml");
+    let mut args = vec![
+        "bench",
+        "grasp",
+        "--json",
+        "--scene",
+        scene.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = soft_skin(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_str(stdout(&o).trim()).unwrap()
 }
 
 fn bundled() -> SceneFile {
@@ -67,35 +32,28 @@ fn bundled() -> SceneFile {
 
 #[test]
 fn the_grasp_lifts_the_box_and_holds_it_within_a_millimetre() {
-    let g = run(&bundled());
+    let g = bench_grasp(&[]);
+    let f = |k: &str| g[k].as_f64().unwrap();
     println!(
         "grasp: box rose {:.2} mm, slipped at most {:.4} mm against the hand over the 3 s hold \
-         ({} steps, {} rollbacks)",
-        g.rise * 1e3,
-        g.slip * 1e3,
-        g.steps,
-        g.rollbacks
+         ({} steps for {} nominal, {} rollbacks, {} forced)",
+        f("rise_m") * 1e3,
+        f("slip_m") * 1e3,
+        g["steps"],
+        g["nominal_steps"],
+        g["rollbacks"],
+        g["forced"]
     );
-    assert!(g.rise > 0.095 && g.rise < 0.105, "rose {} m", g.rise);
-    assert!(g.slip < 1e-3, "slipped {} m", g.slip);
+    assert_eq!((f("hold_from_s"), f("hold_to_s")), (1.5, 4.5));
+    assert!(f("rise_m") > 0.095 && f("rise_m") < 0.105, "{g}");
+    assert!(f("slip_m") < 1e-3, "{g}");
 }
 
 #[test]
 fn without_friction_the_box_stays_on_the_table() {
-    let dir = tempfile::tempdir().unwrap();
-    let mut scene = bundled();
-    for (b, file) in [
-        (0, "panda_grasp.coating.toml"),
-        (1, "grasp_box.coating.toml"),
-    ] {
-        let text = std::fs::read_to_string(repo(&format!("urdf/{file}"))).unwrap();
-        let path = dir.path().join(file);
-        std::fs::write(&path, text.replace("friction = 1.0", "friction = 0.0")).unwrap();
-        scene.bodies[b].coating = Some(path);
-    }
-    let g = run(&scene);
-    println!("frictionless grasp: box rose {:.2} mm", g.rise * 1e3);
-    assert!(g.rise.abs() < 0.005, "rose {} m", g.rise);
+    let g = bench_grasp(&["--frictionless"]);
+    println!("frictionless grasp: {g}");
+    assert!(g["rise_m"].as_f64().unwrap().abs() < 0.005, "{g}");
 }
 
 #[test]
@@ -239,3 +197,24 @@ fn the_grasp_holds_through_joint_commands_from_a_cyclone_peer() {
 const CYCLONE_LOOPBACK: &str = "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>\
 <AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto\
 </ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>";
+
+#[test]
+fn bench_grasp_names_what_it_cannot_find() {
+    let scene = repo("urdf/panda_grasp.scene.toml");
+    let scene = scene.to_str().unwrap();
+    for (args, want) in [
+        (
+            vec!["--hand", "panda/nope"],
+            "body 'panda' has no link 'nope'",
+        ),
+        (vec!["--object", "crate/box"], "no body 'crate'"),
+        (vec!["--object", "box"], "expected body/link"),
+        (vec!["--hold-from", "9"], "within the scene's duration"),
+    ] {
+        let mut a = vec!["bench", "grasp", "--scene", scene];
+        a.extend_from_slice(&args);
+        let o = soft_skin(&a);
+        assert!(!o.status.success(), "{args:?}");
+        assert!(stderr(&o).contains(want), "{args:?}: {}", stderr(&o));
+    }
+}

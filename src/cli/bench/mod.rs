@@ -19,6 +19,7 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
 mod dynamics;
+mod grasp;
 mod lod;
 mod outputs;
 mod robots;
@@ -27,6 +28,7 @@ mod slope;
 mod step;
 
 pub use dynamics::{random_state, read_pin_state, DynamicsArgs, FleshArgs};
+pub use grasp::{run_grasp, GraspArgs, GraspRun};
 pub use lod::LodArgs;
 pub use outputs::OutputsArgs;
 pub use robots::{robot_row, RobotRow, RobotsArgs};
@@ -62,6 +64,9 @@ pub enum BenchCommand {
     /// Sticking friction: coated boxes on planes tilted below their friction angle (how far
     /// each moves over 2 s) and above it (its acceleration against g (sin θ − μ cos θ)).
     Slope(SlopeArgs),
+    /// A grasp scene to its end (the bundled Panda grasp by default): the held object's rise,
+    /// its slip against the hand over the hold, the steps and CPU; `--frictionless` the control.
+    Grasp(GraspArgs),
 }
 
 pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
@@ -76,6 +81,7 @@ pub fn run(cmd: BenchCommand) -> Result<(), CliError> {
         BenchCommand::Lod(a) => lod::lod(a),
         BenchCommand::Robots(a) => robots::robots(a),
         BenchCommand::Slope(a) => slope::slope(a),
+        BenchCommand::Grasp(a) => grasp::grasp(a),
     }
 }
 
