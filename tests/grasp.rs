@@ -218,3 +218,96 @@ fn bench_grasp_names_what_it_cannot_find() {
         assert!(stderr(&o).contains(want), "{args:?}: {}", stderr(&o));
     }
 }
+
+/// The grasp over a class of boxes, not one: heavier (0.5 kg), narrower (3 cm) and wider (6 cm)
+/// between the fingers (the fingers opened 5 mm more than the box each side), a 4 cm cube of
+/// 0.1 kg, and friction 0.5: each lifted about 10 cm and held within a millimetre. And where
+/// friction cannot carry it (0.5 kg at friction 0.05: 2 × 0.05 × 20 N = 2 N < 4.9 N) the box is
+/// not lifted.
+#[test]
+fn the_grasp_holds_boxes_of_other_sizes_masses_and_frictions() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = repo("urdf");
+    let base = std::fs::read_to_string(urdf.join("panda_grasp.scene.toml")).unwrap();
+    let coating = |file: &str, mu: f64| {
+        std::fs::read_to_string(urdf.join(file))
+            .unwrap()
+            .replace("friction = 1.0", &format!("friction = {mu}"))
+    };
+    // (name, box size, mass, friction, lifted?)
+    let cases: [(&str, [f64; 3], f64, f64, bool); 6] = [
+        ("heavy", [0.05, 0.04, 0.06], 0.5, 1.0, true),
+        ("narrow", [0.05, 0.03, 0.06], 0.2, 1.0, true),
+        ("wide", [0.05, 0.06, 0.06], 0.2, 1.0, true),
+        ("cube", [0.04, 0.04, 0.04], 0.1, 1.0, true),
+        ("mu05", [0.05, 0.04, 0.06], 0.2, 0.5, true),
+        ("slippery", [0.05, 0.04, 0.06], 0.5, 0.05, false),
+    ];
+    let mut report = Vec::new();
+    for (name, [sx, sy, sz], m, mu, lifted) in cases {
+        let i = |a: f64, b: f64| m * (a * a + b * b) / 12.0;
+        let box_urdf = dir.path().join(format!("{name}.urdf"));
+        std::fs::write(
+            &box_urdf,
+            format!(
+                r#"<robot name="{name}"><link name="box"><inertial><mass value="{m}"/>
+<inertia ixx="{}" ixy="0" ixz="0" iyy="{}" iyz="0" izz="{}"/></inertial>
+<collision><geometry><box size="{sx} {sy} {sz}"/></geometry></collision></link></robot>"#,
+                i(sy, sz),
+                i(sx, sz),
+                i(sx, sy)
+            ),
+        )
+        .unwrap();
+        let (box_c, hand_c) = (
+            dir.path().join(format!("{name}.box.coating.toml")),
+            dir.path().join(format!("{name}.hand.coating.toml")),
+        );
+        std::fs::write(&box_c, coating("grasp_box.coating.toml", mu)).unwrap();
+        std::fs::write(&hand_c, coating("panda_grasp.coating.toml", mu)).unwrap();
+        let open = sy / 2.0 + 0.005;
+        let mut text = base
+            .replace(
+                "panda_finger_joint1 = 0.025, panda_finger_joint2 = 0.025",
+                &format!("panda_finger_joint1 = {open}, panda_finger_joint2 = {open}"),
+            )
+            .replace(
+                "position = [0.307, 0, 0.481]",
+                &format!("position = [0.307, 0, {}]", 0.45 + sz / 2.0 + 0.001),
+            )
+            .replace("grasp_box.urdf", box_urdf.to_str().unwrap())
+            .replace("grasp_box.coating.toml", box_c.to_str().unwrap())
+            .replace("panda_grasp.coating.toml", hand_c.to_str().unwrap());
+        for key in ["urdf = \"panda", "srdf = \"panda"] {
+            text = text.replace(key, &key.replace('"', &format!("\"{}/", urdf.display())));
+        }
+        let scene = dir.path().join(format!("{name}.scene.toml"));
+        std::fs::write(&scene, text).unwrap();
+        let o = soft_skin(&[
+            "bench",
+            "grasp",
+            "--json",
+            "--scene",
+            scene.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let g: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+        let (rise, slip) = (g["rise_m"].as_f64().unwrap(), g["slip_m"].as_f64().unwrap());
+        println!(
+            "{name}: {m} kg, {sx} × {sy} × {sz} m, friction {mu}: rose {:.2} mm, slipped {:.4} mm, {} steps",
+            rise * 1e3,
+            slip * 1e3,
+            g["steps"]
+        );
+        if lifted {
+            if !(rise > 0.09 && slip < 1e-3) {
+                report.push(format!("{name}: rose {rise} m, slipped {slip} m"));
+            }
+        } else if rise > 0.05 {
+            report.push(format!(
+                "{name}: lifted {rise} m by friction that cannot carry it"
+            ));
+        }
+    }
+    assert!(report.is_empty(), "{}", report.join("\n"));
+}
