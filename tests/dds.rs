@@ -8,11 +8,6 @@
 
 mod common;
 use common::*;
-use std::process::{Command, Stdio};
-
-const CYCLONE_LOOPBACK: &str = "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>\
-<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto\
-</ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>";
 
 /// What one run of the node beside a Cyclone peer gave: the peer's JSON line, the node's
 /// stdout and stderr.
@@ -26,30 +21,10 @@ struct PeerRun {
 /// Cyclone peer `script` with `peer_args` beside it; then SIGINT: the node must stop cleanly
 /// (its recording finished) and the peer must have succeeded.
 fn node_with_peer(domain: &str, node_args: &[&str], script: &str, peer_args: &[&str]) -> PeerRun {
-    let node = Command::new(env!("CARGO_BIN_EXE_soft_skin"))
-        .args([
-            "node",
-            "--urdf",
-            repo("urdf/double_pendulum.urdf").to_str().unwrap(),
-            "--loopback",
-        ])
-        .args(node_args)
-        .env("ROS_DOMAIN_ID", domain)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let peer = Command::new(python())
-        .arg(repo(&format!("tests/py/{script}")))
-        .args(peer_args)
-        .env("ROS_DOMAIN_ID", domain)
-        .env("CYCLONEDDS_URI", CYCLONE_LOOPBACK)
-        .output()
-        .unwrap();
-    unsafe {
-        libc::kill(node.id() as i32, libc::SIGINT);
-    }
-    let out = node.wait_with_output().unwrap();
+    let urdf = repo("urdf/double_pendulum.urdf");
+    let mut args = vec!["node", "--urdf", urdf.to_str().unwrap(), "--loopback"];
+    args.extend_from_slice(node_args);
+    let (peer, out) = node_beside_peer(&args, domain, script, peer_args);
     let node_err = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(
         peer.status.success(),

@@ -125,7 +125,6 @@ fn bad_waypoints_are_refused_by_name() {
 /// /joint_commands and composes the hand's and the box's poses from /tf and /tf_static.
 #[test]
 fn the_grasp_holds_through_joint_commands_from_a_cyclone_peer() {
-    use std::process::{Command, Stdio};
     let dir = tempfile::tempdir().unwrap();
     let urdf_dir = repo("urdf");
     let mut text = std::fs::read_to_string(urdf_dir.join("panda_grasp.scene.toml")).unwrap();
@@ -141,39 +140,29 @@ fn the_grasp_holds_through_joint_commands_from_a_cyclone_peer() {
     }
     let scene = dir.path().join("grasp.scene.toml");
     std::fs::write(&scene, text).unwrap();
-    let domain = "47";
-    let node = Command::new(env!("CARGO_BIN_EXE_soft_skin"))
-        .args(["node", "--scene", scene.to_str().unwrap(), "--loopback"])
-        .args(["--ros-args", "-p", "realtime_factor:=1"])
-        .env("ROS_DOMAIN_ID", domain)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let peer = Command::new(python())
-        .arg(repo("tests/py/dds_grasp_peer.py"))
-        .args([
+    let (peer, out) = node_beside_peer(
+        &["node", "--scene", scene.to_str().unwrap(), "--loopback"]
+            .into_iter()
+            .chain(["--ros-args", "-p", "realtime_factor:=1"])
+            .collect::<Vec<_>>(),
+        "47",
+        "dds_grasp_peer.py",
+        &[
             "--joints",
             "panda/panda_finger_joint1",
             "panda/panda_finger_joint2",
-        ])
-        .args([
             "--effort",
             "-20",
             "--hand",
             "panda/panda_hand",
             "--box",
             "box/box",
-        ])
-        .args(["--hold-from", "4.5", "--hold-to", "7.5"])
-        .env("ROS_DOMAIN_ID", domain)
-        .env("CYCLONEDDS_URI", CYCLONE_LOOPBACK)
-        .output()
-        .unwrap();
-    unsafe {
-        libc::kill(node.id() as i32, libc::SIGINT);
-    }
-    let out = node.wait_with_output().unwrap();
+            "--hold-from",
+            "4.5",
+            "--hold-to",
+            "7.5",
+        ],
+    );
     let node_err = String::from_utf8_lossy(&out.stderr);
     assert!(
         peer.status.success(),
@@ -192,11 +181,6 @@ fn the_grasp_holds_through_joint_commands_from_a_cyclone_peer() {
     assert!(f("hold_span") > 2.9 && f("hold_samples") > 100.0, "{j}");
     assert!(f("slip_max") < 1e-3, "{j}");
 }
-
-/// Cyclone DDS on the loopback without multicast (as tests/dds.rs).
-const CYCLONE_LOOPBACK: &str = "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>\
-<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto\
-</ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>";
 
 #[test]
 fn bench_grasp_names_what_it_cannot_find() {

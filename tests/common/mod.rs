@@ -216,3 +216,40 @@ pub fn run_scene(
     assert!(o.status.success(), "{}", stderr(&o));
     (summary(&s), soft_skin::cli::csv::Table::read(&c).unwrap())
 }
+
+/// Cyclone DDS on the loopback without multicast: `lo` has no MULTICAST flag here, so the node
+/// runs with `--loopback` (RustDDS on 127.0.0.1) and Cyclone with unicast discovery on `lo`.
+pub const CYCLONE_LOOPBACK: &str =
+    "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>\
+<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto\
+</ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>";
+
+/// `soft_skin NODE_ARGS…` in ROS domain `domain` beside the Cyclone DDS peer
+/// `tests/py/SCRIPT PEER_ARGS…`; when the peer is done the node gets SIGINT. The peer's output
+/// and the node's.
+pub fn node_beside_peer(
+    node_args: &[&str],
+    domain: &str,
+    script: &str,
+    peer_args: &[&str],
+) -> (Output, Output) {
+    use std::process::Stdio;
+    let node = Command::new(env!("CARGO_BIN_EXE_soft_skin"))
+        .args(node_args)
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let peer = Command::new(python())
+        .arg(repo(&format!("tests/py/{script}")))
+        .args(peer_args)
+        .env("ROS_DOMAIN_ID", domain)
+        .env("CYCLONEDDS_URI", CYCLONE_LOOPBACK)
+        .output()
+        .unwrap();
+    unsafe {
+        libc::kill(node.id() as i32, libc::SIGINT);
+    }
+    (peer, node.wait_with_output().unwrap())
+}
