@@ -657,4 +657,40 @@ mod tests {
         s.step(&model, &mut state, &inputs, 1e-3);
         assert!(!s.last.valid, "not kept under a hold");
     }
+
+    /// A track is straight between its points, held before the first and after the last;
+    /// `follow` moves `q_ref` there and adds the hold's torque change `kp Δq_ref` to `applied`,
+    /// and says whether anything moved.
+    #[test]
+    fn a_track_runs_straight_between_its_points_and_follow_moves_the_reference() {
+        let tr = Track {
+            iq: 0,
+            iv: 0,
+            points: vec![(0.0, 1.0), (0.5, 1.0), (1.5, 3.0)],
+        };
+        for (t, want) in [
+            (-1.0, 1.0),
+            (0.0, 1.0),
+            (0.25, 1.0),
+            (0.5, 1.0),
+            (1.0, 2.0),
+            (1.5, 3.0),
+            (9.0, 3.0),
+        ] {
+            assert!((tr.at(t) - want).abs() < 1e-15, "at {t}: {}", tr.at(t));
+        }
+        let mut c = JointControl {
+            kp: DVector::from_element(1, 10.0),
+            kd: DVector::zeros(1),
+            q_ref: DVector::from_element(1, 1.0),
+            tracks: vec![tr],
+            ..Default::default()
+        };
+        let mut applied = DVector::zeros(1);
+        assert!(!c.follow(0.3, &mut applied), "nothing moves before 0.5 s");
+        assert!(c.follow(1.0, &mut applied));
+        assert!((c.q_ref[0] - 2.0).abs() < 1e-15 && (applied[0] - 10.0).abs() < 1e-12);
+        assert!(c.follow(2.0, &mut applied) && (applied[0] - 20.0).abs() < 1e-12);
+        assert!(!c.follow(3.0, &mut applied), "held after the last point");
+    }
 }
