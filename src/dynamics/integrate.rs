@@ -98,15 +98,13 @@ impl Track {
 impl JointControl {
     /// Moves `q_ref` along the tracks to time `t` (between steps: the reference is held over
     /// each step, so the energy check sees a fixed spring within it and the reference's own
-    /// work falls between steps, as a command's does), adding the change in the hold's torque
-    /// at `q` to `applied`. Whether anything moved.
-    pub fn follow(&mut self, t: f64, applied: &mut DVector<f64>) -> bool {
+    /// work falls between steps, as a command's does). Whether anything moved. (The applied
+    /// torques reported follow at the step's end, when the detection recomputes them.)
+    pub fn follow(&mut self, t: f64) -> bool {
         let mut moved = false;
         for tr in &self.tracks {
             let q = tr.at(t);
-            let dq = q - self.q_ref[tr.iq];
-            if dq != 0.0 {
-                applied[tr.iv] += self.kp[tr.iv] * dq;
+            if q != self.q_ref[tr.iq] {
                 self.q_ref[tr.iq] = q;
                 moved = true;
             }
@@ -659,8 +657,7 @@ mod tests {
     }
 
     /// A track is straight between its points, held before the first and after the last;
-    /// `follow` moves `q_ref` there and adds the hold's torque change `kp Δq_ref` to `applied`,
-    /// and says whether anything moved.
+    /// `follow` moves `q_ref` there and says whether anything moved.
     #[test]
     fn a_track_runs_straight_between_its_points_and_follow_moves_the_reference() {
         let tr = Track {
@@ -686,11 +683,9 @@ mod tests {
             tracks: vec![tr],
             ..Default::default()
         };
-        let mut applied = DVector::zeros(1);
-        assert!(!c.follow(0.3, &mut applied), "nothing moves before 0.5 s");
-        assert!(c.follow(1.0, &mut applied));
-        assert!((c.q_ref[0] - 2.0).abs() < 1e-15 && (applied[0] - 10.0).abs() < 1e-12);
-        assert!(c.follow(2.0, &mut applied) && (applied[0] - 20.0).abs() < 1e-12);
-        assert!(!c.follow(3.0, &mut applied), "held after the last point");
+        assert!(!c.follow(0.3), "nothing moves before 0.5 s");
+        assert!(c.follow(1.0) && (c.q_ref[0] - 2.0).abs() < 1e-15);
+        assert!(c.follow(2.0) && (c.q_ref[0] - 3.0).abs() < 1e-15);
+        assert!(!c.follow(3.0), "held after the last point");
     }
 }

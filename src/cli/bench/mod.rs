@@ -28,7 +28,7 @@ mod slope;
 mod step;
 
 pub use dynamics::{random_state, read_pin_state, DynamicsArgs, FleshArgs};
-pub use grasp::{run_grasp, GraspArgs, GraspRun};
+pub use grasp::GraspArgs;
 pub use lod::LodArgs;
 pub use outputs::OutputsArgs;
 pub use robots::{robot_row, RobotRow, RobotsArgs};

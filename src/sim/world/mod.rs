@@ -15,6 +15,7 @@
 //! adaptive step checks before it accepts a step (or goes back and halves it).
 
 mod build;
+mod control;
 mod flesh_flesh;
 mod kernel;
 mod lod;

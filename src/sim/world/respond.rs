@@ -379,7 +379,7 @@ impl World {
         let t = self.t;
         for b in &mut self.bodies {
             let control = &mut b.stepper.control;
-            if control.follow(t, &mut b.applied) {
+            if control.follow(t) {
                 let q = b.now.state.q.as_slice();
                 b.now.energy.hold =
                     control.hold_energy(&b.model, q) + control.limit_energy(&b.model, q);
