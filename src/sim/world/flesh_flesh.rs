@@ -120,6 +120,12 @@ impl World {
             link_pose(&self.bodies[b2], e2),
         );
         let n2c = self.bodies[b2].model.flesh.elements[e2].cylinders();
+        // The same for every hit of the pair: P's anchor (world) and its speed, and the speed
+        // of the corners' anchor.
+        let anchor = w1.transform_point(&self.bodies[b1].model.flesh.elements[e1].anchor);
+        let v_anchor1 = point_velocity(&self.bodies[b1], e1, &anchor);
+        let anchor2 = w2.transform_point(&self.bodies[b2].model.flesh.elements[e2].anchor);
+        let v_anchor2 = point_velocity(&self.bodies[b2], e2, &anchor2);
         for h in range {
             let SpringHit {
                 i,
@@ -133,16 +139,15 @@ impl World {
                 ..
             } = self.narrow[part].hits[h];
             let i = i as usize;
-            let (anchor_l, p_l, locked, rest) = {
+            let (p_l, locked, rest) = {
                 let el = &self.bodies[b1].model.flesh.elements[e1];
                 (
-                    el.anchor,
                     el.point(i, el.rest[i]),
                     self.bodies[b1].now.locked[el.offset + i],
                     el.rest[i],
                 )
             };
-            let (anchor, p) = (w1.transform_point(&anchor_l), w1.transform_point(&p_l));
+            let p = w1.transform_point(&p_l);
             let corners: [Option<usize>; 3] =
                 tri.map(|v| ((v as usize) < n2c).then_some(v as usize));
             // The overlap splits between the two flesh layers by their moduli (a material in
@@ -173,9 +178,7 @@ impl World {
             // Held against the other surface, each spring's end moves with that surface: the
             // cylinder's own speed is absorbed (an inelastic contact of its mass).
             let axis_p = (p - anchor) / rest.max(1e-300);
-            let rate_p = (point_velocity(&self.bodies[b2], e2, &mc)
-                - point_velocity(&self.bodies[b1], e1, &anchor))
-            .dot(&axis_p);
+            let rate_p = (point_velocity(&self.bodies[b2], e2, &mc) - v_anchor1).dot(&axis_p);
             // The shapes follow the paper's rule (a spring deformed this step is not deformed
             // again); the force comes from this contact's geometry either way, so that it is a
             // function of where the links are, not of the order contacts were found in.
@@ -204,7 +207,15 @@ impl World {
             // segment wholly inside: its facet is only where it would leave).
             let i_pt = anchor + (p - anchor) * f;
             if !wholly {
-                self.move_corners((b1, e1), (b2, e2), &corners, &bary, k2, &mc, &i_pt, &normal);
+                let v_mc = point_velocity(&self.bodies[b1], e1, &mc);
+                let corners_at = Corners {
+                    pose: &w2,
+                    relative: v_mc - v_anchor2,
+                    which: &corners,
+                    bary: &bary,
+                    k: k2,
+                };
+                self.move_corners((b2, e2), &corners_at, &mc, &i_pt, &normal);
             }
             self.bodies[b1].now.in_contact = true;
             self.bodies[b2].now.in_contact = true;
@@ -225,31 +236,22 @@ impl World {
 
     /// The facet's sample corners A, B, C (element `e2` of body `b2`; `None` for its end
     /// points, which have no spring) move along their axes, in proportion to their compliance,
-    /// so that the facet passes through Mc (P's point, of element `e1` of body `b1`; `i_pt`,
-    /// where P's spring crossed the facet); each then propagates. A spring deformed this step is
-    /// not deformed again.
-    #[allow(clippy::too_many_arguments)]
+    /// so that the facet passes through Mc (P's point; `i_pt`, where P's spring crossed the
+    /// facet); each then propagates. A spring deformed this step is not deformed again.
     fn move_corners(
         &mut self,
-        (b1, e1): (usize, usize),
         (b2, e2): (usize, usize),
-        corners: &[Option<usize>; 3],
-        bary: &[f64; 3],
-        k2: [f64; 3],
+        at: &Corners,
         mc: &Vec3,
         i_pt: &Vec3,
         normal: &Vec3,
     ) {
-        let mc = *mc;
-        let w = link_pose(&self.bodies[b2], e2);
+        let (mc, w, corners, bary, k2) = (*mc, at.pose, at.which, at.bary, at.k);
         let mut rates = [0.0; 3];
-        // Mc's speed against the corners' anchor (the same for all three).
         let el = &self.bodies[b2].model.flesh.elements[e2];
-        let relative = point_velocity(&self.bodies[b1], e1, &mc)
-            - point_velocity(&self.bodies[b2], e2, &w.transform_point(&el.anchor));
         for j in 0..3 {
             if let Some(cj) = corners[j] {
-                rates[j] = relative.dot(&(w.rot * el.axes[cj]));
+                rates[j] = at.relative.dot(&(w.rot * el.axes[cj]));
             }
         }
         let body = &mut self.bodies[b2];
@@ -278,6 +280,17 @@ impl World {
             }
         }
     }
+}
+
+/// A facet's corners as [`World::move_corners`] moves them: their link's pose, Mc's speed
+/// against their anchor, which are sample cylinders (`None`: an end point), Mc's barycentric
+/// coordinates and the corners' stiffnesses.
+struct Corners<'a> {
+    pose: &'a Pose,
+    relative: Vec3,
+    which: &'a [Option<usize>; 3],
+    bary: &'a [f64; 3],
+    k: [f64; 3],
 }
 
 impl BodyState {

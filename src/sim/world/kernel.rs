@@ -126,20 +126,19 @@ impl World {
             let fc = self.flesh_contacts[k];
             let (b1, e1, i) = fc.p;
             let (b2, e2) = fc.q;
-            let (kp, axis, crushed) = {
+            let (kp, axis) = {
                 let b = &self.bodies[b1];
                 let e = &b.model.flesh.elements[e1];
-                let w = link_pose(b, e1);
                 let l = b.now.state.flesh.length[e.offset + i];
+                if !(l < kf * e.rest[i] || (b1 != b2 && fc.entry <= kf)) {
+                    continue;
+                }
+                let w = link_pose(b, e1);
                 (
                     w.transform_point(&e.point(i, kf * e.rest[i])),
                     w.rot * e.axes[i],
-                    l < kf * e.rest[i] || (b1 != b2 && fc.entry <= kf),
                 )
             };
-            if !crushed {
-                continue;
-            }
             let approach = (point_velocity(&self.bodies[b1], e1, &kp)
                 - point_velocity(&self.bodies[b2], e2, &kp))
             .dot(&axis);

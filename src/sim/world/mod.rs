@@ -472,6 +472,7 @@ pub struct World {
 }
 
 /// The world pose of element `e`'s link (after step 1's kinematics).
+#[inline]
 fn link_pose(b: &Robot, e: usize) -> Pose {
     frame_pose(b, b.model.flesh.elements[e].frame)
 }
@@ -504,6 +505,7 @@ impl Robot {
     }
 
     /// The rigid body carrying element `e` (`None`: welded to the world).
+    #[inline]
     fn link_of(&self, e: usize) -> Option<usize> {
         self.model.frames[self.model.flesh.elements[e].frame].body
     }
@@ -537,6 +539,7 @@ impl Robot {
     }
 
     /// World pose of URDF frame `f` (a link) at the last detection: the state reached.
+    #[inline]
     pub fn frame_pose(&self, f: usize) -> Pose {
         let frame = &self.model.frames[f];
         match frame.body {
@@ -547,6 +550,7 @@ impl Robot {
 }
 
 /// World velocity of the point `x` (world) carried by element `e`'s link (zero on the world).
+#[inline]
 fn point_velocity(b: &Robot, e: usize, x: &Vec3) -> Vec3 {
     match b.link_of(e) {
         Some(bi) => kinematics::point_velocity(
@@ -559,6 +563,7 @@ fn point_velocity(b: &Robot, e: usize, x: &Vec3) -> Vec3 {
 }
 
 /// World angular velocity of the link carrying element `e`.
+#[inline]
 fn angular_velocity(b: &Robot, e: usize) -> Vec3 {
     match b.link_of(e) {
         Some(bi) => b.scratch.kinematics.pose_world[bi].rot * b.scratch.kinematics.vel[bi].w,

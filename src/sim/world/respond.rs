@@ -79,8 +79,13 @@ impl Contact {
     /// compression not, the energy grew as a grazing spring went in, at any step size:
     /// measured, 580 forced steps of 1 854 in a quadruped's drop).
     pub(super) fn compression(&self, b: &Robot) -> (f64, Vec3, f64) {
+        self.compression_at(b, &link_pose(b, self.element))
+    }
+
+    /// [`Contact::compression`] given its link's pose `pose` (found once by the caller).
+    pub(super) fn compression_at(&self, b: &Robot, pose: &Pose) -> (f64, Vec3, f64) {
         let e = &b.model.flesh.elements[self.element];
-        let axis = link_pose(b, self.element).rot * e.axes[self.cylinder];
+        let axis = pose.rot * e.axes[self.cylinder];
         let cos = -axis.dot(&self.normal);
         if cos >= COS_MIN {
             (self.depth, self.point, cos)
@@ -127,6 +132,24 @@ pub(super) fn joint_torques(b: &mut Robot) {
     );
 }
 
+/// What the flesh contacts of one element pair share in [`World::respond`]: the pair
+/// (b1, e1, b2, e2), the two links' poses, their relative angular velocity and the pair's
+/// damping bound.
+#[derive(Clone, Copy)]
+struct PairAt {
+    key: (usize, usize, usize, usize),
+    poses: [Pose; 2],
+    turning: Vec3,
+    bound: f64,
+}
+
+/// How fast flesh contact `fc`'s overlap grows, given the links' relative velocity at Mc and
+/// their relative angular velocity `turning` (see [`World::flesh_overlap_rate`]).
+#[inline]
+fn overlap_rate(fc: &FleshContact, v_rel: &Vec3, turning: &Vec3) -> f64 {
+    -v_rel.dot(&fc.grad) - (fc.moment - fc.point.cross(&fc.grad)).dot(turning)
+}
+
 impl World {
     /// Step 5, first half: contact wrenches from the compressed cylinders, gravity
     /// compensation, external forces; and each body's energy.
@@ -146,7 +169,8 @@ impl World {
             let Some(bi) = b.model.frames[e.frame].body else {
                 continue;
             };
-            let (x, at, cos) = c.compression(b);
+            let pose = link_pose(b, c.element);
+            let (x, at, cos) = c.compression_at(b, &pose);
             let (ke, ce) = (e.stiffness(c.cylinder), e.damping(c.cylinder));
             b.now.energy.contact += 0.5 * ke * x * x;
             let path = &self.obstacles[c.obstacle].path;
@@ -168,7 +192,7 @@ impl World {
                     let frame = ContactFrame {
                         point: &c.point,
                         normal: &c.normal,
-                        body: &link_pose(b, c.element),
+                        body: &pose,
                         partner: &path.pose(self.t),
                     };
                     let fr = friction_at(
@@ -203,30 +227,44 @@ impl World {
         self.flesh_damping_loads();
         // Flesh against flesh: one push per contact along the facet's normal, from P's spring
         // (in series with A, B, C's: the same force), equal and opposite on the other body.
+        // The contacts of one element pair come in a run: what is the pair's is found once.
+        let mut pair: Option<PairAt> = None;
         for k in 0..self.flesh_contacts.len() {
             let fc = self.flesh_contacts[k];
             let (b1, e1, _) = fc.p;
             let (b2, e2) = fc.q;
+            let at = match pair {
+                Some(at) if at.key == (b1, e1, b2, e2) => at,
+                _ => {
+                    let (p, q) = (&self.bodies[b1], &self.bodies[b2]);
+                    let load = p.damping_load(e1).max(q.damping_load(e2));
+                    let at = PairAt {
+                        key: (b1, e1, b2, e2),
+                        poses: [link_pose(p, e1), link_pose(q, e2)],
+                        turning: angular_velocity(p, e1) - angular_velocity(q, e2),
+                        bound: if load * h > 1.0 {
+                            1.0 / (load * h)
+                        } else {
+                            1.0
+                        },
+                    };
+                    pair = Some(at);
+                    at
+                }
+            };
             let (kp, cp) = {
                 let e = &self.bodies[b1].model.flesh.elements[e1];
                 (e.stiffness(fc.p.2), e.damping(fc.p.2))
             };
             let v_rel = point_velocity(&self.bodies[b1], e1, &fc.point)
                 - point_velocity(&self.bodies[b2], e2, &fc.point);
-            let rate = self.overlap_rate_at(k, &v_rel);
+            let rate = overlap_rate(&fc, &v_rel, &at.turning);
             // P's spring carries a share x_p / d of the overlap: the pair's stiffness is
             // k_P x_p / d, and its damping in the same proportion.
             let share = fc.share();
             // The gradient of ½ k_s d² for both links' motion, plus damping of d's rate.
             let g = fc.grad;
-            let load = self.bodies[b1]
-                .damping_load(e1)
-                .max(self.bodies[b2].damping_load(e2));
-            let bound = if load * h > 1.0 {
-                1.0 / (load * h)
-            } else {
-                1.0
-            };
+            let bound = at.bound;
             let s = (kp * share * fc.depth + cp * share * bound * rate).max(0.0);
             let (push, n) = match g.try_normalize(1e-300) {
                 Some(n) => (s * g.norm(), n),
@@ -244,8 +282,8 @@ impl World {
                     let frame = ContactFrame {
                         point: &fc.point,
                         normal: &n,
-                        body: &link_pose(p, e1),
-                        partner: &link_pose(q, e2),
+                        body: &at.poses[0],
+                        partner: &at.poses[1],
                     };
                     let fr = friction_at(
                         &mut stick,
@@ -330,8 +368,11 @@ impl World {
         let fc = &self.flesh_contacts[k];
         let ((b1, e1, _), (b2, e2)) = (fc.p, fc.q);
         let (p, q) = (&self.bodies[b1], &self.bodies[b2]);
-        let dw = angular_velocity(p, e1) - angular_velocity(q, e2);
-        -v_rel.dot(&fc.grad) - (fc.moment - fc.point.cross(&fc.grad)).dot(&dw)
+        overlap_rate(
+            fc,
+            v_rel,
+            &(angular_velocity(p, e1) - angular_velocity(q, e2)),
+        )
     }
 
     /// Each flesh contact's damping `c` times the two links' mobility `w` along its wrench
