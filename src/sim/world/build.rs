@@ -186,6 +186,7 @@ impl World {
             seg.facets.reserve(facets.saturating_sub(seg.facets.len()));
             seg.hits.reserve(facets.saturating_sub(seg.hits.len()));
             s.hits.reserve(springs.saturating_sub(s.hits.len()));
+            s.pushes.reserve(springs.saturating_sub(s.pushes.len()));
         }
     }
 

@@ -2,7 +2,7 @@
 
 use super::*;
 
-use super::narrow::{narrow_job, NarrowScratch, SpringHit, PARALLEL_JOBS};
+use super::narrow::{narrow_job, NarrowScratch, PARALLEL_JOBS};
 
 impl World {
     /// Whether two elements may touch (elements of one rigid body never; links joined by a
@@ -76,7 +76,14 @@ impl World {
                 run(part, s);
                 super::thread_cpu_ns().saturating_sub(t0)
             };
-            let (d0, d1) = rayon::join(|| timed(0, s0), || timed(1, s1));
+            // The second part goes to the pool while this thread makes the first: one
+            // thread woken a step, not two (rayon::join from outside the pool hands both over
+            // and sleeps until they are done).
+            let (mut d0, mut d1) = (0, 0);
+            rayon::in_place_scope(|scope| {
+                scope.spawn(|_| d1 = timed(1, s1));
+                d0 = timed(0, s0);
+            });
             self.stats.helper_cpu_ns += d0 + d1;
             if let Some(t) = self.timers.as_mut() {
                 t.ns[Stage::FleshVsFlesh as usize] += d0 + d1;
@@ -108,189 +115,42 @@ impl World {
     }
 
     /// The contacts of element `e1` of body `b1` with element `e2` of body `b2`, from the hits
-    /// `range` of part `part`'s narrow phase.
+    /// `range` of part `part`'s narrow phase: P's spring and the facet's corners deformed as
+    /// each hit says, in order, each unless already deformed this step (the paper's rule); the
+    /// contact as found (its force comes from the hit's geometry either way, so that it is a
+    /// function of where the links are, not of the order contacts were found in).
     fn element_pair(
         &mut self,
         (b1, e1, b2, e2): (usize, usize, usize, usize),
         part: usize,
         range: std::ops::Range<usize>,
     ) {
-        let (w1, w2) = (
-            link_pose(&self.bodies[b1], e1),
-            link_pose(&self.bodies[b2], e2),
-        );
-        let n2c = self.bodies[b2].model.flesh.elements[e2].cylinders();
-        // The same for every hit of the pair: P's anchor (world) and its speed, and the speed
-        // of the corners' anchor.
-        let anchor = w1.transform_point(&self.bodies[b1].model.flesh.elements[e1].anchor);
-        let v_anchor1 = point_velocity(&self.bodies[b1], e1, &anchor);
-        let anchor2 = w2.transform_point(&self.bodies[b2].model.flesh.elements[e2].anchor);
-        let v_anchor2 = point_velocity(&self.bodies[b2], e2, &anchor2);
         for h in range {
-            let SpringHit {
-                i,
-                f,
-                bary,
-                tri,
-                grad,
-                moment,
-                wholly,
-                entry,
-                ..
-            } = self.narrow[part].hits[h];
-            let i = i as usize;
-            let (p_l, locked, rest) = {
-                let el = &self.bodies[b1].model.flesh.elements[e1];
-                (
-                    el.point(i, el.rest[i]),
-                    self.bodies[b1].now.locked[el.offset + i],
-                    el.rest[i],
-                )
-            };
-            let p = w1.transform_point(&p_l);
-            let corners: [Option<usize>; 3] =
-                tri.map(|v| ((v as usize) < n2c).then_some(v as usize));
-            // The overlap splits between the two flesh layers by their moduli (a material in
-            // series with a material; else by their mean cylinders' stiffness): the same share
-            // over the whole envelope, so that the push is the gradient of the energy counted.
-            // (With the corners' own stiffnesses the share moved across each facet and the pair
-            // gained energy: 71 rollbacks in two blocks' collision instead of none, measured.
-            // With rigid end points it jumped where a segment moved from a side facet to an end
-            // fan: +0.14 J in one step of a pile of blocks.)
-            let el2 = &self.bodies[b2].model.flesh.elements[e2];
-            let k2 = corners.map(|c| c.map_or(el2.spring.stiffness, |c| el2.stiffness(c)));
-            let k = {
-                let el1 = &self.bodies[b1].model.flesh.elements[e1];
-                match (el1.modulus, el2.modulus) {
-                    (Some(m1), Some(m2)) => m1 / (m1 + m2),
-                    // Flesh set per cylinder (all alike) on either side: by the mean cylinders
-                    // (summed over the facet's corners as the paper's α kA + β kB + γ kC).
-                    _ => {
-                        let k1 = el1.spring.stiffness;
-                        k1 / (k1 + (0..3).map(|j| bary[j] * el2.spring.stiffness).sum::<f64>())
-                    }
-                }
-            };
-            // P moves to Mc along its own spring.
-            let frac_mc = k + (1.0 - k) * f;
-            let new_len = frac_mc * rest;
-            let mc = anchor + (p - anchor) * frac_mc;
-            // Held against the other surface, each spring's end moves with that surface: the
-            // cylinder's own speed is absorbed (an inelastic contact of its mass).
-            let axis_p = (p - anchor) / rest.max(1e-300);
-            let rate_p = (point_velocity(&self.bodies[b2], e2, &mc) - v_anchor1).dot(&axis_p);
-            // The shapes follow the paper's rule (a spring deformed this step is not deformed
-            // again); the force comes from this contact's geometry either way, so that it is a
-            // function of where the links are, not of the order contacts were found in.
-            if !locked {
+            let hit = self.narrow[part].hits[h];
+            let i = hit.contact.p.2;
+            {
                 let b = &mut self.bodies[b1];
                 let el = &b.model.flesh.elements[e1];
-                b.now
-                    .deform(el, i, new_len, rate_p, &mut b.scratch.propagate);
-            }
-            // The facet's unit normal, turned towards P's body (its sign does not matter to
-            // the corners' move below: `need` and `denom` both change sign with it).
-            let normal = {
-                let rest_v = &self.bodies[b2].shape.rest_vertices[e2];
-                let [a, b, c] = tri.map(|v| w2.transform_point(&rest_v[v as usize]));
-                let n = (b - a)
-                    .cross(&(c - a))
-                    .try_normalize(1e-300)
-                    .unwrap_or(-axis_p);
-                if n.dot(&axis_p) > 0.0 {
-                    -n
-                } else {
-                    n
+                if !b.now.locked[el.offset + i] {
+                    b.now
+                        .deform(el, i, hit.len, hit.rate, &mut b.scratch.propagate);
                 }
-            };
-            // A, B, C move along their axes so that the facet passes through Mc (not for a
-            // segment wholly inside: its facet is only where it would leave).
-            let i_pt = anchor + (p - anchor) * f;
-            if !wholly {
-                let v_mc = point_velocity(&self.bodies[b1], e1, &mc);
-                let corners_at = Corners {
-                    pose: &w2,
-                    relative: v_mc - v_anchor2,
-                    which: &corners,
-                    bary: &bary,
-                    k: k2,
-                };
-                self.move_corners((b2, e2), &corners_at, &mc, &i_pt, &normal);
+            }
+            // Then each corner, in proportion to its compliance (computed with the hit).
+            let body = &mut self.bodies[b2];
+            let el = &body.model.flesh.elements[e2];
+            for (cj, len, rate) in hit.corners.into_iter().flatten() {
+                let cj = cj as usize;
+                if !body.now.locked[el.offset + cj] {
+                    body.now
+                        .deform(el, cj, len, rate, &mut body.scratch.propagate);
+                }
             }
             self.bodies[b1].now.in_contact = true;
             self.bodies[b2].now.in_contact = true;
-            self.flesh_contacts.push(FleshContact {
-                p: (b1, e1, i),
-                q: (b2, e2),
-                point: mc,
-                force: Vec3::zeros(),
-                depth: (1.0 - f) * rest,
-                x_p: rest - new_len,
-                normal,
-                grad,
-                moment,
-                entry,
-            });
+            self.flesh_contacts.push(hit.contact);
         }
     }
-
-    /// The facet's sample corners A, B, C (element `e2` of body `b2`; `None` for its end
-    /// points, which have no spring) move along their axes, in proportion to their compliance,
-    /// so that the facet passes through Mc (P's point; `i_pt`, where P's spring crossed the
-    /// facet); each then propagates. A spring deformed this step is not deformed again.
-    fn move_corners(
-        &mut self,
-        (b2, e2): (usize, usize),
-        at: &Corners,
-        mc: &Vec3,
-        i_pt: &Vec3,
-        normal: &Vec3,
-    ) {
-        let (mc, w, corners, bary, k2) = (*mc, at.pose, at.which, at.bary, at.k);
-        let mut rates = [0.0; 3];
-        let el = &self.bodies[b2].model.flesh.elements[e2];
-        for j in 0..3 {
-            if let Some(cj) = corners[j] {
-                rates[j] = at.relative.dot(&(w.rot * el.axes[cj]));
-            }
-        }
-        let body = &mut self.bodies[b2];
-        let el = &body.model.flesh.elements[e2];
-        let need = normal.dot(&(mc - i_pt));
-        let mut denom = 0.0;
-        for j in 0..3 {
-            if let Some(cj) = corners[j] {
-                let u = w.rot * el.axes[cj];
-                denom += bary[j] * bary[j] * normal.dot(&u) / k2[j];
-            }
-        }
-        if denom.abs() > 1e-300 {
-            let s = need / denom;
-            for j in 0..3 {
-                if let Some(cj) = corners[j] {
-                    let g = el.offset + cj;
-                    if body.now.locked[g] {
-                        continue;
-                    }
-                    let d = s * bary[j] / k2[j];
-                    let new = (el.rest[cj] + d).max(0.0);
-                    body.now
-                        .deform(el, cj, new, rates[j], &mut body.scratch.propagate);
-                }
-            }
-        }
-    }
-}
-
-/// A facet's corners as [`World::move_corners`] moves them: their link's pose, Mc's speed
-/// against their anchor, which are sample cylinders (`None`: an end point), Mc's barycentric
-/// coordinates and the corners' stiffnesses.
-struct Corners<'a> {
-    pose: &'a Pose,
-    relative: Vec3,
-    which: &'a [Option<usize>; 3],
-    bary: &'a [f64; 3],
-    k: [f64; 3],
 }
 
 impl BodyState {

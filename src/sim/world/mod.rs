@@ -17,6 +17,7 @@
 mod build;
 mod control;
 mod flesh_flesh;
+mod flesh_push;
 mod kernel;
 mod lod;
 mod narrow;

@@ -27,18 +27,31 @@ const SLOT_FACETS: usize = 14;
 pub(super) const SLOTS_PER_SPRING: usize = 2;
 
 /// What the narrow phase found for one spring: P's rest segment against the other element's
-/// rest envelope (see [`crate::collision::segment_inside`]), `grad` and `moment` in the world.
+/// rest envelope (see [`crate::collision::segment_inside`]), the contact made of it, and how
+/// it deforms the two flesh layers. All of it depends on the links' poses and velocities only
+/// (not on what earlier contacts deformed), so it is found in the parallel part; the deforms
+/// are applied in the pairs' order afterwards, each unless its spring was deformed already.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct SpringHit {
     pub job: u32,
-    pub i: u32,
-    pub f: f64,
-    pub bary: [f64; 3],
-    pub tri: [u32; 3],
-    pub grad: Vec3,
-    pub moment: Vec3,
-    pub wholly: bool,
-    pub entry: f64,
+    pub contact: FleshContact,
+    /// P's length (at Mc) and rate.
+    pub len: f64,
+    pub rate: f64,
+    /// The facet's sample corners that move along their axes so that the facet passes through
+    /// Mc: (cylinder of the other element, its length, its rate). `None`: an end point, or no
+    /// move (a segment wholly inside, a facet edge-on to the corners' axes).
+    pub corners: [Option<(u32, f64, f64)>; 3],
+}
+
+/// What every hit of one job shares: the two links' poses, P's anchor (world) and its speed,
+/// and the speed of the other element's anchor.
+struct JobAt {
+    w1: Pose,
+    w2: Pose,
+    anchor: Vec3,
+    v_anchor1: Vec3,
+    v_anchor2: Vec3,
 }
 
 /// The facets near one spring's rest segment in another element's frame, from an earlier
@@ -83,6 +96,11 @@ pub(super) struct NarrowScratch {
     pub near: Vec<u32>,
     pub hits: Vec<SpringHit>,
     pub slots: Vec<FacetSlot>,
+    /// Stage 5's flesh pushes of this part's contacts, in order, and its stick points moved
+    /// this round, one per spring of its elements (see `flesh_push.rs`).
+    pub pushes: Vec<super::flesh_push::FleshPush>,
+    pub sticks: Vec<(u32, super::sticking::Stick)>,
+    pub push_round: u32,
     pub tests: u64,
     /// Tests that used kept facets, and that gathered them (for `bench step`).
     pub kept_used: u64,
@@ -95,6 +113,8 @@ impl NarrowScratch {
         self.slots.clear();
         self.slots
             .resize(springs * SLOTS_PER_SPRING, FacetSlot::EMPTY);
+        self.sticks.clear();
+        self.sticks.resize(springs, (0, Default::default()));
     }
 }
 
@@ -109,6 +129,17 @@ pub(super) fn narrow_job(
     s: &mut NarrowScratch,
 ) {
     let (w1, w2) = (link_pose(&bodies[b1], e1), link_pose(&bodies[b2], e2));
+    let at = {
+        let anchor = w1.transform_point(&bodies[b1].model.flesh.elements[e1].anchor);
+        let anchor2 = w2.transform_point(&bodies[b2].model.flesh.elements[e2].anchor);
+        JobAt {
+            w1,
+            w2,
+            anchor,
+            v_anchor1: point_velocity(&bodies[b1], e1, &anchor),
+            v_anchor2: point_velocity(&bodies[b2], e2, &anchor2),
+        }
+    };
     // e1's link frame → e2's, where e2's rest envelope is fixed.
     let to_2 = w2.inverse().compose(&w1);
     // Only P's springs that may reach e2's rest envelope: a box query in e1's link frame.
@@ -128,6 +159,7 @@ pub(super) fn narrow_job(
         tests,
         kept_used,
         gathered,
+        ..
     } = s;
     for &i in candidates.iter() {
         // Narrow phase in e2's frame: the segment's box against the envelope's (tight there:
@@ -198,16 +230,129 @@ pub(super) fn narrow_job(
             continue;
         };
         let grad = w2.rot * o.grad;
-        hits.push(SpringHit {
-            job,
-            i,
-            f: o.outside,
-            bary: o.bary,
-            tri: o.triangle,
+        let moment = w2.rot * o.moment + w2.trans.cross(&grad);
+        hits.push(spring_hit(
+            bodies,
+            (job, (b1, e1, b2, e2), iu),
+            &at,
+            &o,
             grad,
-            moment: w2.rot * o.moment + w2.trans.cross(&grad),
-            wholly: o.wholly,
+            moment,
+        ));
+    }
+}
+
+/// Step 4's contact from spring `i`'s crossing `o` of the other element's rest envelope: a
+/// sample point P of element e1 whose spring crosses element e2's envelope (at I, in facet
+/// ABC) meets it by relative stiffness: with `k = kP / (kP + α kA + β kB + γ kC)`, P goes to
+/// `Mc = k P + (1 - k) I` and A, B, C move along their axes, in proportion to their compliance,
+/// until Mc lies in ABC (see [`World::flesh_vs_flesh`]).
+fn spring_hit(
+    bodies: &[Robot],
+    (job, (b1, e1, b2, e2), i): (u32, (usize, usize, usize, usize), usize),
+    at: &JobAt,
+    o: &crate::collision::Overlap,
+    grad: Vec3,
+    moment: Vec3,
+) -> SpringHit {
+    let (f, bary, tri) = (o.outside, o.bary, o.triangle);
+    let (el1, el2) = (
+        &bodies[b1].model.flesh.elements[e1],
+        &bodies[b2].model.flesh.elements[e2],
+    );
+    let anchor = at.anchor;
+    let rest = el1.rest[i];
+    let p = at.w1.transform_point(&el1.point(i, rest));
+    let n2c = el2.cylinders();
+    let corners: [Option<usize>; 3] = tri.map(|v| ((v as usize) < n2c).then_some(v as usize));
+    // The overlap splits between the two flesh layers by their moduli (a material in series
+    // with a material; else by their mean cylinders' stiffness): the same share over the whole
+    // envelope, so that the push is the gradient of the energy counted. (With the corners' own
+    // stiffnesses the share moved across each facet and the pair gained energy: 71 rollbacks
+    // in two blocks' collision instead of none, measured. With rigid end points it jumped
+    // where a segment moved from a side facet to an end fan: +0.14 J in one step of a pile of
+    // blocks.)
+    let k2 = corners.map(|c| c.map_or(el2.spring.stiffness, |c| el2.stiffness(c)));
+    let k = match (el1.modulus, el2.modulus) {
+        (Some(m1), Some(m2)) => m1 / (m1 + m2),
+        // Flesh set per cylinder (all alike) on either side: by the mean cylinders (summed
+        // over the facet's corners as the paper's α kA + β kB + γ kC).
+        _ => {
+            let k1 = el1.spring.stiffness;
+            k1 / (k1 + (0..3).map(|j| bary[j] * el2.spring.stiffness).sum::<f64>())
+        }
+    };
+    // P moves to Mc along its own spring.
+    let frac_mc = k + (1.0 - k) * f;
+    let len = frac_mc * rest;
+    let mc = anchor + (p - anchor) * frac_mc;
+    // Held against the other surface, each spring's end moves with that surface: the
+    // cylinder's own speed is absorbed (an inelastic contact of its mass).
+    let axis_p = (p - anchor) / rest.max(1e-300);
+    let rate = (point_velocity(&bodies[b2], e2, &mc) - at.v_anchor1).dot(&axis_p);
+    // The facet's unit normal, turned towards P's body (its sign does not matter to the
+    // corners' move below: `need` and `denom` both change sign with it).
+    let normal = {
+        let rest_v = &bodies[b2].shape.rest_vertices[e2];
+        let [a, b, c] = tri.map(|v| at.w2.transform_point(&rest_v[v as usize]));
+        let n = (b - a)
+            .cross(&(c - a))
+            .try_normalize(1e-300)
+            .unwrap_or(-axis_p);
+        if n.dot(&axis_p) > 0.0 {
+            -n
+        } else {
+            n
+        }
+    };
+    // A, B, C move along their axes, in proportion to their compliance, so that the facet
+    // passes through Mc (not for a segment wholly inside: its facet is only where it would
+    // leave).
+    let mut moves = [None; 3];
+    if !o.wholly {
+        let i_pt = anchor + (p - anchor) * f;
+        // Mc's speed against the corners' anchor (the same for all three).
+        let relative = point_velocity(&bodies[b1], e1, &mc) - at.v_anchor2;
+        let mut rates = [0.0; 3];
+        for j in 0..3 {
+            if let Some(cj) = corners[j] {
+                rates[j] = relative.dot(&(at.w2.rot * el2.axes[cj]));
+            }
+        }
+        let need = normal.dot(&(mc - i_pt));
+        let mut denom = 0.0;
+        for j in 0..3 {
+            if let Some(cj) = corners[j] {
+                let u = at.w2.rot * el2.axes[cj];
+                denom += bary[j] * bary[j] * normal.dot(&u) / k2[j];
+            }
+        }
+        if denom.abs() > 1e-300 {
+            let s = need / denom;
+            for j in 0..3 {
+                if let Some(cj) = corners[j] {
+                    let d = s * bary[j] / k2[j];
+                    moves[j] = Some((cj as u32, (el2.rest[cj] + d).max(0.0), rates[j]));
+                }
+            }
+        }
+    }
+    SpringHit {
+        job,
+        contact: FleshContact {
+            p: (b1, e1, i),
+            q: (b2, e2),
+            point: mc,
+            force: Vec3::zeros(),
+            depth: (1.0 - f) * rest,
+            x_p: rest - len,
+            normal,
+            grad,
+            moment,
             entry: o.entry,
-        });
+        },
+        len,
+        rate,
+        corners: moves,
     }
 }

@@ -1,6 +1,7 @@
 //! Stage 5: contact wrenches, joint torques and energies (the response), then ABA and the
 //! integrator with joint-limit stops.
 
+use super::flesh_push::overlap_rate;
 use super::sticking::{
     friction_at, Coefficients, ContactFrame, FrictionForce, Partner, Tangential,
 };
@@ -132,24 +133,6 @@ pub(super) fn joint_torques(b: &mut Robot) {
     );
 }
 
-/// What the flesh contacts of one element pair share in [`World::respond`]: the pair
-/// (b1, e1, b2, e2), the two links' poses, their relative angular velocity and the pair's
-/// damping bound.
-#[derive(Clone, Copy)]
-struct PairAt {
-    key: (usize, usize, usize, usize),
-    poses: [Pose; 2],
-    turning: Vec3,
-    bound: f64,
-}
-
-/// How fast flesh contact `fc`'s overlap grows, given the links' relative velocity at Mc and
-/// their relative angular velocity `turning` (see [`World::flesh_overlap_rate`]).
-#[inline]
-fn overlap_rate(fc: &FleshContact, v_rel: &Vec3, turning: &Vec3) -> f64 {
-    -v_rel.dot(&fc.grad) - (fc.moment - fc.point.cross(&fc.grad)).dot(turning)
-}
-
 impl World {
     /// Step 5, first half: contact wrenches from the compressed cylinders, gravity
     /// compensation, external forces; and each body's energy.
@@ -225,96 +208,8 @@ impl World {
         }
         // The flesh contacts' damping, bounded for the explicit step (see `flesh_damping_loads`).
         self.flesh_damping_loads();
-        // Flesh against flesh: one push per contact along the facet's normal, from P's spring
-        // (in series with A, B, C's: the same force), equal and opposite on the other body.
-        // The contacts of one element pair come in a run: what is the pair's is found once.
-        let mut pair: Option<PairAt> = None;
-        for k in 0..self.flesh_contacts.len() {
-            let fc = self.flesh_contacts[k];
-            let (b1, e1, _) = fc.p;
-            let (b2, e2) = fc.q;
-            let at = match pair {
-                Some(at) if at.key == (b1, e1, b2, e2) => at,
-                _ => {
-                    let (p, q) = (&self.bodies[b1], &self.bodies[b2]);
-                    let load = p.damping_load(e1).max(q.damping_load(e2));
-                    let at = PairAt {
-                        key: (b1, e1, b2, e2),
-                        poses: [link_pose(p, e1), link_pose(q, e2)],
-                        turning: angular_velocity(p, e1) - angular_velocity(q, e2),
-                        bound: if load * h > 1.0 {
-                            1.0 / (load * h)
-                        } else {
-                            1.0
-                        },
-                    };
-                    pair = Some(at);
-                    at
-                }
-            };
-            let (kp, cp) = {
-                let e = &self.bodies[b1].model.flesh.elements[e1];
-                (e.stiffness(fc.p.2), e.damping(fc.p.2))
-            };
-            let v_rel = point_velocity(&self.bodies[b1], e1, &fc.point)
-                - point_velocity(&self.bodies[b2], e2, &fc.point);
-            let rate = overlap_rate(&fc, &v_rel, &at.turning);
-            // P's spring carries a share x_p / d of the overlap: the pair's stiffness is
-            // k_P x_p / d, and its damping in the same proportion.
-            let share = fc.share();
-            // The gradient of ½ k_s d² for both links' motion, plus damping of d's rate.
-            let g = fc.grad;
-            let bound = at.bound;
-            let s = (kp * share * fc.depth + cp * share * bound * rate).max(0.0);
-            let (push, n) = match g.try_normalize(1e-300) {
-                Some(n) => (s * g.norm(), n),
-                None => (0.0, fc.normal),
-            };
-            let tangential = Tangential {
-                k: kp * share,
-                c: cp * share * bound,
-                mu: self.bodies[b1].element_friction[e1].with(self.bodies[b2].element_friction[e2]),
-            };
-            let g1 = self.bodies[b1].model.flesh.elements[e1].offset + fc.p.2;
-            let fr = match self.bodies[b1].now.stick_flesh.get(g1).copied() {
-                Some(mut stick) => {
-                    let (p, q) = (&self.bodies[b1], &self.bodies[b2]);
-                    let frame = ContactFrame {
-                        point: &fc.point,
-                        normal: &n,
-                        body: &at.poses[0],
-                        partner: &at.poses[1],
-                    };
-                    let fr = friction_at(
-                        &mut stick,
-                        p.now.stick_epoch,
-                        Partner::Flesh(b2 as u32, e2 as u32),
-                        &frame,
-                        |x| point_velocity(p, e1, x) - point_velocity(q, e2, x),
-                        push,
-                        &tangential,
-                    );
-                    self.bodies[b1].now.stick_flesh[g1] = stick;
-                    fr
-                }
-                None => FrictionForce::none(fc.point),
-            };
-            let friction = fr.force;
-            // The push with the overlap's own moment (exactly the gradient of ½ k d² as the
-            // links move and turn); friction at Mc.
-            let wrench = Force::new(fc.moment * s + fr.at.cross(&friction), g * s + friction);
-            // The elastic part k_s d ramps with d's rate (see `push_rate`), and so does a
-            // sticking tangential spring.
-            let ramp = Force::new(fc.moment, g).scale(push_rate(kp * share, rate, s, h))
-                + Force::new(fr.at.cross(&fr.rate), fr.rate);
-            apply_wrench(&mut self.bodies[b1], e1, &wrench, &ramp);
-            apply_wrench(&mut self.bodies[b2], e2, &(-wrench), &(-ramp));
-            self.flesh_contacts[k].force = g * s + friction;
-            // ½ k_s d², split between the two bodies as the overlap is.
-            let u = 0.5 * kp * fc.x_p * fc.depth;
-            self.bodies[b1].now.energy.contact += u * share + fr.energy;
-            self.bodies[b2].now.energy.contact += u * (1.0 - share);
-        }
+        // Flesh against flesh (flesh_push.rs).
+        self.flesh_pushes(h);
         let t = self.t;
         for b in &mut self.bodies {
             // The energy first: gravity compensation's RNEA below reuses the scratch (at zero
