@@ -857,3 +857,86 @@ fn springs_do_not_start_on_the_geometrys_face() {
         );
     }
 }
+
+/// Bodies of one URDF and coating in one scene are coated once (a pile of bricks): each gets
+/// the model a scene of that body alone gets, to the bit; bodies that differ in what the
+/// coating reads (their coating settings, a fixed base's place) are coated apart.
+#[test]
+fn bodies_of_one_urdf_share_their_coating_and_differ_where_their_inputs_do() {
+    use soft_skin::sim::scene::SceneFile;
+    use soft_skin::sim::world::World;
+    let block = repo("urdf/block.urdf");
+    let body = |name: &str, floating: bool, x: f64, extra: &str| {
+        format!(
+            "[[body]]\nname = \"{name}\"\nurdf = \"{}\"\nfloating = {floating}\n\
+             position = [{x}, 0, 0.1]\nrpy = [0, 0, {x}]\n{extra}",
+            block.display()
+        )
+    };
+    let world = |bodies: &[String]| {
+        let scene: SceneFile =
+            toml::from_str(&format!("dt = 0.001\n{}", bodies.join("\n"))).unwrap();
+        World::new(&scene).unwrap()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let fine = dir.path().join("fine.coating.toml");
+    std::fs::write(&fine, "[defaults]\nrings = 12\nsamples = 24\n").unwrap();
+    let finer = format!("coating = \"{}\"\n", fine.display());
+    let finer = finer.as_str();
+    let all = world(&[
+        body("a", true, 0.0, ""),
+        body("b", true, 0.5, ""),
+        body("c", true, 1.0, finer),
+        body("d", false, 1.5, ""),
+        body("e", false, 2.0, ""),
+    ]);
+    // Each against the same body built alone (a build of its own coats it afresh).
+    for (k, (name, floating, x, extra)) in [
+        ("a", true, 0.0, ""),
+        ("b", true, 0.5, ""),
+        ("c", true, 1.0, finer),
+        ("d", false, 1.5, ""),
+        ("e", false, 2.0, ""),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let alone = world(&[body(name, floating, x, extra)]);
+        let (m, m1) = (&all.bodies[k].model, &alone.bodies[0].model);
+        let (f, f1) = (&m.flesh.elements, &m1.flesh.elements);
+        assert_eq!(f.len(), f1.len(), "{name}");
+        for (e, e1) in f.iter().zip(f1) {
+            assert_eq!(e.rest, e1.rest, "{name}");
+            assert_eq!(e.axes, e1.axes, "{name}");
+            assert_eq!(e.anchor, e1.anchor, "{name}");
+        }
+        assert_eq!(
+            format!(
+                "{:?}",
+                m.frames.iter().map(|f| f.placement).collect::<Vec<_>>()
+            ),
+            format!(
+                "{:?}",
+                m1.frames.iter().map(|f| f.placement).collect::<Vec<_>>()
+            ),
+            "{name}"
+        );
+    }
+    // What differs is kept apart: the finer coating has more springs, the fixed bases their
+    // own places.
+    let springs = |k: usize| all.bodies[k].model.flesh.cylinders;
+    assert!(springs(2) > springs(0), "{} {}", springs(2), springs(0));
+    assert_eq!(springs(0), springs(1));
+    let root = |k: usize| {
+        let m = &all.bodies[k].model;
+        // A fixed block is welded to the world: its link's frame carries the place.
+        m.frames
+            .iter()
+            .find(|f| f.body.is_none())
+            .unwrap()
+            .placement
+            .trans
+            .x
+    };
+    assert!((root(3) - 1.5).abs() < 1e-12 && (root(4) - 2.0).abs() < 1e-12);
+}

@@ -44,8 +44,16 @@ impl World {
         };
         let mut warnings = Vec::new();
         let mut bodies = Vec::new();
+        let mut coated = CoatCache::new();
         for (i, b) in scene.bodies.iter().enumerate() {
-            bodies.push(Robot::build(b, i, &scene.origin, &shared, &mut warnings)?);
+            bodies.push(Robot::build(
+                b,
+                i,
+                &scene.origin,
+                &shared,
+                &mut warnings,
+                Some(&mut coated),
+            )?);
         }
         let mut obstacles = Vec::new();
         for (i, o) in scene.obstacles.iter().enumerate() {
@@ -206,7 +214,7 @@ impl World {
         }
         spec.check(i, &origin)?;
         let mut warnings = Vec::new();
-        let mut body = Robot::build(spec, i, &origin, &self.shared, &mut warnings)?;
+        let mut body = Robot::build(spec, i, &origin, &self.shared, &mut warnings, None)?;
         body.now.state.t = self.t;
         self.bodies.push(body);
         self.size_sticks();
@@ -268,6 +276,7 @@ impl Robot {
         origin: &str,
         shared: &BodySettings,
         warnings: &mut Vec<String>,
+        coated: Option<&mut CoatCache>,
     ) -> Result<Robot, BuildError> {
         let key = |k: &str| format!("body[{i}] ('{}').{k}", b.name);
         let serr = |k: &str, msg: String| SceneError {
@@ -275,7 +284,10 @@ impl Robot {
             key: key(k),
             msg,
         };
-        let mut model = coated_model(b, shared, warnings)?;
+        let mut model = match coated {
+            Some(cache) => cached_coated_model(b, shared, warnings, cache)?,
+            None => coated_model(b, shared, warnings)?,
+        };
         for (n, x) in &b.armature {
             let j = one_dof_joint(&model, "armature", n, &serr)?;
             model.bodies[j].armature = *x;
@@ -382,6 +394,48 @@ impl Robot {
 }
 
 pub(super) type SpecError<'a> = &'a dyn Fn(&str, String) -> SceneError;
+
+/// The coated models a scene's build has made, by what each was made from: a scene of many
+/// bodies of one URDF and coating (a pile of bricks) loads and coats it once, the others taking
+/// a copy (the same bits: coating is deterministic). Only within one build, so that a file
+/// changed on disk is read again by the next.
+pub(super) type CoatCache = Vec<(String, Model, Vec<String>)>;
+
+/// [`coated_model`], or a copy of the one made from the same inputs earlier in this build,
+/// with the same warnings.
+fn cached_coated_model(
+    b: &BodySpec,
+    shared: &BodySettings,
+    warnings: &mut Vec<String>,
+    cache: &mut CoatCache,
+) -> Result<Model, BuildError> {
+    // Everything `coated_model` reads; a fixed base is placed before it is coated, so its pose
+    // too (exact: f64's Debug form round-trips).
+    let key = format!(
+        "{:?}|{:?}|{}|{:?}|{}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+        b.urdf,
+        b.urdf_text,
+        b.floating,
+        b.package_path,
+        b.strict,
+        b.coating,
+        b.coating_settings,
+        b.srdf,
+        b.srdf_text,
+        b.self_collision,
+        shared.gravity,
+        (!b.floating).then_some((b.position, b.rpy)),
+    );
+    if let Some((_, model, said)) = cache.iter().find(|(k, ..)| *k == key) {
+        warnings.extend(said.iter().cloned());
+        return Ok(model.clone());
+    }
+    let mut said = Vec::new();
+    let model = coated_model(b, shared, &mut said)?;
+    warnings.extend(said.iter().cloned());
+    cache.push((key, model.clone(), said));
+    Ok(model)
+}
 
 /// The body's URDF loaded (from its file or its text), its root placed, every link coated.
 fn coated_model(
