@@ -44,6 +44,9 @@ pub struct RobotsArgs {
     /// The drops' `energy_band` (the scene key; default 0, as a scene's).
     #[arg(long, default_value_t = 0.0, value_name = "X")]
     pub energy_band: f64,
+    /// The drops' `threads` (the scene key: 1 or 2; the same bits either way).
+    #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u8).range(1..=2))]
+    pub threads: u8,
 }
 
 /// A drop onto the ground: how it ended.
@@ -127,6 +130,8 @@ pub struct RowOptions {
     /// Drop it for this long (s), with this `energy_band`.
     pub drop: Option<f64>,
     pub energy_band: f64,
+    /// The drop's `threads` (0 taken as 1).
+    pub threads: u8,
 }
 
 /// One robot through load, coat and a run of `duration` s.
@@ -177,7 +182,13 @@ pub fn robot_row(urdf: &Path, o: &RowOptions) -> RobotRow {
         Err(e) => row.coat_error = Some(e.to_string()),
     }
     if let (Some(t), None) = (o.drop, &row.coat_error) {
-        row.drop = Some(drop_onto_ground(urdf, package_path, t, o.energy_band));
+        row.drop = Some(drop_onto_ground(
+            urdf,
+            package_path,
+            t,
+            o.energy_band,
+            o.threads.max(1) as usize,
+        ));
     }
     let mut state = State::new(&model);
     let inputs = Inputs::new(&model);
@@ -204,7 +215,13 @@ pub fn robot_row(urdf: &Path, o: &RowOptions) -> RobotRow {
 }
 
 /// The robot, floating, its lowest skin point 5 cm above a ground plane, let fall for `t` s.
-fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64, band: f64) -> DropRow {
+fn drop_onto_ground(
+    urdf: &Path,
+    package_path: &[PathBuf],
+    t: f64,
+    band: f64,
+    threads: usize,
+) -> DropRow {
     use crate::sim::scene::{BodySpec, ObstacleKind, ObstacleSpec, SceneFile};
     use crate::sim::world::World;
     let mut row = DropRow::default();
@@ -223,6 +240,7 @@ fn drop_onto_ground(urdf: &Path, package_path: &[PathBuf], t: f64, band: f64) ->
             Vec::new()
         },
         energy_band: band,
+        threads,
         ..SceneFile::default()
     };
     // The lowest of the points at `share` × each rest length (1: the skin at rest; the kernel's
@@ -367,6 +385,7 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
             }),
             drop: a.drop.contains(&name).then_some(a.drop_duration),
             energy_band: a.energy_band,
+            threads: a.threads,
         };
         let r = robot_row(f, &o);
         n += 1;

@@ -2,7 +2,7 @@
 
 use super::*;
 
-use super::narrow::{narrow_job, NarrowScratch, PARALLEL_JOBS};
+use super::narrow::{both_parts, narrow_job, NarrowScratch, PARALLEL_JOBS};
 
 impl World {
     /// Whether two elements may touch (elements of one rigid body never; links joined by a
@@ -51,14 +51,15 @@ impl World {
             self.narrow_jobs.push((la.0, la.1, lb.0, lb.1));
             self.narrow_jobs.push((lb.0, lb.1, la.0, la.1));
         }
-        // The tests of P's rest segments against the other rest envelopes depend on the links'
-        // poses only (not on what earlier contacts deformed): they are made first, in two
-        // fixed parts (on two threads when there are enough pairs), and the contacts are then
-        // made from them in the pairs' order. The same bits on one thread or two. A pair goes
-        // to the part of P's element (`narrow_home`), which keeps its springs' facets across
-        // steps. (The tests were most of a pile of bricks' step: perf.)
+        // The tests of P's rest segments against the other rest envelopes, and the contacts
+        // made of them, depend on the links' poses and velocities only (not on what earlier
+        // contacts deformed): they are made first, in two fixed parts (on two threads when
+        // there are enough pairs), and the deforms are then applied in the pairs' order. The
+        // same bits on one thread or two. A pair goes to the part of P's element
+        // (`narrow_home`), which keeps its springs' facets across steps. (The tests were most
+        // of a pile of bricks' step: perf.)
         let (bodies, jobs, home) = (&self.bodies, &self.narrow_jobs, &self.narrow_home);
-        let [s0, s1] = &mut self.narrow;
+        let parts = &mut self.narrow;
         let run = |part: usize, s: &mut NarrowScratch| {
             s.hits.clear();
             for (j, &job) in jobs.iter().enumerate() {
@@ -68,29 +69,14 @@ impl World {
                 }
             }
         };
-        if self.options.threads > 1 && jobs.len() >= PARALLEL_JOBS {
-            // Both parts run on rayon's threads while this one waits: their CPU time is
-            // counted apart (and in the stage's timer), so that CPU figures stay whole.
-            let timed = |part: usize, s: &mut NarrowScratch| {
-                let t0 = super::thread_cpu_ns();
-                run(part, s);
-                super::thread_cpu_ns().saturating_sub(t0)
-            };
-            // The second part goes to the pool while this thread makes the first: one
-            // thread woken a step, not two (rayon::join from outside the pool hands both over
-            // and sleeps until they are done).
-            let (mut d0, mut d1) = (0, 0);
-            rayon::in_place_scope(|scope| {
-                scope.spawn(|_| d1 = timed(1, s1));
-                d0 = timed(0, s0);
-            });
-            self.stats.helper_cpu_ns += d0 + d1;
-            if let Some(t) = self.timers.as_mut() {
-                t.ns[Stage::FleshVsFlesh as usize] += d0 + d1;
-            }
-        } else {
-            run(0, s0);
-            run(1, s1);
+        let helper = both_parts(
+            self.options.threads > 1 && jobs.len() >= PARALLEL_JOBS,
+            parts,
+            run,
+        );
+        self.stats.helper_cpu_ns += helper;
+        if let Some(t) = self.timers.as_mut() {
+            t.ns[Stage::FleshVsFlesh as usize] += helper;
         }
         for s in &mut self.narrow {
             self.stats.facets_kept += std::mem::take(&mut s.kept_used);

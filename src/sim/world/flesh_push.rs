@@ -3,7 +3,7 @@
 //! threads when there are enough contacts), then applied in the contacts' order: the same
 //! bits on one thread or two.
 
-use super::narrow::{NarrowScratch, SLOTS_PER_SPRING};
+use super::narrow::{both_parts, NarrowScratch, SLOTS_PER_SPRING};
 use super::respond::{apply_wrench, push_rate};
 use super::sticking::{friction_at, ContactFrame, FrictionForce, Partner, Stick, Tangential};
 use super::*;
@@ -50,31 +50,17 @@ impl World {
     /// from the links' state alone; then applied in the contacts' order, as one loop would.
     pub(super) fn flesh_pushes(&mut self, h: f64) {
         let (bodies, contacts, home) = (&self.bodies, &self.flesh_contacts, &self.narrow_home);
-        let [s0, s1] = &mut self.narrow;
+        let parts = &mut self.narrow;
         let run =
             |part: usize, s: &mut NarrowScratch| part_pushes(bodies, contacts, home, part, h, s);
-        if self.options.threads > 1 && contacts.len() >= PARALLEL_PUSHES {
-            // As the narrow phase: both parts on rayon's threads, their CPU counted apart.
-            let timed = |part: usize, s: &mut NarrowScratch| {
-                let t0 = super::thread_cpu_ns();
-                run(part, s);
-                super::thread_cpu_ns().saturating_sub(t0)
-            };
-            // The second part goes to the pool while this thread makes the first: one
-            // thread woken a step, not two (rayon::join from outside the pool hands both over
-            // and sleeps until they are done).
-            let (mut d0, mut d1) = (0, 0);
-            rayon::in_place_scope(|scope| {
-                scope.spawn(|_| d1 = timed(1, s1));
-                d0 = timed(0, s0);
-            });
-            self.stats.helper_cpu_ns += d0 + d1;
-            if let Some(t) = self.timers.as_mut() {
-                t.ns[Stage::Respond as usize] += d0 + d1;
-            }
-        } else {
-            run(0, s0);
-            run(1, s1);
+        let helper = both_parts(
+            self.options.threads > 1 && contacts.len() >= PARALLEL_PUSHES,
+            parts,
+            run,
+        );
+        self.stats.helper_cpu_ns += helper;
+        if let Some(t) = self.timers.as_mut() {
+            t.ns[Stage::Respond as usize] += helper;
         }
         let mut at = [0usize; 2];
         for k in 0..self.flesh_contacts.len() {
