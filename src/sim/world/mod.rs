@@ -323,8 +323,8 @@ pub struct Stats {
     pub rollbacks: u64,
     /// Steps accepted at `dt_min` although the energy still grew.
     pub forced: u64,
-    /// CPU time of flesh-against-flesh tests run on other threads (`threads = 2`), ns: not in
-    /// the stepping thread's own CPU time.
+    /// CPU time of the flesh contacts' parts run on another thread (`threads = 2`: the narrow
+    /// phase's and the pushes' second parts), ns: not in the stepping thread's own CPU time.
     pub helper_cpu_ns: u64,
     pub dt_min: f64,
     pub dt_max: f64,

@@ -121,9 +121,9 @@ impl NarrowScratch {
 /// `run` on both parts, in the parts' order: on two threads when `parallel`, the second handed
 /// to rayon's pool while the calling thread makes the first (`rayon::join` from outside the
 /// pool hands both over and sleeps until they are done: two threads woken a step instead of
-/// one, and the pile of bricks ran no faster on two threads than on one). Returns the parts'
-/// thread CPU ns when on two threads (0 otherwise), for the caller to count apart, so that CPU
-/// figures stay whole.
+/// one, and the pile of bricks ran no faster on two threads than on one). Returns the second
+/// part's thread CPU ns when it ran on the pool (0 otherwise; the first is the calling
+/// thread's own), for the caller to count apart, so that CPU figures stay whole.
 pub(super) fn both_parts(
     parallel: bool,
     [s0, s1]: &mut [NarrowScratch; 2],
@@ -134,17 +134,16 @@ pub(super) fn both_parts(
         run(1, s1);
         return 0;
     }
-    let timed = |part: usize, s: &mut NarrowScratch| {
-        let t0 = super::thread_cpu_ns();
-        run(part, s);
-        super::thread_cpu_ns().saturating_sub(t0)
-    };
-    let (mut d0, mut d1) = (0, 0);
+    let mut helper = 0;
     rayon::in_place_scope(|scope| {
-        scope.spawn(|_| d1 = timed(1, s1));
-        d0 = timed(0, s0);
+        scope.spawn(|_| {
+            let t0 = super::thread_cpu_ns();
+            run(1, s1);
+            helper = super::thread_cpu_ns().saturating_sub(t0);
+        });
+        run(0, s0);
     });
-    d0 + d1
+    helper
 }
 
 /// The narrow phase of job `job`: element `e1` of body `b1`'s springs against element `e2` of
