@@ -1,6 +1,7 @@
 //! Stage 4's narrow phase: which springs' rest segments enter which other rest envelopes, and
-//! how far (the tests that depend on the links' poses only), with the facets near each
-//! segment kept across steps.
+//! how far, with the facets near each segment kept across steps; and the contact each such
+//! spring makes, with the deforms it asks for (what depends on the links' poses and
+//! velocities only, in two parts that may run on two threads).
 
 use super::*;
 
