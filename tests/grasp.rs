@@ -141,10 +141,15 @@ fn the_grasp_holds_through_joint_commands_from_a_cyclone_peer() {
     let scene = dir.path().join("grasp.scene.toml");
     std::fs::write(&scene, text).unwrap();
     let (peer, out) = node_beside_peer(
-        &["node", "--scene", scene.to_str().unwrap(), "--loopback"]
-            .into_iter()
-            .chain(["--ros-args", "-p", "realtime_factor:=1"])
-            .collect::<Vec<_>>(),
+        &[
+            "node",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--loopback",
+            "--ros-args",
+            "-p",
+            "realtime_factor:=1",
+        ],
         "47",
         "dds_grasp_peer.py",
         &[

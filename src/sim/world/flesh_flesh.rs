@@ -74,10 +74,7 @@ impl World {
             parts,
             run,
         );
-        self.stats.helper_cpu_ns += helper;
-        if let Some(t) = self.timers.as_mut() {
-            t.ns[Stage::FleshVsFlesh as usize] += helper;
-        }
+        self.count_apart(Stage::FleshVsFlesh, helper);
         for s in &mut self.narrow {
             self.stats.facets_kept += std::mem::take(&mut s.kept_used);
             self.stats.facets_gathered += std::mem::take(&mut s.gathered);

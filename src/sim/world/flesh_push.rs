@@ -58,10 +58,7 @@ impl World {
             parts,
             run,
         );
-        self.stats.helper_cpu_ns += helper;
-        if let Some(t) = self.timers.as_mut() {
-            t.ns[Stage::Respond as usize] += helper;
-        }
+        self.count_apart(Stage::Respond, helper);
         let mut at = [0usize; 2];
         for k in 0..self.flesh_contacts.len() {
             let fc = self.flesh_contacts[k];

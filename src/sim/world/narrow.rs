@@ -147,6 +147,17 @@ pub(super) fn both_parts(
     helper
 }
 
+impl World {
+    /// CPU ns `helper` that a stage's part spent on another thread ([`both_parts`]), counted
+    /// in the run's figures and the stage's timer.
+    pub(super) fn count_apart(&mut self, stage: Stage, helper: u64) {
+        self.stats.helper_cpu_ns += helper;
+        if let Some(t) = self.timers.as_mut() {
+            t.ns[stage as usize] += helper;
+        }
+    }
+}
+
 /// The narrow phase of job `job`: element `e1` of body `b1`'s springs against element `e2` of
 /// body `b2`'s rest envelope, their hits appended to `s.hits` in spring order. `base` is where
 /// e1's springs' kept facets begin in `s.slots`.
@@ -342,20 +353,15 @@ fn spring_hit(
         let i_pt = anchor + (p - anchor) * f;
         // Mc's speed against the corners' anchor (the same for all three).
         let relative = point_velocity(&bodies[b1], e1, &mc) - at.v_anchor2;
-        let mut rates = [0.0; 3];
-        for j in 0..3 {
-            if let Some(cj) = corners[j] {
-                rates[j] = relative.dot(&(at.w2.rot * el2.axes[cj]));
-            }
-        }
-        let need = normal.dot(&(mc - i_pt));
-        let mut denom = 0.0;
+        let (mut rates, mut denom) = ([0.0; 3], 0.0);
         for j in 0..3 {
             if let Some(cj) = corners[j] {
                 let u = at.w2.rot * el2.axes[cj];
+                rates[j] = relative.dot(&u);
                 denom += bary[j] * bary[j] * normal.dot(&u) / k2[j];
             }
         }
+        let need = normal.dot(&(mc - i_pt));
         if denom.abs() > 1e-300 {
             let s = need / denom;
             for j in 0..3 {

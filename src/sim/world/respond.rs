@@ -255,17 +255,9 @@ impl World {
         let ((b1, e1, _), (b2, e2)) = (fc.p, fc.q);
         let (p, q) = (&self.bodies[b1], &self.bodies[b2]);
         let v_rel = point_velocity(p, e1, &fc.point) - point_velocity(q, e2, &fc.point);
-        self.overlap_rate_at(k, &v_rel)
-    }
-
-    /// [`World::flesh_overlap_rate`] given the links' relative velocity at Mc, `v_rel`.
-    fn overlap_rate_at(&self, k: usize, v_rel: &Vec3) -> f64 {
-        let fc = &self.flesh_contacts[k];
-        let ((b1, e1, _), (b2, e2)) = (fc.p, fc.q);
-        let (p, q) = (&self.bodies[b1], &self.bodies[b2]);
         overlap_rate(
             fc,
-            v_rel,
+            &v_rel,
             &(angular_velocity(p, e1) - angular_velocity(q, e2)),
         )
     }
