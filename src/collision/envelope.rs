@@ -286,7 +286,8 @@ pub fn segment_inside(
     let (mut inside, mut at) = (0.0, 0.0);
     let (mut grad, mut moment) = (Vec3::zeros(), Vec3::zeros());
     for &(t, _, _, normal, sign) in kept {
-        if level > 0.0 {
+        let was_inside = level > 0.0;
+        if was_inside {
             inside += t - at;
         }
         level -= sign;
@@ -294,11 +295,17 @@ pub fn segment_inside(
             entry = Some(t);
         }
         at = t;
-        // Each crossing moves with the envelope by n / |cos| along the segment, entering or
-        // leaving alike (the overlap grows either way as the envelope moves along n).
-        let slope = normal / normal.dot(&unit).abs().max(cos_min);
-        grad += slope;
-        moment += (a + d * t).cross(&slope);
+        // Each crossing where the segment goes in or out moves with the envelope by n / |cos|
+        // along the segment, entering or leaving alike (the overlap grows either way as the
+        // envelope moves along n). One where it stays inside (a layer of an envelope folded
+        // through itself, crossed from within) moves no end of an inside stretch: counted,
+        // Romeo's hip pushed its torso 23 times harder than the overlap changed, 160 W out of
+        // nowhere at every step size (96 steps forced at 1 µs, measured).
+        if was_inside != (level > 0.0) {
+            let slope = normal / normal.dot(&unit).abs().max(cos_min);
+            grad += slope;
+            moment += (a + d * t).cross(&slope);
+        }
     }
     if level > 0.0 {
         inside += 1.0 - at;
@@ -598,6 +605,43 @@ mod tests {
                 "{o:?} vs {fd_moment:?}"
             );
         }
+    }
+
+    /// Through an envelope folded through itself (a second, outward-wound shell overlapping
+    /// the unit cube and reaching out of it), a segment goes in, crosses the shell's face and
+    /// the cube's from within, and goes out: only the two crossings that begin and end its
+    /// inside stretch move the overlap, and `grad` and `moment` are still its derivatives.
+    /// (With the two inner crossings counted, Romeo's hip pushed its torso 23 times harder
+    /// than the overlap changed: 160 W from nowhere, 96 steps forced at 1 µs, measured.)
+    #[test]
+    fn crossings_within_a_fold_do_not_move_the_overlap() {
+        let fold = [(0.5, Vec3::new(0.7, 0.45, 0.3))];
+        let overlap = |a: Vec3, p: Vec3| {
+            let o = with_shells(&fold, false, a, p).expect("crosses");
+            ((1.0 - o.outside) * (p - a).norm(), o)
+        };
+        let (a, p) = (Vec3::new(-0.3, 0.2, 0.5), Vec3::new(1.5, 0.6, 0.55));
+        let (d, o) = overlap(a, p);
+        // In at x = 0, out of the shell at x = 1.2: the cube's exit at x = 1 is within it.
+        assert!((d - 1.2 / 1.8 * (p - a).norm()).abs() < 1e-6, "{d} {o:?}");
+        let h = 1e-6;
+        let (mut fd_grad, mut fd_moment) = (Vec3::zeros(), Vec3::zeros());
+        for k in 0..3 {
+            let mut e = Vec3::zeros();
+            e[k] = h;
+            let shift = |s: f64| overlap(a - e * s, p - e * s).0;
+            fd_grad[k] = (shift(1.0) - shift(-1.0)) / (2.0 * h);
+            let turn = |s: f64| {
+                let r = |x: Vec3| x - (e * s).cross(&x);
+                overlap(r(a), r(p)).0
+            };
+            fd_moment[k] = (turn(1.0) - turn(-1.0)) / (2.0 * h);
+        }
+        assert!((o.grad - fd_grad).norm() < 1e-6, "{o:?} vs {fd_grad:?}");
+        assert!(
+            (o.moment - fd_moment).norm() < 1e-6,
+            "{o:?} vs {fd_moment:?}"
+        );
     }
 
     /// A closed sphere of radius 1 as `rings × around` quads (two triangles each, poles
