@@ -527,6 +527,25 @@ impl Robot {
         (p1.trans - p0.trans, turn * self.shape.reach[e])
     }
 
+    /// How far any point of element `e` (within its local box) went against the unit
+    /// direction `n` since the step began, at most: exact for the chord from start to end, a
+    /// linear function of the point and so largest at a corner of the box, plus the arc's
+    /// sagitta (reach · θ²/8, the most a turning point leaves its chord). The turn's share of
+    /// [`Robot::motion`]'s bound counts the whole turn as approach: a leg swinging over the
+    /// ground at 15 rad/s moves its far end 2.3 mm a step along it and none towards it, and
+    /// 105 of Solo12's 169 rollbacks (self-collision off, 1 s) were such.
+    fn approach(&self, e: usize, n: &Vec3) -> f64 {
+        let (p0, p1) = (self.scratch.start_pose[e], link_pose(self, e));
+        // A link-frame point x moves by Δt + (R1 − R0) x; against n: −n·Δt − cᵀx.
+        let c = (p1.rot - p0.rot).transpose() * n;
+        let b = &self.shape.local_box[e];
+        let corner: f64 = (0..3)
+            .map(|i| (-c[i] * b.min[i]).max(-c[i] * b.max[i]))
+            .sum();
+        let turn = nalgebra::Rotation3::from_matrix_unchecked(p1.rot * p0.rot.transpose()).angle();
+        -(p1.trans - p0.trans).dot(n) + corner + 0.125 * turn * turn * self.shape.reach[e]
+    }
+
     /// How far any point of element `e` may have moved since the step began.
     fn travel(&self, e: usize) -> f64 {
         let (moved, turned) = self.motion(e);

@@ -179,7 +179,7 @@ impl World {
             };
             // A half-space is only passed into by moving towards it, and only by going wholly
             // under it: what goes partly under is still in contact, and the energy check sees
-            // it. So an element whose motion against its normal (the turn counted whole) came
+            // it. So an element whose motion against its normal (its points' largest, [`Robot::approach`]) came
             // to at most its whole flesh is not taken again, whatever its travel along the
             // ground (a leg swinging past it, a body lifting off): Solo12's drop took 907 of
             // its 1 930 rollbacks for such motion (8 051 steps; 6 794 now), measured. (Twice
@@ -192,7 +192,7 @@ impl World {
                         && ob
                             .solid
                             .plane_normal()
-                            .is_none_or(|n| turned - moved.dot(&n) > flesh)
+                            .is_none_or(|n| b.approach(ei, &n) > flesh)
                         && !ob.solid.box_clear_of_plane(&grown)
                 }
             });
