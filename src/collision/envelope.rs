@@ -583,28 +583,33 @@ mod tests {
             (Vec3::new(0.3, 0.4, 1.3), Vec3::new(0.35, 0.5, 0.95)),
             (Vec3::new(-0.3, 0.4, 0.6), Vec3::new(1.3, 0.5, 0.7)),
         ] {
-            let (_, o) = overlap(a, p);
-            let h = 1e-6;
-            let (mut fd_grad, mut fd_moment) = (Vec3::zeros(), Vec3::zeros());
-            for k in 0..3 {
-                let mut e = Vec3::zeros();
-                e[k] = h;
-                // The segment moved by ∓e is the envelope moved by ±e; turned by ∓e about the
-                // origin, the envelope turned by ±e.
-                let shift = |s: f64| overlap(a - e * s, p - e * s).0;
-                fd_grad[k] = (shift(1.0) - shift(-1.0)) / (2.0 * h);
-                let turn = |s: f64| {
-                    let r = |x: Vec3| x - (e * s).cross(&x);
-                    overlap(r(a), r(p)).0
-                };
-                fd_moment[k] = (turn(1.0) - turn(-1.0)) / (2.0 * h);
-            }
-            assert!((o.grad - fd_grad).norm() < 1e-6, "{o:?} vs {fd_grad:?}");
-            assert!(
-                (o.moment - fd_moment).norm() < 1e-6,
-                "{o:?} vs {fd_moment:?}"
-            );
+            assert_derivatives(&overlap, a, p);
         }
+    }
+
+    /// `overlap(a, p)`'s `grad` and `moment` against central differences of its length: the
+    /// segment moved by ∓e is the envelope moved by ±e; turned by ∓e about the origin, the
+    /// envelope turned by ±e.
+    fn assert_derivatives(overlap: &impl Fn(Vec3, Vec3) -> (f64, Overlap), a: Vec3, p: Vec3) {
+        let (_, o) = overlap(a, p);
+        let h = 1e-6;
+        let (mut fd_grad, mut fd_moment) = (Vec3::zeros(), Vec3::zeros());
+        for k in 0..3 {
+            let mut e = Vec3::zeros();
+            e[k] = h;
+            let shift = |s: f64| overlap(a - e * s, p - e * s).0;
+            fd_grad[k] = (shift(1.0) - shift(-1.0)) / (2.0 * h);
+            let turn = |s: f64| {
+                let r = |x: Vec3| x - (e * s).cross(&x);
+                overlap(r(a), r(p)).0
+            };
+            fd_moment[k] = (turn(1.0) - turn(-1.0)) / (2.0 * h);
+        }
+        assert!((o.grad - fd_grad).norm() < 1e-6, "{o:?} vs {fd_grad:?}");
+        assert!(
+            (o.moment - fd_moment).norm() < 1e-6,
+            "{o:?} vs {fd_moment:?}"
+        );
     }
 
     /// Through an envelope folded through itself (a second, outward-wound shell overlapping
@@ -624,24 +629,7 @@ mod tests {
         let (d, o) = overlap(a, p);
         // In at x = 0, out of the shell at x = 1.2: the cube's exit at x = 1 is within it.
         assert!((d - 1.2 / 1.8 * (p - a).norm()).abs() < 1e-6, "{d} {o:?}");
-        let h = 1e-6;
-        let (mut fd_grad, mut fd_moment) = (Vec3::zeros(), Vec3::zeros());
-        for k in 0..3 {
-            let mut e = Vec3::zeros();
-            e[k] = h;
-            let shift = |s: f64| overlap(a - e * s, p - e * s).0;
-            fd_grad[k] = (shift(1.0) - shift(-1.0)) / (2.0 * h);
-            let turn = |s: f64| {
-                let r = |x: Vec3| x - (e * s).cross(&x);
-                overlap(r(a), r(p)).0
-            };
-            fd_moment[k] = (turn(1.0) - turn(-1.0)) / (2.0 * h);
-        }
-        assert!((o.grad - fd_grad).norm() < 1e-6, "{o:?} vs {fd_grad:?}");
-        assert!(
-            (o.moment - fd_moment).norm() < 1e-6,
-            "{o:?} vs {fd_moment:?}"
-        );
+        assert_derivatives(&overlap, a, p);
     }
 
     /// A closed sphere of radius 1 as `rings × around` quads (two triangles each, poles
