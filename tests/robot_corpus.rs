@@ -340,3 +340,53 @@ fn drop_robots(names: &[&str], twice: usize) {
         "{per_robot:.1} × the nominal steps per robot"
     );
 }
+
+/// `bench robots --self-collision` sets the drops' scene key: Solo12 dropped for 1 s folds onto
+/// itself (its deepest contact, flesh on flesh, is deeper than the ground's), and with `none`
+/// its deepest contact is the ground's. A value that is not a scene key's is refused by name.
+#[test]
+fn the_drops_take_the_self_collision_key() {
+    let drop = |pairs: &str| {
+        let rows = bench_robots(&[
+            "--duration",
+            "0",
+            "--drop",
+            "solo12.urdf",
+            "--only-drop",
+            "--drop-duration",
+            "1",
+            "--self-collision",
+            pairs,
+        ]);
+        assert_eq!(rows.len(), 1);
+        let d = &rows[0]["drop"];
+        assert!(d["error"].is_null(), "{d}");
+        let mm = |k: &str| d[k].as_f64().unwrap() * 1e3;
+        (mm("max_penetration_m"), mm("ground_penetration_m"))
+    };
+    let (deepest, ground) = drop("non-adjacent");
+    assert!(
+        deepest > ground + 1.0,
+        "{deepest} mm deepest, {ground} mm into the ground"
+    );
+    let (deepest, ground) = drop("none");
+    assert!(
+        deepest == ground,
+        "{deepest} mm deepest, {ground} mm into the ground"
+    );
+    let share = robot_share();
+    let o = soft_skin(&[
+        "bench",
+        "robots",
+        "--dir",
+        share.join("example-robot-data/robots").to_str().unwrap(),
+        "--self-collision",
+        "adjacent",
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("expected non-adjacent, all or none, got 'adjacent'"),
+        "{}",
+        stderr(&o)
+    );
+}

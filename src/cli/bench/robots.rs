@@ -7,7 +7,7 @@ use super::*;
 use crate::dynamics::spatial::Vec3;
 use crate::flesh::coating::{coat, fidelity, Fidelity};
 use crate::flesh::SkinResolution;
-use crate::model::{load_urdf, LoadOptions, PackagePaths};
+use crate::model::{load_urdf, LoadOptions, PackagePaths, SelfCollision};
 use crate::sim::adaptive::Tolerance;
 use crate::sim::{run as run_skeleton, RunConfig};
 use serde::Serialize;
@@ -47,6 +47,20 @@ pub struct RobotsArgs {
     /// The drops' `threads` (the scene key: 1 or 2; the same bits either way).
     #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u8).range(1..=2))]
     pub threads: u8,
+    /// The drops' `self_collision` (the scene key: `non-adjacent`, the default, `all` or
+    /// `none`): with `none` a drop's steps are the ground's alone.
+    #[arg(long, default_value = "non-adjacent", value_name = "PAIRS", value_parser = self_collision)]
+    pub self_collision: SelfCollision,
+}
+
+/// `--self-collision`'s value, spelled as the scene key's.
+fn self_collision(s: &str) -> Result<SelfCollision, String> {
+    match s {
+        "non-adjacent" => Ok(SelfCollision::NonAdjacent),
+        "all" => Ok(SelfCollision::All),
+        "none" => Ok(SelfCollision::None),
+        _ => Err(format!("expected non-adjacent, all or none, got '{s}'")),
+    }
 }
 
 /// A drop onto the ground: how it ended.
@@ -130,8 +144,9 @@ pub struct RowOptions {
     /// Drop it for this long (s), with this `energy_band`.
     pub drop: Option<f64>,
     pub energy_band: f64,
-    /// The drop's `threads` (0 taken as 1).
+    /// The drop's `threads` (0 taken as 1) and `self_collision`.
     pub threads: u8,
+    pub self_collision: SelfCollision,
 }
 
 /// One robot through load, coat and a run of `duration` s.
@@ -182,13 +197,7 @@ pub fn robot_row(urdf: &Path, o: &RowOptions) -> RobotRow {
         Err(e) => row.coat_error = Some(e.to_string()),
     }
     if let (Some(t), None) = (o.drop, &row.coat_error) {
-        row.drop = Some(drop_onto_ground(
-            urdf,
-            package_path,
-            t,
-            o.energy_band,
-            o.threads.max(1) as usize,
-        ));
+        row.drop = Some(drop_onto_ground(urdf, o, t));
     }
     let mut state = State::new(&model);
     let inputs = Inputs::new(&model);
@@ -215,13 +224,8 @@ pub fn robot_row(urdf: &Path, o: &RowOptions) -> RobotRow {
 }
 
 /// The robot, floating, its lowest skin point 5 cm above a ground plane, let fall for `t` s.
-fn drop_onto_ground(
-    urdf: &Path,
-    package_path: &[PathBuf],
-    t: f64,
-    band: f64,
-    threads: usize,
-) -> DropRow {
+fn drop_onto_ground(urdf: &Path, o: &RowOptions, t: f64) -> DropRow {
+    let (package_path, band, threads) = (&o.package_path[..], o.energy_band, o.threads.max(1));
     use crate::sim::scene::{BodySpec, ObstacleKind, ObstacleSpec, SceneFile};
     use crate::sim::world::World;
     let mut row = DropRow::default();
@@ -232,6 +236,7 @@ fn drop_onto_ground(
             floating: true,
             position: [0.0, 0.0, z],
             package_path: package_path.to_vec(),
+            self_collision: o.self_collision,
             ..BodySpec::new("robot", urdf)
         }],
         obstacles: if ground {
@@ -240,7 +245,7 @@ fn drop_onto_ground(
             Vec::new()
         },
         energy_band: band,
-        threads,
+        threads: threads as usize,
         ..SceneFile::default()
     };
     // The lowest of the points at `share` × each rest length (1: the skin at rest; the kernel's
@@ -386,6 +391,7 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
             drop: a.drop.contains(&name).then_some(a.drop_duration),
             energy_band: a.energy_band,
             threads: a.threads,
+            self_collision: a.self_collision,
         };
         let r = robot_row(f, &o);
         n += 1;
