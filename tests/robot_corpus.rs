@@ -385,7 +385,7 @@ fn the_drops_take_the_self_collision_key() {
     ]);
     assert!(!o.status.success());
     assert!(
-        stderr(&o).contains("expected non-adjacent, all or none, got 'adjacent'"),
+        stderr(&o).contains("'adjacent' is not a self-collision setting (non-adjacent, all, none)"),
         "{}",
         stderr(&o)
     );

@@ -49,18 +49,9 @@ pub struct RobotsArgs {
     pub threads: u8,
     /// The drops' `self_collision` (the scene key: `non-adjacent`, the default, `all` or
     /// `none`): with `none` a drop's steps are the ground's alone.
-    #[arg(long, default_value = "non-adjacent", value_name = "PAIRS", value_parser = self_collision)]
+    /// Parsed by `SelfCollision`'s `FromStr`, as `coat --self-collision` is.
+    #[arg(long, default_value = "non-adjacent", value_name = "PAIRS")]
     pub self_collision: SelfCollision,
-}
-
-/// `--self-collision`'s value, spelled as the scene key's.
-fn self_collision(s: &str) -> Result<SelfCollision, String> {
-    match s {
-        "non-adjacent" => Ok(SelfCollision::NonAdjacent),
-        "all" => Ok(SelfCollision::All),
-        "none" => Ok(SelfCollision::None),
-        _ => Err(format!("expected non-adjacent, all or none, got '{s}'")),
-    }
 }
 
 /// A drop onto the ground: how it ended.
@@ -225,7 +216,6 @@ pub fn robot_row(urdf: &Path, o: &RowOptions) -> RobotRow {
 
 /// The robot, floating, its lowest skin point 5 cm above a ground plane, let fall for `t` s.
 fn drop_onto_ground(urdf: &Path, o: &RowOptions, t: f64) -> DropRow {
-    let (package_path, band, threads) = (&o.package_path[..], o.energy_band, o.threads.max(1));
     use crate::sim::scene::{BodySpec, ObstacleKind, ObstacleSpec, SceneFile};
     use crate::sim::world::World;
     let mut row = DropRow::default();
@@ -235,7 +225,7 @@ fn drop_onto_ground(urdf: &Path, o: &RowOptions, t: f64) -> DropRow {
         bodies: vec![BodySpec {
             floating: true,
             position: [0.0, 0.0, z],
-            package_path: package_path.to_vec(),
+            package_path: o.package_path.clone(),
             self_collision: o.self_collision,
             ..BodySpec::new("robot", urdf)
         }],
@@ -244,8 +234,8 @@ fn drop_onto_ground(urdf: &Path, o: &RowOptions, t: f64) -> DropRow {
         } else {
             Vec::new()
         },
-        energy_band: band,
-        threads: threads as usize,
+        energy_band: o.energy_band,
+        threads: o.threads.max(1) as usize,
         ..SceneFile::default()
     };
     // The lowest of the points at `share` × each rest length (1: the skin at rest; the kernel's

@@ -179,12 +179,13 @@ impl World {
             };
             // A half-space is only passed into by moving towards it, and only by going wholly
             // under it: what goes partly under is still in contact, and the energy check sees
-            // it. So an element whose motion against its normal (its points' largest, [`Robot::approach`]) came
-            // to at most its whole flesh is not taken again, whatever its travel along the
-            // ground (a leg swinging past it, a body lifting off): Solo12's drop took 907 of
-            // its 1 930 rollbacks for such motion (8 051 steps; 6 794 now), measured. (Twice
-            // the default kernel's flesh let a ball at 100 m/s through the ground at 3 ms
-            // steps in `stability --panel tunnel`; this bound passes none.)
+            // it. So an element whose motion against its normal (its points' largest:
+            // [`Robot::approach`]) came to at most its whole flesh is not taken again, whatever
+            // its travel along the ground (a leg swinging past it, a body lifting off): Solo12's
+            // drop took 907 of its 1 930 rollbacks for such motion (8 051 steps; 6 794 with the
+            // origin's motion and the whole turn as the bound), measured. (Twice the default
+            // kernel's flesh let a ball at 100 m/s through the ground at 3 ms steps in
+            // `stability --panel tunnel`; this bound passes none.)
             let near_obstacle = self.obstacles.iter().any(|ob| match ob.solid.aabb {
                 Some(bx) => bx.intersects(&grown),
                 None => {
