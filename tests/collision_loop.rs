@@ -821,3 +821,55 @@ fn two_threads_give_the_same_bits_as_one() {
         two.4 / 1_000_000
     );
 }
+
+/// With `SOFT_SKIN_DEBUG` set, each rejected step's line is followed by the pairs whose
+/// contacts' energy changed most over it, so that a burst of small steps names the links that
+/// make it: a block thrown flat at the ground names its link and the ground, and its one pair
+/// carries the whole change of contact energy the step's line reports.
+#[test]
+fn a_rejected_steps_debug_lines_name_the_pairs_that_made_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(
+        dir.path(),
+        "throw.scene.toml",
+        "dt = 0.001\nduration = 0.05\ngravity = [0, 0, 0]\n[[body]]\nname = \"a\"\n\
+         urdf = \"URDF/block.urdf\"\nfloating = true\nposition = [0, 0, 0.1]\n\
+         v0 = { base_vz = -3.0 }\n[[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n",
+    );
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_soft_skin"))
+        .env("SOFT_SKIN_DEBUG", "1")
+        .args(["simulate", "--scene", scene.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    let lines: Vec<&str> = err.lines().collect();
+    let du = |l: &str| -> f64 {
+        let v = l
+            .split(" dU=")
+            .nth(1)
+            .unwrap()
+            .split([' ', ','])
+            .next()
+            .unwrap();
+        v.parse().unwrap()
+    };
+    let mut rejected = 0;
+    for (k, l) in lines.iter().enumerate() {
+        if !(l.starts_with("t=") && l.contains(" dU=")) {
+            continue;
+        }
+        rejected += 1;
+        let pair = lines.get(k + 1).copied().unwrap_or_default();
+        assert!(
+            pair.starts_with("  a/block -> obstacle ground: dU="),
+            "{l}\n{pair}"
+        );
+        let (step, of_pair) = (du(l), du(pair));
+        assert!(
+            (step - of_pair).abs() <= 1e-3 * step.abs() + 1e-12,
+            "{l}\n{pair}"
+        );
+    }
+    assert!(rejected > 0, "no step was rejected: {err}");
+}

@@ -137,10 +137,73 @@ impl World {
                 parts[3],
             );
         }
+        if excess > 0.0 && log::log_enabled!(log::Level::Debug) {
+            self.log_contact_pairs();
+        }
         Excess {
             excess,
             allowed,
             growth,
+        }
+    }
+
+    /// With a rejected step's debug line: the three pairs (P's link → the link or obstacle it
+    /// entered) whose contacts' elastic energy changed most over the step, with their counts
+    /// and deepest overlaps at its start and end, so that a burst of small steps names the
+    /// links that make it. The energy is ½ k d² by each contact's own depth (a flesh pair's,
+    /// P's share of its stiffness; an obstacle's before its grazing floor). Debug only: it
+    /// allocates.
+    fn log_contact_pairs(&self) {
+        // (P's body, element, other body or -1 for an obstacle, its element or obstacle) →
+        // energy, count and deepest at the start and at the end.
+        let mut pairs: std::collections::BTreeMap<(usize, usize, i64, usize), [f64; 6]> =
+            Default::default();
+        for (end, list) in [(0, &self.saved_contacts), (1, &self.contacts)] {
+            for c in list.iter() {
+                let k = self.bodies[c.body].model.flesh.elements[c.element].stiffness(c.cylinder);
+                let r = pairs
+                    .entry((c.body, c.element, -1, c.obstacle))
+                    .or_default();
+                r[end] += 0.5 * k * c.depth * c.depth;
+                r[2 + end] += 1.0;
+                r[4 + end] = r[4 + end].max(c.depth);
+            }
+        }
+        for (end, list) in [(0, &self.saved_flesh_contacts), (1, &self.flesh_contacts)] {
+            for fc in list.iter() {
+                let (b1, e1, i) = fc.p;
+                let k = self.bodies[b1].model.flesh.elements[e1].stiffness(i);
+                let r = pairs.entry((b1, e1, fc.q.0 as i64, fc.q.1)).or_default();
+                r[end] += 0.5 * k * fc.x_p * fc.depth;
+                r[2 + end] += 1.0;
+                r[4 + end] = r[4 + end].max(fc.depth);
+            }
+        }
+        let name = |b: usize, e: usize| {
+            let m = &self.bodies[b].model;
+            format!(
+                "{}/{}",
+                self.bodies[b].name, m.frames[m.flesh.elements[e].frame].name
+            )
+        };
+        let mut by_change: Vec<_> = pairs.into_iter().collect();
+        by_change.sort_by(|x, y| (y.1[1] - y.1[0]).abs().total_cmp(&(x.1[1] - x.1[0]).abs()));
+        for ((b, e, other, oe), r) in by_change.into_iter().take(3) {
+            let other = match usize::try_from(other) {
+                Ok(ob) => name(ob, oe),
+                Err(_) => format!("obstacle {}", self.obstacles[oe].name),
+            };
+            log::debug!(
+                "  {} -> {other}: dU={:.3e} J ({:.3e} -> {:.3e}), {} -> {} contacts, deepest {:.2} -> {:.2} mm",
+                name(b, e),
+                r[1] - r[0],
+                r[0],
+                r[1],
+                r[2],
+                r[3],
+                r[4] * 1e3,
+                r[5] * 1e3
+            );
         }
     }
 
