@@ -53,6 +53,12 @@ const HOLD_AFTER_ROLLBACK: u32 = 4;
 /// the growth falls as dt² (measured: 1.6e-4 J at 125 µs, 3.9e-5 J at 62.5 µs, a quadruped's
 /// feet on the ground), so a doubled step is expected within it.
 const GROW_BELOW: f64 = 0.25;
+/// And quadruples after one below this share (in practice one whose energy fell: damping took
+/// out more than the step's error put in), so that the step comes back from a contact's onset
+/// in half the steps. With it example-robot-data's 36 drops took 88 852 steps instead of
+/// 94 579, 32 instead of 29 within 1.5× nominal, 17 forced instead of 16 (issue 15; docs/
+/// benchmarks.md).
+const GROW_FOUR_BELOW: f64 = GROW_BELOW / 64.0;
 
 /// A force on a link over a time interval (world frame, at a link-frame point).
 #[derive(Clone, Debug)]
@@ -703,6 +709,8 @@ impl World {
         s.dt_max = s.dt_max.max(dt);
         if self.hold > 0 {
             self.hold -= 1;
+        } else if ratio < GROW_FOUR_BELOW && self.dt_now < self.options.dt {
+            self.dt_now = (self.dt_now * 4.0).min(self.options.dt);
         } else if ratio < GROW_BELOW && self.dt_now < self.options.dt {
             self.dt_now = (self.dt_now * 2.0).min(self.options.dt);
         }
