@@ -873,3 +873,51 @@ fn a_rejected_steps_debug_lines_name_the_pairs_that_made_it() {
     }
     assert!(rejected > 0, "no step was rejected: {err}");
 }
+
+/// After a contact's onset has cut the step, a step whose energy fell lets the next one
+/// quadruple, not just double: a block thrown flat at the ground comes back from its impact's
+/// small steps in 4× jumps, each after a step that made no energy, and every step stays a
+/// power-of-two part of the nominal one (so that steps tile output times exactly).
+#[test]
+fn the_step_quadruples_back_after_a_step_whose_energy_fell() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(
+        dir.path(),
+        "throw.scene.toml",
+        "dt = 0.001\nduration = 0.1\ngravity = [0, 0, 0]\n[[body]]\nname = \"a\"\n\
+         urdf = \"URDF/block.urdf\"\nfloating = true\nposition = [0, 0, 0.1]\n\
+         v0 = { base_vz = -3.0 }\n[[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n",
+    );
+    let mut w = World::from_scene(&scene).unwrap();
+    let (mut last_dt, mut last_rise, mut quadrupled, mut smallest) = (0.0, 0.0, 0, 1.0f64);
+    let mut e = w.totals().energy;
+    while w.t < 0.1 - 1e-9 {
+        let dt = w.step().unwrap();
+        let e1 = w.totals().energy;
+        let halvings = (1e-3 / dt).log2();
+        assert!(
+            (halvings - halvings.round()).abs() < 1e-9,
+            "t = {}: dt {dt}",
+            w.t
+        );
+        if last_dt > 0.0 && dt > 2.5 * last_dt {
+            assert_eq!(dt, 4.0 * last_dt, "t = {}", w.t);
+            assert!(
+                last_rise <= 0.0,
+                "t = {}: quadrupled after a step that made {last_rise:e} J",
+                w.t
+            );
+            quadrupled += 1;
+        }
+        smallest = smallest.min(dt);
+        last_rise = e1 - e;
+        e = e1;
+        last_dt = dt;
+    }
+    println!("thrown block: {quadrupled} quadruplings, smallest step {smallest:e} s");
+    assert!(
+        smallest <= 2.5e-4,
+        "the impact did not cut the step: {smallest}"
+    );
+    assert!(quadrupled > 0, "the step never quadrupled");
+}

@@ -55,9 +55,9 @@ const HOLD_AFTER_ROLLBACK: u32 = 4;
 const GROW_BELOW: f64 = 0.25;
 /// And quadruples after one below this share (in practice one whose energy fell: damping took
 /// out more than the step's error put in), so that the step comes back from a contact's onset
-/// in half the steps. With it example-robot-data's 36 drops took 88 852 steps instead of
-/// 94 579, 32 instead of 29 within 1.5× nominal, 17 forced instead of 16 (issue 15; docs/
-/// benchmarks.md).
+/// in half the steps (with it and `SLOPE_COS_MIN` at 1e-4, example-robot-data's 36 drops took
+/// 88 852 steps instead of 94 711, 32 instead of 29 of them within 1.5× nominal: issue 15,
+/// docs/benchmarks.md).
 const GROW_FOUR_BELOW: f64 = GROW_BELOW / 64.0;
 
 /// A force on a link over a time interval (world frame, at a link-frame point).
