@@ -822,6 +822,16 @@ fn two_threads_give_the_same_bits_as_one() {
     );
 }
 
+/// A 2 kg block thrown flat at the ground at 3 m/s in zero gravity, for `duration` s.
+fn thrown_block(dir: &Path, duration: f64) -> std::path::PathBuf {
+    let text = format!(
+        "dt = 0.001\nduration = {duration}\ngravity = [0, 0, 0]\n[[body]]\nname = \"a\"\n\
+         urdf = \"URDF/block.urdf\"\nfloating = true\nposition = [0, 0, 0.1]\n\
+         v0 = {{ base_vz = -3.0 }}\n[[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n"
+    );
+    write_scene(dir, "throw.scene.toml", &text)
+}
+
 /// With `SOFT_SKIN_DEBUG` set, each rejected step's line is followed by the pairs whose
 /// contacts' energy changed most over it, so that a burst of small steps names the links that
 /// make it: a block thrown flat at the ground names its link and the ground, and its one pair
@@ -829,13 +839,7 @@ fn two_threads_give_the_same_bits_as_one() {
 #[test]
 fn a_rejected_steps_debug_lines_name_the_pairs_that_made_it() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = write_scene(
-        dir.path(),
-        "throw.scene.toml",
-        "dt = 0.001\nduration = 0.05\ngravity = [0, 0, 0]\n[[body]]\nname = \"a\"\n\
-         urdf = \"URDF/block.urdf\"\nfloating = true\nposition = [0, 0, 0.1]\n\
-         v0 = { base_vz = -3.0 }\n[[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n",
-    );
+    let scene = thrown_block(dir.path(), 0.05);
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_soft_skin"))
         .env("SOFT_SKIN_DEBUG", "1")
         .args(["simulate", "--scene", scene.to_str().unwrap()])
@@ -881,13 +885,7 @@ fn a_rejected_steps_debug_lines_name_the_pairs_that_made_it() {
 #[test]
 fn the_step_quadruples_back_after_a_step_whose_energy_fell() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = write_scene(
-        dir.path(),
-        "throw.scene.toml",
-        "dt = 0.001\nduration = 0.1\ngravity = [0, 0, 0]\n[[body]]\nname = \"a\"\n\
-         urdf = \"URDF/block.urdf\"\nfloating = true\nposition = [0, 0, 0.1]\n\
-         v0 = { base_vz = -3.0 }\n[[obstacle]]\nname = \"ground\"\ntype = \"plane\"\n",
-    );
+    let scene = thrown_block(dir.path(), 0.1);
     let mut w = World::from_scene(&scene).unwrap();
     let (mut last_dt, mut last_rise, mut quadrupled, mut smallest) = (0.0, 0.0, 0, 1.0f64);
     let mut e = w.totals().energy;
