@@ -184,7 +184,7 @@ fn part_pushes(
         let ramp = Force::new(fc.moment, g).scale(push_rate(kp * share, rate, push_s, h))
             + Force::new(fr.at.cross(&fr.rate), fr.rate);
         // ½ k_s d², split between the two bodies as the overlap is.
-        let u = 0.5 * kp * fc.x_p * fc.depth;
+        let u = fc.elastic_energy(kp);
         s.pushes.push(FleshPush {
             wrench,
             ramp,

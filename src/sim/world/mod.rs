@@ -294,6 +294,12 @@ pub struct FleshContact {
 }
 
 impl FleshContact {
+    /// The pair's elastic energy, ½ k_s d², from P's spring's stiffness `k_p` (the pair's
+    /// k_s = k_p x_p / d).
+    pub fn elastic_energy(&self, k_p: f64) -> f64 {
+        0.5 * k_p * self.x_p * self.depth
+    }
+
     /// The share of the overlap P's own spring took, `x_p / d` (0 with no overlap): the
     /// pair's stiffness and damping are P's times it, and the energy splits by it.
     pub fn share(&self) -> f64 {
@@ -709,10 +715,9 @@ impl World {
         s.dt_max = s.dt_max.max(dt);
         if self.hold > 0 {
             self.hold -= 1;
-        } else if ratio < GROW_FOUR_BELOW && self.dt_now < self.options.dt {
-            self.dt_now = (self.dt_now * 4.0).min(self.options.dt);
         } else if ratio < GROW_BELOW && self.dt_now < self.options.dt {
-            self.dt_now = (self.dt_now * 2.0).min(self.options.dt);
+            let grow = if ratio < GROW_FOUR_BELOW { 4.0 } else { 2.0 };
+            self.dt_now = (self.dt_now * grow).min(self.options.dt);
         }
     }
 

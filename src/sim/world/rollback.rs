@@ -136,8 +136,6 @@ impl World {
                 parts[2],
                 parts[3],
             );
-        }
-        if excess > 0.0 && log::log_enabled!(log::Level::Debug) {
             self.log_contact_pairs();
         }
         Excess {
@@ -154,29 +152,43 @@ impl World {
     /// P's share of its stiffness; an obstacle's before its grazing floor). Debug only: it
     /// allocates.
     fn log_contact_pairs(&self) {
-        // (P's body, element, other body or -1 for an obstacle, its element or obstacle) →
-        // energy, count and deepest at the start and at the end.
-        let mut pairs: std::collections::BTreeMap<(usize, usize, i64, usize), [f64; 6]> =
+        // Keyed by (P's body, element, the other body or `None` for an obstacle, its element
+        // or obstacle); index 0 is the step's start, 1 its end.
+        #[derive(Default)]
+        struct Ends {
+            energy: [f64; 2],
+            count: [usize; 2],
+            deepest: [f64; 2],
+        }
+        impl Ends {
+            fn add(&mut self, end: usize, energy: f64, depth: f64) {
+                self.energy[end] += energy;
+                self.count[end] += 1;
+                self.deepest[end] = self.deepest[end].max(depth);
+            }
+            fn change(&self) -> f64 {
+                self.energy[1] - self.energy[0]
+            }
+        }
+        let mut pairs: std::collections::BTreeMap<(usize, usize, Option<usize>, usize), Ends> =
             Default::default();
         for (end, list) in [(0, &self.saved_contacts), (1, &self.contacts)] {
             for c in list.iter() {
                 let k = self.bodies[c.body].model.flesh.elements[c.element].stiffness(c.cylinder);
-                let r = pairs
-                    .entry((c.body, c.element, -1, c.obstacle))
-                    .or_default();
-                r[end] += 0.5 * k * c.depth * c.depth;
-                r[2 + end] += 1.0;
-                r[4 + end] = r[4 + end].max(c.depth);
+                pairs
+                    .entry((c.body, c.element, None, c.obstacle))
+                    .or_default()
+                    .add(end, 0.5 * k * c.depth * c.depth, c.depth);
             }
         }
         for (end, list) in [(0, &self.saved_flesh_contacts), (1, &self.flesh_contacts)] {
             for fc in list.iter() {
                 let (b1, e1, i) = fc.p;
                 let k = self.bodies[b1].model.flesh.elements[e1].stiffness(i);
-                let r = pairs.entry((b1, e1, fc.q.0 as i64, fc.q.1)).or_default();
-                r[end] += 0.5 * k * fc.x_p * fc.depth;
-                r[2 + end] += 1.0;
-                r[4 + end] = r[4 + end].max(fc.depth);
+                pairs
+                    .entry((b1, e1, Some(fc.q.0), fc.q.1))
+                    .or_default()
+                    .add(end, fc.elastic_energy(k), fc.depth);
             }
         }
         let name = |b: usize, e: usize| {
@@ -187,22 +199,22 @@ impl World {
             )
         };
         let mut by_change: Vec<_> = pairs.into_iter().collect();
-        by_change.sort_by(|x, y| (y.1[1] - y.1[0]).abs().total_cmp(&(x.1[1] - x.1[0]).abs()));
+        by_change.sort_by(|x, y| y.1.change().abs().total_cmp(&x.1.change().abs()));
         for ((b, e, other, oe), r) in by_change.into_iter().take(3) {
-            let other = match usize::try_from(other) {
-                Ok(ob) => name(ob, oe),
-                Err(_) => format!("obstacle {}", self.obstacles[oe].name),
+            let other = match other {
+                Some(ob) => name(ob, oe),
+                None => format!("obstacle {}", self.obstacles[oe].name),
             };
             log::debug!(
                 "  {} -> {other}: dU={:.3e} J ({:.3e} -> {:.3e}), {} -> {} contacts, deepest {:.2} -> {:.2} mm",
                 name(b, e),
-                r[1] - r[0],
-                r[0],
-                r[1],
-                r[2],
-                r[3],
-                r[4] * 1e3,
-                r[5] * 1e3
+                r.change(),
+                r.energy[0],
+                r.energy[1],
+                r.count[0],
+                r.count[1],
+                r.deepest[0] * 1e3,
+                r.deepest[1] * 1e3
             );
         }
     }
