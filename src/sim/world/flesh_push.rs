@@ -26,13 +26,24 @@ pub(super) struct FleshPush {
 }
 
 /// What the flesh contacts of one element pair share: the pair (b1, e1, b2, e2), the two
-/// links' poses, their relative angular velocity and the pair's damping bound.
+/// links' poses, their relative spatial velocity about the world origin (angular, and of the
+/// point at the origin: P's link's point `x` moves against the other's at `moving + turning
+/// × x`) and the pair's damping bound.
 #[derive(Clone, Copy)]
 struct PairAt {
     key: (usize, usize, usize, usize),
     poses: [Pose; 2],
     turning: Vec3,
+    moving: Vec3,
     bound: f64,
+}
+
+impl PairAt {
+    /// P's link's velocity against the other's at the world point `x`.
+    #[inline]
+    fn relative(&self, x: &Vec3) -> Vec3 {
+        self.moving + self.turning.cross(x)
+    }
 }
 
 /// How fast flesh contact `fc`'s overlap grows, given the links' relative velocity at Mc and
@@ -108,10 +119,12 @@ fn part_pushes(
             Some(at) if at.key == (b1, e1, b2, e2) => at,
             _ => {
                 let load = p.damping_load(e1).max(q.damping_load(e2));
+                let ((w1, v1), (w2, v2)) = (twist(p, e1), twist(q, e2));
                 let at = PairAt {
                     key: (b1, e1, b2, e2),
                     poses: [link_pose(p, e1), link_pose(q, e2)],
-                    turning: angular_velocity(p, e1) - angular_velocity(q, e2),
+                    turning: w1 - w2,
+                    moving: v1 - v2,
                     bound: if load * h > 1.0 {
                         1.0 / (load * h)
                     } else {
@@ -126,8 +139,7 @@ fn part_pushes(
             let e = &p.model.flesh.elements[e1];
             (e.stiffness(i), e.damping(i))
         };
-        let v_rel = point_velocity(p, e1, &fc.point) - point_velocity(q, e2, &fc.point);
-        let rate = overlap_rate(fc, &v_rel, &at.turning);
+        let rate = overlap_rate(fc, &at.relative(&fc.point), &at.turning);
         // P's spring carries a share x_p / d of the overlap: the pair's stiffness is
         // k_P x_p / d, and its damping in the same proportion.
         let share = fc.share();
@@ -163,7 +175,7 @@ fn part_pushes(
                     p.now.stick_epoch,
                     Partner::Flesh(b2 as u32, e2 as u32),
                     &frame,
-                    |x| point_velocity(p, e1, x) - point_velocity(q, e2, x),
+                    |x| at.relative(x),
                     push,
                     &tangential,
                 );

@@ -35,7 +35,7 @@ pub use timers::{thread_cpu_ns, Stage, Timers};
 use super::impulse::{Impulses, WorldMomentum};
 use super::scene::{BodySpec, SceneError, SceneFile, SelfCollision};
 use crate::collision::{Aabb, BroadPhase, Envelope, Obstacle, SegmentTree};
-use crate::dynamics::kinematics::{self, energy, forward_kinematics, momentum};
+use crate::dynamics::kinematics::{energy, forward_kinematics, momentum};
 use crate::dynamics::spatial::{Force, Pose, Vec3};
 use crate::dynamics::{Inputs, Integrator, JointControl, Scratch, State, Stepper};
 use crate::flesh::coating::{coat, CoatingFile};
@@ -161,6 +161,11 @@ struct BodyScratch {
     damping_load: Vec<f64>,
     /// Per rigid body, this detection: it as a free rigid body (for the damping bound).
     free_links: Vec<respond::FreeLink>,
+    /// Per rigid body, at the last kinematics: its angular velocity and the velocity of the
+    /// point of it at the world origin, in the world frame (the spatial velocity about the
+    /// origin: a point's velocity is then one cross product, and a pair's relative one too;
+    /// it was a tenth of a pile of bricks' step, three rotations a call).
+    twist_world: Vec<(Vec3, Vec3)>,
     /// Per rigid body, this detection: the onset impulses of the contacts that began within
     /// the step (world wrench impulses about the origin).
     onset: Vec<Force>,
@@ -463,6 +468,9 @@ pub struct World {
     /// its capacity).
     onsets: Vec<onset::Onset>,
     bounded: Vec<usize>,
+    /// Per obstacle, at the last response: its velocity and pose (found once, not per contact:
+    /// a path's are a sine each).
+    obstacle_motion: Vec<(Vec3, Pose)>,
     /// Power the moving obstacles put into the bodies at the last detection, W.
     obstacle_power: f64,
     /// The gravity potential the kernels' position corrections added at the last detection
@@ -497,12 +505,18 @@ fn frame_pose(b: &Robot, f: usize) -> Pose {
 impl Robot {
     /// Forward kinematics of the current state into the body's scratch (poses, velocities).
     pub(super) fn refresh_kinematics(&mut self) {
+        let s = &mut self.scratch;
         forward_kinematics(
             &self.model,
             &self.now.state.q,
             &self.now.state.v,
-            &mut self.scratch.kinematics,
+            &mut s.kinematics,
         );
+        let k = &s.kinematics;
+        for ((t, pose), vel) in s.twist_world.iter_mut().zip(&k.pose_world).zip(&k.vel) {
+            let w = pose.rot * vel.w;
+            *t = (w, pose.rot * vel.v - w.cross(&pose.trans));
+        }
     }
 }
 
@@ -585,20 +599,29 @@ impl Robot {
 #[inline]
 fn point_velocity(b: &Robot, e: usize, x: &Vec3) -> Vec3 {
     match b.link_of(e) {
-        Some(bi) => kinematics::point_velocity(
-            &b.scratch.kinematics.pose_world[bi],
-            &b.scratch.kinematics.vel[bi],
-            x,
-        ),
+        Some(bi) => {
+            let (w, v) = &b.scratch.twist_world[bi];
+            v + w.cross(x)
+        }
         None => Vec3::zeros(),
     }
+}
+
+/// The world spatial velocity of element `e`'s link about the world origin: its angular
+/// velocity and the velocity of its point at the origin (zero on the world). A point `x`
+/// moves at `v + ω × x`.
+#[inline]
+fn twist(b: &Robot, e: usize) -> (Vec3, Vec3) {
+    b.link_of(e).map_or((Vec3::zeros(), Vec3::zeros()), |bi| {
+        b.scratch.twist_world[bi]
+    })
 }
 
 /// World angular velocity of the link carrying element `e`.
 #[inline]
 fn angular_velocity(b: &Robot, e: usize) -> Vec3 {
     match b.link_of(e) {
-        Some(bi) => b.scratch.kinematics.pose_world[bi].rot * b.scratch.kinematics.vel[bi].w,
+        Some(bi) => b.scratch.twist_world[bi].0,
         None => Vec3::zeros(),
     }
 }

@@ -204,16 +204,14 @@ pub(super) fn narrow_job(
         gathered,
         ..
     } = s;
+    let a_2 = to_2.transform_point(&el.anchor);
     for &i in candidates.iter() {
         // Narrow phase in e2's frame: the segment's box against the envelope's (tight there:
         // most candidates stop here), then the facets near it (kept from an earlier step, or
         // from the envelope's BVH) give the facets crossed and Möller–Trumbore their fractions
         // and barycentrics.
         let iu = i as usize;
-        let (a_2, p_2) = (
-            to_2.transform_point(&el.anchor),
-            to_2.transform_point(&el.point(iu, el.rest[iu])),
-        );
+        let p_2 = to_2.transform_point(&el.point(iu, el.rest[iu]));
         let seg = Aabb {
             min: a_2.inf(&p_2),
             max: a_2.sup(&p_2),

@@ -146,18 +146,35 @@ impl World {
         }
         // The longest the next step can be: the rule at most doubles the one it is at.
         let h = (2.0 * self.dt_now).min(self.options.dt);
+        let t = self.t;
+        self.obstacle_motion.clear();
+        self.obstacle_motion.extend(
+            self.obstacles
+                .iter()
+                .map(|o| (o.path.velocity(t), o.path.pose(t))),
+        );
+        // The contacts come grouped by element: its link's pose is found once a group.
+        let mut link: Option<((usize, usize), Pose)> = None;
         for c in &mut self.contacts {
             let b = &mut self.bodies[c.body];
             let e = &b.model.flesh.elements[c.element];
             let Some(bi) = b.model.frames[e.frame].body else {
                 continue;
             };
-            let pose = link_pose(b, c.element);
+            let pose = match link {
+                Some((key, pose)) if key == (c.body, c.element) => pose,
+                _ => {
+                    let pose = link_pose(b, c.element);
+                    link = Some(((c.body, c.element), pose));
+                    pose
+                }
+            };
             let (x, at, cos) = c.compression_at(b, &pose);
             let (ke, ce) = (e.stiffness(c.cylinder), e.damping(c.cylinder));
             b.now.energy.contact += 0.5 * ke * x * x;
             let path = &self.obstacles[c.obstacle].path;
-            let v_obs = path.velocity(self.t);
+            let (v_obs, obstacle_pose) = &self.obstacle_motion[c.obstacle];
+            let v_obs = *v_obs;
             let v_rel = point_velocity(b, c.element, &c.point) - v_obs;
             let push = normal_push(ke, ce, x, cos, -v_rel.dot(&c.normal));
             let tangential = Tangential {
@@ -176,7 +193,7 @@ impl World {
                         point: &c.point,
                         normal: &c.normal,
                         body: &pose,
-                        partner: &path.pose(self.t),
+                        partner: obstacle_pose,
                     };
                     let fr = friction_at(
                         &mut stick,
@@ -210,7 +227,6 @@ impl World {
         self.flesh_damping_loads();
         // Flesh against flesh (flesh_push.rs).
         self.flesh_pushes(h);
-        let t = self.t;
         for b in &mut self.bodies {
             // The energy first: gravity compensation's RNEA below reuses the scratch (at zero
             // velocity). Measured before this order was fixed: with gravity compensation the
