@@ -434,3 +434,46 @@ fn a_joint_rests_on_its_limit_spring_as_the_statics_say() {
         "{warnings:?}"
     );
 }
+
+/// The skin's own shape (the cylinders' free motion, each contact's spread through its zone) is
+/// only followed when a recording shows it: no force depends on it, so the joint trajectories,
+/// energies and contact forces are the same bit for bit without it, on the paper's octopus
+/// (self-contact and the ground) and the ten-brick pile (flesh on flesh, friction).
+#[test]
+fn a_run_without_a_skin_output_skips_the_skins_shape_and_keeps_every_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    for (scene, duration) in [("octopus", "0.4"), ("brick_pile", "0.5")] {
+        let run = |record: bool| {
+            let csv = dir.path().join(format!("{scene}.{record}.csv"));
+            let summary = dir.path().join(format!("{scene}.{record}.json"));
+            let mcap = dir.path().join(format!("{scene}.mcap"));
+            let file = repo(&format!("urdf/{scene}.scene.toml"));
+            let mut args = vec![
+                "simulate",
+                "--scene",
+                file.to_str().unwrap(),
+                "--duration",
+                duration,
+                "--output-every",
+                "0.005",
+                "--csv",
+                csv.to_str().unwrap(),
+                "--summary",
+                summary.to_str().unwrap(),
+            ];
+            if record {
+                args.extend(["--record", mcap.to_str().unwrap()]);
+            }
+            let o = soft_skin(&args);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let updates = common::summary(&summary)["cylinder_updates"].as_u64().unwrap();
+            (std::fs::read(&csv).unwrap(), updates)
+        };
+        let (shown, shown_updates) = run(true);
+        let (hidden, hidden_updates) = run(false);
+        println!("{scene}: cylinder updates {shown_updates} recorded, {hidden_updates} not");
+        assert!(shown_updates > 0, "{scene}: the recording's skin was not followed");
+        assert_eq!(hidden_updates, 0, "{scene}: the skin was followed with nothing to show");
+        assert!(shown == hidden, "{scene}: the trajectories differ");
+    }
+}

@@ -11,8 +11,11 @@ use std::io::Write;
 use std::path::Path;
 
 pub fn run(scene: &Path, a: &SimulateArgs) -> Result<(), CliError> {
-    let world = World::from_scene(scene)?;
+    let mut world = World::from_scene(scene)?;
     warn_all(&world.warnings);
+    // Only a recording shows the skin: without one its shape is not followed (the same joint
+    // trajectories, bit for bit).
+    world.options.skin_shape = a.record.is_some();
     let duration = a.duration.unwrap_or(world.duration);
     if !(duration >= 0.0) || !duration.is_finite() {
         return Err(anyhow::anyhow!("--duration must be ≥ 0 s, got {duration}").into());
@@ -247,6 +250,8 @@ fn summary_json(
         "max_penetration_m": st.max_penetration,
         "max_contacts": st.max_contacts,
         "max_flesh_contacts": st.max_flesh_contacts,
+        // The flesh's free updates (none when the skin's shape is not followed).
+        "cylinder_updates": st.cylinder_updates,
         "energy_start": start.energy,
         "energy_end": end.energy,
         "energy_max": e_max,

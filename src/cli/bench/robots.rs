@@ -294,6 +294,8 @@ fn drop_onto_ground(urdf: &Path, o: &RowOptions, t: f64) -> DropRow {
             return row;
         }
     };
+    // No skin is shown: its shape is not followed (the same trajectories; see `skin_shape`).
+    w.options.skin_shape = false;
     // The lowest points reached, from the start on.
     let centres = centres(&w);
     let observe = |row: &mut DropRow, w: &World| {

@@ -108,6 +108,7 @@ impl World {
         part: usize,
         range: std::ops::Range<usize>,
     ) {
+        let shape = self.options.skin_shape;
         for h in range {
             let hit = self.narrow[part].hits[h];
             let i = hit.contact.p.2;
@@ -116,7 +117,7 @@ impl World {
                 let el = &b.model.flesh.elements[e1];
                 if !b.now.locked[el.offset + i] {
                     b.now
-                        .deform(el, i, hit.len, hit.rate, &mut b.scratch.propagate);
+                        .deform(el, (i, hit.len, hit.rate), shape, &mut b.scratch.propagate);
                 }
             }
             // Then each corner, in proportion to its compliance (computed with the hit).
@@ -126,7 +127,7 @@ impl World {
                 let cj = cj as usize;
                 if !body.now.locked[el.offset + cj] {
                     body.now
-                        .deform(el, cj, len, rate, &mut body.scratch.propagate);
+                        .deform(el, (cj, len, rate), shape, &mut body.scratch.propagate);
                 }
             }
             self.bodies[b1].now.in_contact = true;
@@ -138,19 +139,22 @@ impl World {
 
 impl BodyState {
     /// Cylinder `i` of element `el` put at length `len`, moving at `rate`, and locked for this
-    /// step; its change since the previous step propagates through the element's zone.
+    /// step; its change since the previous step propagates through the element's zone (when
+    /// the skin's shape is followed, `shape`).
     pub(super) fn deform(
         &mut self,
         el: &crate::flesh::Element,
-        i: usize,
-        len: f64,
-        rate: f64,
+        (i, len, rate): (usize, f64, f64),
+        shape: bool,
         work: &mut Vec<f64>,
     ) {
         let g = el.offset + i;
         self.state.flesh.length[g] = len;
         self.state.flesh.rate[g] = rate;
         self.locked[g] = true;
+        if !shape {
+            return;
+        }
         let r = el.offset..el.offset + el.cylinders();
         let since = len - self.prev_len[g];
         el.propagate(

@@ -104,6 +104,13 @@ impl World {
     pub fn free_update(&mut self, dt: f64) {
         let lod = self.options.lod;
         for b in &mut self.bodies {
+            if !self.options.skin_shape {
+                // No skin shown: the springs' lengths are only what their contacts set.
+                b.now.locked.fill(false);
+                b.now.touched.fill(false);
+                b.now.in_contact = false;
+                continue;
+            }
             if !lod {
                 b.now.awake.copy_from_slice(&b.active);
             }

@@ -415,6 +415,12 @@ pub struct StepOptions {
     /// impulses and joint-limit stops.
     pub kernel: f64,
     pub restitution: f64,
+    /// The flesh's own shape is followed: each cylinder's free motion (stage 2) and the spread
+    /// of each contact's deformation to its zone. It is what the skin mesh shows, and no force
+    /// depends on it (the contacts are found between rest shapes, each spring in contact set
+    /// by its own contact): a run that outputs no skin turns it off and gets the same joint
+    /// trajectories bit for bit, in less time (`tests/scenes.rs`).
+    pub skin_shape: bool,
 }
 
 impl StepOptions {
@@ -430,6 +436,7 @@ impl StepOptions {
             threads: scene.threads,
             kernel: scene.kernel,
             restitution: scene.restitution,
+            skin_shape: true,
         }
     }
 }

@@ -178,6 +178,7 @@ impl World {
         oi: usize,
         candidates: &mut Vec<u32>,
     ) {
+        let shape = self.options.skin_shape;
         let b = &mut self.bodies[bi];
         let e = &b.model.flesh.elements[ei];
         let frame = &b.model.frames[e.frame];
@@ -234,7 +235,8 @@ impl World {
                 // Held on the obstacle's surface, the spring shortens as fast as its anchor
                 // moves towards it.
                 let rate = -v_anchor_b.dot(&(frame.placement.rot * e.axes[i]));
-                b.now.deform(e, i, new_len, rate, &mut b.scratch.propagate);
+                b.now
+                    .deform(e, (i, new_len, rate), shape, &mut b.scratch.propagate);
             }
             self.contacts.push(Contact {
                 body: bi,
