@@ -466,14 +466,22 @@ fn a_run_without_a_skin_output_skips_the_skins_shape_and_keeps_every_bit() {
             }
             let o = soft_skin(&args);
             assert!(o.status.success(), "{}", stderr(&o));
-            let updates = common::summary(&summary)["cylinder_updates"].as_u64().unwrap();
+            let updates = common::summary(&summary)["cylinder_updates"]
+                .as_u64()
+                .unwrap();
             (std::fs::read(&csv).unwrap(), updates)
         };
         let (shown, shown_updates) = run(true);
         let (hidden, hidden_updates) = run(false);
         println!("{scene}: cylinder updates {shown_updates} recorded, {hidden_updates} not");
-        assert!(shown_updates > 0, "{scene}: the recording's skin was not followed");
-        assert_eq!(hidden_updates, 0, "{scene}: the skin was followed with nothing to show");
+        assert!(
+            shown_updates > 0,
+            "{scene}: the recording's skin was not followed"
+        );
+        assert_eq!(
+            hidden_updates, 0,
+            "{scene}: the skin was followed with nothing to show"
+        );
         assert!(shown == hidden, "{scene}: the trajectories differ");
     }
 }

@@ -101,6 +101,7 @@ impl World {
             narrow_jobs: Vec::new(),
             narrow: Default::default(),
             narrow_home: Vec::new(),
+            helper: None,
             onsets: Vec::new(),
             bounded: Vec::new(),
             shared,

@@ -58,6 +58,7 @@ impl World {
         // same bits on one thread or two. A pair goes to the part of P's element
         // (`narrow_home`), which keeps its springs' facets across steps. (The tests were most
         // of a pile of bricks' step: perf.)
+        let two = self.helper_for(self.narrow_jobs.len(), PARALLEL_JOBS);
         let (bodies, jobs, home) = (&self.bodies, &self.narrow_jobs, &self.narrow_home);
         let parts = &mut self.narrow;
         let run = |part: usize, s: &mut NarrowScratch| {
@@ -69,11 +70,7 @@ impl World {
                 }
             }
         };
-        let helper = both_parts(
-            self.options.threads > 1 && jobs.len() >= PARALLEL_JOBS,
-            parts,
-            run,
-        );
+        let helper = both_parts(self.helper.as_ref().filter(|_| two), parts, run);
         self.count_apart(Stage::FleshVsFlesh, helper);
         for s in &mut self.narrow {
             self.stats.facets_kept += std::mem::take(&mut s.kept_used);

@@ -60,15 +60,12 @@ impl World {
     /// elements in it, so a spring's contacts are all in one part, in order) are worked out
     /// from the links' state alone; then applied in the contacts' order, as one loop would.
     pub(super) fn flesh_pushes(&mut self, h: f64) {
+        let two = self.helper_for(self.flesh_contacts.len(), PARALLEL_PUSHES);
         let (bodies, contacts, home) = (&self.bodies, &self.flesh_contacts, &self.narrow_home);
         let parts = &mut self.narrow;
         let run =
             |part: usize, s: &mut NarrowScratch| part_pushes(bodies, contacts, home, part, h, s);
-        let helper = both_parts(
-            self.options.threads > 1 && contacts.len() >= PARALLEL_PUSHES,
-            parts,
-            run,
-        );
+        let helper = both_parts(self.helper.as_ref().filter(|_| two), parts, run);
         self.count_apart(Stage::Respond, helper);
         let mut at = [0usize; 2];
         for k in 0..self.flesh_contacts.len() {

@@ -18,6 +18,7 @@ mod build;
 mod control;
 mod flesh_flesh;
 mod flesh_push;
+mod helper;
 mod kernel;
 mod lod;
 mod narrow;
@@ -468,6 +469,9 @@ pub struct World {
     /// (reserved likewise).
     narrow_jobs: Vec<(usize, usize, usize, usize)>,
     narrow: [narrow::NarrowScratch; 2],
+    /// The thread that makes the second part of those phases, with `threads = 2` (started on
+    /// first use).
+    helper: Option<helper::Helper>,
     /// Per body, per element: the narrow-phase part that tests its springs, and where their
     /// kept facets begin in that part's slots (set with the leaves).
     narrow_home: Vec<Vec<(u8, u32)>>,

@@ -122,35 +122,46 @@ impl NarrowScratch {
     }
 }
 
-/// `run` on both parts, in the parts' order: on two threads when `parallel`, the second handed
-/// to rayon's pool while the calling thread makes the first (`rayon::join` from outside the
-/// pool hands both over and sleeps until they are done: two threads woken a step instead of
-/// one, and the pile of bricks ran no faster on two threads than on one). Returns the second
-/// part's thread CPU ns when it ran on the pool (0 otherwise; the first is the calling
+/// `run` on both parts, in the parts' order: the second on the step's helper thread when
+/// there is one (see `helper.rs`) while the calling thread makes the first. Returns the second
+/// part's thread CPU ns when it ran on the helper (0 otherwise; the first is the calling
 /// thread's own), for the caller to count apart, so that CPU figures stay whole.
 pub(super) fn both_parts(
-    parallel: bool,
+    helper: Option<&super::helper::Helper>,
     [s0, s1]: &mut [NarrowScratch; 2],
     run: impl Fn(usize, &mut NarrowScratch) + Sync,
 ) -> u64 {
-    if !parallel {
+    let Some(helper) = helper else {
         run(0, s0);
         run(1, s1);
         return 0;
-    }
-    let mut helper = 0;
-    rayon::in_place_scope(|scope| {
-        scope.spawn(|_| {
+    };
+    let mut cpu = 0;
+    helper.both(
+        || run(0, s0),
+        || {
             let t0 = super::thread_cpu_ns();
             run(1, s1);
-            helper = super::thread_cpu_ns().saturating_sub(t0);
-        });
-        run(0, s0);
-    });
-    helper
+            cpu = super::thread_cpu_ns().saturating_sub(t0);
+        },
+    );
+    cpu
 }
 
 impl World {
+    /// The step's helper thread for a two-part phase of `work` items (pairs, contacts), when
+    /// the options ask for two threads and there are at least `least` (a hand-over costs
+    /// about a microsecond); started on first use (`None` if it cannot be: one thread then).
+    pub(super) fn helper_for(&mut self, work: usize, least: usize) -> bool {
+        if self.options.threads < 2 || work < least {
+            return false;
+        }
+        if self.helper.is_none() {
+            self.helper = super::helper::Helper::new().ok();
+        }
+        self.helper.is_some()
+    }
+
     /// CPU ns `helper` that a stage's part spent on another thread ([`both_parts`]), counted
     /// in the run's figures and the stage's timer.
     pub(super) fn count_apart(&mut self, stage: Stage, helper: u64) {
