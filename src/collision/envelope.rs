@@ -119,6 +119,21 @@ pub struct SegmentScratch {
     pub hits: Vec<Crossing>,
 }
 
+/// A point's winding number about an envelope, known from an earlier test of a segment ending
+/// there (a fact about the fixed rest envelope, true however long ago it was found). The next
+/// test of a segment ending near it counts the crossings of the short path between the two
+/// ends instead of casting a ray out of the envelope's box: a spring beside another link
+/// inside its box (a forearm by a chest) asks for it at every step, and the ray through a
+/// fine envelope was most of such a test (iCub reduced's drop, callgrind).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct KnownWinding {
+    /// The point (with [`segment_inside`]'s slant) and its winding number; `None` unknown.
+    pub at: Option<(Vec3, f64)>,
+    /// The facets given to the test hold every one the path from `at` to the new end can
+    /// cross (else the BVH is walked along it).
+    pub near_covers: bool,
+}
+
 /// The crossings of the ray from `p` along `unit` out of the envelope's box, in order, into
 /// `kept` (returns how many, and the signs summed over all of them: `p`'s winding number).
 fn crossings_beyond(
@@ -212,6 +227,8 @@ fn crossings(
 /// not at its distance to `p`. `None` when the segment is wholly outside. `near`, when given,
 /// holds every facet the segment can cross (from [`Envelope::facets_near`] about a segment
 /// within its margin): they are tested instead of walking the BVH, with the same result.
+/// `known` is `p`'s winding number where an earlier test found it, and becomes this test's
+/// (see [`KnownWinding`]; the same result with it or without).
 #[allow(clippy::too_many_arguments)]
 pub fn segment_inside(
     env: &Envelope,
@@ -221,6 +238,7 @@ pub fn segment_inside(
     p: &Vec3,
     cos_min: f64,
     near: Option<&[u32]>,
+    known: &mut KnownWinding,
     scratch: &mut SegmentScratch,
 ) -> Option<Overlap> {
     // Every crossing, in order along the segment, from one walk of the BVH (it was one
@@ -237,6 +255,18 @@ pub fn segment_inside(
     let unit = d.try_normalize(1e-300)?;
     let mut kept = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
     let (m, _) = crossings(env, triangles, &vertex, a, p, near, scratch, &mut kept);
+    // `p`'s winding number from the known one, when there is one.
+    let prior = *known;
+    let from_known = |scratch: &mut SegmentScratch| -> Option<f64> {
+        let (at, number) = prior.at?;
+        if at == *p {
+            return Some(number);
+        }
+        let path = if prior.near_covers { near } else { None };
+        let mut tmp = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
+        // Each crossing on the way out (+1) leaves one layer.
+        Some(number - crossings(env, triangles, &vertex, &at, p, path, scratch, &mut tmp).1)
+    };
     if m == 0 {
         // Wholly inside or wholly outside: inside if its winding number is, the crossings'
         // signs summed going on from `p` out of the envelope's box. All of it overlaps then,
@@ -245,9 +275,20 @@ pub fn segment_inside(
         // crossing lies, came and went whole: Talos's gripper, 1.45 J at once at every step
         // size, 355 forced steps, measured.)
         if !(env.aabb.contains(a) && env.aabb.contains(p)) {
+            // Outside the box at one end and crossing nothing: outside at both.
+            known.at = Some((*p, 0.0));
             return None;
         }
+        if let Some(w) = from_known(scratch) {
+            known.at = Some((*p, w));
+            if w <= 0.0 {
+                return None;
+            }
+        }
+        // Inside (or not known): the ray out gives where it would leave.
         let (m, winding) = crossings_beyond(env, triangles, &vertex, p, &unit, scratch, &mut kept);
+        debug_assert!(known.at.is_none_or(|(at, w)| at != *p || w == winding));
+        known.at = Some((*p, winding));
         let &(_, bary, tri, _, _) = kept[..m].iter().find(|h| h.4 > 0.0)?;
         return (winding > 0.0).then_some(Overlap {
             outside: 0.0,
@@ -274,12 +315,15 @@ pub fn segment_inside(
         // out of the envelope's box (through `p`), says whether it is. Where an envelope
         // folds through itself the first crossings' order lies: a spring clipping such a fold
         // from outside read leave-then-enter and went from no overlap to all of it.
-        let at_p: f64 = if env.aabb.contains(p) {
+        let at_p: f64 = if !env.aabb.contains(p) {
+            0.0
+        } else if let Some(w) = from_known(scratch) {
+            w
+        } else {
             let mut tail = [(0.0, [0.0; 3], [0u32; 3], Vec3::zeros(), 0.0); MAX_CROSSINGS];
             crossings_beyond(env, triangles, &vertex, p, &unit, scratch, &mut tail).1
-        } else {
-            0.0
         };
+        known.at = Some((*p, at_p));
         level = at_p - depth;
     }
     let mut entry = if level > 0.0 { Some(0.0) } else { None };
@@ -388,7 +432,18 @@ mod tests {
     /// `a → p` against the envelope of facets `t` over vertices `v` (its BVH walked).
     fn walked(env: &Envelope, v: &[Vec3], t: &[[u32; 3]], a: Vec3, p: Vec3) -> Option<Overlap> {
         let mut scratch = SegmentScratch::default();
-        segment_inside(env, t, |i| v[i as usize], &a, &p, 0.25, None, &mut scratch)
+        let mut known = KnownWinding::default();
+        segment_inside(
+            env,
+            t,
+            |i| v[i as usize],
+            &a,
+            &p,
+            0.25,
+            None,
+            &mut known,
+            &mut scratch,
+        )
     }
 
     fn inside(a: Vec3, p: Vec3) -> Option<Overlap> {
@@ -684,11 +739,77 @@ mod tests {
             let (a2, p2) = (a + Vec3::from(da) * 0.5 * margin, p + Vec3::from(dp) * 0.5 * margin);
             let mut scratch = SegmentScratch::default();
             let vertex = |i: u32| v[i as usize];
-            let walked = segment_inside(&env, &t, vertex, &a2, &p2, 1e-3, None, &mut scratch);
-            let kept = segment_inside(&env, &t, vertex, &a2, &p2, 1e-3, Some(&near), &mut scratch);
+            let none = || KnownWinding::default();
+            let walked = segment_inside(&env, &t, vertex, &a2, &p2, 1e-3, None, &mut none(), &mut scratch);
+            let kept =
+                segment_inside(&env, &t, vertex, &a2, &p2, 1e-3, Some(&near), &mut none(), &mut scratch);
             proptest::prop_assert_eq!(walked, kept);
             // And the margin keeps few: not the whole envelope for a short move.
             proptest::prop_assert!(near.len() < t.len());
+        }
+
+        /// A segment moved step by step (a spring beside another link, in and out of it) gives
+        /// the same overlap to the bit with its end's winding number carried from test to test
+        /// (the short path's crossings counted, over kept facets or the BVH) as with a ray cast
+        /// at each test: on a sphere, and on a cube folded through itself (shells wound
+        /// inward and outward, winding numbers 0 to 2).
+        #[test]
+        fn a_known_winding_number_gives_the_same_overlap_as_the_ray(
+            a in proptest::array::uniform3(-0.2f64..1.2),
+            p in proptest::array::uniform3(-0.2f64..1.2),
+            moves in proptest::collection::vec(proptest::array::uniform3(-0.05f64..0.05), 1..24),
+            folded in proptest::bool::ANY,
+            walk in proptest::bool::ANY,
+            margin in proptest::prop_oneof![1e-3f64..0.05, 1e-8f64..1e-7],
+        ) {
+            let (v, t) = if folded {
+                let (_, mut v, mut t) = cube();
+                let (base, faces) = (v.clone(), t.clone());
+                for (k, &(scale, corner, flip)) in [
+                    (0.3, Vec3::new(0.2, 0.2, 0.2), true),
+                    (0.25, Vec3::new(0.55, 0.5, 0.45), false),
+                ].iter().enumerate() {
+                    let n = v.len() as u32;
+                    v.extend(base.iter().map(|x| x * scale + corner + Vec3::repeat(0.01 * k as f64)));
+                    t.extend(faces.iter().map(|f| {
+                        let f = f.map(|i| i + n);
+                        if flip { [f[0], f[2], f[1]] } else { f }
+                    }));
+                }
+                (v, t)
+            } else {
+                let (v, t) = sphere(10, 20);
+                (v.iter().map(|x| x * 0.5 + Vec3::repeat(0.5)).collect(), t)
+            };
+            let env = Envelope::new(&v, &t).unwrap();
+            let vertex = |i: u32| v[i as usize];
+            let mut scratch = SegmentScratch::default();
+            let (mut a, mut p) = (Vec3::from(a), Vec3::from(p));
+            // Kept facets and where they were gathered, as the narrow phase keeps them.
+            let (mut near, mut ga, mut gp) = (Vec::new(), a, p);
+            env.facets_near(&a, &p, margin, &mut near);
+            let mut wound = None;
+            for d in moves {
+                let d = Vec3::from(d);
+                (a, p) = (a + d * 0.3, p + d);
+                if (a - ga).amax().max((p - gp).amax()) > 0.5 * margin {
+                    env.facets_near(&a, &p, margin, &mut near);
+                    (ga, gp) = (a, p);
+                }
+                let near_given = (!walk).then_some(&near[..]);
+                let mut known = KnownWinding {
+                    at: wound,
+                    near_covers: near_given.is_some()
+                        && wound.is_some_and(|(w, _): (Vec3, f64)| (w - gp).amax() <= 0.5 * margin),
+                };
+                let (a0, p0) = (a, p);
+                let carried = segment_inside(&env, &t, vertex, &a0, &p0, 1e-3, near_given, &mut known, &mut scratch);
+                wound = known.at;
+                let cast = segment_inside(
+                    &env, &t, vertex, &a0, &p0, 1e-3, None, &mut KnownWinding::default(), &mut scratch,
+                );
+                proptest::prop_assert_eq!(carried, cast);
+            }
         }
     }
 }

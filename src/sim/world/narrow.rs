@@ -27,8 +27,11 @@ const NEAR_MARGIN: f64 = 2e-3;
 /// The most facets kept for one segment (more than these are gathered again at each test).
 const SLOT_FACETS: usize = 14;
 
-/// Kept facets per spring: one for each of the last two envelopes it was tested against.
-pub(super) const SLOTS_PER_SPRING: usize = 2;
+/// Kept facets per spring: one for each of the last four envelopes it was tested against.
+/// With two, a spring of iCub reduced's chest or arms near three or four other links' boxes
+/// gave its slot up at almost every test (1.68 M of its drop's 3.73 M tests; with four, 35 k),
+/// and the facets and its end's winding number were found again each time.
+pub(super) const SLOTS_PER_SPRING: usize = 4;
 
 /// What the narrow phase found for one spring: P's rest segment against the other element's
 /// rest envelope (see [`crate::collision::segment_inside`]), the contact made of it, and how
@@ -75,6 +78,9 @@ pub(super) struct FacetSlot {
     /// How many facets are kept; `None` when more were near than fit.
     n: Option<u8>,
     facets: [u32; SLOT_FACETS],
+    /// The spring's end's winding number about the other envelope, where a test last found it
+    /// (see [`crate::collision::KnownWinding`]).
+    wound: Option<(Vec3, f64)>,
 }
 
 impl FacetSlot {
@@ -86,6 +92,7 @@ impl FacetSlot {
         used: 0,
         n: None,
         facets: [0; SLOT_FACETS],
+        wound: None,
     };
 }
 
@@ -256,6 +263,9 @@ pub(super) fn narrow_job(
                 NEAR_MARGIN
             };
             env.facets_near(&a_2, &p_2, margin, near);
+            if !same {
+                slot.wound = None;
+            }
             slot.other = other;
             slot.a = a_2;
             slot.p = p_2;
@@ -269,7 +279,16 @@ pub(super) fn narrow_job(
             Some(n) => &slot.facets[..n as usize],
             None => near,
         };
-        let Some(o) = crate::collision::segment_inside(
+        // The facets stand for every one within the margin of where they were gathered; the
+        // end's path from where its winding number is known is within half of it (and the
+        // 1 nm slant) when it starts there: so is its end now (kept, or gathered here).
+        let mut known = crate::collision::KnownWinding {
+            at: slot.wound,
+            near_covers: slot
+                .wound
+                .is_some_and(|(at, _)| (at - slot.p).amax() <= 0.5 * slot.margin),
+        };
+        let inside = crate::collision::segment_inside(
             env,
             &body.shape.envelope[e2],
             |v| rest_v[v as usize],
@@ -277,8 +296,11 @@ pub(super) fn narrow_job(
             &p_2,
             SLOPE_COS_MIN,
             Some(facets),
+            &mut known,
             segment,
-        ) else {
+        );
+        slot.wound = known.at;
+        let Some(o) = inside else {
             continue;
         };
         let grad = w2.rot * o.grad;
