@@ -390,3 +390,45 @@ fn the_drops_take_the_self_collision_key() {
         stderr(&o)
     );
 }
+
+/// `bench robots --energy-tolerance` sets the drops' scene key: Solo12 dropped for 0.5 s takes
+/// the same steps with 1e-6 named as with none (the scene default), fewer rollbacks with a
+/// looser 1e-3, and a value the scene refuses stops the drop with the key's name.
+#[test]
+fn the_drops_take_the_energy_tolerance_key() {
+    let drop = |extra: &[&str]| {
+        let mut args = vec![
+            "--duration",
+            "0",
+            "--drop",
+            "solo12.urdf",
+            "--only-drop",
+            "--drop-duration",
+            "0.5",
+        ];
+        args.extend_from_slice(extra);
+        let rows = bench_robots(&args);
+        assert_eq!(rows.len(), 1);
+        rows[0]["drop"].clone()
+    };
+    let count = |d: &serde_json::Value, k: &str| d[k].as_u64().unwrap();
+    let default = drop(&[]);
+    let named = drop(&["--energy-tolerance", "1e-6"]);
+    let loose = drop(&["--energy-tolerance", "1e-3"]);
+    for d in [&default, &named, &loose] {
+        assert!(d["error"].is_null(), "{d}");
+    }
+    assert_eq!(count(&default, "steps"), count(&named, "steps"));
+    assert_eq!(count(&default, "rollbacks"), count(&named, "rollbacks"));
+    assert!(
+        count(&loose, "rollbacks") < count(&default, "rollbacks"),
+        "{loose} against {default}"
+    );
+    let bad = drop(&["--energy-tolerance", "NaN"]);
+    assert!(
+        bad["error"]
+            .as_str()
+            .is_some_and(|e| e.contains("energy_tolerance: must be ≥ 0, got NaN")),
+        "{bad}"
+    );
+}

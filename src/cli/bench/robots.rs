@@ -44,6 +44,11 @@ pub struct RobotsArgs {
     /// The drops' `energy_band` (the scene key; default 0, as a scene's).
     #[arg(long, default_value_t = 0.0, value_name = "X")]
     pub energy_band: f64,
+    /// The drops' `energy_tolerance` (the scene key: the relative energy growth a step may
+    /// make; default 1e-6, as a scene's): a sweep of it shows whether the rejected steps are
+    /// near the rule's bar or far above it.
+    #[arg(long, value_name = "X")]
+    pub energy_tolerance: Option<f64>,
     /// The drops' `threads` (the scene key: 1 or 2; the same bits either way).
     #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u8).range(1..=2))]
     pub threads: u8,
@@ -132,9 +137,11 @@ pub struct RowOptions {
     pub duration: f64,
     /// Where to write its skin and report, and the file stem to write them as.
     pub mesh_dir: Option<(PathBuf, String)>,
-    /// Drop it for this long (s), with this `energy_band`.
+    /// Drop it for this long (s), with this `energy_band` and `energy_tolerance` (`None`: the
+    /// scene default).
     pub drop: Option<f64>,
     pub energy_band: f64,
+    pub energy_tolerance: Option<f64>,
     /// The drop's `threads` (0 taken as 1) and `self_collision`.
     pub threads: u8,
     pub self_collision: SelfCollision,
@@ -235,6 +242,9 @@ fn drop_onto_ground(urdf: &Path, o: &RowOptions, t: f64) -> DropRow {
             Vec::new()
         },
         energy_band: o.energy_band,
+        energy_tolerance: o
+            .energy_tolerance
+            .unwrap_or(SceneFile::default().energy_tolerance),
         threads: o.threads.max(1) as usize,
         ..SceneFile::default()
     };
@@ -382,6 +392,7 @@ pub fn robots(a: RobotsArgs) -> Result<(), CliError> {
             }),
             drop: a.drop.contains(&name).then_some(a.drop_duration),
             energy_band: a.energy_band,
+            energy_tolerance: a.energy_tolerance,
             threads: a.threads,
             self_collision: a.self_collision,
         };
