@@ -341,25 +341,30 @@ fn drop_robots(names: &[&str], twice: usize) {
     );
 }
 
+/// Solo12's drop row for `seconds` s, with the `bench robots` arguments `extra`.
+fn solo12_drop(seconds: &str, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec![
+        "--duration",
+        "0",
+        "--drop",
+        "solo12.urdf",
+        "--only-drop",
+        "--drop-duration",
+        seconds,
+    ];
+    args.extend_from_slice(extra);
+    let rows = bench_robots(&args);
+    assert_eq!(rows.len(), 1);
+    rows[0]["drop"].clone()
+}
+
 /// `bench robots --self-collision` sets the drops' scene key: Solo12 dropped for 1 s folds onto
 /// itself (its deepest contact, flesh on flesh, is deeper than the ground's), and with `none`
 /// its deepest contact is the ground's. A value that is not a scene key's is refused by name.
 #[test]
 fn the_drops_take_the_self_collision_key() {
     let drop = |pairs: &str| {
-        let rows = bench_robots(&[
-            "--duration",
-            "0",
-            "--drop",
-            "solo12.urdf",
-            "--only-drop",
-            "--drop-duration",
-            "1",
-            "--self-collision",
-            pairs,
-        ]);
-        assert_eq!(rows.len(), 1);
-        let d = &rows[0]["drop"];
+        let d = solo12_drop("1", &["--self-collision", pairs]);
         assert!(d["error"].is_null(), "{d}");
         let mm = |k: &str| d[k].as_f64().unwrap() * 1e3;
         (mm("max_penetration_m"), mm("ground_penetration_m"))
@@ -396,21 +401,7 @@ fn the_drops_take_the_self_collision_key() {
 /// looser 1e-3, and a value the scene refuses stops the drop with the key's name.
 #[test]
 fn the_drops_take_the_energy_tolerance_key() {
-    let drop = |extra: &[&str]| {
-        let mut args = vec![
-            "--duration",
-            "0",
-            "--drop",
-            "solo12.urdf",
-            "--only-drop",
-            "--drop-duration",
-            "0.5",
-        ];
-        args.extend_from_slice(extra);
-        let rows = bench_robots(&args);
-        assert_eq!(rows.len(), 1);
-        rows[0]["drop"].clone()
-    };
+    let drop = |extra: &[&str]| solo12_drop("0.5", extra);
     let count = |d: &serde_json::Value, k: &str| d[k].as_u64().unwrap();
     let default = drop(&[]);
     let named = drop(&["--energy-tolerance", "1e-6"]);
