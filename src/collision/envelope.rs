@@ -17,14 +17,28 @@ pub const TIGHT_MARGIN: f64 = 1e-8;
 pub struct Envelope {
     mesh: TriMesh,
     pub aabb: Aabb,
+    /// Each facet's outward unit normal (`None`: a degenerate facet), found once: the
+    /// crossings read it for every facet they cross.
+    normals: Vec<Option<Vec3>>,
 }
 
 impl Envelope {
     pub fn new(vertices: &[Vec3], triangles: &[[u32; 3]]) -> Result<Self, ShapeError> {
         let aabb = Aabb::of_points(vertices);
+        let normals = triangles
+            .iter()
+            .map(|t| {
+                let [u, v, w] = t.map(|i| vertices[i as usize]);
+                facet_normal(&u, &v, &w)
+            })
+            .collect();
         let v: Vec<PVec> = vertices.iter().map(to_parry).collect();
         let mesh = TriMesh::new(v, triangles.to_vec()).map_err(ShapeError::Mesh)?;
-        Ok(Self { mesh, aabb })
+        Ok(Self {
+            mesh,
+            aabb,
+            normals,
+        })
     }
 
     /// The first triangle the segment `a → b` crosses (through the mesh's BVH), if any.
@@ -134,6 +148,11 @@ pub struct KnownWinding {
     pub near_covers: bool,
 }
 
+/// The outward unit normal of the facet `u, v, w` (wound outward), `None` when it has no area.
+fn facet_normal(u: &Vec3, v: &Vec3, w: &Vec3) -> Option<Vec3> {
+    (v - u).cross(&(w - u)).try_normalize(1e-300)
+}
+
 /// The crossings of the ray from `p` along `unit` out of the envelope's box, in order, into
 /// `kept` (returns how many, and the signs summed over all of them: `p`'s winding number).
 fn crossings_beyond(
@@ -185,7 +204,7 @@ fn crossings(
         let tri = triangles[t as usize];
         let [u, v, w] = tri.map(vertex);
         if let Some((f, bary)) = segment_triangle(a, p, &u, &v, &w) {
-            let Some(normal) = (v - u).cross(&(w - u)).try_normalize(1e-300) else {
+            let Some(normal) = env.normals[t as usize] else {
                 continue;
             };
             hits.push((f, bary, tri, normal, normal.dot(&d).signum()));
