@@ -331,6 +331,8 @@ impl World {
         }
     }
 
+    /// Recompute the joint torques to apply from now on (after `torque` changed: a command
+    /// arrived), without waiting for the next detection.
     pub fn refresh_torques(&mut self) {
         for b in &mut self.bodies {
             joint_torques(b);
