@@ -1,5 +1,5 @@
-//! Coating every bundled URDF and the real ones in ../shared/urdf: every link with mass or
-//! collision geometry coated, no rest-pose intersection, watertight outward envelopes and skins, mesh files that
+//! Coating every bundled URDF and the real ones in ../shared/urdf: every link with mass (more
+//! than a placeholder's) or collision geometry coated, no rest-pose intersection, watertight outward envelopes and skins, mesh files that
 //! independent readers (stl_io, tobj) read back closed; volumes reported against the geometry.
 
 mod common;
@@ -130,14 +130,15 @@ fn every_urdf_coats_with_no_rest_intersection_and_closed_envelopes() {
                 .unwrap();
             let fi = model.frame_index(&f.name).unwrap();
             let has_geometry = model.collisions.iter().any(|c| c.frame == fi);
+            // A link with no geometry and a placeholder's mass (at most 1 g) is a frame.
             assert_eq!(
                 rep["coated"].as_bool().unwrap(),
-                f.inertia.mass > 0.0 || has_geometry,
+                f.inertia.mass > 1e-3 || has_geometry,
                 "{}: {}",
                 urdf.display(),
                 f.name
             );
-            if f.inertia.mass > 0.0 {
+            if f.inertia.mass > 0.0 && rep["coated"].as_bool().unwrap() {
                 let r = rep["volume_m3"].as_f64().unwrap()
                     / rep["geometry_volume_m3"].as_f64().unwrap();
                 ratios.push((
@@ -939,4 +940,108 @@ fn bodies_of_one_urdf_share_their_coating_and_differ_where_their_inputs_do() {
             .x
     };
     assert!((root(3) - 1.5).abs() < 1e-12 && (root(4) - 2.0).abs() < 1e-12);
+}
+
+/// A link with no geometry and a placeholder's mass (iCub's `base_link`, 1e-6 kg) is a frame:
+/// not coated, said in a warning; a coating file's `coated = true` coats it still; a light link
+/// with geometry (a 0.5 g sensor housing) is coated.
+#[test]
+fn a_placeholder_link_without_geometry_is_not_coated() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = dir.path().join("dummy_root.urdf");
+    let inertial = |m: f64| {
+        format!(
+            "<inertial><mass value=\"{m}\"/><inertia ixx=\"{i}\" ixy=\"0\" ixz=\"0\" iyy=\"{i}\" \
+             iyz=\"0\" izz=\"{i}\"/></inertial>",
+            i = m * 1e-3
+        )
+    };
+    std::fs::write(
+        &urdf,
+        format!(
+            "<robot name=\"r\"><link name=\"base_link\">{}</link>\
+             <link name=\"pelvis\">{}<collision><geometry><box size=\"0.3 0.2 0.1\"/></geometry>\
+             </collision></link>\
+             <link name=\"sensor\">{}<collision><geometry><box size=\"0.01 0.01 0.01\"/>\
+             </geometry></collision></link>\
+             <joint name=\"root\" type=\"fixed\"><parent link=\"base_link\"/><child link=\"pelvis\"/></joint>\
+             <joint name=\"s\" type=\"fixed\"><parent link=\"pelvis\"/><child link=\"sensor\"/>\
+             <origin xyz=\"0 0 0.06\"/></joint></robot>",
+            inertial(1e-6),
+            inertial(5.0),
+            inertial(5e-4)
+        ),
+    )
+    .unwrap();
+    let o = soft_skin(&["coat", "--urdf", urdf.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("link 'base_link': no collision geometry and a placeholder's mass"),
+        "{}",
+        stderr(&o)
+    );
+    let j: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(link_row(&j, "base_link")["coated"], false);
+    assert_eq!(link_row(&j, "pelvis")["coated"], true);
+    assert_eq!(link_row(&j, "sensor")["coated"], true);
+    let file = dir.path().join("c.coating.toml");
+    std::fs::write(&file, "[links.base_link]\ncoated = true\n").unwrap();
+    let j = coat_json(&urdf, &["--coating", file.to_str().unwrap()]);
+    assert_eq!(link_row(&j, "base_link")["coated"], true);
+    assert_eq!(link_row(&j, "base_link")["source"], "inertia");
+}
+
+/// The coating keeps links apart in the pose a scene starts from: a joint whose range leaves 0
+/// out starts on its nearest limit, and there its link overlapped another's (a slider whose
+/// range starts 0.305 m in puts its box 5 mm into the base's): split at rest, no contact at
+/// t = 0. Coated at the zero configuration, they were clear where the check looked and 5 mm
+/// deep where the run began.
+#[test]
+fn links_are_kept_apart_in_the_pose_a_scene_starts_from() {
+    use soft_skin::sim::scene::SceneFile;
+    use soft_skin::sim::world::World;
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = dir.path().join("slider.urdf");
+    let inertial = "<inertial><mass value=\"1\"/><inertia ixx=\"0.001\" ixy=\"0\" ixz=\"0\" \
+                    iyy=\"0.001\" iyz=\"0\" izz=\"0.001\"/></inertial>";
+    let body = |name: &str, size: &str| {
+        format!(
+            "<link name=\"{name}\">{inertial}<collision><geometry><box size=\"{size}\"/></geometry>\
+             </collision></link>"
+        )
+    };
+    std::fs::write(
+        &urdf,
+        format!(
+            "<robot name=\"r\">{}{}{}\
+             <joint name=\"turn\" type=\"continuous\"><parent link=\"base\"/><child link=\"arm\"/>\
+             <origin xyz=\"0.5 0 0\"/><axis xyz=\"0 0 1\"/></joint>\
+             <joint name=\"slide\" type=\"prismatic\"><parent link=\"arm\"/><child link=\"slider\"/>\
+             <axis xyz=\"-1 0 0\"/><limit lower=\"0.305\" upper=\"0.35\" effort=\"10\" velocity=\"1\"/>\
+             </joint></robot>",
+            body("base", "0.2 0.2 0.2"),
+            body("arm", "0.04 0.04 0.04"),
+            body("slider", "0.2 0.1 0.1"),
+        ),
+    )
+    .unwrap();
+    let j = coat_json(&urdf, &[]);
+    assert_eq!(j["rest_intersections"], 0);
+    let adjustments = j["adjustments"].to_string();
+    assert!(
+        adjustments.contains("links 'base' and 'slider' overlapped at rest")
+            || adjustments.contains("links 'slider' and 'base' overlapped at rest"),
+        "{adjustments}"
+    );
+    let scene: SceneFile = toml::from_str(&format!(
+        "dt = 0.001\ngravity = [0, 0, 0]\n[[body]]\nname = \"r\"\nurdf = \"{}\"\n",
+        urdf.display()
+    ))
+    .unwrap();
+    let w = World::new(&scene).unwrap();
+    assert!(
+        w.flesh_contacts.is_empty(),
+        "{} contacts at t = 0",
+        w.flesh_contacts.len()
+    );
 }

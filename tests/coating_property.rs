@@ -1,6 +1,7 @@
 //! For all robots (random chains and branches of random primitives, random joint placements):
 //! coating succeeds, leaves no rest-pose intersection, and every envelope is closed, outward and
-//! finite.
+//! finite; and a scene of the robot, its joints' limits random, starts with no contact between
+//! its links (the coating's check is the contacts' own test, in the pose a scene starts from).
 
 use proptest::prelude::*;
 use soft_skin::flesh::coating::coat;
@@ -46,6 +47,12 @@ fn link_spec() -> impl Strategy<Value = LinkSpec> {
 }
 
 fn urdf(links: &[LinkSpec]) -> String {
+    urdf_limited(links, None)
+}
+
+/// With `limits`, each joint is revolute with the range `[lo, lo + 0.6]` (`lo` per joint, so
+/// that many leave 0 out: the scene starts those on a limit).
+fn urdf_limited(links: &[LinkSpec], limits: Option<&[f64]>) -> String {
     let mut s = String::from("<robot name=\"random\">\n<link name=\"base\"/>\n");
     for (i, l) in links.iter().enumerate() {
         let geom = match l.shape {
@@ -62,9 +69,20 @@ fn urdf(links: &[LinkSpec]) -> String {
         };
         let [jx, jy, jz] = l.joint;
         let [r, p, y] = l.rpy;
+        let (kind, limit) = match limits {
+            Some(lo) => {
+                let lo = lo[i % lo.len()];
+                let hi = lo + 0.6;
+                (
+                    "revolute",
+                    format!("<limit lower=\"{lo}\" upper=\"{hi}\" effort=\"10\" velocity=\"1\"/>"),
+                )
+            }
+            None => ("continuous", String::new()),
+        };
         s += &format!(
-            "<joint name=\"j{i}\" type=\"continuous\"><parent link=\"{parent}\"/><child link=\"l{i}\"/>\
-             <origin xyz=\"{jx} {jy} {jz}\" rpy=\"{r} {p} {y}\"/><axis xyz=\"0 1 0\"/></joint>\n\
+            "<joint name=\"j{i}\" type=\"{kind}\"><parent link=\"{parent}\"/><child link=\"l{i}\"/>\
+             <origin xyz=\"{jx} {jy} {jz}\" rpy=\"{r} {p} {y}\"/><axis xyz=\"0 1 0\"/>{limit}</joint>\n\
              <link name=\"l{i}\"><inertial><origin xyz=\"{ox} {oy} {oz}\"/><mass value=\"1\"/>\
              <inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial>\
              <collision><origin xyz=\"{ox} {oy} {oz}\"/><geometry>{geom}</geometry></collision></link>\n"
@@ -91,5 +109,32 @@ proptest! {
             prop_assert!(m.volume() > 0.0, "{} inside out: {}", e.link, text);
             prop_assert!(e.rest.iter().all(|l| *l > 0.0));
         }
+    }
+
+    #[test]
+    fn a_scene_starts_with_no_contact_between_its_links(
+        links in prop::collection::vec(link_spec(), 2..6),
+        lows in prop::collection::vec(-1.2f64..1.0, 1..6),
+    ) {
+        use soft_skin::sim::scene::SceneFile;
+        use soft_skin::sim::world::World;
+        let text = urdf_limited(&links, Some(&lows));
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("random.urdf");
+        std::fs::write(&path, &text).unwrap();
+        let scene: SceneFile = toml::from_str(&format!(
+            "dt = 0.001\ngravity = [0, 0, 0]\n[[body]]\nname = \"r\"\nurdf = \"{}\"\n",
+            path.display()
+        ))
+        .unwrap();
+        let w = World::new(&scene).unwrap();
+        let deepest = w.flesh_contacts.iter().map(|c| c.depth).fold(0.0, f64::max);
+        prop_assert!(
+            w.flesh_contacts.is_empty(),
+            "{} contacts at t = 0, deepest {:.3} mm: {}",
+            w.flesh_contacts.len(),
+            deepest * 1e3,
+            text
+        );
     }
 }

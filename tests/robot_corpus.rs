@@ -139,9 +139,12 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
     }
     assert_eq!(reports, 68, "a coating report per robot but ur3");
     // The skin follows the collision geometry (the robot's figures: p95 ≤ 5 mm and mean ≤ 2 mm
-    // both ways) on at least as many robots as measured: 50 of 68 (22 before links that miss
-    // were coated more finely, 44 before links no one tube follows were cut, 54 before COLLADA
-    // meshes were read: 13 robots' `.dae` links had been compared with their inertia boxes).
+    // both ways) on at least as many robots as measured: 49 of 68 (50 while placeholder links
+    // were coated: TIAGo without its hand's six camera frames, 1 cm boxes of 1 g that its skin
+    // followed to 0.6 mm, took its p95 from 5.03 to 4.56 mm, its real links the same; 22 before
+    // links that miss were coated more finely, 44 before links no one tube follows were cut, 54
+    // before COLLADA meshes were read: 13 robots' `.dae` links had been compared with their
+    // inertia boxes).
     let follows = |f: &serde_json::Value| {
         ["skin_to_geometry", "geometry_to_skin"].iter().all(|w| {
             f[w]["p95"].as_f64().is_some_and(|x| x <= 5.0)
@@ -149,9 +152,9 @@ fn every_robot_loads_coats_and_runs_two_seconds() {
         })
     };
     let following = rows.iter().filter(|r| follows(&r["fidelity_mm"])).count();
-    if following < 50 {
+    if following < 49 {
         problems.push(format!(
-            "the skin follows the geometry on {following} robots of 68, was 50"
+            "the skin follows the geometry on {following} robots of 68, was 49"
         ));
     }
     println!(
@@ -324,19 +327,32 @@ fn drop_robots(names: &[&str], twice: usize) {
         if !(mm("lowest_kernel_m") > -1.0) {
             problems.push(format!("{n}: a spring anchor went below the ground: {d}"));
         }
+        // Issue 15: forced steps at most 1 % of the accepted (at most 0.41 %, simple_humanoid's
+        // 10 of 2 420, measured), and no robot at twice the nominal count (at most 1.57×, G1's
+        // 3 138; the goal, 1.5×, is missed by G1 and G1 with hands: docs/benchmarks.md).
+        let (robot_steps, forced) = (d["steps"].as_u64().unwrap(), d["forced"].as_u64().unwrap());
+        if forced * 100 > robot_steps {
+            problems.push(format!("{n}: {forced} of {robot_steps} steps forced"));
+        }
+        if robot_steps > 4000 {
+            problems.push(format!(
+                "{n}: {robot_steps} steps, over twice the nominal 2 000"
+            ));
+        }
     }
     println!(
         "{} robots dropped: {steps} steps, {cpu:.0} s CPU",
         rows.len()
     );
     assert!(problems.is_empty(), "{}", problems.join("\n"));
-    // The step rule's cost, against a regression: measured 3.7 and 3.2 times the nominal 2 000
-    // steps per robot on average for the two halves (4.9 and 3.4 before the flesh overlap was
-    // made continuous where it jumped; 5.2 and 4.5 before issue 14's per-link
-    // refinement; 125–207 times before issue 15, and the goal is 1.5).
+    // The step rule's cost, against a regression: measured 1.17 and 1.16 times the nominal
+    // 2 000 steps per robot on average for the two halves (1.17 and 1.26 before the coating kept
+    // links apart in the pose a scene starts from and left placeholder links uncoated; 4.9 and
+    // 3.4 before the flesh overlap was made continuous where it jumped; 125–207 times before
+    // issue 15).
     let per_robot = steps as f64 / rows.len() as f64 / 2000.0;
     assert!(
-        per_robot < 8.0,
+        per_robot < 1.4,
         "{per_robot:.1} × the nominal steps per robot"
     );
 }

@@ -82,11 +82,20 @@ pub fn momentum(model: &Model, s: &Scratch) -> Force {
     h
 }
 
-/// The world placement of every URDF link frame at the neutral configuration (the rest pose
-/// the flesh is coated in).
+/// The world placement of every URDF link frame at the rest pose the flesh is coated in: the
+/// neutral configuration with each limited 1-DOF joint put on the nearest of its limits where
+/// 0 lies outside them — where a scene starts it (`sim::world::build`), so that the coating's
+/// check that no two links overlap holds where the run begins. (At the neutral configuration,
+/// iCub's elbows, whose range starts at 0.096 rad, started 5.5° bent into the pose checked,
+/// their hands 14.6 mm inside the thighs' flesh at t = 0.)
 pub fn rest_frame_poses(model: &Model) -> Vec<Pose> {
     let mut s = Scratch::new(model);
-    let st = crate::dynamics::State::new(model);
+    let mut st = crate::dynamics::State::new(model);
+    for j in model.bodies.iter().filter(|j| j.nv() == 1) {
+        if let Some((lo, hi)) = j.limits.range() {
+            st.q[j.idx_q] = st.q[j.idx_q].clamp(lo, hi);
+        }
+    }
     forward_kinematics(model, &st.q, &st.v, &mut s);
     let mut world = vec![Pose::IDENTITY; model.frames.len()];
     frame_poses(model, &s, &mut world);

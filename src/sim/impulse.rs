@@ -181,6 +181,13 @@ impl Impulses {
             if let (None, Some(iv)) = (momentum_before, root) {
                 momentum_before = Some(self.base_momentum(model, state, iv));
             }
+            if margin > 0.0 {
+                log::debug!(
+                    "backstop {}: q {q:.6} -> {limit:.6} (v {:.4e})",
+                    b.joint,
+                    state.v[iv]
+                );
+            }
             state.q[iq] = limit;
             if let Some((eq, _)) = error.as_mut() {
                 eq[iv] = 0.0;

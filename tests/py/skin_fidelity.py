@@ -174,7 +174,15 @@ def main():
     geom = pin.buildGeomFromUrdf(model, urdf, pin.COLLISION, package_dirs=dirs)
     data = model.createData()
     gdata = pin.GeometryData(geom)
+    # soft_skin's rest pose: the neutral configuration with each limited 1-DOF joint whose range
+    # leaves 0 out on its nearest limit (where a scene starts it; the Panda's fourth joint).
     q = pin.neutral(model)
+    for j in model.joints[1:]:
+        if j.nq != 1:
+            continue
+        lo, hi = model.lowerPositionLimit[j.idx_q], model.upperPositionLimit[j.idx_q]
+        if np.isfinite(lo) and np.isfinite(hi) and lo < hi:
+            q[j.idx_q] = min(max(q[j.idx_q], lo), hi)
     pin.forwardKinematics(model, data, q)
     pin.updateFramePlacements(model, data)
     pin.updateGeometryPlacements(model, data, geom, gdata, q)

@@ -1,19 +1,27 @@
 //! Where elements cross at rest (the coating's check that none do).
 
 use super::*;
+use crate::collision::{segment_inside, KnownWinding, SegmentScratch};
 
-/// A spring of one element that crosses another element's envelope at rest.
+/// The narrow phase's floor on a facet's slope (`sim::world::narrow`): it scales the overlap's
+/// gradient only, not whether a spring overlaps.
+const CONTACT_COS_MIN: f64 = 1e-4;
+/// An overlap below this (m) is a spring that starts on the other envelope, not a contact.
+const MIN_OVERLAP: f64 = 1e-7;
+
+/// A spring of one element that lies partly inside another element's envelope at rest.
 #[derive(Clone, Copy, Debug)]
 pub struct Crossing {
     pub element: usize,
     pub cylinder: usize,
     pub other: usize,
-    /// Where along the spring (anchor → sample point, 0..1) it first enters.
+    /// Where along the spring (anchor → sample point, 0..1) it would enter if it went straight
+    /// in (0: wholly inside).
     pub fraction: f64,
 }
 
-/// Every spring (anchor → sample point) of each element that crosses the envelope of another
-/// element it may touch (`pairs`, less the frame pairs `ignored`) in the rest pose. The others
+/// Every spring (anchor → sample point) of each element that lies partly inside the envelope of
+/// another element it may touch (`pairs`, less the frame pairs `ignored`) in the rest pose. The others
 /// (on one rigid body, or adjacent links at the default setting) never meet in a contact and
 /// may overlap.
 pub fn rest_crossings(
@@ -36,11 +44,13 @@ pub fn rest_crossings(
             (samples, p.transform_point(&e.anchor), verts)
         })
         .collect();
-    let envelopes: Vec<Option<Envelope>> = elements
+    let triangles: Vec<Vec<[u32; 3]>> = elements.iter().map(|e| e.envelope_triangles()).collect();
+    let envelopes: Vec<Option<Envelope>> = triangles
         .iter()
         .zip(&placed)
-        .map(|(e, (_, _, v))| Envelope::new(v, &e.envelope_triangles()).ok())
+        .map(|(t, (_, _, v))| Envelope::new(v, t).ok())
         .collect();
+    let mut scratch = SegmentScratch::default();
     // The springs' boxes, anchor included (an anchor away from the skin, at a centre of
     // gravity outside the geometry, has springs through whatever lies between).
     let boxes: Vec<Aabb> = placed
@@ -65,14 +75,32 @@ pub fn rest_crossings(
             }
             let Some(env) = &envelopes[b] else { continue };
             let (samples, anchor, _) = &placed[a];
+            let verts = &placed[b].2;
             for (i, p) in samples.iter().enumerate() {
-                // A spring that starts on the other envelope (a shared anchor) only touches it.
-                if let Some(fraction) = env.segment_crossing(anchor, p).filter(|f| *f > 1e-9) {
+                // The contacts' own test (`segment_inside`, as the narrow phase calls it), so
+                // that what is clear here makes no contact at the first step. The first
+                // crossing alone missed a spring wholly inside the other (iCub reduced's hand
+                // in its thigh: contacts 14.6 mm deep at t = 0 with none reported here, its
+                // elbow thrown at 98 rad/s in the first step). A spring that starts on the
+                // other envelope (a shared anchor) and leaves it only touches it.
+                let overlap = segment_inside(
+                    env,
+                    &triangles[b],
+                    |v| verts[v as usize],
+                    anchor,
+                    p,
+                    CONTACT_COS_MIN,
+                    None,
+                    &mut KnownWinding::default(),
+                    &mut scratch,
+                );
+                let Some(o) = overlap else { continue };
+                if (1.0 - o.outside) * (p - anchor).norm() > MIN_OVERLAP {
                     out.push(Crossing {
                         element: a,
                         cylinder: i,
                         other: b,
-                        fraction,
+                        fraction: o.outside,
                     });
                 }
             }

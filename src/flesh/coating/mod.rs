@@ -242,7 +242,22 @@ fn plan_tubes(
         // housing): obstacles and other robots hit it.
         let has_mass = frame.inertia.mass > 0.0;
         let has_geometry = model.collisions.iter().any(|c| c.frame == fi);
-        if !s.coated.unwrap_or(has_mass || has_geometry) {
+        // A link with no geometry and a placeholder's mass is a frame (a dummy root that KDL
+        // wants heavier than zero, a tool point): coated from its inertia it was a speck of
+        // flesh a millimetre across, as stiff as a whole link's springs packed into it, that
+        // the limbs lying over it met at every step (iCub's `base_link`, 1e-6 kg: 5 286 of
+        // its drop's rejected steps).
+        let placeholder = has_mass && !has_geometry && frame.inertia.mass <= PLACEHOLDER_MASS;
+        if placeholder && s.coated.is_none() {
+            warnings.push(format!(
+                "link '{}': no collision geometry and a placeholder's mass ({:.3e} kg, at most                  {PLACEHOLDER_MASS} kg): not coated (coating file: coated = true to coat it)",
+                frame.name, frame.inertia.mass
+            ));
+        }
+        if !s
+            .coated
+            .unwrap_or((has_mass && !placeholder) || has_geometry)
+        {
             reports.push(LinkReport {
                 name: frame.name.clone(),
                 coated: false,
@@ -287,6 +302,10 @@ fn plan_tubes(
 /// at a joint, closed fingers, a hand inside its safety box) and are not tested against each
 /// other instead.
 const MIN_KEPT: f64 = 0.9;
+
+/// The mass (kg) at or below which a link without geometry is a frame, not a body to coat:
+/// the placeholders URDFs give dummy links (1e-6, 1e-5, 1e-3 kg).
+const PLACEHOLDER_MASS: f64 = 1e-3;
 
 /// What `split_overlaps` did.
 struct Separation {
