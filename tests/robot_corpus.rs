@@ -327,16 +327,16 @@ fn drop_robots(names: &[&str], twice: usize) {
         if !(mm("lowest_kernel_m") > -1.0) {
             problems.push(format!("{n}: a spring anchor went below the ground: {d}"));
         }
-        // Issue 15: forced steps at most 1 % of the accepted (at most 0.41 %, simple_humanoid's
-        // 10 of 2 420, measured), and no robot at twice the nominal count (at most 1.57×, G1's
-        // 3 138; the goal, 1.5×, is missed by G1 and G1 with hands: docs/benchmarks.md).
+        // Issue 15: forced steps at most 1 % of the accepted (at most 0.23 %, ANYmal-Kinova's
+        // 6 of 2 605, measured) and accepted steps at most 1.5× the nominal count (at most
+        // 1.45×, Talos full with boxes' 2 907; docs/benchmarks.md).
         let (robot_steps, forced) = (d["steps"].as_u64().unwrap(), d["forced"].as_u64().unwrap());
         if forced * 100 > robot_steps {
             problems.push(format!("{n}: {forced} of {robot_steps} steps forced"));
         }
-        if robot_steps > 4000 {
+        if robot_steps > 3000 {
             problems.push(format!(
-                "{n}: {robot_steps} steps, over twice the nominal 2 000"
+                "{n}: {robot_steps} steps, over 1.5× the nominal 2 000"
             ));
         }
     }
@@ -345,14 +345,14 @@ fn drop_robots(names: &[&str], twice: usize) {
         rows.len()
     );
     assert!(problems.is_empty(), "{}", problems.join("\n"));
-    // The step rule's cost, against a regression: measured 1.17 and 1.16 times the nominal
-    // 2 000 steps per robot on average for the two halves (1.17 and 1.26 before the coating kept
-    // links apart in the pose a scene starts from and left placeholder links uncoated; 4.9 and
-    // 3.4 before the flesh overlap was made continuous where it jumped; 125–207 times before
-    // issue 15).
+    // The step rule's cost, against a regression: measured 1.10 and 1.12 times the nominal
+    // 2 000 steps per robot on average for the two halves (1.17 and 1.16 with the step held
+    // four steps after a rollback, not one; 1.17 and 1.26 before the coating kept links apart
+    // in the pose a scene starts from and left placeholder links uncoated; 4.9 and 3.4 before
+    // the flesh overlap was made continuous where it jumped; 125–207 times before issue 15).
     let per_robot = steps as f64 / rows.len() as f64 / 2000.0;
     assert!(
-        per_robot < 1.4,
+        per_robot < 1.2,
         "{per_robot:.1} × the nominal steps per robot"
     );
 }

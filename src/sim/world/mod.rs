@@ -48,9 +48,13 @@ pub use build::{BodySettings, BuildError};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// Accepted steps after a rollback before the step may double again (Hairer's rule: straight
-/// back up, it would be taken again where the growth jumps).
-const HOLD_AFTER_ROLLBACK: u32 = 4;
+/// Accepted steps after a rollback before the step may grow again: one, Hairer's rule (no
+/// growth on the step right after a rejection, which would be taken again where the growth
+/// jumps). Four held the step down long after a landing's jump had passed: over
+/// example-robot-data's 36 drops 84 020 accepted steps and 6 046 rollbacks, G1 at 1.57× the
+/// nominal count; with one 79 989 and 8 689 (fewer tries in all), every robot within 1.45×;
+/// with none 78 511 and 13 718 (issue 15, docs/benchmarks.md).
+const HOLD_AFTER_ROLLBACK: u32 = 1;
 /// The step doubles after one whose energy growth was below this share of what is allowed:
 /// the growth falls as dt² (measured: 1.6e-4 J at 125 µs, 3.9e-5 J at 62.5 µs, a quadruped's
 /// feet on the ground), so a doubled step is expected within it.
