@@ -12,7 +12,8 @@ mod envelope;
 mod groups;
 mod surface;
 pub use envelope::{
-    segment_inside, segment_triangle, Envelope, KnownWinding, Overlap, SegmentScratch, TIGHT_MARGIN,
+    segment_inside, segment_triangle, Envelope, KnownWinding, Overlap, SegmentScratch,
+    SLOPE_COS_MIN, TIGHT_MARGIN,
 };
 pub use surface::{closed_pieces, sample_triangles, triangles_area, MeshSurface};
 

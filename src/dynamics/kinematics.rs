@@ -91,11 +91,7 @@ pub fn momentum(model: &Model, s: &Scratch) -> Force {
 pub fn rest_frame_poses(model: &Model) -> Vec<Pose> {
     let mut s = Scratch::new(model);
     let mut st = crate::dynamics::State::new(model);
-    for j in model.bodies.iter().filter(|j| j.nv() == 1) {
-        if let Some((lo, hi)) = j.limits.range() {
-            st.q[j.idx_q] = st.q[j.idx_q].clamp(lo, hi);
-        }
-    }
+    model.put_within_limits(st.q.as_mut_slice(), |_, _, _| {});
     forward_kinematics(model, &st.q, &st.v, &mut s);
     let mut world = vec![Pose::IDENTITY; model.frames.len()];
     frame_poses(model, &s, &mut world);

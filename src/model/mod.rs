@@ -237,6 +237,23 @@ pub struct Model {
 }
 
 impl Model {
+    /// Each limited 1-DOF joint of `q` whose value lies outside its limits put on the nearest
+    /// one (where a scene starts it, and the pose the flesh is coated in); `moved(joint, from,
+    /// to)` is told of each.
+    pub fn put_within_limits(&self, q: &mut [f64], mut moved: impl FnMut(&Body, f64, f64)) {
+        for j in self.bodies.iter().filter(|j| j.nv() == 1) {
+            let Some((lo, hi)) = j.limits.range() else {
+                continue;
+            };
+            let from = q[j.idx_q];
+            let to = from.clamp(lo, hi);
+            if to != from {
+                q[j.idx_q] = to;
+                moved(j, from, to);
+            }
+        }
+    }
+
     pub fn floating_base(&self) -> bool {
         self.bodies
             .first()

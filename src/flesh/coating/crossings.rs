@@ -1,11 +1,8 @@
 //! Where elements cross at rest (the coating's check that none do).
 
 use super::*;
-use crate::collision::{segment_inside, KnownWinding, SegmentScratch};
+use crate::collision::{segment_inside, KnownWinding, SegmentScratch, SLOPE_COS_MIN};
 
-/// The narrow phase's floor on a facet's slope (`sim::world::narrow`): it scales the overlap's
-/// gradient only, not whether a spring overlaps.
-const CONTACT_COS_MIN: f64 = 1e-4;
 /// An overlap below this (m) is a spring that starts on the other envelope, not a contact.
 const MIN_OVERLAP: f64 = 1e-7;
 
@@ -89,7 +86,7 @@ pub fn rest_crossings(
                     |v| verts[v as usize],
                     anchor,
                     p,
-                    CONTACT_COS_MIN,
+                    SLOPE_COS_MIN,
                     None,
                     &mut KnownWinding::default(),
                     &mut scratch,

@@ -250,7 +250,8 @@ fn plan_tubes(
         let placeholder = has_mass && !has_geometry && frame.inertia.mass <= PLACEHOLDER_MASS;
         if placeholder && s.coated.is_none() {
             warnings.push(format!(
-                "link '{}': no collision geometry and a placeholder's mass ({:.3e} kg, at most                  {PLACEHOLDER_MASS} kg): not coated (coating file: coated = true to coat it)",
+                "link '{}': no collision geometry and a placeholder's mass ({:.3e} kg, at most \
+                 {PLACEHOLDER_MASS} kg): not coated (coating file: coated = true to coat it)",
                 frame.name, frame.inertia.mass
             ));
         }

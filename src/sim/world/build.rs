@@ -299,24 +299,18 @@ impl Robot {
             // Started past a limit, a joint's limit spring would hold the whole overshoot's
             // energy (go1's calves at q = 0 are 0.89 rad past theirs): it starts on the limit,
             // as the stops put it there on the first step. Said when `q0` asked for it.
-            for j in model.bodies.iter().filter(|j| j.nv() == 1) {
-                let Some((lo, hi)) = j.limits.range() else {
-                    continue;
-                };
-                let q = state.q[j.idx_q];
-                let on = q.clamp(lo, hi);
-                if on != q {
-                    state.q[j.idx_q] = on;
-                    if b.q0.contains_key(&j.joint) {
-                        warnings.push(format!(
-                            "{}: joint '{}' starts at {q}, outside its limits [{lo}, {hi}]: \
-                             started at {on}",
-                            key("q0"),
-                            j.joint
-                        ));
-                    }
+            model.put_within_limits(state.q.as_mut_slice(), |j, q, on| {
+                if b.q0.contains_key(&j.joint) {
+                    warnings.push(format!(
+                        "{}: joint '{}' starts at {q}, outside its limits [{}, {}]: started \
+                         at {on}",
+                        key("q0"),
+                        j.joint,
+                        j.limits.lower,
+                        j.limits.upper
+                    ));
                 }
-            }
+            });
         }
         let control = joint_control(b, &model, &state, shared.dt, &serr, warnings)?;
         let forces = timed_forces(b, &model, &serr)?;

@@ -5,16 +5,6 @@
 
 use super::*;
 
-/// The floor of |cos| in the overlap's slope (n / |cos| per facet crossed): only keeps a segment
-/// parallel to a facet finite. The overlap itself is not floored, so a floor that bites makes
-/// the push less than the overlap's gradient: energy from nowhere as a grazing segment goes in,
-/// at any step size. Measured on solo12 dropped for 0.6 s: with the obstacles' 0.25, 10 845
-/// forced steps of 27 900; 0.02, 485 of 2 763; 1e-3, 2 of 1 968. At 1e-3 it still bit where
-/// simple_humanoid's 0.69 m torso spring slid along a facet of its shin's envelope: the overlap
-/// grew 4.3 times faster than its floored slope said, 3.7 mJ from nowhere in each 1 µs step,
-/// 25 steps forced (a throwaway check of each contact's change against its rate); at 1e-4 none.
-const SLOPE_COS_MIN: f64 = 1e-4;
-
 /// Pairs of elements at which the narrow phase takes two threads: below, one is faster (a
 /// join costs microseconds; the demo's whole step is about 20).
 pub(super) const PARALLEL_JOBS: usize = 8;
@@ -294,7 +284,7 @@ pub(super) fn narrow_job(
             |v| rest_v[v as usize],
             &a_2,
             &p_2,
-            SLOPE_COS_MIN,
+            crate::collision::SLOPE_COS_MIN,
             Some(facets),
             &mut known,
             segment,
