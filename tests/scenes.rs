@@ -389,8 +389,9 @@ fn a_joint_rests_on_its_limit_spring_as_the_statics_say() {
         std::fs::write(
             &scene,
             format!(
-                "dt = 0.001\nduration = 1\n[[body]]\nname = \"p\"\nurdf = \"stop.urdf\"\n\
-                 q0 = {{ pivot = {q0} }}\ntorque = {{ pivot = {torque} }}\n"
+                "dt = 0.001\nduration = 1\n[[body]]\nname = \"p\"\nurdf = \"{}\"\n\
+                 q0 = {{ pivot = {q0} }}\ntorque = {{ pivot = {torque} }}\n",
+                urdf.display()
             ),
         )
         .unwrap();
