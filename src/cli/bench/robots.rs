@@ -293,10 +293,12 @@ fn drop_onto_ground(urdf: &Path, o: &RowOptions, t: f64) -> DropRow {
             .map(|&(f, c)| (b.frame_pose(f).transform_point(&c).z, f))
             .fold((f64::INFINITY, 0), |a, x| if x.0 < a.0 { x } else { a })
     };
-    // Placed once at the origin to find its lowest point, then 5 cm above the ground.
-    let mut w = match World::new(&spec(0.0, false)).and_then(|w| {
+    // Placed once at the origin to find its lowest point, then 5 cm above the ground: coated
+    // once, the second build taking the first's coated model (the same bits).
+    let mut coated = crate::sim::world::CoatCache::new();
+    let mut w = match World::new_sharing(&spec(0.0, false), &mut coated).and_then(|w| {
         let z = 0.05 - lowest_skin(&w);
-        World::new(&spec(z, true))
+        World::new_sharing(&spec(z, true), &mut coated)
     }) {
         Ok(w) => w,
         Err(e) => {

@@ -35,6 +35,16 @@ impl World {
 
     /// Build a world from a scene (read from a file or made in memory), checked first.
     pub fn new(scene: &SceneFile) -> Result<World, BuildError> {
+        World::new_sharing(scene, &mut CoatCache::new())
+    }
+
+    /// [`World::new`], taking the coated models from `coated` where an earlier build made
+    /// them from the same inputs (and adding its own): a bench that builds a scene twice,
+    /// once to find where to place it, coats it once.
+    pub(crate) fn new_sharing(
+        scene: &SceneFile,
+        coated: &mut CoatCache,
+    ) -> Result<World, BuildError> {
         scene.check()?;
         let shared = BodySettings {
             gravity: Vec3::from(scene.gravity),
@@ -44,7 +54,6 @@ impl World {
         };
         let mut warnings = Vec::new();
         let mut bodies = Vec::new();
-        let mut coated = CoatCache::new();
         for (i, b) in scene.bodies.iter().enumerate() {
             bodies.push(Robot::build(
                 b,
@@ -52,7 +61,7 @@ impl World {
                 &scene.origin,
                 &shared,
                 &mut warnings,
-                Some(&mut coated),
+                Some(&mut *coated),
             )?);
         }
         let mut obstacles = Vec::new();
@@ -394,9 +403,10 @@ pub(super) type SpecError<'a> = &'a dyn Fn(&str, String) -> SceneError;
 
 /// The coated models a scene's build has made, by what each was made from: a scene of many
 /// bodies of one URDF and coating (a pile of bricks) loads and coats it once, the others taking
-/// a copy (the same bits: coating is deterministic). Only within one build, so that a file
-/// changed on disk is read again by the next.
-pub(super) type CoatCache = Vec<(String, Model, Vec<String>)>;
+/// a copy (the same bits: coating is deterministic). Only within one build (or the builds a
+/// caller shares it between, [`World::new_sharing`]), so that a file changed on disk is read
+/// again by the next.
+pub(crate) type CoatCache = Vec<(String, Model, Vec<String>)>;
 
 /// [`coated_model`], or a copy of the one made from the same inputs earlier in this build,
 /// with the same warnings.

@@ -45,6 +45,7 @@ use crate::flesh::element::Variant;
 use crate::flesh::FreeUpdate;
 use crate::model::{load_urdf, BaseMode, JointType, LoadOptions, Model, PackagePaths};
 pub use build::{BodySettings, BuildError};
+pub(crate) use build::CoatCache;
 use std::collections::BTreeMap;
 use std::path::Path;
 
