@@ -44,8 +44,8 @@ use crate::flesh::coating::{coat, CoatingFile};
 use crate::flesh::element::Variant;
 use crate::flesh::FreeUpdate;
 use crate::model::{load_urdf, BaseMode, JointType, LoadOptions, Model, PackagePaths};
-pub use build::{BodySettings, BuildError};
 pub(crate) use build::CoatCache;
+pub use build::{BodySettings, BuildError};
 use std::collections::BTreeMap;
 use std::path::Path;
 
