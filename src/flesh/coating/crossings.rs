@@ -18,9 +18,9 @@ pub struct Crossing {
 }
 
 /// Every spring (anchor → sample point) of each element that lies partly inside the envelope of
-/// another element it may touch (`pairs`, less the frame pairs `ignored`) in the rest pose. The others
-/// (on one rigid body, or adjacent links at the default setting) never meet in a contact and
-/// may overlap.
+/// another element it may touch (`pairs`, less the frame pairs `ignored`) in the rest pose. The
+/// others (on one rigid body, or adjacent links at the default setting) never meet in a contact
+/// and may overlap.
 pub fn rest_crossings(
     model: &Model,
     elements: &[Element],

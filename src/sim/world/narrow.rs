@@ -4,6 +4,7 @@
 //! velocities only, in two parts that may run on two threads).
 
 use super::*;
+use crate::collision::SLOPE_COS_MIN;
 
 /// Pairs of elements at which the narrow phase takes two threads: below, one is faster (a
 /// join costs microseconds; the demo's whole step is about 20).
@@ -284,7 +285,7 @@ pub(super) fn narrow_job(
             |v| rest_v[v as usize],
             &a_2,
             &p_2,
-            crate::collision::SLOPE_COS_MIN,
+            SLOPE_COS_MIN,
             Some(facets),
             &mut known,
             segment,
