@@ -1045,3 +1045,34 @@ fn links_are_kept_apart_in_the_pose_a_scene_starts_from() {
         w.flesh_contacts.len()
     );
 }
+
+/// The coating report's `spring_weight_max`: 1 where every cylinder is alike (the default), and
+/// with the flesh a material, how far the area weights concentrate a link's stiffness — on the
+/// block's broad faces a few times the mean, and more along an elongated rod, whose springs from
+/// its centre of gravity meet most of its side at a grazing angle (block 3.56, rod 6.03).
+#[test]
+fn the_report_says_where_a_materials_stiffness_goes() {
+    let dir = tempfile::tempdir().unwrap();
+    let block = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("urdf/block.urdf");
+    let material = dir.path().join("material.toml");
+    std::fs::write(&material, "[defaults]\nstiffness_per_area = 1e6\n").unwrap();
+    let m = material.to_str().unwrap();
+    let alike = link_row(&coat_json(&block, &[]), "block");
+    assert_eq!(alike["spring_weight_max"].as_f64(), Some(1.0), "{alike}");
+    let boxy = link_row(&coat_json(&block, &["--coating", m]), "block")["spring_weight_max"]
+        .as_f64()
+        .unwrap();
+    let rod = one_link_robot(
+        dir.path(),
+        "rod",
+        "0 1 0",
+        r#"<inertial><mass value="1"/><inertia ixx="0.03" iyy="0.03" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><cylinder radius="0.03" length="0.6"/></geometry></collision>"#,
+    );
+    let rod = link_row(&coat_json(&rod, &["--coating", m]), "rod")["spring_weight_max"]
+        .as_f64()
+        .unwrap();
+    eprintln!("spring_weight_max: block {boxy:.2}, rod {rod:.2}");
+    assert!(boxy > 1.0 && boxy < 5.0, "{boxy}");
+    assert!(rod > boxy, "block {boxy}, rod {rod}");
+}

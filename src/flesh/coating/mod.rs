@@ -67,6 +67,11 @@ pub struct LinkReport {
     /// × A × d); and its damping ratio.
     pub stiffness_per_area: Option<f64>,
     pub damping_ratio: f64,
+    /// Its (first) element's stiffest cylinder against the mean (1 when all are alike, 0 if
+    /// not coated): as a material, where the area weights put the link's stiffness. A spring
+    /// standing square to a broad face takes much; one that meets the skin at a grazing
+    /// angle (along an elongated link, from the anchor at its centre of gravity) little.
+    pub spring_weight_max: f64,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -187,6 +192,7 @@ pub fn coat(
                 r.samples_per_ring = e.samples;
                 r.stiffness_per_area = e.modulus;
                 r.damping_ratio = e.spring.damping_ratio();
+                r.spring_weight_max = e.weight.iter().copied().fold(0.0, f64::max);
             }
             r.pieces += 1;
             r.cylinders += e.cylinders();
@@ -273,6 +279,7 @@ fn plan_tubes(
                 geometry_volume_m3: 0.0,
                 stiffness_per_area: None,
                 damping_ratio: 0.0,
+                spring_weight_max: 0.0,
             });
             continue;
         }
@@ -292,6 +299,7 @@ fn plan_tubes(
             geometry_volume_m3: tube.geometry_volume,
             stiffness_per_area: None,
             damping_ratio: 0.0,
+            spring_weight_max: 0.0,
         });
         tubes.push(tube);
     }
