@@ -10,6 +10,7 @@ use parry3d_f64::shape::{SharedShape, TriMesh};
 
 mod envelope;
 mod groups;
+mod ray_cylinder;
 mod surface;
 pub use envelope::{
     segment_inside, segment_triangle, Envelope, KnownWinding, Overlap, SegmentScratch,
@@ -177,7 +178,10 @@ impl Geometry {
         let ray = back_ray(origin, dir, reach);
         self.shapes
             .iter()
-            .filter_map(|(p, s)| s.cast_ray(p, &ray, reach, true))
+            .filter_map(|(p, s)| match s.as_cylinder() {
+                Some(c) => ray_cylinder::cast(p, c, &ray, reach).map(|h| h.0),
+                None => s.cast_ray(p, &ray, reach, true),
+            })
             .map(|toi| reach - toi)
             .fold(None, |acc: Option<f64>, r| {
                 Some(acc.map_or(r, |a| a.max(r)))
@@ -195,10 +199,15 @@ impl Geometry {
         let ray = back_ray(origin, dir, reach);
         self.shapes
             .iter()
-            .filter_map(|(p, s)| s.cast_ray_and_get_normal(p, &ray, reach, true))
-            .map(|hit| {
-                let n = Vec3::new(hit.normal.x, hit.normal.y, hit.normal.z);
-                (reach - hit.time_of_impact, n.try_normalize(1e-12))
+            .filter_map(|(p, s)| match s.as_cylinder() {
+                Some(c) => ray_cylinder::cast(p, c, &ray, reach),
+                None => s
+                    .cast_ray_and_get_normal(p, &ray, reach, true)
+                    .map(|hit| (hit.time_of_impact, hit.normal)),
+            })
+            .map(|(toi, n)| {
+                let n = Vec3::new(n.x, n.y, n.z);
+                (reach - toi, n.try_normalize(1e-12))
             })
             .fold(None, |acc: Option<(f64, Option<Vec3>)>, h| match acc {
                 Some(a) if a.0 >= h.0 => Some(a),
